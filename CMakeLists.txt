@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(supertwist VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Thrust-loss fault-tolerant flight control for quadrotors (super-twisting observer + controller)")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the Python module links the static libraries
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SUPERTWIST_BUILD_TESTS "Build the tests" ON)
+option(SUPERTWIST_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(SUPERTWIST_BUILD_APPS "Build the supertwist command-line tool" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+if(SUPERTWIST_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+include(cmake/SupertwistHelpers.cmake)
+if(SUPERTWIST_BUILD_TESTS)
+  add_subdirectory(tests/support)
+endif()
+
+add_subdirectory(lib)
+if(SUPERTWIST_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(SUPERTWIST_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(SUPERTWIST_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+
+# ---- Installable package: find_package(supertwist) -> supertwist::core ----
+install(DIRECTORY lib/supertwist DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "test" EXCLUDE)
+install(EXPORT supertwistTargets NAMESPACE supertwist::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/supertwist)
+configure_package_config_file(cmake/supertwistConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/supertwistConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/supertwist)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/supertwistConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/supertwistConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/supertwistConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/supertwist)

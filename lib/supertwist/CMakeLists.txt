@@ -1,0 +1,20 @@
+supertwist_add_library(supertwist_core core
+  math/rotation.cpp
+  control/vehicle_model.cpp
+  control/thrust_loss_observer.cpp
+  control/position_controller.cpp
+  control/thrust_normalizer.cpp
+  control/trajectory.cpp
+  control/fault_tolerant_controller.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+install(TARGETS supertwist_core EXPORT supertwistTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+add_subdirectory(math)
+add_subdirectory(control)
+# Further areas add themselves here when they exist.
+foreach(area sim fault experiment mavlink)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

@@ -1,0 +1,62 @@
+#include "supertwist/control/fault_tolerant_controller.hpp"
+
+#include <cmath>
+
+namespace supertwist::control {
+
+namespace {
+PositionControllerParams with_observer_alpha(PositionControllerParams c, const ObserverParams& o) {
+  c.observer_alpha = o.alpha;  // (13a) uses the observer's alpha; one source of truth.
+  return c;
+}
+}  // namespace
+
+FaultTolerantController::FaultTolerantController(const FaultTolerantControllerParams& p)
+    : observer_(p.model, p.observer),
+      controller_(p.model, with_observer_alpha(p.controller, p.observer)),
+      normalizer_(p.model, p.normalizer) {
+  cmd_ = hover_command();
+}
+
+Command FaultTolerantController::hover_command() const noexcept {
+  Command c;
+  c.f_th_N = controller_.hover_command().f_th_N;
+  c.thrust_norm = normalizer_.normalize(c.f_th_N);
+  return c;
+}
+
+void FaultTolerantController::reset() noexcept {
+  observer_.reset();
+  controller_.reset();
+  cmd_ = hover_command();
+}
+
+bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint& ref,
+                                     bool compensation, Scalar dt) noexcept {
+  const ObserverInput obs_in{y.v_W, y.euler, y.omega_B, cmd_.f_th_N};
+  if (!observer_.update(obs_in, dt)) return false;
+  const ObserverOutput& est = observer_.output();
+
+  ControllerInput ctl_in;
+  ctl_in.x_W = y.x_W;
+  ctl_in.v_W = y.v_W;
+  ctl_in.euler = y.euler;
+  ctl_in.reference = ref;
+  ctl_in.f_loss_hat_N = est.f_loss_hat_N;
+  ctl_in.e_v_N = est.e_v_N;
+  ctl_in.compensation = compensation;
+  if (!controller_.update(ctl_in, dt)) return false;
+  const ControllerOutput& u = controller_.output();
+
+  cmd_.f_th_N = u.f_th_N;
+  cmd_.thrust_norm = normalizer_.normalize(u.f_th_N);
+  cmd_.euler_d = u.euler_d;
+  cmd_.omega_d_B = u.omega_d_B;
+  cmd_.f_loss_hat_N = est.f_loss_hat_N;
+  cmd_.e_v_N = est.e_v_N;
+  cmd_.dk_hat = std::abs(u.f_th_N) < 1e-6 ? 0.0 : est.f_loss_hat_N / u.f_th_N;
+  cmd_.compensation = compensation;
+  return true;
+}
+
+}  // namespace supertwist::control

@@ -1,0 +1,160 @@
+#include "supertwist/control/position_controller.hpp"
+
+#include <cmath>
+
+#include "supertwist/control/params_check.hpp"
+#include "supertwist/math/aerodynamics.hpp"
+#include "supertwist/math/rotation.hpp"
+#include "supertwist/math/scalar_math.hpp"
+
+namespace supertwist::control {
+
+SuperTwistingGains SuperTwistingGains::from_d1(Scalar d1) {
+  check::positive("d1", d1);
+  return {1.5 * std::sqrt(d1), 1.1 * d1};
+}
+
+void PositionControllerParams::set_gains_from_d1(const Vec3& d1) {
+  for (int i = 0; i < 3; ++i) {
+    const SuperTwistingGains g = SuperTwistingGains::from_d1(d1(i));
+    k1(i) = g.k1;
+    k2(i) = g.k2;
+  }
+}
+
+void PositionControllerParams::validate() const {
+  static constexpr const char* kAxis[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string axis = kAxis[i];
+    check::positive("controller.lambda." + axis, lambda(i));
+    check::positive("controller.k1." + axis, k1(i));
+    check::positive("controller.k2." + axis, k2(i));
+  }
+  check::positive("controller.lambda_omega", lambda_omega);
+  check::positive("controller.observer_alpha", observer_alpha);
+  check::in_range("controller.max_tilt", max_tilt_rad, 1e-3, 0.5 * kPi - 1e-3);
+  check::positive("controller.min_vertical_accel", min_vertical_accel);
+  check::non_negative("controller.thrust_min", thrust_min_N);
+  check::positive("controller.thrust_max", thrust_max_N);
+  if (!(thrust_max_N > thrust_min_N)) {
+    check::fail("controller.thrust_max", thrust_max_N, "must be > controller.thrust_min");
+  }
+  check::positive("controller.w_limit", w_limit);
+  check::positive("controller.max_body_rate", max_body_rate);
+}
+
+PositionController::PositionController(const VehicleModel& model, const PositionControllerParams& p)
+    : model_(model), p_(p) {
+  model_.validate();
+  p_.validate();
+  if (!(p_.min_vertical_accel < model_.gravity)) {
+    check::fail("controller.min_vertical_accel", p_.min_vertical_accel, "must be < model.gravity");
+  }
+  tan_max_tilt_ = std::tan(p_.max_tilt_rad);
+  reset();
+}
+
+ControllerOutput PositionController::hover_command() const noexcept {
+  ControllerOutput hover;
+  hover.f_nom = model_.gravity;
+  hover.f_th_N = math::clamp(model_.mass_kg * model_.gravity, p_.thrust_min_N, p_.thrust_max_N);
+  hover.u_W = Vec3(0.0, 0.0, model_.gravity);
+  return hover;
+}
+
+void PositionController::reset() noexcept {
+  w_.setZero();
+  out_ = hover_command();
+}
+
+bool PositionController::update(const ControllerInput& in, Scalar dt) noexcept {
+  const TrajectoryPoint& ref = in.reference;
+  if (!(std::isfinite(dt) && dt > 0.0) || !in.x_W.allFinite() || !in.v_W.allFinite() ||
+      !in.euler.allFinite() || !ref.position.allFinite() || !ref.velocity.allFinite() ||
+      !ref.acceleration.allFinite() || !std::isfinite(ref.yaw) ||
+      !std::isfinite(in.f_loss_hat_N) || !std::isfinite(in.e_v_N)) {
+    return false;
+  }
+  const Scalar M = model_.mass_kg;
+  ControllerOutput out;
+
+  // (10) sliding surfaces.
+  const Vec3 e_v = in.v_W - ref.velocity;
+  const Vec3 e_x = in.x_W - ref.position;
+  out.sigma = e_v + p_.lambda.cwiseProduct(e_x);
+
+  // (12) feed-forward; T_z = D_z + L_z + M g so that f_z carries gravity and lift.
+  Vec3 ff = ref.acceleration + math::aero_force_W(in.v_W, model_.aero) / M -
+            p_.lambda.cwiseProduct(e_v);
+  ff.z() += model_.gravity;
+
+  // (11a) super-twisting law with the integrators of this step.
+  Vec3 u;
+  for (int i = 0; i < 3; ++i) u(i) = -p_.k1(i) * math::sig(out.sigma(i)) + w_(i) + ff(i);
+  const Vec3 u_raw = u;
+
+  // Guard: the thrust can only point up in the body frame; u_z <= 0 would make (13c) divide by
+  // zero or flip the vehicle. Keep at least min_vertical_accel upwards.
+  if (u.z() < p_.min_vertical_accel) {
+    u.z() = p_.min_vertical_accel;
+    out.vertical_limited = true;
+  }
+  // Guard: tilt limit. Scale the horizontal demand so that atan(|u_xy| / u_z) <= max_tilt;
+  // altitude keeps priority over horizontal tracking, as in PX4's limitTilt.
+  const Scalar u_xy = std::hypot(u.x(), u.y());
+  const Scalar u_xy_max = tan_max_tilt_ * u.z();
+  if (u_xy > u_xy_max) {
+    const Scalar s = u_xy_max / u_xy;
+    u.x() *= s;
+    u.y() *= s;
+    out.tilt_limited = true;
+  }
+  out.u_W = u;
+
+  // (13b), (13a).
+  out.f_nom = u.norm();
+  Scalar f_th = M * out.f_nom;
+  if (in.compensation) f_th += in.f_loss_hat_N - p_.observer_alpha * math::sig(in.e_v_N);
+  if (f_th > p_.thrust_max_N || f_th < p_.thrust_min_N) out.thrust_limited = true;
+  out.f_th_N = math::clamp(f_th, p_.thrust_min_N, p_.thrust_max_N);
+
+  // (13c), (13d); u_z > 0 and f_nom > 0 by the guards above.
+  const Scalar cpsi = std::cos(ref.yaw), spsi = std::sin(ref.yaw);
+  const Scalar theta_d = std::atan((cpsi * u.x() + spsi * u.y()) / u.z());
+  const Scalar phi_d = std::asin(math::clamp((spsi * u.x() - cpsi * u.y()) / out.f_nom, -1.0, 1.0));
+  out.euler_d = Vec3(phi_d, theta_d, ref.yaw);
+
+  // (14), with the yaw error wrapped so that psi = pi - eps and psi_d = -pi + eps are close.
+  Vec3 att_err = in.euler - out.euler_d;
+  att_err.z() = math::wrap_pi(att_err.z());
+  out.omega_d_B = -p_.lambda_omega * (math::euler_rate_matrix(in.euler) * att_err);
+  for (int i = 0; i < 3; ++i) {
+    out.omega_d_B(i) = math::clamp(out.omega_d_B(i), -p_.max_body_rate, p_.max_body_rate);
+  }
+
+  out.w = w_;
+  if (!std::isfinite(out.f_th_N) || !out.u_W.allFinite() || !out.euler_d.allFinite() ||
+      !out.omega_d_B.allFinite()) {
+    return false;  // never reached for finite input; kept as the last line of defence
+  }
+
+  // (11b) integrators, explicit Euler, with anti-windup: an integrator does not move further in
+  // the direction of an active limit (it would only wind up and overshoot once the limit clears).
+  if (!frozen_) {
+    for (int i = 0; i < 3; ++i) {
+      const Scalar dw = -dt * p_.k2(i) * math::sign(out.sigma(i));
+      bool blocked = false;
+      if (i == 2) {
+        blocked = (dw > 0 && f_th > p_.thrust_max_N) || (dw < 0 && f_th < p_.thrust_min_N) ||
+                  (dw < 0 && out.vertical_limited);
+      } else {
+        blocked = out.tilt_limited && dw * u_raw(i) > 0;
+      }
+      if (!blocked) w_(i) = math::clamp(w_(i) + dw, -p_.w_limit, p_.w_limit);
+    }
+  }
+  out_ = out;
+  return true;
+}
+
+}  // namespace supertwist::control

@@ -1,0 +1,39 @@
+// Thrust normalisation: the autopilot takes a collective thrust in [0, 1], the controller
+// computes newtons. As in the paper (Section IV, after [18, Sec. IV.A]) the scaling factor is
+// found by hovering: the normalised thrust that holds the vehicle is `hover_thrust`, so
+//   T_norm = f_th * hover_thrust / (M g),   clamped to [min_thrust, max_thrust].
+#pragma once
+
+#include "supertwist/control/vehicle_model.hpp"
+#include "supertwist/math/types.hpp"
+
+namespace supertwist::control {
+
+struct ThrustNormalizerParams {
+  /// Normalised thrust that hovers the vehicle, in (0, 1). The default is the assumed
+  /// QAV250-class vehicle of DESIGN.md: 0.80 kg * 9.81 / (4 * 7.0 N) = 0.2803.
+  Scalar hover_thrust = 0.80 * kGravity / 28.0;
+  Scalar min_thrust = 0.02;     ///< Lower limit [0..1]: keeps the motors spinning (idle).
+  Scalar max_thrust = 0.95;     ///< Upper limit [0..1]: leaves headroom for attitude control.
+  void validate() const;
+};
+
+class ThrustNormalizer {
+ public:
+  explicit ThrustNormalizer(const VehicleModel& model = {}, const ThrustNormalizerParams& p = {});
+  /// Newtons -> normalised thrust, clamped. A non-finite input gives min_thrust.
+  [[nodiscard]] Scalar normalize(Scalar f_N) const noexcept;
+  /// Normalised thrust -> newtons (no clamp).
+  [[nodiscard]] Scalar to_newtons(Scalar thrust_norm) const noexcept { return thrust_norm / scale_; }
+  /// Thrust limits in newtons corresponding to [min_thrust, max_thrust].
+  [[nodiscard]] Scalar min_newtons() const noexcept { return to_newtons(p_.min_thrust); }
+  [[nodiscard]] Scalar max_newtons() const noexcept { return to_newtons(p_.max_thrust); }
+  [[nodiscard]] Scalar scale() const noexcept { return scale_; }  ///< [1/N]
+  [[nodiscard]] const ThrustNormalizerParams& params() const noexcept { return p_; }
+
+ private:
+  ThrustNormalizerParams p_;
+  Scalar scale_;
+};
+
+}  // namespace supertwist::control
