@@ -1,0 +1,22 @@
+find_package(CLI11 CONFIG REQUIRED)
+
+add_executable(supertwist_cli
+  supertwist/main.cpp
+  supertwist/observe_demo.cpp)
+set_target_properties(supertwist_cli PROPERTIES OUTPUT_NAME supertwist)
+target_include_directories(supertwist_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(supertwist_cli PRIVATE SUPERTWIST_VERSION="${PROJECT_VERSION}")
+target_link_libraries(supertwist_cli PRIVATE supertwist::core CLI11::CLI11)
+install(TARGETS supertwist_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(SUPERTWIST_BUILD_TESTS)
+  # Every binary also runs as a smoke test.
+  add_test(NAME cli.version COMMAND supertwist_cli --version)
+  set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "supertwist ${PROJECT_VERSION}")
+  add_test(NAME cli.help COMMAND supertwist_cli --help)
+  set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "observe-demo")
+  add_test(NAME cli.observe_demo COMMAND supertwist_cli observe-demo --duration 20)
+  set_tests_properties(cli.observe_demo PROPERTIES PASS_REGULAR_EXPRESSION "converged in [0-9.]+ s")
+  add_test(NAME cli.unknown_subcommand COMMAND supertwist_cli fly-to-the-moon)
+  set_tests_properties(cli.unknown_subcommand PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -14,7 +14,7 @@ add_subdirectory(math)
 add_subdirectory(control)
 # Further areas add themselves here when they exist.
 foreach(area sim fault experiment mavlink)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST SUPERTWIST_SKIP_AREAS)
     add_subdirectory(${area})
   endif()
 endforeach()

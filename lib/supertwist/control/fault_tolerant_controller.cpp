@@ -33,8 +33,9 @@ void FaultTolerantController::reset() noexcept {
 
 bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint& ref,
                                      bool compensation, Scalar dt) noexcept {
+  const math::EulerTrig trig(y.euler);  // shared by (4)/(7) and (14)
   const ObserverInput obs_in{y.v_W, y.euler, y.omega_B, cmd_.f_th_N};
-  if (!observer_.update(obs_in, dt)) return false;
+  if (!observer_.update(obs_in, trig, dt)) return false;
   const ObserverOutput& est = observer_.output();
 
   ControllerInput ctl_in;
@@ -45,7 +46,7 @@ bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint
   ctl_in.f_loss_hat_N = est.f_loss_hat_N;
   ctl_in.e_v_N = est.e_v_N;
   ctl_in.compensation = compensation;
-  if (!controller_.update(ctl_in, dt)) return false;
+  if (!controller_.update(ctl_in, trig, dt)) return false;
   const ControllerOutput& u = controller_.output();
 
   cmd_.f_th_N = u.f_th_N;

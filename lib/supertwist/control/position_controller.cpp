@@ -68,6 +68,11 @@ void PositionController::reset() noexcept {
 }
 
 bool PositionController::update(const ControllerInput& in, Scalar dt) noexcept {
+  return update(in, math::EulerTrig(in.euler), dt);
+}
+
+bool PositionController::update(const ControllerInput& in, const math::EulerTrig& trig,
+                                Scalar dt) noexcept {
   const TrajectoryPoint& ref = in.reference;
   if (!(std::isfinite(dt) && dt > 0.0) || !in.x_W.allFinite() || !in.v_W.allFinite() ||
       !in.euler.allFinite() || !ref.position.allFinite() || !ref.velocity.allFinite() ||
@@ -101,7 +106,7 @@ bool PositionController::update(const ControllerInput& in, Scalar dt) noexcept {
   }
   // Guard: tilt limit. Scale the horizontal demand so that atan(|u_xy| / u_z) <= max_tilt;
   // altitude keeps priority over horizontal tracking, as in PX4's limitTilt.
-  const Scalar u_xy = std::hypot(u.x(), u.y());
+  const Scalar u_xy = std::sqrt(u.x() * u.x() + u.y() * u.y());  // no hypot: hot path, no overflow risk here
   const Scalar u_xy_max = tan_max_tilt_ * u.z();
   if (u_xy > u_xy_max) {
     const Scalar s = u_xy_max / u_xy;
@@ -119,7 +124,12 @@ bool PositionController::update(const ControllerInput& in, Scalar dt) noexcept {
   out.f_th_N = math::clamp(f_th, p_.thrust_min_N, p_.thrust_max_N);
 
   // (13c), (13d); u_z > 0 and f_nom > 0 by the guards above.
-  const Scalar cpsi = std::cos(ref.yaw), spsi = std::sin(ref.yaw);
+  if (ref.yaw != yaw_cache_) {  // psi_d is usually constant: keep its sine and cosine
+    yaw_cache_ = ref.yaw;
+    cos_yaw_ = std::cos(ref.yaw);
+    sin_yaw_ = std::sin(ref.yaw);
+  }
+  const Scalar cpsi = cos_yaw_, spsi = sin_yaw_;
   const Scalar theta_d = std::atan((cpsi * u.x() + spsi * u.y()) / u.z());
   const Scalar phi_d = std::asin(math::clamp((spsi * u.x() - cpsi * u.y()) / out.f_nom, -1.0, 1.0));
   out.euler_d = Vec3(phi_d, theta_d, ref.yaw);
@@ -127,7 +137,7 @@ bool PositionController::update(const ControllerInput& in, Scalar dt) noexcept {
   // (14), with the yaw error wrapped so that psi = pi - eps and psi_d = -pi + eps are close.
   Vec3 att_err = in.euler - out.euler_d;
   att_err.z() = math::wrap_pi(att_err.z());
-  out.omega_d_B = -p_.lambda_omega * (math::euler_rate_matrix(in.euler) * att_err);
+  out.omega_d_B = -p_.lambda_omega * (math::euler_rate_matrix(trig) * att_err);
   for (int i = 0; i < 3; ++i) {
     out.omega_d_B(i) = math::clamp(out.omega_d_B(i), -p_.max_body_rate, p_.max_body_rate);
   }

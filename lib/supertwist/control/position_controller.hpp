@@ -29,6 +29,7 @@
 
 #include "supertwist/control/trajectory.hpp"
 #include "supertwist/control/vehicle_model.hpp"
+#include "supertwist/math/rotation.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::control {
@@ -92,6 +93,9 @@ class PositionController {
   void reset() noexcept;
   /// One step of (10)-(14); dt [s] > 0. Returns false and keeps the last command on bad input.
   bool update(const ControllerInput& in, Scalar dt) noexcept;
+  /// The same, with the sines and cosines of in.euler already computed; `trig` must be
+  /// EulerTrig(in.euler).
+  bool update(const ControllerInput& in, const math::EulerTrig& trig, Scalar dt) noexcept;
   /// Stops the integrators from changing (e.g. while the pilot has control); commands still update.
   void set_integrators_frozen(bool frozen) noexcept { frozen_ = frozen; }
 
@@ -109,6 +113,7 @@ class PositionController {
   Vec3 w_ = Vec3::Zero();
   bool frozen_ = false;
   Scalar tan_max_tilt_ = 1.0;
+  Scalar yaw_cache_ = 0.0, cos_yaw_ = 1.0, sin_yaw_ = 0.0;  // sin/cos of the last psi_d
 };
 
 }  // namespace supertwist::control

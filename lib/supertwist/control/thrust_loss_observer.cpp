@@ -37,8 +37,8 @@ void ThrustLossObserver::reset() noexcept {
 }
 
 Scalar ThrustLossObserver::known_acceleration_z(const VehicleModel& p, const ObserverInput& in,
-                                                Scalar* v_z_B) noexcept {
-  const Mat3 R_WB = math::rotation_from_euler(in.euler);
+                                                const math::EulerTrig& trig, Scalar* v_z_B) noexcept {
+  const Mat3 R_WB = math::rotation_from_euler(trig);
   const Vec3 v_B = R_WB.transpose() * in.v_W;
   const Vec3 aero_B = math::aero_force_B(R_WB, in.v_W, p.aero);  // D^B + L^B
   if (v_z_B != nullptr) *v_z_B = v_B.z();
@@ -48,13 +48,18 @@ Scalar ThrustLossObserver::known_acceleration_z(const VehicleModel& p, const Obs
 }
 
 bool ThrustLossObserver::update(const ObserverInput& in, Scalar dt) noexcept {
+  return update(in, math::EulerTrig(in.euler), dt);
+}
+
+bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& trig,
+                                Scalar dt) noexcept {
   if (!(std::isfinite(dt) && dt > 0.0) || !in.v_W.allFinite() || !in.euler.allFinite() ||
       !in.omega_B.allFinite() || !std::isfinite(in.f_th_N)) {
     return false;
   }
   const Scalar M = model_.mass_kg;
   Scalar v_z_B = 0.0;
-  const Scalar a_known = known_acceleration_z(model_, in, &v_z_B);
+  const Scalar a_known = known_acceleration_z(model_, in, trig, &v_z_B);
 
   Scalar v_hat = v_hat_;
   Scalar v1 = v1_;

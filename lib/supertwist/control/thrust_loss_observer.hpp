@@ -24,6 +24,7 @@
 #pragma once
 
 #include "supertwist/control/vehicle_model.hpp"
+#include "supertwist/math/rotation.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::control {
@@ -72,6 +73,9 @@ class ThrustLossObserver {
   /// One explicit-Euler step of (7)-(8), in the order documented above. dt [s] > 0.
   /// Returns false (and changes nothing) on non-finite input or a bad dt.
   bool update(const ObserverInput& in, Scalar dt) noexcept;
+  /// The same, with the sines and cosines of in.euler already computed (shared with the
+  /// controller inside one step); `trig` must be EulerTrig(in.euler).
+  bool update(const ObserverInput& in, const math::EulerTrig& trig, Scalar dt) noexcept;
 
   [[nodiscard]] const ObserverOutput& output() const noexcept { return out_; }
   [[nodiscard]] const ObserverParams& params() const noexcept { return params_; }
@@ -81,6 +85,7 @@ class ThrustLossObserver {
   /// The body-z "known" acceleration of (4)/(7) without the thrust terms [m/s^2]:
   /// q v_x^B - p v_y^B - (D_z^B + L_z^B)/M - cos(theta) cos(phi) g.
   [[nodiscard]] static Scalar known_acceleration_z(const VehicleModel& m, const ObserverInput& in,
+                                                   const math::EulerTrig& trig,
                                                    Scalar* v_z_B = nullptr) noexcept;
 
  private:

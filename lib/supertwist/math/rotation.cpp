@@ -4,10 +4,20 @@
 
 namespace supertwist::math {
 
-Mat3 rotation_from_euler(const Vec3& euler) noexcept {
-  const Scalar cf = std::cos(euler.x()), sf = std::sin(euler.x());
-  const Scalar ct = std::cos(euler.y()), st = std::sin(euler.y());
-  const Scalar cp = std::cos(euler.z()), sp = std::sin(euler.z());
+EulerTrig::EulerTrig(const Vec3& euler) noexcept
+    : cf(std::cos(euler.x())),
+      sf(std::sin(euler.x())),
+      ct(std::cos(euler.y())),
+      st(std::sin(euler.y())),
+      cp(std::cos(euler.z())),
+      sp(std::sin(euler.z())) {}
+
+Mat3 rotation_from_euler(const Vec3& euler) noexcept { return rotation_from_euler(EulerTrig(euler)); }
+
+Mat3 euler_rate_matrix(const Vec3& euler) noexcept { return euler_rate_matrix(EulerTrig(euler)); }
+
+Mat3 rotation_from_euler(const EulerTrig& t) noexcept {
+  const Scalar cf = t.cf, sf = t.sf, ct = t.ct, st = t.st, cp = t.cp, sp = t.sp;
   Mat3 R;
   R << cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,  //
       sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,   //
@@ -15,9 +25,8 @@ Mat3 rotation_from_euler(const Vec3& euler) noexcept {
   return R;
 }
 
-Mat3 euler_rate_matrix(const Vec3& euler) noexcept {
-  const Scalar cf = std::cos(euler.x()), sf = std::sin(euler.x());
-  const Scalar ct = std::cos(euler.y()), st = std::sin(euler.y());
+Mat3 euler_rate_matrix(const EulerTrig& t) noexcept {
+  const Scalar cf = t.cf, sf = t.sf, ct = t.ct, st = t.st;
   Mat3 Rq;
   Rq << 1.0, 0.0, -st,  //
       0.0, cf, ct * sf,  //

@@ -10,6 +10,19 @@
 
 namespace supertwist::math {
 
+/// Sines and cosines of Phi = [phi, theta, psi], computed once and shared by R(Phi) and
+/// R_q(Phi) inside a control step (trigonometry is most of a step's cost).
+struct EulerTrig {
+  Scalar cf, sf, ct, st, cp, sp;
+  explicit EulerTrig(const Vec3& euler) noexcept;
+};
+
+/// R(Phi) of (2a) from precomputed sines and cosines.
+Mat3 rotation_from_euler(const EulerTrig& t) noexcept;
+
+/// R_q(Phi) of (2b) from precomputed sines and cosines.
+Mat3 euler_rate_matrix(const EulerTrig& t) noexcept;
+
 /// R(Phi) of (2a): body-to-inertial rotation from Euler angles [rad].
 Mat3 rotation_from_euler(const Vec3& euler) noexcept;
 
