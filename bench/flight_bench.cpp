@@ -1,0 +1,53 @@
+// BM_Flight60s: the paper's 60 s flight in the simulator -- circle x_d = [cos 0.5t, sin 0.5t, 1.5],
+// abrupt additive fault 1.0 m/s^2 from 15 to 45 s, compensation on until 30 s; 1 kHz physics (RK4)
+// and inner rate loop, 200 Hz observer + controller, 120 Hz mocap with the default noise and
+// latency, the 200 Hz log (12000 rows) kept in memory. Target: <= 20 ms median (>= 3000x real time).
+#include <benchmark/benchmark.h>
+
+#include "supertwist/control/trajectory.hpp"
+#include "supertwist/fault/fault_profile.hpp"
+#include "supertwist/sim/closed_loop.hpp"
+
+namespace {
+
+using namespace supertwist;
+
+sim::ClosedLoopConfig paper_flight() {
+  sim::ClosedLoopConfig c;
+  c.duration_s = 60.0;
+  c.fault.type = fault::FaultType::kAdditive;
+  c.fault.profile = fault::Profile::abrupt(1.0, 15.0, 45.0);
+  c.compensation = fault::CompensationWindow{0.0, 30.0};
+  return c;
+}
+
+void BM_Flight60s(benchmark::State& state) {
+  const control::CircleTrajectory circle;
+  sim::ClosedLoop loop(paper_flight(), circle);
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    sim::FlightLog log = loop.run();
+    rows = log.rows.size();
+    benchmark::DoNotOptimize(log.rows.data());
+  }
+  state.counters["rows"] = static_cast<double>(rows);
+  state.counters["x_realtime"] =
+      benchmark::Counter(60.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Flight60s)->Unit(benchmark::kMillisecond);
+
+// One physics tick of the simulator alone (plant RK4 + inner loop + sensors).
+void BM_SimulatorTick(benchmark::State& state) {
+  sim::SimulatorParams p;
+  const Scalar hover_f = p.vehicle.mass_kg * p.vehicle.gravity / 4.0;
+  sim::Simulator s(p, sim::make_state({0, 0, 1}, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec4::Constant(hover_f)),
+                   1);
+  s.set_setpoint({p.vehicle.hover_thrust(), Vec3::Zero()});
+  for (auto _ : state) {
+    s.step();
+    benchmark::DoNotOptimize(s.state().data());
+  }
+}
+BENCHMARK(BM_SimulatorTick);
+
+}  // namespace

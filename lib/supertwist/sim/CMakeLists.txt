@@ -1,0 +1,24 @@
+# Simulator (issue 3): plant, PX4-like inner loop, sensors, scheduler and the closed-loop runner.
+# fault/ adds its sources to this library (lib/supertwist/fault/CMakeLists.txt).
+supertwist_add_library(supertwist_sim sim
+  vehicle_params.cpp
+  quadrotor_model.cpp
+  mixer.cpp
+  rate_controller.cpp
+  sensors.cpp
+  scheduler.cpp
+  simulator.cpp
+  closed_loop.cpp
+  PUBLIC_DEPS supertwist::core)
+install(TARGETS supertwist_sim EXPORT supertwistTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+supertwist_add_test(sim_test
+  test/quadrotor_model_test.cpp
+  test/mixer_test.cpp
+  test/rate_controller_test.cpp
+  test/random_test.cpp
+  test/scheduler_test.cpp
+  test/simulator_test.cpp
+  test/closed_loop_test.cpp
+  LIBS supertwist::sim)

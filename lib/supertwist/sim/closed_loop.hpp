@@ -1,0 +1,95 @@
+// The closed loop of DESIGN.md's data flow: the paper's controller (control::FaultTolerantController,
+// observer (7)-(8) + STC (10)-(14), 200 Hz) flies the simulated vehicle (sim::Simulator: plant,
+// PX4-like inner loop, sensors), with the paper's fault injected at the command.
+//
+// Order inside one physics tick n (t_n = n / physics_hz):
+//   1. per-motor fault effectiveness e_i(t_n) -> plant (if any motor fault is configured);
+//   2. sim.sample_sensors()  (mocap at 120 Hz with latency, gyro at the inner-loop rate);
+//   3. at a controller tick: y = held mocap + latest gyro; ref = trajectory(t_n);
+//      ctrl.update(y, ref, compensation(t_n), 1/controller_hz);
+//      f_cmd = f_th - f_loss(t_n)      (fault injection, as in the paper)
+//      T = ctrl.normalizer().normalize(f_cmd);  sim.set_setpoint({T, omega_d});  log a row;
+//   4. sim.advance()  (rate loop, mixer, motors, RK4 to t_n+1); crash check.
+// The observer sees only the measurement and the thrust the controller computed, never f_loss.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include "supertwist/control/fault_tolerant_controller.hpp"
+#include "supertwist/control/trajectory.hpp"
+#include "supertwist/fault/fault_profile.hpp"
+#include "supertwist/sim/flight_log.hpp"
+#include "supertwist/sim/scheduler.hpp"
+#include "supertwist/sim/simulator.hpp"
+
+namespace supertwist::sim {
+
+/// Initial plant state. NaN means "default": position = trajectory(0), motors at hover thrust.
+struct InitialState {
+  Vec3 position = Vec3::Constant(std::numeric_limits<Scalar>::quiet_NaN());  ///< [m]
+  Vec3 velocity = Vec3::Zero();  ///< [m/s]
+  Vec3 euler = Vec3::Zero();     ///< Phi [rad]
+  Vec3 omega_B = Vec3::Zero();   ///< [rad/s]
+  Scalar motor_thrust_N = std::numeric_limits<Scalar>::quiet_NaN();  ///< Each motor [N]; NaN: M g / 4.
+};
+
+struct ClosedLoopConfig {
+  SimulatorParams sim;                             ///< Plant, rate loop, sensors, rates.
+  control::FaultTolerantControllerParams controller;  ///< The paper's observer + controller.
+  fault::ThrustFault fault;                        ///< Uniform command fault (paper). Default none.
+  fault::CompensationWindow compensation;          ///< Paper: on from 0 s until 30 s.
+  fault::MotorFaults motor_faults;                 ///< Per-motor loss (beyond the paper). Default none.
+  InitialState initial;
+  Scalar duration_s = 60.0;                        ///< [s], > 0.
+  std::uint64_t seed = 1;                          ///< Seed of the run's one generator.
+  int log_decimation = 1;                          ///< Log every n-th controller step, >= 1.
+  void validate() const;                           ///< Throws std::invalid_argument.
+};
+
+class ClosedLoop {
+ public:
+  /// The trajectory must outlive the ClosedLoop. Throws std::invalid_argument on a bad config.
+  ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& trajectory);
+
+  /// Back to t = 0: plant at the initial state, controller reset, generator reseeded, log cleared
+  /// and reserved for the whole run.
+  void reset();
+  /// One physics tick (see the order above). Returns false once the run is over (duration reached
+  /// or crashed) and then does nothing. Allocation-free.
+  bool step() noexcept;
+  /// reset(), then step() until the end; returns the log (moved out).
+  FlightLog run();
+
+  [[nodiscard]] const FlightLog& log() const noexcept { return log_; }
+  [[nodiscard]] const Simulator& simulator() const noexcept { return sim_; }
+  [[nodiscard]] const control::FaultTolerantController& controller() const noexcept { return ctrl_; }
+  [[nodiscard]] const ClosedLoopConfig& config() const noexcept { return cfg_; }
+  [[nodiscard]] bool finished() const noexcept { return finished_; }
+  [[nodiscard]] std::int64_t total_ticks() const noexcept { return total_ticks_; }
+  /// The plant state the run starts from (InitialState resolved).
+  [[nodiscard]] const State& initial_state() const noexcept { return x0_; }
+  /// True loss [N] applied at the last controller step (uniform fault + per-motor deficit).
+  [[nodiscard]] Scalar last_f_loss() const noexcept { return last_f_loss_; }
+
+ private:
+  void log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
+               bool fault_active, bool comp_active) noexcept;
+  bool check_crash() noexcept;
+
+  ClosedLoopConfig cfg_;
+  const control::Trajectory* traj_;
+  State x0_;
+  Simulator sim_;
+  control::FaultTolerantController ctrl_;
+  RateDivider ctrl_div_;
+  Scalar ctrl_dt_;
+  std::int64_t total_ticks_;
+  std::int64_t ctrl_steps_ = 0;
+  bool motor_faults_ = false;
+  bool finished_ = false;
+  Scalar last_f_loss_ = 0.0;
+  FlightLog log_;
+};
+
+}  // namespace supertwist::sim

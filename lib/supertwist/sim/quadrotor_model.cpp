@@ -1,0 +1,64 @@
+#include "supertwist/sim/quadrotor_model.hpp"
+
+#include <cmath>
+
+#include "supertwist/math/rotation.hpp"
+
+namespace supertwist::sim {
+
+State make_state(const Vec3& x_W, const Vec3& v_W, const Vec3& euler, const Vec3& omega_B,
+                 const Vec4& motor_thrust_N) noexcept {
+  State x;
+  x.segment<3>(kPos) = x_W;
+  x.segment<3>(kVel) = v_W;
+  const Quat q = math::quaternion_from_euler(euler);
+  x.segment<4>(kQuat) << q.w(), q.x(), q.y(), q.z();
+  x.segment<3>(kOmega) = omega_B;
+  x.segment<4>(kMotor) = motor_thrust_N;
+  return x;
+}
+
+QuadrotorModel::QuadrotorModel(const VehicleParams& p) : p_(p) {
+  p_.validate();
+  J_ = p_.inertia_kgm2;
+  J_inv_ = J_.inverse();
+  a_ = p_.arm_length_m / std::sqrt(2.0);
+  inv_mass_ = 1.0 / p_.mass_kg;
+  inv_tau_ = 1.0 / p_.motor_time_constant_s;
+}
+
+void QuadrotorModel::derivative(const State& x, const PlantInput& u, State& xdot) const noexcept {
+  const Scalar qw = x(kQuat), qx = x(kQuat + 1), qy = x(kQuat + 2), qz = x(kQuat + 3);
+  const Vec3 v = x.segment<3>(kVel);
+  const Vec3 w = x.segment<3>(kOmega);
+  const Vec4 F = x.segment<4>(kMotor);
+
+  Vec3 torque_B;
+  Scalar thrust_N;
+  wrench(u.motor_effectiveness.cwiseProduct(F), torque_B, thrust_N);
+
+  // Third column of R(q/|q|) = body z axis in the inertial frame, without forming R.
+  const Scalar inv_n2 = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
+  const Vec3 z_B_W(2.0 * (qx * qz + qw * qy) * inv_n2, 2.0 * (qy * qz - qw * qx) * inv_n2,
+                   (qw * qw - qx * qx - qy * qy + qz * qz) * inv_n2);
+
+  // (1b): lift and drag in the inertial frame, both subtracted.
+  const Scalar speed2 = v.squaredNorm();
+  const Scalar speed = std::sqrt(speed2);
+  Vec3 accel = (thrust_N * inv_mass_) * z_B_W - (p_.aero.c_drag * speed * inv_mass_) * v;
+  accel.z() -= p_.aero.c_lift * speed2 * inv_mass_ + p_.gravity;
+
+  xdot.segment<3>(kPos) = v;                                  // (1a)
+  xdot.segment<3>(kVel) = accel;                              // (1b)
+  const Scalar p = w.x(), q = w.y(), r = w.z();               // (1c), quaternion form
+  xdot(kQuat) = -0.5 * (qx * p + qy * q + qz * r);
+  xdot(kQuat + 1) = 0.5 * (qw * p + qy * r - qz * q);
+  xdot(kQuat + 2) = 0.5 * (qw * q + qz * p - qx * r);
+  xdot(kQuat + 3) = 0.5 * (qw * r + qx * q - qy * p);
+  xdot.segment<3>(kOmega) = J_inv_ * (torque_B - w.cross(J_ * w));  // (1d), gyroscopic term
+  xdot.segment<4>(kMotor) = (u.motor_thrust_cmd_N - F) * inv_tau_;
+}
+
+void QuadrotorModel::normalize(State& x) noexcept { x.segment<4>(kQuat).normalize(); }
+
+}  // namespace supertwist::sim

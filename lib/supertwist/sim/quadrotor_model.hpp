@@ -1,0 +1,82 @@
+// Rigid-body quadrotor of the paper, eq. (1a)-(1d), with four first-order motors: the physics only,
+// xdot = f(x, u), kept apart from the integrator (rk4.hpp), agilib style.
+//
+//   (1a)  dx/dt     = v
+//   (1b)  dv/dt     = (R [0, 0, sum_i e_i F_i]^T - L - D - M g) / M,  L = C_L [0, 0, |v|^2]^T,
+//                     D = C_D |v| v, g = [0, 0, g]^T (inertial frame, z up)
+//   (1c)  attitude as a unit quaternion q_WB (body FLU -> inertial): dq/dt = 1/2 q ⊗ [0, omega_B];
+//         Euler angles per (2a) are derived from it (math::euler_from_quaternion), never integrated,
+//         so the representation has no singularity.
+//   (1d)  domega_B/dt = J^-1 (tau_B - omega_B x J omega_B)
+//   motor dF_i/dt   = (F_cmd,i - F_i) / tau_m                      (first-order thrust lag)
+// e_i in [0, 1] is the effectiveness of motor i (per-motor fault: motor i delivers e_i F_i).
+//
+// X frame, PX4 "quad X" numbering, in body FLU with a = arm / sqrt(2):
+//   motor 1 front-right (+a, -a), CCW;  motor 2 rear-left (-a, +a), CCW;
+//   motor 3 front-left (+a, +a), CW;    motor 4 rear-right (-a, -a), CW.
+// tau_x = sum y_i e_i F_i, tau_y = -sum x_i e_i F_i, tau_z = sum s_i c e_i F_i with s_i = -1 for the
+// CCW rotors (their reaction torque turns the body clockwise seen from above) and +1 for CW.
+#pragma once
+
+#include "supertwist/math/types.hpp"
+#include "supertwist/sim/vehicle_params.hpp"
+
+namespace supertwist::sim {
+
+/// Named indices into the state vector (segments of length 3, 4, 3, 4).
+enum StateIndex : int {
+  kPos = 0,     ///< x_W [m], 3
+  kVel = 3,     ///< v_W [m/s], 3
+  kQuat = 6,    ///< q_WB as (w, x, y, z), 4
+  kOmega = 10,  ///< omega_B = [p, q, r] [rad/s], 3
+  kMotor = 13,  ///< F_1..F_4 motor thrust states [N], 4
+  kStateSize = 17,
+};
+
+using State = Vector<kStateSize>;
+
+/// Inputs held over one physics step.
+struct PlantInput {
+  Vec4 motor_thrust_cmd_N = Vec4::Zero();   ///< F_cmd,i [N], in [0, F_max].
+  Vec4 motor_effectiveness = Vec4::Ones();  ///< e_i = 1 - Δk_i in [0, 1].
+};
+
+/// Builds a state from its parts (the quaternion from Euler angles per (2a)).
+State make_state(const Vec3& x_W, const Vec3& v_W, const Vec3& euler, const Vec3& omega_B,
+                 const Vec4& motor_thrust_N) noexcept;
+
+class QuadrotorModel {
+ public:
+  explicit QuadrotorModel(const VehicleParams& p = {});
+
+  /// xdot = f(x, u) of (1a)-(1d) and the motor lag. Accepts a non-unit quaternion (RK4 stages):
+  /// the rotation used is that of q/|q|. Allocation-free.
+  void derivative(const State& x, const PlantInput& u, State& xdot) const noexcept;
+
+  /// Renormalises the quaternion (called after each integration step).
+  static void normalize(State& x) noexcept;
+
+  /// Body-frame torque [N m] and total thrust [N] of the delivered motor thrusts e_i F_i.
+  void wrench(const Vec4& F, Vec3& torque_B, Scalar& thrust_N) const noexcept {
+    thrust_N = F.sum();
+    torque_B.x() = a_ * (-F(0) + F(1) + F(2) - F(3));
+    torque_B.y() = -a_ * (F(0) - F(1) + F(2) - F(3));
+    torque_B.z() = p_.yaw_moment_coefficient_m * (-F(0) - F(1) + F(2) + F(3));
+  }
+
+  [[nodiscard]] const VehicleParams& params() const noexcept { return p_; }
+  /// Motor position x_i, y_i [m] and yaw sign s_i (see the table above), i in 0..3.
+  [[nodiscard]] static Vec4 motor_x_sign() noexcept { return {1.0, -1.0, 1.0, -1.0}; }
+  [[nodiscard]] static Vec4 motor_y_sign() noexcept { return {-1.0, 1.0, 1.0, -1.0}; }
+  [[nodiscard]] static Vec4 motor_yaw_sign() noexcept { return {-1.0, -1.0, 1.0, 1.0}; }
+
+ private:
+  VehicleParams p_;
+  Mat3 J_;
+  Mat3 J_inv_;
+  Scalar a_;         // arm / sqrt(2) [m]
+  Scalar inv_mass_;  // 1/M
+  Scalar inv_tau_;   // 1/tau_m
+};
+
+}  // namespace supertwist::sim

@@ -1,0 +1,42 @@
+// Multi-rate scheduling on integer physics ticks, without drift. A task of rate r [Hz] on a base
+// (physics) rate R [Hz] fires at tick n when floor(n r / R) increments, and always at n = 0:
+// over N ticks it fires exactly 1 + floor((N - 1) r / R) times -- e.g. 7200 mocap samples (120 Hz)
+// and 12000 controller steps (200 Hz) in 60 s at 1 kHz. Integer arithmetic only.
+#pragma once
+
+#include <cstdint>
+
+#include "supertwist/math/types.hpp"
+
+namespace supertwist::sim {
+
+/// Rates of the simulation loop [Hz], integers so that the schedule is exact.
+struct Rates {
+  int physics_hz = 1000;    ///< RK4 step rate, > 0 (e.g. 2000 or 4000 for a smaller step).
+  int inner_loop_hz = 1000; ///< Gyro + rate controller + mixer, in (0, physics_hz].
+  int controller_hz = 200;  ///< Observer + position controller (paper: 200 Hz), in (0, physics_hz].
+  int mocap_hz = 120;       ///< Motion capture (paper: 120 Hz), in (0, physics_hz].
+
+  [[nodiscard]] Scalar physics_dt() const noexcept { return 1.0 / physics_hz; }
+  void validate() const;  ///< Throws std::invalid_argument naming the bad field.
+};
+
+class RateDivider {
+ public:
+  RateDivider(int rate_hz = 1, int base_hz = 1) noexcept : rate_(rate_hz), base_(base_hz) {}
+  /// True when the task runs at tick n >= 0.
+  [[nodiscard]] bool fires(std::int64_t n) const noexcept {
+    return n == 0 || (n * rate_) / base_ != ((n - 1) * rate_) / base_;
+  }
+  /// Number of firings in ticks [0, n_ticks).
+  [[nodiscard]] std::int64_t count(std::int64_t n_ticks) const noexcept {
+    return n_ticks <= 0 ? 0 : 1 + ((n_ticks - 1) * rate_) / base_;
+  }
+  [[nodiscard]] int rate_hz() const noexcept { return static_cast<int>(rate_); }
+
+ private:
+  std::int64_t rate_;
+  std::int64_t base_;
+};
+
+}  // namespace supertwist::sim

@@ -1,0 +1,119 @@
+#include "supertwist/sim/simulator.hpp"
+
+#include <cmath>
+
+#include "supertwist/math/rotation.hpp"
+#include "supertwist/sim/rk4.hpp"
+
+namespace supertwist::sim {
+
+void SimulatorParams::validate() const {
+  vehicle.validate();
+  rate.validate();
+  sensors.validate();
+  rates.validate();
+}
+
+namespace {
+const SimulatorParams& validated(const SimulatorParams& p) {
+  p.validate();
+  return p;
+}
+}  // namespace
+
+Simulator::Simulator(const SimulatorParams& p, const State& x0, std::uint64_t seed)
+    : p_(validated(p)),
+      model_(p_.vehicle),
+      rate_(p_.rate),
+      mixer_(p_.vehicle.thrust_model_factor),
+      mocap_(p_.sensors.mocap, p_.rates.physics_hz, p_.rates.mocap_hz),
+      rng_(seed),
+      inner_div_(p_.rates.inner_loop_hz, p_.rates.physics_hz),
+      mocap_div_(p_.rates.mocap_hz, p_.rates.physics_hz),
+      dt_(p_.rates.physics_dt()) {
+  reset(x0, seed);
+}
+
+void Simulator::reset(const State& x0, std::uint64_t seed) noexcept {
+  x_ = x0;
+  QuadrotorModel::normalize(x_);
+  rng_.seed(seed);
+  rate_.reset();
+  mixer_.mix(0.0, Vec3::Zero());
+  input_ = PlantInput{};
+  input_.motor_thrust_cmd_N = x_.segment<4>(kMotor);  // motors hold their state until commanded
+  sp_ = RateSetpoint{};
+  tick_ = 0;
+  last_inner_tick_ = 0;
+  sensors_sampled_ = false;
+  inner_due_ = false;
+  MocapSample s;
+  s.x_W = position();
+  s.v_W = velocity();
+  s.q_WB = attitude();
+  mocap_.reset(s);
+  gyro_ = omega();
+}
+
+void Simulator::set_setpoint(const RateSetpoint& sp) noexcept {
+  if (std::isfinite(sp.thrust) && sp.omega_B.allFinite()) sp_ = sp;
+}
+
+SensorEvents Simulator::sample_sensors() noexcept {
+  SensorEvents ev;
+  if (mocap_div_.fires(tick_)) {
+    mocap_.sample(tick_, position(), velocity(), attitude(), rng_);
+    ev.mocap_sampled = true;
+  }
+  ev.mocap_delivered = mocap_.deliver(tick_);
+  inner_due_ = inner_div_.fires(tick_);
+  if (inner_due_) {
+    const Scalar s = p_.sensors.gyro.sigma_radps;
+    gyro_ = omega();
+    if (s > 0.0) {
+      for (int i = 0; i < 3; ++i) gyro_(i) += rng_.normal(s);
+    }
+    ev.gyro = true;
+  }
+  sensors_sampled_ = true;
+  return ev;
+}
+
+void Simulator::advance() noexcept {
+  if (!sensors_sampled_) sample_sensors();
+  if (inner_due_) {
+    // dt of the rate loop: the real time since its last run (exact for irregular divisions).
+    // (the nominal period on the first run).
+    const Scalar dt_inner = tick_ == 0 ? 1.0 / p_.rates.inner_loop_hz
+                                       : static_cast<Scalar>(tick_ - last_inner_tick_) * dt_;
+    last_inner_tick_ = tick_;
+    const Vec3& tau = rate_.update(sp_.omega_B, gyro_, dt_inner, &mixer_.output());
+    const MixerOutput& m = mixer_.mix(sp_.thrust, tau);
+    const Scalar f = p_.vehicle.thrust_model_factor, f_max = p_.vehicle.max_thrust_per_motor_N;
+    for (int i = 0; i < 4; ++i) input_.motor_thrust_cmd_N(i) = f_max * thrust_curve(m.throttle(i), f);
+  }
+  rk4_step(model_, x_, input_, dt_);
+  QuadrotorModel::normalize(x_);
+  ++tick_;
+  sensors_sampled_ = false;
+  inner_due_ = false;
+}
+
+Vec3 Simulator::euler() const noexcept { return math::euler_from_quaternion(attitude()); }
+
+Scalar Simulator::cos_tilt() const noexcept {
+  const Scalar qx = x_(kQuat + 1), qy = x_(kQuat + 2);
+  return 1.0 - 2.0 * (qx * qx + qy * qy);
+}
+
+control::Measurement Simulator::measurement() const noexcept {
+  const MocapSample& m = mocap_.latest();
+  control::Measurement y;
+  y.x_W = m.x_W;
+  y.v_W = m.v_W;
+  y.euler = m.euler;
+  y.omega_B = gyro_;
+  return y;
+}
+
+}  // namespace supertwist::sim

@@ -1,0 +1,129 @@
+// The simulated vehicle: plant (quadrotor_model.hpp, integrated by RK4), PX4-like inner loop
+// (rate controller + mixer + thrust curve) and sensors (mocap, gyro), stepped on integer physics
+// ticks. It takes what PX4 takes in offboard body-rate mode -- a normalised collective thrust and
+// body rates -- so the in-process controller (ClosedLoop) and an external one (MAVLink SITL) drive
+// it the same way.
+//
+// One physics tick n (time t_n = n / physics_hz), split in two so that a controller can run between
+// the sensors and the inner loop, as on the vehicle:
+//   sample_sensors():  mocap sample of the true state at t_n (if a mocap tick), delivery of every
+//                      sample older than the latency; gyro sample (if an inner-loop tick).
+//   [caller: read measurement(), set_setpoint(...)]
+//   advance():         rate controller on the latest gyro sample -> mixer -> throttles -> motor
+//                      thrust commands F_max * curve(u_i) (if an inner-loop tick); then one RK4 step
+//                      t_n -> t_n+1 with the inputs held; quaternion renormalised; tick n+1.
+// step() does both with the setpoint held. Nothing allocates after construction.
+#pragma once
+
+#include <cstdint>
+
+#include "supertwist/control/fault_tolerant_controller.hpp"
+#include "supertwist/math/types.hpp"
+#include "supertwist/sim/mixer.hpp"
+#include "supertwist/sim/quadrotor_model.hpp"
+#include "supertwist/sim/random.hpp"
+#include "supertwist/sim/rate_controller.hpp"
+#include "supertwist/sim/scheduler.hpp"
+#include "supertwist/sim/sensors.hpp"
+#include "supertwist/sim/vehicle_params.hpp"
+
+namespace supertwist::sim {
+
+struct SimulatorParams {
+  VehicleParams vehicle;       ///< The true plant.
+  RateControllerParams rate;   ///< PX4-like body-rate loop.
+  SensorParams sensors;        ///< Mocap and gyro.
+  Rates rates;                 ///< Physics, inner loop, controller, mocap [Hz].
+  void validate() const;       ///< Throws std::invalid_argument naming the bad field.
+};
+
+/// What the outer controller sends (PX4 SET_ATTITUDE_TARGET with body rates + thrust).
+struct RateSetpoint {
+  Scalar thrust = 0.0;               ///< Normalised collective thrust [0, 1].
+  Vec3 omega_B = Vec3::Zero();       ///< Body-rate setpoint [rad/s], paper frame (FLU).
+};
+
+/// Which sensors produced data at the current tick.
+struct SensorEvents {
+  bool mocap_sampled = false;
+  bool mocap_delivered = false;
+  bool gyro = false;
+};
+
+class Simulator {
+ public:
+  Simulator(const SimulatorParams& p, const State& x0, std::uint64_t seed);
+
+  /// Back to tick 0 at x0 with a reseeded generator; rate loop and mixer reset, setpoint zero
+  /// thrust. The mocap stream starts with a noiseless sample of x0 already delivered and the gyro
+  /// reads omega(x0), as if both had been running before t = 0.
+  void reset(const State& x0, std::uint64_t seed) noexcept;
+
+  /// Holds a new setpoint for the inner loop (non-finite values are ignored, as PX4 rejects them).
+  void set_setpoint(const RateSetpoint& sp) noexcept;
+  /// Per-motor effectiveness e_i = 1 - Δk_i in [0, 1] (fault), held until changed.
+  void set_motor_effectiveness(const Vec4& e) noexcept { input_.motor_effectiveness = e; }
+
+  SensorEvents sample_sensors() noexcept;  ///< Phase 1 of tick n (see above).
+  void advance() noexcept;                 ///< Phase 2 of tick n; ends at tick n + 1.
+  SensorEvents step() noexcept {           ///< Both phases with the held setpoint.
+    const SensorEvents e = sample_sensors();
+    advance();
+    return e;
+  }
+
+  // --- true state (for the logger and tests only; a controller reads measurement()) ---
+  [[nodiscard]] std::int64_t tick() const noexcept { return tick_; }
+  [[nodiscard]] Scalar time() const noexcept { return static_cast<Scalar>(tick_) * dt_; }
+  [[nodiscard]] Scalar dt() const noexcept { return dt_; }
+  [[nodiscard]] const State& state() const noexcept { return x_; }
+  [[nodiscard]] Vec3 position() const noexcept { return x_.segment<3>(kPos); }
+  [[nodiscard]] Vec3 velocity() const noexcept { return x_.segment<3>(kVel); }
+  [[nodiscard]] Quat attitude() const noexcept {
+    return Quat(x_(kQuat), x_(kQuat + 1), x_(kQuat + 2), x_(kQuat + 3));
+  }
+  [[nodiscard]] Vec3 euler() const noexcept;  ///< Phi of (2a) [rad].
+  [[nodiscard]] Vec3 omega() const noexcept { return x_.segment<3>(kOmega); }
+  [[nodiscard]] Vec4 motor_thrust() const noexcept { return x_.segment<4>(kMotor); }
+  /// Thrust the motors deliver now, e_i F_i [N].
+  [[nodiscard]] Vec4 delivered_thrust() const noexcept {
+    return input_.motor_effectiveness.cwiseProduct(motor_thrust());
+  }
+  /// cos(tilt) = z-component of the body z axis in the inertial frame.
+  [[nodiscard]] Scalar cos_tilt() const noexcept;
+
+  // --- inner loop and sensors ---
+  [[nodiscard]] const RateSetpoint& setpoint() const noexcept { return sp_; }
+  [[nodiscard]] const MixerOutput& mixer_output() const noexcept { return mixer_.output(); }
+  [[nodiscard]] const RateController& rate_controller() const noexcept { return rate_; }
+  [[nodiscard]] const PlantInput& plant_input() const noexcept { return input_; }
+  [[nodiscard]] const MocapSample& mocap() const noexcept { return mocap_.latest(); }
+  [[nodiscard]] const Vec3& gyro() const noexcept { return gyro_; }
+  /// The held mocap sample with the latest gyro as omega_B: what the controller sees.
+  [[nodiscard]] control::Measurement measurement() const noexcept;
+
+  [[nodiscard]] const SimulatorParams& params() const noexcept { return p_; }
+  [[nodiscard]] const QuadrotorModel& model() const noexcept { return model_; }
+  [[nodiscard]] Random& random() noexcept { return rng_; }
+
+ private:
+  SimulatorParams p_;
+  QuadrotorModel model_;
+  RateController rate_;
+  Mixer mixer_;
+  Mocap mocap_;
+  Random rng_;
+  RateDivider inner_div_;
+  RateDivider mocap_div_;
+  Scalar dt_;
+  State x_ = State::Zero();
+  PlantInput input_{};
+  RateSetpoint sp_{};
+  Vec3 gyro_ = Vec3::Zero();
+  std::int64_t tick_ = 0;
+  std::int64_t last_inner_tick_ = 0;
+  bool sensors_sampled_ = false;
+  bool inner_due_ = false;
+};
+
+}  // namespace supertwist::sim

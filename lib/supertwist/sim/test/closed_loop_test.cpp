@@ -1,0 +1,245 @@
+#include "supertwist/sim/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "alloc_counter.hpp"
+
+namespace supertwist::sim {
+namespace {
+
+ClosedLoopConfig paper_config(Scalar duration_s) {
+  ClosedLoopConfig c;  // defaults: paper's controller, default vehicle and sensor noise
+  c.duration_s = duration_s;
+  return c;
+}
+
+ClosedLoopConfig paper_abrupt_additive() {
+  ClosedLoopConfig c = paper_config(60.0);
+  c.fault.type = fault::FaultType::kAdditive;
+  c.fault.profile = fault::Profile::abrupt(1.0, 15.0, 45.0);
+  return c;
+}
+
+struct ErrorStats {
+  Scalar max_e = 0.0, max_exy = 0.0, max_ez = 0.0, rms_e = 0.0;
+};
+
+ErrorStats errors_after(const FlightLog& log, Scalar t0) {
+  ErrorStats s;
+  int n = 0;
+  for (const LogRow& r : log.rows) {
+    if (r.t < t0) continue;
+    const Scalar e = std::sqrt(r.ex * r.ex + r.ey * r.ey + r.ez * r.ez);
+    s.max_e = std::max(s.max_e, e);
+    s.max_exy = std::max(s.max_exy, std::hypot(r.ex, r.ey));
+    s.max_ez = std::max(s.max_ez, std::abs(r.ez));
+    s.rms_e += e * e;
+    ++n;
+  }
+  s.rms_e = std::sqrt(s.rms_e / std::max(n, 1));
+  return s;
+}
+
+// Finding (issue 3): with the paper's lambda_omega = 1.0, (14) makes the attitude follow Phi_d with
+// a 1 s time constant, slower than the position loop (lambda = 4 1/s plus the super-twisting term,
+// whose sig() has infinite gain at 0). In this simulator that leaves a horizontal limit cycle of
+// about 10-16 cm amplitude, with or without sensor noise (noise only starts it in hover); the
+// altitude channel is unaffected (|e_z| < 6 mm). lambda_omega = 4 removes it (|e| < 1.2 cm), which
+// shows it is the attitude gain and not the plant, the inner loop or the sensors.
+// These tests pin the finding; the paper's gains are not changed.
+
+ErrorStats fly(const control::Trajectory& traj, Scalar lambda_omega, bool noise, Scalar duration_s,
+               const Vec3* start = nullptr) {
+  ClosedLoopConfig c = paper_config(duration_s);
+  c.controller.controller.lambda_omega = lambda_omega;
+  if (!noise) c.sim.sensors = SensorParams::noiseless();
+  if (start != nullptr) c.initial.position = *start;
+  ClosedLoop loop(c, traj);
+  const FlightLog log = loop.run();
+  EXPECT_FALSE(log.crashed) << log.crash_reason << " at " << log.crash_time_s;
+  return errors_after(log, 5.0);
+}
+
+void print(const char* name, const ErrorStats& s) {
+  std::printf("%s: max|e| %.4f m, max|e_xy| %.4f, max|e_z| %.4f, rms|e| %.4f (t >= 5 s)\n", name, s.max_e,
+              s.max_exy, s.max_ez, s.rms_e);
+}
+
+TEST(ClosedLoop, HoverWithPaperGainsKeepsAltitudeErrorBelow5cmAfter5s) {
+  const control::HoverTrajectory hover({0.0, 0.0, 1.5});
+  const Vec3 start(0.0, 0.0, 1.4);  // 10 cm low
+  const ErrorStats s = fly(hover, 1.0, true, 30.0, &start);
+  print("hover, paper gains, noise", s);
+  EXPECT_LT(s.max_ez, 0.05);
+  // the horizontal limit cycle of the finding above, started by the sensor noise
+  EXPECT_GT(s.max_exy, 0.05);
+  EXPECT_LT(s.max_exy, 0.25);
+}
+
+TEST(ClosedLoop, PaperCircleWithPaperGainsKeepsAltitudeErrorBelow5cmAfter5s) {
+  const control::CircleTrajectory circle;  // x_d = [cos 0.5t, sin 0.5t, 1.5]
+  const ErrorStats s = fly(circle, 1.0, true, 60.0);
+  print("circle, paper gains, noise", s);
+  EXPECT_LT(s.max_ez, 0.05);
+  EXPECT_GT(s.max_exy, 0.05);  // finding above; also without noise:
+  EXPECT_LT(s.max_exy, 0.25);
+  const ErrorStats q = fly(circle, 1.0, false, 60.0);
+  print("circle, paper gains, no noise", q);
+  EXPECT_GT(q.max_exy, 0.05);
+  EXPECT_LT(q.max_exy, 0.25);
+}
+
+TEST(ClosedLoop, FasterAttitudeGainKeepsErrorBelow5cmAfter5s) {
+  // Diagnostic only (lambda_omega = 4 instead of the paper's 1.0): the simulator itself tracks.
+  const control::HoverTrajectory hover({0.0, 0.0, 1.5});
+  const control::CircleTrajectory circle;
+  const Vec3 start(0.0, 0.0, 1.4);
+  const ErrorStats h = fly(hover, 4.0, true, 30.0, &start);
+  const ErrorStats c = fly(circle, 4.0, true, 60.0);
+  print("hover, lambda_omega 4, noise", h);
+  print("circle, lambda_omega 4, noise", c);
+  EXPECT_LT(h.max_e, 0.05);
+  EXPECT_LT(c.max_e, 0.05);
+}
+
+TEST(ClosedLoop, LogHasOneRowPerControllerStepWithTheDesignColumns) {
+  const control::CircleTrajectory circle;
+  ClosedLoop loop(paper_abrupt_additive(), circle);
+  const FlightLog log = loop.run();
+  ASSERT_FALSE(log.crashed);
+  ASSERT_EQ(log.rows.size(), 12000u);  // 60 s at 200 Hz
+  EXPECT_DOUBLE_EQ(log.rows[1].t, 0.005);
+  EXPECT_NEAR(log.rows.back().t, 59.995, 1e-9);
+  ASSERT_EQ(LogRow::column_names().size(), 33u);
+  EXPECT_EQ(LogRow::column_names().front(), "t");
+  EXPECT_EQ(LogRow::column_names()[3], "z");
+  EXPECT_EQ(LogRow::column_names()[21], "f_loss");
+  EXPECT_EQ(LogRow::column_names().back(), "comp_active");
+  const LogRow& r = log.rows[4000];  // t = 20 s: fault on, compensation on
+  EXPECT_EQ(r.value(3), r.z);
+  EXPECT_EQ(r.value(21), r.f_loss);
+  EXPECT_EQ(r.value(32), r.comp_active);
+  EXPECT_DOUBLE_EQ(r.t, 20.0);
+  EXPECT_DOUBLE_EQ(r.f_loss, 0.8);  // M * 1.0 m/s^2
+  EXPECT_EQ(r.fault_active, 1.0);
+  EXPECT_EQ(r.comp_active, 1.0);
+  EXPECT_NEAR(r.ex, r.x - r.xd, 1e-15);
+  // throttle = normalize(f_th - f_loss) with the controller's normaliser
+  EXPECT_NEAR(r.throttle, (r.f_th - r.f_loss) * 0.80 * kGravity / 28.0 / (0.80 * kGravity), 1e-12);
+  const LogRow& late = log.rows[8000];  // 40 s: fault on, compensation off
+  EXPECT_EQ(late.fault_active, 1.0);
+  EXPECT_EQ(late.comp_active, 0.0);
+  EXPECT_EQ(log.rows[10000].fault_active, 0.0);  // 50 s
+  EXPECT_EQ(log.rows[10000].f_loss, 0.0);
+  // the observer estimates the loss: mean f_loss_hat over 20-30 s near 0.8 N
+  Scalar mean_hat = 0.0;
+  for (int k = 4000; k < 6000; ++k) mean_hat += log.rows[k].f_loss_hat;
+  mean_hat /= 2000.0;
+  std::printf("mean f_loss_hat over 20-30 s: %.3f N (true 0.8 N)\n", mean_hat);
+  EXPECT_NEAR(mean_hat, 0.8, 0.2);
+}
+
+TEST(ClosedLoop, NoNonFiniteValueEverAppearsInTheLog) {
+  const control::CircleTrajectory circle;
+  for (fault::FaultType type : {fault::FaultType::kAdditive, fault::FaultType::kEffectiveness}) {
+    ClosedLoopConfig c = paper_abrupt_additive();
+    c.fault.type = type;
+    if (type == fault::FaultType::kEffectiveness) c.fault.profile.magnitude = 0.10;
+    ClosedLoop loop(c, circle);
+    const FlightLog log = loop.run();
+    ASSERT_FALSE(log.crashed);
+    for (const LogRow& r : log.rows) {
+      for (std::size_t i = 0; i < LogRow::kColumnCount; ++i) {
+        ASSERT_TRUE(std::isfinite(r.value(i))) << LogRow::column_names()[i] << " at t = " << r.t;
+      }
+    }
+  }
+}
+
+TEST(ClosedLoop, SameSeedGivesByteIdenticalHistoriesAndAnotherSeedDiffers) {
+  const control::CircleTrajectory circle;
+  ClosedLoopConfig c = paper_abrupt_additive();
+  c.duration_s = 20.0;
+  const FlightLog a = ClosedLoop(c, circle).run();
+  const FlightLog b = ClosedLoop(c, circle).run();
+  ClosedLoop reused(c, circle);
+  reused.run();
+  const FlightLog b2 = reused.run();  // a reset() really restarts the run
+  c.seed = 2;
+  const FlightLog d = ClosedLoop(c, circle).run();
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  ASSERT_EQ(a.rows.size(), b2.rows.size());
+  ASSERT_EQ(a.rows.size(), d.rows.size());
+  const std::size_t bytes = a.rows.size() * sizeof(LogRow);
+  EXPECT_EQ(std::memcmp(a.rows.data(), b.rows.data(), bytes), 0);
+  EXPECT_EQ(std::memcmp(a.rows.data(), b2.rows.data(), bytes), 0);
+  EXPECT_NE(std::memcmp(a.rows.data(), d.rows.data(), bytes), 0);
+}
+
+TEST(ClosedLoop, FullTickAllocatesNothing) {
+  const control::CircleTrajectory circle;
+  ClosedLoopConfig c = paper_abrupt_additive();
+  c.motor_faults.dk[0] = fault::Profile::abrupt(0.1, 0.5, 2.0);
+  ClosedLoop loop(c, circle);
+  loop.step();
+  const supertwist::test::AllocationCounter counter;
+  for (int k = 0; k < 3000; ++k) loop.step();  // 3 s: controller, mocap, faults and logging
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(loop.log().rows.size(), 601u);
+}
+
+TEST(ClosedLoop, CrashIsDetectedAndStopsTheLog) {
+  const control::HoverTrajectory hover({0.0, 0.0, 1.5});
+  ClosedLoopConfig c = paper_config(20.0);
+  c.fault.type = fault::FaultType::kAdditive;
+  c.fault.profile = fault::Profile::abrupt(30.0, 1.0, 20.0);  // loses more than the vehicle can lift
+  ClosedLoop loop(c, hover);
+  const FlightLog log = loop.run();
+  ASSERT_TRUE(log.crashed);
+  EXPECT_STREQ(log.crash_reason, "below ground");
+  // at min thrust (0.02 of 28 N) the vehicle falls 2 m, faster than g because the paper's lift term
+  // C_L |v|^2 is subtracted: 0.66 s at most after the fault at 1 s
+  EXPECT_GT(log.crash_time_s, 1.2);
+  EXPECT_LT(log.crash_time_s, 1.8);
+  EXPECT_LE(log.rows.back().t, log.crash_time_s);
+  EXPECT_LT(log.rows.size(), 600u);
+}
+
+TEST(ClosedLoop, PerMotorFaultLogsTheBodyZForceDeficit) {
+  const control::HoverTrajectory hover({0.0, 0.0, 1.5});
+  ClosedLoopConfig c = paper_config(10.0);
+  c.motor_faults.dk[0] = fault::Profile::abrupt(0.2, 3.0, 10.0);
+  ClosedLoop loop(c, hover);
+  while (loop.step()) {
+    if (loop.simulator().time() > 6.0) break;
+  }
+  ASSERT_FALSE(loop.log().crashed);
+  const LogRow& r = loop.log().rows.back();
+  EXPECT_EQ(r.fault_active, 1.0);
+  // deficit = 0.2 F_1 with F_1 near a quarter of the weight (motor 1 works harder to hold attitude)
+  EXPECT_GT(r.f_loss, 0.2 * 0.8 * kGravity / 4.0 * 0.9);
+  EXPECT_LT(r.f_loss, 0.2 * 0.8 * kGravity / 4.0 * 1.6);
+  EXPECT_NEAR(r.f_loss, loop.last_f_loss(), 1e-12);
+}
+
+TEST(ClosedLoop, InvalidConfigThrowsNamingTheField) {
+  const control::HoverTrajectory hover({0.0, 0.0, 1.5});
+  ClosedLoopConfig c;
+  c.log_decimation = 0;
+  try {
+    ClosedLoop loop(c, hover);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("log_decimation"), std::string::npos);
+  }
+  ClosedLoopConfig d;
+  d.sim.vehicle.mass_kg = 0.0;
+  EXPECT_THROW(ClosedLoop(d, hover), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace supertwist::sim

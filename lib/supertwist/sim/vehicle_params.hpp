@@ -1,0 +1,49 @@
+// Plant parameters of the simulated quadrotor: the *true* vehicle, separate from the controller's
+// control::VehicleModel so that a model mismatch can be studied.
+//
+// Every default is ASSUMED (the paper does not give its vehicle): a QAV250-class X-frame quadrotor
+// with a Pixhawk (DESIGN.md, "Default vehicle"), except C_L and C_D, which are the paper's
+// identified values (Section IV).
+#pragma once
+
+#include <cmath>
+
+#include "supertwist/math/aerodynamics.hpp"
+#include "supertwist/math/types.hpp"
+
+namespace supertwist::sim {
+
+struct VehicleParams {
+  Scalar mass_kg = 0.80;  ///< M [kg], > 0. ASSUMED.
+  /// J [kg m^2] in the body frame (FLU), symmetric positive definite. ASSUMED diag(2.8e-3, 2.8e-3, 5.0e-3).
+  Mat3 inertia_kgm2 = Vec3(2.8e-3, 2.8e-3, 5.0e-3).asDiagonal();
+  Scalar arm_length_m = 0.125;            ///< Centre-to-motor distance [m], > 0. ASSUMED.
+  Scalar max_thrust_per_motor_N = 7.0;    ///< Thrust at full throttle [N], > 0. ASSUMED.
+  Scalar motor_time_constant_s = 0.025;   ///< First-order thrust lag tau [s], > 0. ASSUMED.
+  /// Yaw reaction torque per unit thrust [m] (torque = c F, sign by rotor direction), >= 0. ASSUMED.
+  Scalar yaw_moment_coefficient_m = 0.016;
+  /// PX4 THR_MDL_FAC f: rel_thrust = f u^2 + (1 - f) u for throttle u in [0, 1]; f in [0, 1]. ASSUMED 0.3.
+  Scalar thrust_model_factor = 0.3;
+  Scalar gravity = kGravity;     ///< g [m/s^2], >= 0 (0 allowed for analytic tests).
+  math::AeroCoefficients aero;   ///< C_L = 1.2, C_D = 0.04 [N s^2/m^2] (paper, Section IV), >= 0.
+
+  /// Total thrust at full throttle of all four motors [N].
+  [[nodiscard]] Scalar max_total_thrust_N() const noexcept { return 4.0 * max_thrust_per_motor_N; }
+  /// Normalised collective thrust that hovers this plant: M g / (4 F_max) (0.2803 by default).
+  [[nodiscard]] Scalar hover_thrust() const noexcept { return mass_kg * gravity / max_total_thrust_N(); }
+
+  void validate() const;  ///< Throws std::invalid_argument naming the bad field and its range.
+};
+
+/// The PX4 thrust curve (THR_MDL_FAC): relative thrust in [0, 1] of throttle u in [0, 1].
+inline Scalar thrust_curve(Scalar u, Scalar f) noexcept { return (f * u + (1.0 - f)) * u; }
+
+/// Inverse of thrust_curve: throttle u >= 0 for relative thrust t >= 0. Written as
+/// u = 2 t / ((1 - f) + sqrt((1 - f)^2 + 4 f t)), which is exact for f = 0 and has no cancellation.
+inline Scalar inverse_thrust_curve(Scalar t, Scalar f) noexcept {
+  if (!(t > 0.0)) return 0.0;  // also keeps f = 1, t = 0 away from 0/0
+  const Scalar a = 1.0 - f;
+  return 2.0 * t / (a + std::sqrt(a * a + 4.0 * f * t));
+}
+
+}  // namespace supertwist::sim
