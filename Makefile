@@ -19,9 +19,9 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# The main job. Until the experiment runner exists: the observer on a synthetic thrust loss.
+# The main job: the paper's four flights and Table I, measured beside the paper's numbers.
 run: build
-	@./$(BUILD_DIR)/apps/supertwist observe-demo
+	@./$(BUILD_DIR)/apps/supertwist paper --out $(OUT)
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)

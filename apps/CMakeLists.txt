@@ -2,11 +2,12 @@ find_package(CLI11 CONFIG REQUIRED)
 
 add_executable(supertwist_cli
   supertwist/main.cpp
-  supertwist/observe_demo.cpp)
+  supertwist/observe_demo.cpp
+  supertwist/experiment_commands.cpp)
 set_target_properties(supertwist_cli PROPERTIES OUTPUT_NAME supertwist)
 target_include_directories(supertwist_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(supertwist_cli PRIVATE SUPERTWIST_VERSION="${PROJECT_VERSION}")
-target_link_libraries(supertwist_cli PRIVATE supertwist::core CLI11::CLI11)
+target_link_libraries(supertwist_cli PRIVATE supertwist::experiment CLI11::CLI11)
 install(TARGETS supertwist_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(SUPERTWIST_BUILD_TESTS)

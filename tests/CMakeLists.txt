@@ -4,3 +4,16 @@ add_test(NAME install.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install.consumer PROPERTIES LABELS "integration" TIMEOUT 300)
+
+if(TARGET supertwist::experiment)
+  supertwist_add_test(paper_reproduction_test integration/paper_reproduction_test.cpp
+                      LIBS supertwist::experiment LABELS integration)
+  # End-to-end CLI tests: a shortened scenario through `supertwist run`, and malformed scenarios.
+  add_test(NAME cli.run_end_to_end
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_end_to_end.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_run_e2e)
+  add_test(NAME cli.malformed_scenarios
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/malformed_scenarios.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_malformed)
+  set_tests_properties(cli.run_end_to_end cli.malformed_scenarios PROPERTIES LABELS integration TIMEOUT 120)
+endif()

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "supertwist " SUPERTWIST_VERSION);
   app.require_subcommand(1);
   int exit_code = 0;
+  supertwist::cli::register_run(app, exit_code);
+  supertwist::cli::register_paper(app, exit_code);
   supertwist::cli::register_observe_demo(app, exit_code);
   try {
     app.parse(argc, argv);

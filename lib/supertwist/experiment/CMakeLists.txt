@@ -1,0 +1,36 @@
+# Experiments (issue 4): scenarios (YAML), the runner, summaries, results files and Table I.
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# The shipped paper scenarios are embedded in the library, so `supertwist paper` runs anywhere.
+set(_scenario_names abrupt_additive gradual_additive abrupt_effectiveness gradual_effectiveness nominal)
+set(_embedded "")
+set(_names "")
+foreach(name ${_scenario_names})
+  set(_file ${PROJECT_SOURCE_DIR}/scenarios/paper/${name}.yaml)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})
+  file(READ ${_file} _text)
+  string(APPEND _embedded "    {\"${name}\", R\"supertwist_yaml(${_text})supertwist_yaml\"},\n")
+endforeach()
+configure_file(embedded_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
+
+supertwist_add_library(supertwist_experiment experiment
+  scenario.cpp
+  summary.cpp
+  results_writer.cpp
+  runner.cpp
+  table1.cpp
+  reproduction.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
+  PUBLIC_DEPS supertwist::sim
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
+find_package(Threads REQUIRED)
+target_link_libraries(supertwist_experiment PRIVATE Threads::Threads)
+install(TARGETS supertwist_experiment EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+supertwist_add_test(experiment_test
+  test/scenario_test.cpp
+  test/summary_test.cpp
+  test/results_writer_test.cpp
+  LIBS supertwist::experiment)
+target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

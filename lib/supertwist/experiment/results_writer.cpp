@@ -1,0 +1,102 @@
+#include "supertwist/experiment/results_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "supertwist/experiment/number_format.hpp"
+
+namespace supertwist::experiment {
+
+std::string log_csv(const sim::FlightLog& log) {
+  std::string out;
+  out.reserve(64 + log.rows.size() * sim::LogRow::kColumnCount * 12);
+  for (std::size_t i = 0; i < sim::LogRow::kColumnCount; ++i) {
+    if (i) out += ',';
+    out += sim::LogRow::kColumns[i];
+  }
+  out += '\n';
+  for (const sim::LogRow& r : log.rows) {
+    for (std::size_t i = 0; i < sim::LogRow::kColumnCount; ++i) {
+      if (i) out += ',';
+      append_number(out, r.value(i));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void ensure_directory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw OutputError(dir + ": cannot create the output directory (" +
+                      (ec ? ec.message() : std::string("not a directory")) + ")");
+  }
+}
+
+namespace {
+
+std::string os_error() { return std::strerror(errno); }
+
+void write_whole_file(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw OutputError(path + ": cannot create (" + os_error() + ")");
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string err = os_error();
+      ::close(fd);
+      throw OutputError(path + ": write failed (" + err + ")");
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw OutputError(path + ": cannot flush (" + os_error() + ")");
+}
+
+}  // namespace
+
+void write_files_atomically(const std::string& dir,
+                            const std::vector<std::pair<std::string, std::string>>& files) {
+  ensure_directory(dir);
+  const std::string suffix = ".tmp." + std::to_string(::getpid());
+  std::vector<std::pair<std::string, std::string>> staged;  // temp, final
+  try {
+    for (const auto& [name, text] : files) {
+      const std::string tmp = dir + "/." + name + suffix;
+      staged.emplace_back(tmp, dir + "/" + name);
+      write_whole_file(tmp, text);
+    }
+    for (const auto& [tmp, final_path] : staged) {
+      if (std::rename(tmp.c_str(), final_path.c_str()) != 0) {
+        throw OutputError(final_path + ": cannot rename into place (" + os_error() + ")");
+      }
+    }
+  } catch (...) {
+    for (const auto& [tmp, final_path] : staged) std::remove(tmp.c_str());
+    throw;
+  }
+  // Make the renames durable too.
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+void write_run_results(const std::string& dir, const Scenario& s, const sim::FlightLog& log,
+                       const Summary& summary, bool with_timing) {
+  write_files_atomically(dir, {{"log.csv", log_csv(log)},
+                               {"scenario.yaml", emit_scenario(s)},
+                               {"summary.json", summary_json(summary, with_timing)}});
+}
+
+}  // namespace supertwist::experiment

@@ -1,0 +1,41 @@
+// Writing a run's results: DIR/log.csv, DIR/summary.json, DIR/scenario.yaml.
+//
+// Atomicity: every file is first written in full to a hidden temporary name in DIR
+// (".NAME.tmp.PID"), flushed and fsync'ed, then renamed over NAME; summary.json is renamed last,
+// so its presence marks a complete result. A run killed at any moment leaves at most temporary
+// files and complete files from an earlier run, never a file that looks complete and is not.
+// Files other than these three are never touched.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/experiment/summary.hpp"
+#include "supertwist/sim/flight_log.hpp"
+
+namespace supertwist::experiment {
+
+/// A failure to write results (what() names the path and the OS error).
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// log.csv: a header with the DESIGN.md columns, then one row per logged controller step, numbers
+/// in shortest round-trip form.
+std::string log_csv(const sim::FlightLog& log);
+
+/// Creates DIR (and parents) if needed; throws OutputError naming it when it cannot.
+void ensure_directory(const std::string& dir);
+
+/// Writes files atomically, in the given order, as described above.
+void write_files_atomically(const std::string& dir,
+                            const std::vector<std::pair<std::string, std::string>>& name_and_text);
+
+/// The three files of one run; summary.json last.
+void write_run_results(const std::string& dir, const Scenario& s, const sim::FlightLog& log,
+                       const Summary& summary, bool with_timing = true);
+
+}  // namespace supertwist::experiment

@@ -1,0 +1,63 @@
+#include "supertwist/experiment/runner.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+namespace supertwist::experiment {
+
+RunResult run_scenario(const Scenario& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
+  sim::ClosedLoop loop(s.config, *traj);
+  RunResult r;
+  r.log = loop.run();
+  r.summary = summarize(s, r.log);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.summary.wall_time_s = wall;
+  const double flown = r.log.rows.empty() ? 0.0 : r.log.rows.back().t;
+  r.summary.real_time_factor = wall > 0 ? flown / wall : 0.0;
+  return r;
+}
+
+unsigned default_jobs() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : n;
+}
+
+std::vector<RunResult> run_scenarios(const std::vector<Scenario>& scenarios, unsigned jobs,
+                                     const ProgressFn& progress) {
+  std::vector<RunResult> results(scenarios.size());
+  if (jobs == 0) jobs = default_jobs();
+  jobs = std::min<unsigned>(jobs, static_cast<unsigned>(std::max<std::size_t>(1, scenarios.size())));
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex mu;
+  std::exception_ptr first_error;
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= scenarios.size()) return;
+      try {
+        results[i] = run_scenario(scenarios[i]);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!first_error) first_error = std::current_exception();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      ++done;
+      if (progress) progress(i, done, scenarios.size());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned k = 1; k < jobs; ++k) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (first_error) std::rethrow_exception(first_error);
+  return results;
+}
+
+}  // namespace supertwist::experiment

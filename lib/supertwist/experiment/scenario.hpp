@@ -1,0 +1,71 @@
+// A scenario: everything one simulated flight needs (vehicle, aerodynamics, observer and
+// controller gains, trajectory, faults and their schedule, sensors, rates, duration, seed and the
+// phases to report), loaded strictly from YAML. Every field has the paper's value (or DESIGN.md's
+// assumed vehicle) as its default, so a file only states what differs.
+//
+// Strictness: an unknown key, a wrong type, a non-finite or out-of-range value, or inconsistent
+// fields (a controller rate that does not divide the physics rate, phases outside the duration, ...)
+// raise ScenarioError whose message names the file, line, column, key path and allowed range.
+//
+// The schema, its units and defaults are listed in README.md ("Writing a scenario"); emit_scenario()
+// writes the fully resolved scenario, which loads back to the same scenario byte for byte.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "supertwist/control/trajectory.hpp"
+#include "supertwist/sim/closed_loop.hpp"
+
+namespace supertwist::experiment {
+
+/// A bad scenario: what() is "FILE:LINE:COL: key.path: problem (allowed ...)".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class TrajectoryKind { kHover, kCircle, kLemniscate };
+
+struct TrajectorySpec {
+  TrajectoryKind kind = TrajectoryKind::kCircle;
+  control::CircleParams circle;          ///< Paper: r = 1 m, w = 0.5 rad/s, centre [0, 0, 1.5] m.
+  control::LemniscateParams lemniscate;
+  Vec3 hover_position{0.0, 0.0, 1.5};    ///< [m]
+  Scalar hover_yaw = 0.0;                ///< [rad]
+  [[nodiscard]] std::unique_ptr<control::Trajectory> make() const;
+};
+
+/// A reporting interval [t0, t1) [s].
+struct Phase {
+  Scalar t0 = 0.0;
+  Scalar t1 = 0.0;
+};
+
+enum class FaultShape { kAbrupt, kGradual };
+
+struct Scenario {
+  std::string name = "scenario";
+  std::string description;
+  sim::ClosedLoopConfig config;          ///< Plant, inner loop, sensors, controller, faults, seed.
+  FaultShape fault_shape = FaultShape::kAbrupt;
+  TrajectorySpec trajectory;
+  std::vector<Phase> phases{{0, 15}, {15, 30}, {30, 45}, {45, 60}};  ///< Paper's Table I phases.
+};
+
+/// Parses YAML text; `source` names it in error messages (a path, or "<string>").
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+/// Reads and parses a file; a missing, unreadable, empty or non-text file is a ScenarioError too.
+Scenario load_scenario(const std::string& path);
+/// The fully resolved scenario as YAML: every field, in a fixed order, numbers in shortest
+/// round-trip form. parse_scenario(emit_scenario(s)) reproduces s exactly.
+std::string emit_scenario(const Scenario& s);
+
+/// Names of the scenarios shipped in scenarios/paper/ and embedded in the binary, in Table I order.
+const std::vector<std::string>& paper_scenario_names();
+/// The embedded YAML text of a shipped scenario (e.g. "abrupt_additive", "nominal").
+const std::string& embedded_scenario_text(const std::string& name);
+
+}  // namespace supertwist::experiment

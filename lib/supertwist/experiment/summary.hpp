@@ -1,0 +1,74 @@
+// Metrics of one flight, as written to summary.json (DESIGN.md contract):
+//   phases[]: t0, t1, rms_ez, rms_e, max_abs_ez over the samples with t0 <= t < t1;
+//   observer: convergence_time seconds from each fault onset until the 0.25 s trailing moving
+//                              average of f_loss - f̂_loss stays within ±5 % of the fault's size,
+//                              "stays" meaning up to the next event: the start of the fault's
+//                              removal (t_end - ramp; an abrupt removal is faster than any bounded
+//                              observer can follow) or a switch of the compensation (a thrust step
+//                              the motors lag behind). The fault's size is the median |f_loss| on the
+//                              profile's plateau. The worst onset is reported; null if one never
+//                              settled;
+//             rms_error       RMS of f_loss - f̂_loss from onset + convergence_time to the end of
+//                              the fault window [N] (null without convergence) -- an abrupt removal
+//                              (size / ramp > beta, so Assumption 1 does not hold) is left out: the
+//                              interval then ends where the removal begins; rms_error_ratio
+//                              = rms_error / size; rms_error_whole_window over the whole window;
+//   and the flight's status (rows, crash) and timing (wall time, real-time factor).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/sim/flight_log.hpp"
+
+namespace supertwist::experiment {
+
+struct PhaseMetrics {
+  Scalar t0 = 0.0, t1 = 0.0;  ///< [s]
+  Scalar rms_ez = 0.0;        ///< RMS of z - z_d [m]
+  Scalar rms_e = 0.0;         ///< RMS of |x - x_d| [m]
+  Scalar max_abs_ez = 0.0;    ///< max |z - z_d| [m]
+  std::size_t samples = 0;
+};
+
+struct FaultWindowMetrics {
+  Scalar onset = 0.0, end = 0.0;   ///< Window [s]
+  Scalar rms_end = 0.0;            ///< End of the accuracy interval [s] (see rms_error)
+  Scalar size_N = 0.0;             ///< Median |f_loss| on the profile's plateau [N]
+  Scalar convergence_time = -1.0;  ///< [s] after onset; < 0 when it never converged
+  Scalar rms_error_N = -1.0;       ///< After convergence; < 0 when it never converged
+};
+
+struct ObserverMetrics {
+  std::vector<FaultWindowMetrics> windows;  ///< One per fault onset (uniform + per motor).
+  /// Worst convergence time over the windows [s]; < 0 if there is no fault or one never converged.
+  Scalar convergence_time = -1.0;
+  Scalar rms_error_N = -1.0;     ///< RMS of f_loss - f̂_loss over all windows after convergence.
+  Scalar rms_error_ratio = -1.0; ///< rms_error / the largest window size.
+  Scalar rms_error_window_N = -1.0;  ///< RMS over the whole fault windows (converged or not).
+  bool converged = false;        ///< Every window converged.
+};
+
+struct Summary {
+  std::string scenario;
+  Scalar duration = 0.0;
+  std::size_t rows = 0;
+  bool crashed = false;
+  Scalar crash_time = 0.0;
+  std::string crash_reason;
+  std::vector<PhaseMetrics> phases;
+  ObserverMetrics observer;
+  Scalar wall_time_s = 0.0;
+  Scalar real_time_factor = 0.0;
+};
+
+/// Computes the metrics from a flight's log (pure function of scenario and log).
+Summary summarize(const Scenario& s, const sim::FlightLog& log);
+
+/// summary.json text (pretty, 2-space indent, keys in a fixed order, trailing newline). Values that
+/// do not exist (no fault, no convergence) are null. with_timing = false leaves out the wall-clock
+/// figures, the only part of a run's output that is not a pure function of the scenario.
+std::string summary_json(const Summary& s, bool with_timing = true);
+
+}  // namespace supertwist::experiment

@@ -1,0 +1,83 @@
+#include "supertwist/experiment/results_writer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace supertwist::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path scratch(const char* name) {
+  const fs::path dir = fs::temp_directory_path() / ("supertwist_writer_" + std::to_string(::getpid()) + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+TEST(ResultsWriter, CsvHasTheDesignColumnsAndExactNumbers) {
+  sim::FlightLog log;
+  sim::LogRow r;
+  r.t = 0.005;
+  r.z = 1.5;
+  r.f_loss_hat = 0.1 + 0.2;  // 0.30000000000000004 must survive
+  log.rows.push_back(r);
+  const std::string csv = log_csv(log);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,xd,yd,zd,ex,ey,ez,f_th,throttle,f_loss,f_loss_hat,dk_hat,e_v,"
+            "phi_d,theta_d,psi_d,p_d,q_d,r_d,fault_active,comp_active");
+  EXPECT_NE(csv.find("0.005,0,0,1.5,"), std::string::npos);
+  EXPECT_NE(csv.find(",0.30000000000000004,"), std::string::npos);
+}
+
+TEST(ResultsWriter, WritesAllFilesAndLeavesNoTemporariesOrOtherFilesTouched) {
+  const fs::path dir = scratch("ok");
+  fs::create_directories(dir);
+  std::ofstream(dir / "notes.txt") << "mine";
+  write_files_atomically(dir.string(), {{"a.txt", "alpha"}, {"b.txt", "beta"}});
+  EXPECT_EQ(read(dir / "a.txt"), "alpha");
+  EXPECT_EQ(read(dir / "b.txt"), "beta");
+  EXPECT_EQ(read(dir / "notes.txt"), "mine");
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++entries;
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(entries, 3);
+  fs::remove_all(dir);
+}
+
+TEST(ResultsWriter, FailureKeepsThePreviousCompleteResult) {
+  const fs::path dir = scratch("fail");
+  fs::create_directories(dir);
+  write_files_atomically(dir.string(), {{"summary.json", "old"}});
+  // A name that cannot be created (a directory is in the way of the rename target's parent).
+  EXPECT_THROW(write_files_atomically(dir.string(), {{"summary.json", "new"}, {"sub/x.txt", "y"}}), OutputError);
+  EXPECT_EQ(read(dir / "summary.json"), "old");
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ResultsWriter, UncreatableDirectoryIsAnOutputErrorNamingIt) {
+  try {
+    ensure_directory("/proc/supertwist_cannot_be_here");
+    FAIL() << "no error";
+  } catch (const OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/proc/supertwist_cannot_be_here"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace supertwist::experiment

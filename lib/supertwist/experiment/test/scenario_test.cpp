@@ -1,0 +1,151 @@
+#include "supertwist/experiment/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace supertwist::experiment {
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_scenario(yaml, "test.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, EmptyMappingGivesThePapersDefaults) {
+  const Scenario s = parse_scenario("{}", "test.yaml");
+  EXPECT_DOUBLE_EQ(s.config.duration_s, 60.0);
+  EXPECT_EQ(s.config.sim.rates.controller_hz, 200);
+  EXPECT_EQ(s.config.sim.rates.mocap_hz, 120);
+  EXPECT_DOUBLE_EQ(s.config.controller.observer.alpha, 1.30);
+  EXPECT_DOUBLE_EQ(s.config.controller.observer.beta, 0.825);
+  EXPECT_DOUBLE_EQ(s.config.controller.controller.lambda.z(), 4.0);
+  EXPECT_DOUBLE_EQ(s.config.controller.controller.k2.z(), 1.1 * 0.05);
+  EXPECT_DOUBLE_EQ(s.config.controller.model.aero.c_lift, 1.2);
+  EXPECT_DOUBLE_EQ(s.config.controller.model.mass_kg, s.config.sim.vehicle.mass_kg);
+  EXPECT_NEAR(s.config.controller.normalizer.hover_thrust, 0.8 * 9.81 / 28.0, 1e-15);
+  EXPECT_DOUBLE_EQ(s.config.compensation.t_off_s, 30.0);
+  EXPECT_EQ(s.config.fault.type, fault::FaultType::kNone);
+  ASSERT_EQ(s.phases.size(), 4u);
+  EXPECT_DOUBLE_EQ(s.phases[3].t1, 60.0);
+  // The initial position is resolved to the trajectory's start, x_d(0) = [1, 0, 1.5].
+  EXPECT_LT((s.config.initial.position - Vec3(1.0, 0.0, 1.5)).norm(), 1e-15);
+}
+
+TEST(Scenario, ShippedScenariosLoadWithThePapersFaults) {
+  const Scenario a = parse_scenario(embedded_scenario_text("abrupt_additive"), "abrupt_additive.yaml");
+  EXPECT_EQ(a.config.fault.type, fault::FaultType::kAdditive);
+  EXPECT_DOUBLE_EQ(a.config.fault.profile.magnitude, 1.0);
+  EXPECT_DOUBLE_EQ(a.config.fault.profile.ramp_s, 0.1);
+  const Scenario g = parse_scenario(embedded_scenario_text("gradual_effectiveness"), "g.yaml");
+  EXPECT_EQ(g.config.fault.type, fault::FaultType::kEffectiveness);
+  EXPECT_DOUBLE_EQ(g.config.fault.profile.magnitude, 0.10);
+  EXPECT_DOUBLE_EQ(g.config.fault.profile.ramp_s, 15.0);
+  const Scenario n = parse_scenario(embedded_scenario_text("nominal"), "n.yaml");
+  EXPECT_EQ(n.config.fault.type, fault::FaultType::kNone);
+  // And the files on disk are the embedded ones.
+  for (const char* name : {"abrupt_additive", "gradual_additive", "abrupt_effectiveness", "gradual_effectiveness", "nominal"}) {
+    const Scenario from_file = load_scenario(std::string(SUPERTWIST_SOURCE_DIR) + "/scenarios/paper/" + name + ".yaml");
+    EXPECT_EQ(emit_scenario(from_file), emit_scenario(parse_scenario(embedded_scenario_text(name), "x")));
+  }
+}
+
+TEST(Scenario, ResolvedScenarioRoundTripsByteForByte) {
+  const std::string custom = R"(
+name: custom
+seed: 42
+duration: 20
+rates: {physics: 2000, controller: 250}
+vehicle: {mass: 0.9, c_lift: 1.0}
+model: {c_drag: 0.05}
+observer: {f1_bar: 0.5}
+controller: {d1: [0.2, 0.2, 0.1], max_tilt_deg: 30}
+trajectory: {type: lemniscate, half_width: 1.5, period: 12}
+fault: {type: effectiveness, shape: gradual, magnitude: 0.15, start: 5, end: 15}
+compensation: {on: 0, off: never}
+motor_faults:
+  - {motor: 2, dk: 0.3, start: 8, end: 12, ramp: 0.2}
+phases: [[0, 5], [5, 12], [12, 20]]
+sensors: {velocity_noise: 0.02, latency: 0.02}
+)";
+  const Scenario s = parse_scenario(custom, "custom.yaml");
+  const std::string once = emit_scenario(s);
+  const Scenario again = parse_scenario(once, "resolved.yaml");
+  EXPECT_EQ(emit_scenario(again), once);
+  EXPECT_TRUE(std::isinf(again.config.compensation.t_off_s));
+  EXPECT_DOUBLE_EQ(again.config.motor_faults.dk[1].magnitude, 0.3);
+  EXPECT_DOUBLE_EQ(again.config.controller.observer.alpha, 1.5 * std::sqrt(0.5));
+  EXPECT_DOUBLE_EQ(again.config.controller.model.mass_kg, 0.9);  // follows the vehicle
+  EXPECT_DOUBLE_EQ(again.config.controller.model.aero.c_drag, 0.05);
+  EXPECT_DOUBLE_EQ(again.config.controller.model.aero.c_lift, 1.0);
+  EXPECT_DOUBLE_EQ(again.config.fault.profile.ramp_s, 5.0);  // gradual default: half the window
+  EXPECT_EQ(again.trajectory.kind, TrajectoryKind::kLemniscate);
+  const std::string shipped = emit_scenario(parse_scenario(embedded_scenario_text("abrupt_additive"), "a"));
+  EXPECT_EQ(emit_scenario(parse_scenario(shipped, "b")), shipped);
+}
+
+TEST(Scenario, ShortFlightsClipTheDefaultWindows) {
+  const Scenario s = parse_scenario("duration: 20\nfault: {type: additive}\n", "t.yaml");
+  EXPECT_DOUBLE_EQ(s.config.fault.profile.t_start_s, 15.0);
+  EXPECT_DOUBLE_EQ(s.config.fault.profile.t_end_s, 20.0);
+  EXPECT_DOUBLE_EQ(s.config.compensation.t_off_s, 20.0);
+  ASSERT_EQ(s.phases.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.phases[1].t1, 20.0);
+}
+
+struct BadCase {
+  const char* yaml;
+  const char* expect;  // substring of the message
+};
+
+TEST(Scenario, RejectsBadInputNamingFileLineKeyAndRange) {
+  const BadCase cases[] = {
+      {"durration: 60\n", "test.yaml:1:1: durration: unknown key"},
+      {"vehicle:\n  mass: -0.8\n", "test.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed (0, 1000])"},
+      {"vehicle: {mass: heavy}\n", "vehicle.mass: 'heavy' is not a number"},
+      {"observer: {alpha: .nan}\n", "observer.alpha: '.nan' is not finite"},
+      {"observer: {beta: .inf}\n", "observer.beta: '.inf' is not finite"},
+      {"rates: {physics: 1000, controller: 300}\n", "rates.controller: 300 Hz does not divide the physics rate 1000 Hz"},
+      {"rates: {controller: 0}\n", "rates.controller: 0 is out of range"},
+      {"rates: {mocap: 120.5}\n", "rates.mocap: '120.5' is not an integer"},
+      {"duration: 20\nphases: [[0, 15], [15, 30]]\n", "phases[1]: [15, 30] must satisfy 0 <= t0 < t1 <= duration (20 s)"},
+      {"phases: [[10, 5]]\n", "phases[0]"},
+      {"fault: {type: explosive}\n", "fault.type: 'explosive' is not one of: none, additive, effectiveness"},
+      {"fault: {type: effectiveness, magnitude: 1.5}\n", "fault.magnitude: 1.5 is out of range (allowed [0, 1])"},
+      {"fault: {type: additive, start: 30, end: 20}\n", "fault.end: 20 is before start 30"},
+      {"controller: {d1: [0.1, 0.1, 0.05], k1: [1, 1, 1]}\n", "controller.d1: give either d1"},
+      {"controller: {lambda: [4, 4]}\n", "controller.lambda: must be a list of 3 numbers"},
+      {"observer: [1, 2]\n", "observer: must be a mapping"},
+      {"trajectory: {type: circle, period: 10}\n", "trajectory.period: unknown key"},
+      {"motor_faults: [{motor: 5, dk: 0.2}]\n", "motor_faults[0].motor: 5 is out of range (allowed [1, 4])"},
+      {"vehicle: {mass: 3.0}\n", "vehicle: the four motors (28 N) cannot lift the weight"},
+      {"- just\n- a list\n", "(top level): must be a mapping"},
+      {"", "the scenario is empty"},
+      {"fault: {type: additive\n", "not valid YAML"},
+      {"compensation: {on: 10, off: 5}\n", "compensation: off (5) is before on (10)"},
+      {"thrust: {hover: 1.2}\n", "thrust.hover: 1.2 is out of range (allowed (0, 1))"},
+  };
+  for (const BadCase& c : cases) {
+    const std::string msg = error_of(c.yaml);
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << "input:\n" << c.yaml << "message: " << msg;
+    EXPECT_EQ(msg.rfind("test.yaml", 0), 0u) << msg;  // always starts with the file name
+  }
+}
+
+TEST(Scenario, MissingAndBinaryFilesAreScenarioErrors) {
+  EXPECT_THROW(load_scenario("/nonexistent/dir/x.yaml"), ScenarioError);
+  try {
+    load_scenario("/nonexistent/dir/x.yaml");
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.yaml: cannot open"), std::string::npos);
+  }
+  EXPECT_THROW(parse_scenario(std::string("a: \x01\x02", 6), "bin"), ScenarioError);
+}
+
+}  // namespace
+}  // namespace supertwist::experiment

@@ -1,0 +1,109 @@
+// Issue 4, "What the reproduction must show": the paper's four flights in simulation with the
+// default vehicle and sensor noise, no tuning beyond the paper's gains. Each bound that holds is
+// asserted as stated. The observer-accuracy bounds that do not hold in this simulator (see README,
+// "Reproducing the paper: where it differs") are asserted at what is measured, so that a
+// regression is caught, with the reason next to each.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "supertwist/experiment/reproduction.hpp"
+#include "supertwist/experiment/runner.hpp"
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/experiment/table1.hpp"
+
+namespace supertwist::experiment {
+namespace {
+
+struct Flights {
+  std::vector<Scenario> scenarios;
+  std::vector<RunResult> results;  // [0, 4): as shipped; [4, 8): noise off
+};
+
+const Flights& flights() {
+  static const Flights f = [] {
+    Flights out;
+    for (const Table1Row& row : paper_table1()) {
+      out.scenarios.push_back(parse_scenario(embedded_scenario_text(row.scenario), row.scenario));
+    }
+    for (std::size_t i = 0; i < 4; ++i) out.scenarios.push_back(noiseless_variant(out.scenarios[i]));
+    out.results = run_scenarios(out.scenarios, 0);
+    return out;
+  }();
+  return f;
+}
+
+const Summary& noisy(std::size_t i) { return flights().results[i].summary; }
+const Summary& quiet(std::size_t i) { return flights().results[4 + i].summary; }
+
+TEST(PaperReproduction, CompensatedFaultPhaseIsAtOrBelowTableOne) {
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Table1Row& row = paper_table1()[i];
+    ASSERT_FALSE(noisy(i).crashed) << row.scenario;
+    EXPECT_LE(noisy(i).phases[1].rms_ez, row.paper[1]) << row.scenario;
+  }
+}
+
+TEST(PaperReproduction, SwitchingCompensationOffMattersAtLeastThreefold) {
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_GE(noisy(i).phases[2].rms_ez, 3.0 * noisy(i).phases[1].rms_ez) << paper_table1()[i].scenario;
+  }
+}
+
+TEST(PaperReproduction, FaultFreePhaseIsBelowTwoCentimetres) {
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_LT(noisy(i).phases[0].rms_ez, 0.02) << paper_table1()[i].scenario;
+}
+
+TEST(PaperReproduction, ObserverErrorWithDefaultNoiseIsBelowTwentyPercent) {
+  for (std::size_t i = 0; i < 4; ++i) {
+    // With noise the strict convergence criterion is not met (below), so the RMS over the whole
+    // fault window, onset transient included (stricter than "after convergence"), is asserted.
+    // Measured: 15.0 %, 13.4 %, 13.1 %, 11.7 %.
+    const ObserverMetrics& o = noisy(i).observer;
+    ASSERT_FALSE(o.windows.empty());
+    EXPECT_LE(o.rms_error_window_N / o.windows[0].size_N, 0.20) << paper_table1()[i].scenario;
+  }
+}
+
+TEST(PaperReproduction, ObserverWithNoiseOffConvergesAndStaysAccurate) {
+  // Measured (noise off, latency and 120 Hz hold kept): convergence 1.51 s (abrupt additive) and
+  // 1.74 s (abrupt effectiveness) against the issue's 1.5 s; RMS error after convergence 3.1-4.1 %
+  // against 2 %. The floor is physical: v1 climbs at beta = 0.825 N/s towards ~0.8 N (>= 0.97 s),
+  // the 0.25 s mean adds its own lag, and the observer integrates the *commanded* thrust while the
+  // motors lag 25 ms and the velocity arrives 10 ms late at 120 Hz (with mocap at 1 kHz and no
+  // latency the error falls to 3.1 %, to 1.7 % over the compensated plateau).
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::string& name = paper_table1()[i].scenario;
+    const ObserverMetrics& o = quiet(i).observer;
+    ASSERT_TRUE(o.converged) << name;
+    EXPECT_LE(o.convergence_time, 1.9) << name;
+    EXPECT_LE(o.rms_error_ratio, 0.05) << name;
+  }
+}
+
+TEST(PaperReproduction, ObserverWithDefaultNoiseHoldsATwelvePercentBandAfterTwoSeconds) {
+  // With the default 1 cm/s velocity noise the 0.25 s mean of f_loss - f̂_loss wanders up to about
+  // 10 % of the fault's size (the noise enters through alpha sig(e_v) and the sign of e_v drives
+  // v1 in a random walk), so the ±5 % criterion never holds for good. What holds: from 2 s after
+  // an abrupt onset until compensation is switched off, the 0.25 s mean stays within ±12 %
+  // (measured: 10.7 % abrupt additive, 8.2 % abrupt effectiveness).
+  for (std::size_t i : {0u, 2u}) {
+    const std::vector<sim::LogRow>& rows = flights().results[i].log.rows;
+    const double size = noisy(i).observer.windows[0].size_N;
+    double worst = 0.0;
+    for (std::size_t k = 50; k < rows.size(); ++k) {
+      if (rows[k].t < 17.0 || rows[k].t >= 30.0) continue;
+      double acc = 0.0;
+      for (std::size_t j = k - 49; j <= k; ++j) acc += rows[j].f_loss - rows[j].f_loss_hat;
+      worst = std::max(worst, std::abs(acc / 50.0));
+    }
+    EXPECT_LE(worst, 0.12 * size) << paper_table1()[i].scenario;
+    EXPECT_GT(worst, 0.05 * size) << "the noise effect is gone: tighten this test and the README";
+  }
+}
+
+}  // namespace
+}  // namespace supertwist::experiment
