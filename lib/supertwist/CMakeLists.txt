@@ -6,6 +6,8 @@ supertwist_add_library(supertwist_core core
   control/thrust_normalizer.cpp
   control/trajectory.cpp
   control/fault_tolerant_controller.cpp
+  control/cascaded_pid_controller.cpp
+  control/inertial_sto_controller.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 install(TARGETS supertwist_core EXPORT supertwistTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -35,7 +35,7 @@ check rate_not_divisor  "rates.controller: 300 Hz does not divide the physics ra
 check phase_outside     "phases[1]: [15, 30] must satisfy 0 <= t0 < t1 <= duration (20 s)" $'duration: 20\nphases: [[0, 15], [15, 30]]\n'
 check bad_choice        "fault.type: 'explosive' is not one of: none, additive, effectiveness" $'fault: {type: explosive}\n'
 check dk_range          "fault.magnitude: 1.5 is out of range (allowed [0, 1])" $'fault: {type: effectiveness, magnitude: 1.5}\n'
-check conflict          "controller.d1: give either d1 (Remark 1) or k1 and k2, not both" $'controller: {d1: [0.1, 0.1, 0.05], k1: [1, 1, 1]}\n'
+check conflict          "stc.d1: give either d1 (Remark 1) or k1 and k2, not both" $'stc: {d1: [0.1, 0.1, 0.05], k1: [1, 1, 1]}\n'
 check not_yaml          "not valid YAML" $'fault: {type: additive\n'
 check empty             "the scenario is empty" ''
 check list_top          "(top level): must be a mapping" $'- a\n- b\n'

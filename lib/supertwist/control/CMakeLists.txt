@@ -5,4 +5,5 @@ supertwist_add_test(control_test
   test/trajectory_test.cpp
   test/super_twisting_test.cpp
   test/fault_tolerant_controller_test.cpp
+  test/baseline_controllers_test.cpp
   LIBS supertwist::core)

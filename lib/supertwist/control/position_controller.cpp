@@ -77,7 +77,7 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
   if (!(std::isfinite(dt) && dt > 0.0) || !in.x_W.allFinite() || !in.v_W.allFinite() ||
       !in.euler.allFinite() || !ref.position.allFinite() || !ref.velocity.allFinite() ||
       !ref.acceleration.allFinite() || !std::isfinite(ref.yaw) ||
-      !std::isfinite(in.f_loss_hat_N) || !std::isfinite(in.e_v_N)) {
+      !std::isfinite(in.f_loss_hat_N) || !std::isfinite(in.e_v_N) || !in.compensation_force_W.allFinite()) {
     return false;
   }
   const Scalar M = model_.mass_kg;
@@ -96,6 +96,7 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
   // (11a) super-twisting law with the integrators of this step.
   Vec3 u;
   for (int i = 0; i < 3; ++i) u(i) = -p_.k1(i) * math::sig(out.sigma(i)) + w_(i) + ff(i);
+  if (in.compensation) u += in.compensation_force_W / M;  // inertial-sto baseline only
   const Vec3 u_raw = u;
 
   // Guard: the thrust can only point up in the body frame; u_z <= 0 would make (13c) divide by

@@ -70,6 +70,9 @@ struct ControllerInput {
   Scalar f_loss_hat_N = 0.0;    ///< Observer estimate f̂_loss [N] (8a).
   Scalar e_v_N = 0.0;           ///< Observer innovation e_v [N].
   bool compensation = true;     ///< Adds f̂_loss - alpha sig(e_v) to (13a) when true.
+  /// Inertial-frame force [N] added to M u before (13b)-(13d) when compensation is on; zero for the
+  /// paper's method. The inertial-sto baseline (Remark 2) compensates through it.
+  Vec3 compensation_force_W = Vec3::Zero();
 };
 
 struct ControllerOutput {

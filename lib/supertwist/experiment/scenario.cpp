@@ -298,6 +298,22 @@ void read_controller(Node n, control::PositionControllerParams& c) {
   }
 }
 
+void read_pid(Node n, control::CascadedPidParams& p) {
+  n.vec3("pos_p", p.pos_p, non_negative(1e3));
+  n.vec3("vel_p", p.vel_p, non_negative(1e3));
+  n.vec3("vel_i", p.vel_i, non_negative(1e3));
+  n.vec3("vel_d", p.vel_d, non_negative(1e3));
+  n.vec3("att_p", p.att_p, non_negative(1e3));
+  n.number("max_vel_xy", p.max_vel_xy, positive(1e3));
+  n.number("max_vel_up", p.max_vel_up, positive(1e3));
+  n.number("max_vel_down", p.max_vel_down, positive(1e3));
+  n.number("max_tilt_deg", p.max_tilt_rad, {0.0, 89.9, true, false}, kDeg);
+  n.number("vel_deriv_cutoff", p.vel_deriv_cutoff_hz, positive(1e4));
+  n.number("integral_limit", p.integral_limit, positive(1e3));
+  n.number("max_body_rate_deg", p.max_body_rate, positive(1e5), kDeg);
+  n.done();
+}
+
 void read_trajectory(Node n, TrajectorySpec& t) {
   n.choice("type", t.kind, {std::pair{"circle", TrajectoryKind::kCircle},
                             std::pair{"lemniscate", TrajectoryKind::kLemniscate},
@@ -474,7 +490,16 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   read_sensors(top.map("sensors"), c.sim.sensors);
   read_model(top.map("model"), c.controller.model, c.sim.vehicle);
   read_observer(top.map("observer"), c.controller.observer);
-  read_controller(top.map("controller"), c.controller.controller);
+  if (top.has("controller") && !top.yaml()["controller"].IsScalar()) {
+    top.fail_at(top.yaml()["controller"], "controller",
+                "must be one of stc-sto, stc-only, cascaded-pid, inertial-sto (the STC gains are under 'stc:')");
+  }
+  top.choice("controller", c.controller_kind,
+             {std::pair{"stc-sto", control::ControllerKind::kStcSto}, std::pair{"stc-only", control::ControllerKind::kStcOnly},
+              std::pair{"cascaded-pid", control::ControllerKind::kCascadedPid},
+              std::pair{"inertial-sto", control::ControllerKind::kInertialSto}});
+  read_controller(top.map("stc"), c.controller.controller);
+  read_pid(top.map("pid"), c.pid);
   c.controller.controller.observer_alpha = c.controller.observer.alpha;
   read_thrust(top.map("thrust"), c.controller.normalizer, c.sim.vehicle);
   read_trajectory(top.map("trajectory"), s.trajectory);
@@ -623,8 +648,9 @@ std::string emit_scenario(const Scenario& s) {
   e.num("beta", o.beta);
   e.num("v1_limit_ratio", o.v1_limit_ratio);
   e.num("initial_loss", o.initial_loss_N);
+  e.line("controller", control::controller_kind_name(c.controller_kind), 0);
   const control::PositionControllerParams& p = c.controller.controller;
-  e.section("controller");
+  e.section("stc");
   e.vec("lambda", p.lambda);
   e.num("lambda_omega", p.lambda_omega);
   e.vec("k1", p.k1);
@@ -635,6 +661,20 @@ std::string emit_scenario(const Scenario& s) {
   e.num("thrust_max", p.thrust_max_N);
   e.num("w_limit", p.w_limit);
   e.num("max_body_rate_deg", p.max_body_rate / kDeg);
+  const control::CascadedPidParams& pid = c.pid;
+  e.section("pid");
+  e.vec("pos_p", pid.pos_p);
+  e.vec("vel_p", pid.vel_p);
+  e.vec("vel_i", pid.vel_i);
+  e.vec("vel_d", pid.vel_d);
+  e.vec("att_p", pid.att_p);
+  e.num("max_vel_xy", pid.max_vel_xy);
+  e.num("max_vel_up", pid.max_vel_up);
+  e.num("max_vel_down", pid.max_vel_down);
+  e.num("max_tilt_deg", pid.max_tilt_rad / kDeg);
+  e.num("vel_deriv_cutoff", pid.vel_deriv_cutoff_hz);
+  e.num("integral_limit", pid.integral_limit);
+  e.num("max_body_rate_deg", pid.max_body_rate / kDeg);
   const control::ThrustNormalizerParams& t = c.controller.normalizer;
   e.section("thrust");
   e.num("hover", t.hover_thrust);

@@ -111,11 +111,13 @@ Summary summarize(const Scenario& s, const sim::FlightLog& log) {
   // Fault windows: the paper's uniform fault and each per-motor fault.
   const Scalar dt_log = static_cast<Scalar>(s.config.log_decimation) / s.config.sim.rates.controller_hz;
   std::vector<const fault::Profile*> profiles;
-  if (s.config.fault.type != fault::FaultType::kNone && s.config.fault.profile.magnitude != 0.0) {
+  // A controller without a thrust-loss estimate (cascaded-pid) has no observer figures.
+  const bool has_observer = s.config.controller_kind != control::ControllerKind::kCascadedPid;
+  if (has_observer && s.config.fault.type != fault::FaultType::kNone && s.config.fault.profile.magnitude != 0.0) {
     profiles.push_back(&s.config.fault.profile);
   }
   for (const fault::Profile& p : s.config.motor_faults.dk) {
-    if (p.magnitude != 0.0) profiles.push_back(&p);
+    if (has_observer && p.magnitude != 0.0) profiles.push_back(&p);
   }
   ObserverMetrics& om = out.observer;
   Scalar sq = 0.0, n = 0.0, size = 0.0;

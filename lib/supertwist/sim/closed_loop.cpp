@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "supertwist/control/inertial_sto_controller.hpp"
 #include "supertwist/control/params_check.hpp"
 #include "supertwist/math/rotation.hpp"
 
@@ -13,6 +14,7 @@ void ClosedLoopConfig::validate() const {
   controller.observer.validate();
   controller.controller.validate();
   controller.normalizer.validate();
+  pid.validate();
   fault.validate();
   compensation.validate();
   motor_faults.validate();
@@ -51,7 +53,7 @@ ClosedLoop::ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& t
       traj_(&trajectory),
       x0_(resolve_initial_state(cfg_, trajectory)),
       sim_(cfg_.sim, x0_, cfg_.seed),
-      ctrl_(cfg_.controller),
+      ctrl_(control::make_outer_loop_controller(cfg_.controller_kind, cfg_.controller, cfg_.pid)),
       ctrl_div_(cfg_.sim.rates.controller_hz, cfg_.sim.rates.physics_hz),
       ctrl_dt_(1.0 / cfg_.sim.rates.controller_hz),
       total_ticks_(std::llround(cfg_.duration_s * cfg_.sim.rates.physics_hz)),
@@ -61,9 +63,9 @@ ClosedLoop::ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& t
 
 void ClosedLoop::reset() {
   sim_.reset(x0_, cfg_.seed);
-  ctrl_.reset();
+  ctrl_->reset();
   // The inner loop starts with the controller's initial (hover) command.
-  sim_.set_setpoint({ctrl_.command().thrust_norm, Vec3::Zero()});
+  sim_.set_setpoint({ctrl_->command().thrust_norm, Vec3::Zero()});
   ctrl_steps_ = 0;
   finished_ = false;
   last_f_loss_ = 0.0;
@@ -86,11 +88,11 @@ bool ClosedLoop::step() noexcept {
   if (ctrl_div_.fires(n)) {
     const control::TrajectoryPoint ref = traj_->sample(t);
     const bool comp = cfg_.compensation.active(t);
-    ctrl_.update(sim_.measurement(), ref, comp, ctrl_dt_);  // on failure the last command is kept
-    const control::Command& cmd = ctrl_.command();
+    ctrl_->update(sim_.measurement(), ref, comp, ctrl_dt_);  // on failure the last command is kept
+    const control::Command& cmd = ctrl_->command();
     const Scalar mass = cfg_.sim.vehicle.mass_kg;
     const Scalar f_loss_cmd = cfg_.fault.loss_N(t, cmd.f_th_N, mass);
-    const Scalar throttle = ctrl_.normalizer().normalize(cmd.f_th_N - f_loss_cmd);
+    const Scalar throttle = ctrl_->normalizer().normalize(cmd.f_th_N - f_loss_cmd);
     sim_.set_setpoint({throttle, cmd.omega_d_B});
 
     Scalar f_loss = f_loss_cmd;
@@ -126,7 +128,7 @@ bool ClosedLoop::check_crash() noexcept {
 void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
                          bool fault_active, bool comp_active) noexcept {
   const State& s = sim_.state();
-  const control::Command& cmd = ctrl_.command();
+  const control::Command& cmd = ctrl_->command();
   const Vec3 eul = sim_.euler();
   LogRow r;
   r.t = t;

@@ -16,7 +16,11 @@
 #include <cstdint>
 #include <limits>
 
+#include <memory>
+
+#include "supertwist/control/cascaded_pid_controller.hpp"
 #include "supertwist/control/fault_tolerant_controller.hpp"
+#include "supertwist/control/outer_loop_controller.hpp"
 #include "supertwist/control/trajectory.hpp"
 #include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/sim/flight_log.hpp"
@@ -36,7 +40,10 @@ struct InitialState {
 
 struct ClosedLoopConfig {
   SimulatorParams sim;                             ///< Plant, rate loop, sensors, rates.
-  control::FaultTolerantControllerParams controller;  ///< The paper's observer + controller.
+  control::FaultTolerantControllerParams controller;  ///< Model, observer, STC gains, normaliser.
+  /// Which outer controller flies (issue 7): the paper's stc-sto by default, or a baseline.
+  control::ControllerKind controller_kind = control::ControllerKind::kStcSto;
+  control::CascadedPidParams pid;                  ///< Gains of the cascaded-pid baseline.
   fault::ThrustFault fault;                        ///< Uniform command fault (paper). Default none.
   fault::CompensationWindow compensation;          ///< Paper: on from 0 s until 30 s.
   fault::MotorFaults motor_faults;                 ///< Per-motor loss (beyond the paper). Default none.
@@ -63,7 +70,7 @@ class ClosedLoop {
 
   [[nodiscard]] const FlightLog& log() const noexcept { return log_; }
   [[nodiscard]] const Simulator& simulator() const noexcept { return sim_; }
-  [[nodiscard]] const control::FaultTolerantController& controller() const noexcept { return ctrl_; }
+  [[nodiscard]] const control::OuterLoopController& controller() const noexcept { return *ctrl_; }
   [[nodiscard]] const ClosedLoopConfig& config() const noexcept { return cfg_; }
   [[nodiscard]] bool finished() const noexcept { return finished_; }
   [[nodiscard]] std::int64_t total_ticks() const noexcept { return total_ticks_; }
@@ -81,7 +88,7 @@ class ClosedLoop {
   const control::Trajectory* traj_;
   State x0_;
   Simulator sim_;
-  control::FaultTolerantController ctrl_;
+  std::unique_ptr<control::OuterLoopController> ctrl_;
   RateDivider ctrl_div_;
   Scalar ctrl_dt_;
   std::int64_t total_ticks_;

@@ -64,7 +64,9 @@ rates: {physics: 2000, controller: 250}
 vehicle: {mass: 0.9, c_lift: 1.0}
 model: {c_drag: 0.05}
 observer: {f1_bar: 0.5}
-controller: {d1: [0.2, 0.2, 0.1], max_tilt_deg: 30}
+stc: {d1: [0.2, 0.2, 0.1], max_tilt_deg: 30}
+controller: inertial-sto
+pid: {vel_i: [0.5, 0.5, 2.5]}
 trajectory: {type: lemniscate, half_width: 1.5, period: 12}
 fault: {type: effectiveness, shape: gradual, magnitude: 0.15, start: 5, end: 15}
 compensation: {on: 0, off: never}
@@ -118,8 +120,10 @@ TEST(Scenario, RejectsBadInputNamingFileLineKeyAndRange) {
       {"fault: {type: explosive}\n", "fault.type: 'explosive' is not one of: none, additive, effectiveness"},
       {"fault: {type: effectiveness, magnitude: 1.5}\n", "fault.magnitude: 1.5 is out of range (allowed [0, 1])"},
       {"fault: {type: additive, start: 30, end: 20}\n", "fault.end: 20 is before start 30"},
-      {"controller: {d1: [0.1, 0.1, 0.05], k1: [1, 1, 1]}\n", "controller.d1: give either d1"},
-      {"controller: {lambda: [4, 4]}\n", "controller.lambda: must be a list of 3 numbers"},
+      {"stc: {d1: [0.1, 0.1, 0.05], k1: [1, 1, 1]}\n", "stc.d1: give either d1"},
+      {"controller: fuzzy\n", "controller: 'fuzzy' is not one of: stc-sto, stc-only, cascaded-pid, inertial-sto"},
+      {"controller: {lambda: 4}\n", "controller: must be one of stc-sto"},
+      {"stc: {lambda: [4, 4]}\n", "stc.lambda: must be a list of 3 numbers"},
       {"observer: [1, 2]\n", "observer: must be a mapping"},
       {"trajectory: {type: circle, period: 10}\n", "trajectory.period: unknown key"},
       {"motor_faults: [{motor: 5, dk: 0.2}]\n", "motor_faults[0].motor: 5 is out of range (allowed [1, 4])"},

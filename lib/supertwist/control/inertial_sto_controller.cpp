@@ -1,0 +1,149 @@
+#include "supertwist/control/inertial_sto_controller.hpp"
+
+#include <cmath>
+
+#include "supertwist/control/cascaded_pid_controller.hpp"
+#include "supertwist/math/aerodynamics.hpp"
+#include "supertwist/math/rotation.hpp"
+#include "supertwist/math/scalar_math.hpp"
+
+namespace supertwist::control {
+
+const char* controller_kind_name(ControllerKind k) noexcept {
+  switch (k) {
+    case ControllerKind::kStcOnly: return "stc-only";
+    case ControllerKind::kCascadedPid: return "cascaded-pid";
+    case ControllerKind::kInertialSto: return "inertial-sto";
+    case ControllerKind::kStcSto:
+    default: return "stc-sto";
+  }
+}
+
+InertialDisturbanceObserver::InertialDisturbanceObserver(const VehicleModel& model, const ObserverParams& p)
+    : model_(model), p_(p) {
+  model_.validate();
+  p_.validate();
+  v1_limit_ = p_.v1_limit_ratio * model_.mass_kg * model_.gravity;
+}
+
+void InertialDisturbanceObserver::reset() noexcept {
+  initialized_ = false;
+  v_hat_.setZero();
+  v1_.setZero();
+  d_hat_.setZero();
+  e_.setZero();
+  a_known_.setZero();
+}
+
+bool InertialDisturbanceObserver::update(const Vec3& v_W, const Vec3& euler, Scalar f_th_N, Scalar dt) noexcept {
+  if (!(std::isfinite(dt) && dt > 0.0) || !v_W.allFinite() || !euler.allFinite() || !std::isfinite(f_th_N)) {
+    return false;
+  }
+  const Scalar M = model_.mass_kg;
+  Vec3 v_hat = v_hat_, v1 = v1_;
+  if (!initialized_) {
+    v_hat = v_W;
+    v1.setZero();
+  } else {
+    // Explicit Euler, right-hand side frozen at step k-1 (thrust along the attitude of k-1).
+    v_hat += dt * (a_known_ + (thrust_dir_ * f_th_N - d_hat_) / M);
+    for (int i = 0; i < 3; ++i) {
+      v1(i) = math::clamp(v1(i) + dt * p_.beta * math::sign(e_(i)), -v1_limit_, v1_limit_);
+    }
+  }
+  const Vec3 e = M * (v_hat - v_W);
+  Vec3 d;
+  for (int i = 0; i < 3; ++i) d(i) = p_.alpha * math::sig(e(i)) + v1(i);
+  if (!e.allFinite() || !d.allFinite()) return false;
+  const Mat3 R = math::rotation_from_euler(euler);
+  v_hat_ = v_hat;
+  v1_ = v1;
+  e_ = e;
+  d_hat_ = d;
+  thrust_dir_ = R.col(2);
+  a_known_ = -math::aero_force_W(v_W, model_.aero) / M - Vec3(0.0, 0.0, model_.gravity);
+  initialized_ = true;
+  return true;
+}
+
+InertialStoController::InertialStoController(const FaultTolerantControllerParams& p)
+    : observer_(p.model, p.observer),
+      controller_(p.model, [&] {
+        PositionControllerParams c = p.controller;
+        c.observer_alpha = p.observer.alpha;
+        return c;
+      }()),
+      normalizer_(p.model, p.normalizer) {
+  reset();
+}
+
+void InertialStoController::reset() noexcept {
+  observer_.reset();
+  controller_.reset();
+  cmd_ = Command{};
+  cmd_.f_th_N = controller_.hover_command().f_th_N;
+  cmd_.thrust_norm = normalizer_.normalize(cmd_.f_th_N);
+}
+
+bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
+                                   Scalar dt) noexcept {
+  if (!observer_.update(y.v_W, y.euler, cmd_.f_th_N, dt)) return false;
+  ControllerInput in;
+  in.x_W = y.x_W;
+  in.v_W = y.v_W;
+  in.euler = y.euler;
+  in.reference = ref;
+  in.compensation = compensation;
+  in.compensation_force_W = observer_.integral_N();  // the C^1 part, as in (13a)
+  if (!controller_.update(in, dt)) return false;
+  const ControllerOutput& u = controller_.output();
+  const Mat3 R = math::rotation_from_euler(y.euler);
+  Command c;
+  c.f_th_N = u.f_th_N;
+  c.thrust_norm = normalizer_.normalize(u.f_th_N);
+  c.euler_d = u.euler_d;
+  c.omega_d_B = u.omega_d_B;
+  c.f_loss_hat_N = (R.transpose() * observer_.estimate_N()).z();  // renormalised to body z
+  c.e_v_N = (R.transpose() * observer_.innovation()).z();
+  c.dk_hat = std::abs(c.f_th_N) < 1e-6 ? 0.0 : c.f_loss_hat_N / c.f_th_N;
+  c.compensation = compensation;
+  if (!std::isfinite(c.f_loss_hat_N) || !std::isfinite(c.dk_hat)) return false;
+  cmd_ = c;
+  return true;
+}
+
+namespace {
+/// stc-sto and stc-only: the paper's FaultTolerantController; stc-only never compensates.
+class StcController final : public OuterLoopController {
+ public:
+  StcController(const FaultTolerantControllerParams& p, bool compensate) : ftc_(p), compensate_(compensate) {}
+  void reset() noexcept override { ftc_.reset(); }
+  bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept override {
+    return ftc_.update(y, ref, compensate_ && compensation, dt);
+  }
+  [[nodiscard]] const Command& command() const noexcept override { return ftc_.command(); }
+  [[nodiscard]] const ThrustNormalizer& normalizer() const noexcept override { return ftc_.normalizer(); }
+  [[nodiscard]] bool estimates_thrust_loss() const noexcept override { return true; }
+  [[nodiscard]] ControllerKind kind() const noexcept override {
+    return compensate_ ? ControllerKind::kStcSto : ControllerKind::kStcOnly;
+  }
+
+ private:
+  FaultTolerantController ftc_;
+  bool compensate_;
+};
+}  // namespace
+
+std::unique_ptr<OuterLoopController> make_outer_loop_controller(ControllerKind kind,
+                                                                const FaultTolerantControllerParams& p,
+                                                                const CascadedPidParams& pid) {
+  switch (kind) {
+    case ControllerKind::kStcOnly: return std::make_unique<StcController>(p, false);
+    case ControllerKind::kCascadedPid: return std::make_unique<CascadedPidController>(p, pid);
+    case ControllerKind::kInertialSto: return std::make_unique<InertialStoController>(p);
+    case ControllerKind::kStcSto:
+    default: return std::make_unique<StcController>(p, true);
+  }
+}
+
+}  // namespace supertwist::control

@@ -1,0 +1,42 @@
+// The outer (position) controller the simulator and the PX4 bridge fly with: measured state and
+// reference in, thrust and body-rate command out. The paper's method (FaultTolerantController) is
+// one implementation; the baselines it is compared with (issue 7) are the others:
+//   stc-sto       the paper: STO (7)-(8) in the body frame + STC (10)-(14) with compensation (13a);
+//   stc-only      the same STC with the compensation always off (the observer runs, unused);
+//   cascaded-pid  PX4's multicopter position controller (P position, PID velocity) + attitude P;
+//   inertial-sto  a three-axis super-twisting disturbance observer in the inertial frame feeding
+//                 the same STC (the alternative Remark 2 argues against).
+// update() never allocates and never produces a non-finite command (it keeps the last one).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "supertwist/control/fault_tolerant_controller.hpp"
+
+namespace supertwist::control {
+
+enum class ControllerKind { kStcSto, kStcOnly, kCascadedPid, kInertialSto };
+
+/// "stc-sto", "stc-only", "cascaded-pid", "inertial-sto".
+const char* controller_kind_name(ControllerKind k) noexcept;
+
+class OuterLoopController {
+ public:
+  virtual ~OuterLoopController() = default;
+  virtual void reset() noexcept = 0;
+  /// One step at the controller rate; `compensation` is the schedule's flag (ignored by
+  /// controllers without compensation). Returns false and keeps the last command on bad input.
+  virtual bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept = 0;
+  [[nodiscard]] virtual const Command& command() const noexcept = 0;
+  /// Newtons <-> normalised thrust, as the autopilot is fed.
+  [[nodiscard]] virtual const ThrustNormalizer& normalizer() const noexcept = 0;
+  /// True when command().f_loss_hat_N is a thrust-loss estimate (false for cascaded-pid).
+  [[nodiscard]] virtual bool estimates_thrust_loss() const noexcept = 0;
+  [[nodiscard]] virtual ControllerKind kind() const noexcept = 0;
+};
+
+struct CascadedPidParams;     // cascaded_pid_controller.hpp
+struct InertialObserverParams;  // inertial_sto_controller.hpp
+
+}  // namespace supertwist::control

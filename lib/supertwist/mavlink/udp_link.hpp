@@ -1,0 +1,100 @@
+// UDP transport for MAVLink, addressed as udp://HOST:PORT like PX4 and MAVSDK.
+//
+// Two roles:
+//  - listener (the vehicle side, like PX4 SITL's offboard port 14540): bound to HOST:PORT, it
+//    answers the latest peer it has heard from; before that, send() has nowhere to go.
+//  - client (the bridge): sends to the remote HOST:PORT from an ephemeral (or given) local port,
+//    and remembers who it receives from, so that the caller can accept only its vehicle.
+// The socket is non-blocking; recv() waits with poll() for at most its timeout, which makes it
+// usable as the wait of a 200 Hz loop. send() and recv() do not allocate. IPv4 only.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace supertwist::mavlink {
+
+/// An IPv4 UDP address, host byte order.
+struct UdpAddress {
+  std::uint32_t ipv4 = 0;  ///< 0 = any (0.0.0.0).
+  std::uint16_t port = 0;
+  bool operator==(const UdpAddress&) const noexcept = default;
+  /// "A.B.C.D:PORT".
+  [[nodiscard]] std::string to_string() const;
+};
+
+/// Parses "udp://HOST:PORT". HOST is a dotted IPv4 address, "localhost", a name resolved to IPv4,
+/// or empty ("udp://:14540") for any address (listeners only). PORT is 1..65535.
+/// Throws std::invalid_argument naming the URL and what is wrong with it.
+UdpAddress parse_udp_url(std::string_view url);
+
+/// Outcome of one recv().
+struct UdpReceive {
+  std::size_t size = 0;     ///< Bytes received; 0 on timeout (or on an error, see error).
+  UdpAddress from{};        ///< Sender of the datagram.
+  bool truncated = false;   ///< The datagram was larger than the buffer; the rest is lost.
+  int error = 0;            ///< errno of a failed poll/recvfrom, 0 otherwise.
+};
+
+/// Counters of the link.
+struct UdpStats {
+  std::uint64_t datagrams_sent = 0;
+  std::uint64_t datagrams_received = 0;
+  std::uint64_t bytes_sent = 0;
+  std::uint64_t bytes_received = 0;
+  std::uint64_t send_errors = 0;   ///< Refused by the OS (would block, unreachable) or no peer.
+  std::uint64_t truncated = 0;
+};
+
+class UdpLink {
+ public:
+  /// Binds to `local` (the vehicle side; port 0 = ephemeral, see local()). Throws std::runtime_error if the socket cannot be
+  /// opened or bound (e.g. the port is taken).
+  static UdpLink listen(const UdpAddress& local);
+  /// Sends to `remote` (whose address must not be 0.0.0.0) from `local_port` (0 = ephemeral).
+  static UdpLink connect(const UdpAddress& remote, std::uint16_t local_port = 0);
+  /// From a URL: listen(parse_udp_url(url)) or connect(parse_udp_url(url)).
+  static UdpLink listen(std::string_view url) { return listen(parse_udp_url(url)); }
+  static UdpLink connect(std::string_view url) { return connect(parse_udp_url(url)); }
+
+  UdpLink(UdpLink&& other) noexcept;
+  UdpLink& operator=(UdpLink&& other) noexcept;
+  UdpLink(const UdpLink&) = delete;
+  UdpLink& operator=(const UdpLink&) = delete;
+  ~UdpLink();
+
+  /// Sends one datagram to the peer. False if there is no peer yet or the OS refused it
+  /// (counted in stats().send_errors); never blocks.
+  bool send(std::span<const std::uint8_t> datagram) noexcept;
+  /// Waits up to `timeout` (0 = just look) for one datagram and reads it into `buffer`.
+  /// A listener adopts the sender as its peer.
+  UdpReceive recv(std::span<std::uint8_t> buffer, std::chrono::microseconds timeout) noexcept;
+
+  [[nodiscard]] bool has_peer() const noexcept { return has_peer_; }
+  /// Where send() goes: the remote of a client, the latest sender for a listener.
+  [[nodiscard]] const UdpAddress& peer() const noexcept { return peer_; }
+  /// Sender of the latest datagram received (any role); valid once something arrived.
+  [[nodiscard]] const UdpAddress& last_sender() const noexcept { return last_sender_; }
+  /// The bound local address (port resolved when it was ephemeral).
+  [[nodiscard]] const UdpAddress& local() const noexcept { return local_; }
+  [[nodiscard]] bool is_listener() const noexcept { return listener_; }
+  [[nodiscard]] const UdpStats& stats() const noexcept { return stats_; }
+  /// The socket, to wait on several links with one poll().
+  [[nodiscard]] int fd() const noexcept { return fd_; }
+
+ private:
+  UdpLink(int fd, bool listener, const UdpAddress& local, const UdpAddress& peer, bool has_peer);
+  int fd_ = -1;
+  bool listener_ = false;
+  bool has_peer_ = false;
+  UdpAddress local_{};
+  UdpAddress peer_{};
+  UdpAddress last_sender_{};
+  UdpStats stats_{};
+};
+
+}  // namespace supertwist::mavlink

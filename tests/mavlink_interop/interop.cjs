@@ -1,0 +1,307 @@
+#!/usr/bin/env node
+// MAVLink interoperability test: our C++ codec against node-mavlink, an independent
+// implementation (with mavlink-mappings, its message definitions generated from common.xml).
+//
+//   0. schema: every message's id, CRC_EXTRA, lengths and field list (names, offsets, types,
+//      array lengths, extension flags) must equal mavlink-mappings' definitions.
+//   A. our encoder -> node-mavlink: node's splitter (which checks the CRC with its own CRC_EXTRA
+//      table) must find every frame we wrote; header and every field value must match what we
+//      encoded, and node re-encoding the decoded message must give our bytes exactly.
+//   B. node-mavlink's encoder -> our decoder: frames written by node (including truncated
+//      SET_ATTITUDE_TARGET payloads), mixed with noise, a corrupted frame, a MAVLink v1 frame and a
+//      message we do not know; our parser must deliver exactly the valid frames, field by field,
+//      and count the rest by reason.
+// Exits 1 listing every disagreement.
+//
+// usage: node interop.cjs --tool PATH --modules DIR/node_modules --work DIR
+'use strict';
+
+const { spawnSync } = require('child_process');
+const fs = require('fs');
+const path = require('path');
+const { Readable } = require('stream');
+
+function arg(name) {
+  const i = process.argv.indexOf(name);
+  if (i < 0 || i + 1 >= process.argv.length) {
+    console.error(`interop.cjs: missing ${name}`);
+    process.exit(2);
+  }
+  return process.argv[i + 1];
+}
+const tool = arg('--tool');
+const modules = arg('--modules');
+const work = arg('--work');
+fs.mkdirSync(work, { recursive: true });
+
+const load = (name) => require(require.resolve(name, { paths: [path.dirname(modules)] }));
+const mav = load('node-mavlink');
+const { minimal, common, MavLinkProtocolV1, MavLinkProtocolV2, MavLinkPacketSplitter,
+        MavLinkPacketParser, MSG_ID_MAGIC_NUMBER } = mav;
+const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
+
+const failures = [];
+let checks = 0;
+function check(ok, what) {
+  ++checks;
+  if (!ok) failures.push(what);
+}
+
+function runTool(...args) {
+  const r = spawnSync(tool, args, { encoding: 'utf8', maxBuffer: 64 << 20 });
+  if (r.status !== 0) {
+    console.error(`${tool} ${args.join(' ')} failed (${r.status}): ${r.stderr}`);
+    process.exit(1);
+  }
+  return JSON.parse(r.stdout);
+}
+
+// ---- value comparison (ours: JSON from the C++ tool; theirs: node-mavlink's JS values) ----
+const baseType = (f) => f.type.replace('[]', '').replace('uint8_t_mavlink_version', 'uint8_t');
+
+function ourScalar(v, type) {
+  if (v === undefined || v === null) return undefined;
+  if (type === 'float' || type === 'double') {
+    if (v === 'NaN') return NaN;
+    if (v === 'Infinity') return Infinity;
+    if (v === '-Infinity') return -Infinity;
+    return type === 'float' ? Math.fround(v) : v;
+  }
+  if (type === 'int64_t' || type === 'uint64_t') return BigInt(v);
+  return v;
+}
+function sameScalar(a, b) {
+  if (typeof a === 'number' && typeof b === 'number') {
+    return (Number.isNaN(a) && Number.isNaN(b)) || Object.is(a, b);
+  }
+  return a === b;
+}
+function show(v) {
+  if (typeof v === 'bigint') return `${v}n`;
+  if (Array.isArray(v)) return `[${v.map(show).join(', ')}]`;
+  if (typeof v === 'number' && Object.is(v, -0)) return '-0';
+  return JSON.stringify(v) ?? String(v);
+}
+// Compares one field; `theirs` is a node-mavlink value, `ours` our JSON value.
+function sameField(field, theirs, ours) {
+  const t = baseType(field);
+  if (field.type === 'char[]') return theirs === ours;
+  if (field.type.endsWith('[]')) {
+    if (!Array.isArray(theirs) || !Array.isArray(ours) || theirs.length !== ours.length) return false;
+    return theirs.every((x, i) => sameScalar(x, ourScalar(ours[i], t)));
+  }
+  return sameScalar(theirs, ourScalar(ours, t));
+}
+// What node-mavlink puts on the wire for a value set in a script (unset = zero, short array padded).
+function wireValue(field, v) {
+  const t = baseType(field);
+  const zero = (t === 'int64_t' || t === 'uint64_t') ? 0n : 0;
+  const norm = (x) => (t === 'float' ? Math.fround(x) : x);
+  if (field.type === 'char[]') return (v ?? '').slice(0, field.length);
+  if (field.type.endsWith('[]')) {
+    const a = Array.isArray(v) ? v : [];
+    return Array.from({ length: field.length }, (_, i) => norm(i < a.length ? a[i] : zero));
+  }
+  return norm(v ?? zero);
+}
+
+// ---- 0. schema ----
+const schema = runTool('schema');
+for (const m of schema) {
+  const clazz = REGISTRY[m.msgid];
+  check(clazz !== undefined, `schema: node-mavlink does not know msgid ${m.msgid} (${m.name})`);
+  if (!clazz) continue;
+  check(clazz.MSG_NAME === m.name, `schema: msgid ${m.msgid} is ${clazz.MSG_NAME}, we call it ${m.name}`);
+  check(clazz.MAGIC_NUMBER === m.crc_extra, `schema: ${m.name} CRC_EXTRA ours ${m.crc_extra}, theirs ${clazz.MAGIC_NUMBER}`);
+  check(MSG_ID_MAGIC_NUMBER[m.msgid] === m.crc_extra, `schema: ${m.name} CRC_EXTRA not in the splitter's table`);
+  check(clazz.PAYLOAD_LENGTH === m.length, `schema: ${m.name} length ours ${m.length}, theirs ${clazz.PAYLOAD_LENGTH}`);
+  const base = clazz.FIELDS.filter((f) => !f.extension).reduce((n, f) => n + f.size * Math.max(1, f.length), 0);
+  check(base === m.base_length, `schema: ${m.name} base length ours ${m.base_length}, theirs ${base}`);
+  check(clazz.FIELDS.length === m.fields.length,
+        `schema: ${m.name} has ${m.fields.length} fields, theirs ${clazz.FIELDS.length}`);
+  clazz.FIELDS.forEach((f, i) => {
+    const o = m.fields[i];
+    if (!o) return;
+    const count = f.type.endsWith('[]') ? f.length : 1;
+    check(o.name === f.source && o.offset === f.offset && o.type === baseType(f) && o.count === count &&
+          o.extension === f.extension,
+          `schema: ${m.name} field ${i}: ours ${JSON.stringify(o)}, theirs ${f.source}@${f.offset} ${f.type}` +
+          `[${count}] ext=${f.extension}`);
+  });
+}
+
+// Splits and parses a byte stream with node-mavlink.
+function nodeParse(bytes) {
+  return new Promise((resolve, reject) => {
+    const packets = [];
+    const splitter = new MavLinkPacketSplitter();
+    Readable.from([bytes]).pipe(splitter).pipe(new MavLinkPacketParser())
+      .on('data', (p) => packets.push(p))
+      .on('end', () => resolve({ packets, splitter }))
+      .on('error', reject);
+  });
+}
+
+async function partA() {
+  const bin = path.join(work, 'ours.bin');
+  const records = runTool('encode', bin);
+  const bytes = fs.readFileSync(bin);
+  const { packets, splitter } = await nodeParse(bytes);
+  check(packets.length === records.length, `A: node found ${packets.length} frames, we wrote ${records.length}`);
+  check(splitter.invalidPackages === 0 && splitter.unknownPackagesCount === 0,
+        `A: node rejected frames (invalid ${splitter.invalidPackages}, unknown ${splitter.unknownPackagesCount})`);
+  let reencoded = 0;
+  // Sequence numbers are unique in this run: match by them, so that one lost frame is reported
+  // as exactly that.
+  const bySeq = new Map(packets.map((p) => [p.header.seq, p]));
+  records.forEach((r, i) => {
+    const p = bySeq.get(r.seq);
+    check(p !== undefined, `A: frame ${i} (${r.name}, seq ${r.seq}) not found by node-mavlink`);
+    if (!p) return;
+    const where = `A: frame ${i} (${r.name}, seq ${r.seq})`;
+    const h = p.header;
+    check(h.msgid === r.msgid && h.seq === r.seq && h.sysid === r.sysid && h.compid === r.compid,
+          `${where}: header ${h.msgid}/${h.seq}/${h.sysid}/${h.compid}`);
+    check(h.payloadLength === r.payload_length, `${where}: payload length theirs ${h.payloadLength}, ours ${r.payload_length}`);
+    const clazz = REGISTRY[h.msgid];
+    const data = p.protocol.data(p.payload, clazz);
+    for (const f of clazz.FIELDS) {
+      check(sameField(f, data[f.name], r.fields[f.source]),
+            `${where}: ${f.source} theirs ${show(data[f.name])}, ours ${show(r.fields[f.source])}`);
+    }
+    // node-mavlink re-encoding the same message must produce our bytes.
+    const ours = bytes.subarray(r.offset, r.offset + r.length);
+    const theirs = new MavLinkProtocolV2(r.sysid, r.compid).serialize(data, r.seq);
+    if (r.payload_length === 1 && ours[10] === 0) {
+      // All-zero payload: MAVLink keeps one byte (as we do); node-mavlink sends none.
+      check(theirs[1] === 0, `${where}: expected node-mavlink to send an empty payload`);
+    } else {
+      check(Buffer.compare(ours, theirs) === 0,
+            `${where}: bytes differ\n  ours   ${ours.toString('hex')}\n  theirs ${theirs.toString('hex')}`);
+      ++reencoded;
+    }
+  });
+  console.log(`A: ${records.length} frames from our encoder decoded by node-mavlink, ${reencoded} re-encoded byte-identically`);
+}
+
+async function partB() {
+  const msgs = [];
+  const add = (clazz, values, sysid = 1, compid = 1) => {
+    const m = new clazz();
+    Object.assign(m, values);
+    msgs.push({ clazz, values, m, sysid, compid });
+  };
+  add(minimal.Heartbeat, { type: 2, autopilot: 12, baseMode: 157, customMode: ((4 << 24) | (6 << 16)) >>> 0,
+                           systemStatus: 4, mavlinkVersion: 3 });
+  // The truncated test vector: thrust, targets, type_mask and thrust_body all zero.
+  add(common.SetAttitudeTarget, { timeBootMs: 5000, q: [1, 0, 0, 0], bodyRollRate: 0.1, bodyPitchRate: -0.2,
+                                  bodyYawRate: 0.3, thrust: 0, targetSystem: 0, targetComponent: 0,
+                                  typeMask: 0, thrustBody: [] }, 255, 190);
+  add(common.SetAttitudeTarget, { timeBootMs: 5005, q: [1, 0, 0, 0], bodyRollRate: -1.25, bodyPitchRate: 0,
+                                  bodyYawRate: 0, thrust: 0.55, targetSystem: 1, targetComponent: 1,
+                                  typeMask: 128, thrustBody: [0, 0, 0] }, 255, 190);
+  add(common.SetAttitudeTarget, { timeBootMs: 4294967295, q: [0.5, -0.5, 0.5, -0.5], bodyRollRate: 3.5,
+                                  bodyPitchRate: -7.75, bodyYawRate: 1e-7, thrust: 1, targetSystem: 1,
+                                  targetComponent: 1, typeMask: 7, thrustBody: [0.1, -0.2, 0.7] }, 255, 190);
+  add(common.Odometry, { timeUsec: 18446744073709551615n, x: 1.5, y: -2.25, z: -1.0, q: [0.9238795, 0, 0, 0.3826834],
+                         vx: 0.5, vy: -0.5, vz: 0.125, rollspeed: 0.01, pitchspeed: -0.02, yawspeed: 0.03,
+                         poseCovariance: [NaN], velocityCovariance: [Infinity, -Infinity, -0],
+                         frameId: 1, childFrameId: 12, resetCounter: 5, estimatorType: 2, quality: -1 });
+  add(common.Odometry, { timeUsec: 123456789n, x: 1, q: [1, 0, 0, 0], frameId: 1, childFrameId: 1 });
+  add(common.LocalPositionNed, { timeBootMs: 777, x: 1, y: 2, z: -3, vx: 0.1, vy: 0.2, vz: -0.3 });
+  add(common.AttitudeQuaternion, { timeBootMs: 778, q1: 0.7071068, q2: 0, q3: 0, q4: 0.7071068,
+                                   rollspeed: 0.1, pitchspeed: 0.2, yawspeed: 0.3, reprOffsetQ: [] });
+  add(common.AttitudeQuaternion, { timeBootMs: 779, q1: 1, reprOffsetQ: [1, 0, 0, 0.25] });
+  add(common.CommandLong, { _param1: 1, _param2: 6, _param7: NaN, command: 176, targetSystem: 1,
+                            targetComponent: 1, confirmation: 0 }, 255, 190);
+  add(common.CommandAck, { command: 176, result: 0 });
+  add(common.CommandAck, { command: 400, result: 4, progress: 100, resultParam2: -123456, targetSystem: 255,
+                           targetComponent: 190 });
+  add(common.TimeSync, { tc1: 0n, ts1: 1700000000123456789n });
+  add(common.TimeSync, { tc1: -9223372036854775808n, ts1: -1n, targetSystem: 255, targetComponent: 190 });
+  add(common.StatusText, { severity: 6, text: 'PX4: offboard mode engaged' });
+  add(common.StatusText, { severity: 2, text: '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMN', id: 513, chunkSeq: 3 });
+  add(minimal.Heartbeat, { type: 0, autopilot: 0, baseMode: 0, customMode: 0, systemStatus: 0, mavlinkVersion: 0 });
+
+  const chunks = [];
+  const sent = [];
+  let seq = 250;  // wraps through 255 -> 0
+  let garbage = 0;
+  const noise = (n) => {
+    const b = Buffer.alloc(n);
+    for (let i = 0; i < n; ++i) b[i] = (i * 37 + 11) % 0xFD;  // never a magic byte
+    garbage += n;
+    chunks.push(b);
+  };
+  msgs.forEach((x, i) => {
+    const frame = new MavLinkProtocolV2(x.sysid, x.compid).serialize(x.m, seq);
+    sent.push({ ...x, seq, payloadLength: frame[1] });
+    seq = (seq + 1) & 0xFF;
+    if (i % 4 === 1) noise(7 + i);
+    if (i === 5) {
+      // A frame node-mavlink wrote, then corrupted: ours must drop it and carry on.
+      const bad = Buffer.from(new MavLinkProtocolV2(1, 1).serialize(x.m, 99));
+      bad[14] ^= 0x10;
+      chunks.push(bad);
+    }
+    if (i === 7) chunks.push(new MavLinkProtocolV2(1, 1).serialize(new common.Attitude(), 98));  // unknown to us
+    if (i === 9) {
+      const hb = new minimal.Heartbeat();
+      hb.type = 2;
+      chunks.push(new MavLinkProtocolV1(1, 1).serialize(hb, 97));  // MAVLink v1
+    }
+    chunks.push(frame);
+  });
+  const bin = path.join(work, 'theirs.bin');
+  fs.writeFileSync(bin, Buffer.concat(chunks));
+
+  const sat = sent.filter((s) => s.clazz === common.SetAttitudeTarget).map((s) => s.payloadLength);
+  check(sat[0] === 32, `B: the truncated SET_ATTITUDE_TARGET vector has ${sat[0]} payload bytes, expected 32`);
+  check(sat[1] === 39 && sat[2] === 51, `B: SET_ATTITUDE_TARGET lengths ${sat}, expected 32, 39, 51`);
+  check(sent[sent.length - 1].payloadLength === 0, 'B: the all-zero HEARTBEAT should be sent with an empty payload');
+
+  const out = runTool('decode', bin);
+  const st = out.stats;
+  check(out.frames.length === sent.length, `B: we decoded ${out.frames.length} frames, node sent ${sent.length}`);
+  check(st.bad_crc === 1, `B: bad_crc ${st.bad_crc}, expected 1 (the corrupted frame)`);
+  check(st.unknown_message === 1, `B: unknown_message ${st.unknown_message}, expected 1 (ATTITUDE)`);
+  check(st.v1_frames === 1, `B: v1_frames ${st.v1_frames}, expected 1`);
+  check(st.unsupported_flags === 0, `B: unsupported_flags ${st.unsupported_flags}`);
+  check(st.discarded_bytes >= garbage, `B: discarded ${st.discarded_bytes} bytes, at least ${garbage} were noise`);
+  check(st.buffered === 0, `B: ${st.buffered} bytes left in our parser`);
+  const bySeq = new Map(out.frames.map((f) => [f.seq, f]));
+  sent.forEach((s, i) => {
+    const f = bySeq.get(s.seq);
+    check(f !== undefined, `B: frame ${i} (${s.clazz.MSG_NAME}, seq ${s.seq}) not delivered by our parser`);
+    if (!f) return;
+    const where = `B: frame ${i} (${s.clazz.MSG_NAME}, seq ${s.seq})`;
+    check(f.msgid === s.clazz.MSG_ID && f.seq === s.seq && f.sysid === s.sysid && f.compid === s.compid,
+          `${where}: header ours ${f.msgid}/${f.seq}/${f.sysid}/${f.compid}`);
+    check(f.payload_length === s.payloadLength, `${where}: payload length ours ${f.payload_length}, theirs ${s.payloadLength}`);
+    check(f.name === s.clazz.MSG_NAME, `${where}: we decoded it as ${f.name}`);
+    for (const fld of s.clazz.FIELDS) {
+      const theirs = wireValue(fld, s.values[fld.name]);
+      check(fld.source in f.fields, `${where}: we have no field ${fld.source}`);
+      check(sameField(fld, theirs, f.fields[fld.source]),
+            `${where}: ${fld.source} theirs ${show(theirs)}, ours ${show(f.fields[fld.source])}`);
+    }
+  });
+  console.log(`B: ${sent.length} frames from node-mavlink decoded by us (payload lengths ${sent.map((s) => s.payloadLength).join(' ')})`);
+  console.log(`B: our parser stats ${JSON.stringify(st)}`);
+}
+
+(async () => {
+  const v = (n) => load(`${n}/package.json`).version;
+  console.log(`peer: node-mavlink ${v('node-mavlink')}, mavlink-mappings ${v('mavlink-mappings')}, node ${process.version}`);
+  await partA();
+  await partB();
+  if (failures.length) {
+    console.error(`\n${failures.length} of ${checks} checks FAILED:`);
+    for (const f of failures) console.error(`  - ${f}`);
+    process.exit(1);
+  }
+  console.log(`all ${checks} checks passed`);
+})().catch((e) => {
+  console.error(e);
+  process.exit(1);
+});
