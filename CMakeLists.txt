@@ -14,11 +14,21 @@ endif()
 option(SUPERTWIST_BUILD_TESTS "Build the tests" ON)
 option(SUPERTWIST_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(SUPERTWIST_BUILD_APPS "Build the supertwist command-line tool" ON)
+option(SUPERTWIST_BUILD_PYTHON "Build the Python package (pybind11 module + plotting)" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# MPI for `mpirun -n P supertwist sweep` (Debian's OpenMPI); without it sweep runs on threads.
+option(SUPERTWIST_WITH_MPI "Build supertwist sweep with MPI (OpenMPI)" ON)
+if(SUPERTWIST_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(WARNING "SUPERTWIST_WITH_MPI: no MPI found (install libopenmpi-dev); sweep runs without MPI")
+  endif()
+endif()
 
 if(SUPERTWIST_BUILD_TESTS)
   enable_testing()
@@ -34,6 +44,9 @@ if(SUPERTWIST_BUILD_TESTS)
 endif()
 
 add_subdirectory(lib)
+if(SUPERTWIST_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(SUPERTWIST_BUILD_APPS)
   add_subdirectory(apps)
 endif()

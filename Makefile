@@ -11,7 +11,7 @@ CMAKE_FLAGS ?=
 all: build
 
 deps:
-	@./scripts/install-deps.sh
+	@./scripts/install-deps.sh mpi node
 
 configure: deps
 	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_FLAGS) > /dev/null

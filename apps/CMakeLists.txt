@@ -3,12 +3,27 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(supertwist_cli
   supertwist/main.cpp
   supertwist/observe_demo.cpp
-  supertwist/experiment_commands.cpp)
+  supertwist/experiment_commands.cpp
+  supertwist/campaign_commands.cpp
+  supertwist/mpi_session.cpp
+  supertwist/plot_command.cpp)
 set_target_properties(supertwist_cli PROPERTIES OUTPUT_NAME supertwist)
 target_include_directories(supertwist_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(supertwist_cli PRIVATE SUPERTWIST_VERSION="${PROJECT_VERSION}")
-target_link_libraries(supertwist_cli PRIVATE supertwist::experiment CLI11::CLI11)
+# Where `supertwist plot` looks for the Python package (see plot_command.cpp).
+if(NOT DEFINED SUPERTWIST_PYTHON_INSTALL_DIR)
+  set(SUPERTWIST_PYTHON_INSTALL_DIR lib/python3/dist-packages)
+endif()
+target_compile_definitions(supertwist_cli PRIVATE
+  SUPERTWIST_PYTHON_INSTALL_DIR="${SUPERTWIST_PYTHON_INSTALL_DIR}"
+  SUPERTWIST_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python")
+target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge CLI11::CLI11)
 install(TARGETS supertwist_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(supertwist_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(supertwist_cli PRIVATE SUPERTWIST_HAVE_MPI=1)
+endif()
 
 if(SUPERTWIST_BUILD_TESTS)
   # Every binary also runs as a smoke test.

@@ -18,3 +18,18 @@ if(TARGET supertwist::experiment)
                    ${PROJECT_BINARY_DIR}/cli_malformed)
   set_tests_properties(cli.run_end_to_end cli.malformed_scenarios PROPERTIES LABELS integration TIMEOUT 120)
 endif()
+
+if(TARGET supertwist_cli)
+  find_program(SUPERTWIST_MPIRUN NAMES mpirun)
+  set(_mpirun "")
+  if(SUPERTWIST_MPIRUN AND SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)
+    set(_mpirun ${SUPERTWIST_MPIRUN})
+  endif()
+  add_test(NAME cli.sweep
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_sweep ${_mpirun})
+  set_tests_properties(cli.sweep PROPERTIES LABELS integration TIMEOUT 300)
+  if(_mpirun)
+    set_tests_properties(cli.sweep PROPERTIES PASS_REGULAR_EXPRESSION "mpi: identical")
+  endif()
+endif()

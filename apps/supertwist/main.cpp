@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   supertwist::cli::register_run(app, exit_code);
   supertwist::cli::register_paper(app, exit_code);
+  supertwist::cli::register_compare(app, exit_code);
+  supertwist::cli::register_sweep(app, exit_code);
+  supertwist::cli::register_plot(app, exit_code);
   supertwist::cli::register_observe_demo(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -21,6 +21,7 @@ supertwist_add_library(supertwist_experiment experiment
   runner.cpp
   table1.cpp
   reproduction.cpp
+  campaign.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
   PUBLIC_DEPS supertwist::sim
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
@@ -32,5 +33,6 @@ supertwist_add_test(experiment_test
   test/scenario_test.cpp
   test/summary_test.cpp
   test/results_writer_test.cpp
+  test/campaign_test.cpp
   LIBS supertwist::experiment)
 target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

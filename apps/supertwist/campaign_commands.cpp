@@ -1,0 +1,261 @@
+// `supertwist compare` (every controller on the same flights) and `supertwist sweep` (Monte
+// Carlo campaigns on threads, shards and MPI ranks) -- issue 7.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "supertwist/commands.hpp"
+#include "supertwist/experiment/campaign.hpp"
+#include "supertwist/experiment/number_format.hpp"
+#include "supertwist/experiment/results_writer.hpp"
+#include "supertwist/experiment/runner.hpp"
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/experiment/table1.hpp"
+#include "supertwist/mpi_session.hpp"
+
+namespace supertwist::cli {
+
+namespace ex = supertwist::experiment;
+
+namespace {
+
+/// Progress on stderr: a redrawn bar on a terminal, a line per 10 % otherwise.
+class Progress {
+ public:
+  Progress(std::size_t total, bool quiet, const char* what)
+      : total_(total), quiet_(quiet), what_(what), tty_(::isatty(STDERR_FILENO) != 0),
+        start_(std::chrono::steady_clock::now()) {}
+  void update(std::size_t done) {
+    if (quiet_ || total_ == 0) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double left = done > 0 ? elapsed * static_cast<double>(total_ - done) / static_cast<double>(done) : 0.0;
+    if (tty_) {
+      if (done != total_ && elapsed - last_draw_ < 0.1) return;
+      last_draw_ = elapsed;
+      const int width = 30;
+      const int fill = static_cast<int>(width * static_cast<double>(done) / static_cast<double>(total_));
+      std::fprintf(stderr, "\r  [%s%s] %zu/%zu %s  %.1f s elapsed  ~%.1f s left ", std::string(static_cast<std::size_t>(fill), '=').c_str(),
+                   std::string(static_cast<std::size_t>(width - fill), ' ').c_str(), done, total_, what_, elapsed, left);
+      if (done == total_) std::fprintf(stderr, "\n");
+    } else {
+      const std::size_t decile = done * 10 / total_;
+      if (decile == last_decile_ && done != total_) return;
+      last_decile_ = decile;
+      std::fprintf(stderr, "  %zu/%zu %s, %.1f s elapsed, ~%.1f s left\n", done, total_, what_, elapsed, left);
+    }
+  }
+
+ private:
+  std::size_t total_;
+  bool quiet_;
+  const char* what_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+  double last_draw_ = -1.0;
+  std::size_t last_decile_ = 0;
+};
+
+control::ControllerKind parse_kind(const std::string& name) {
+  for (control::ControllerKind k : {control::ControllerKind::kStcSto, control::ControllerKind::kStcOnly,
+                                    control::ControllerKind::kCascadedPid, control::ControllerKind::kInertialSto}) {
+    if (name == control::controller_kind_name(k)) return k;
+  }
+  throw CLI::ValidationError("--controllers", "'" + name + "' is not one of stc-sto, stc-only, cascaded-pid, inertial-sto");
+}
+
+std::string fmt(double v, const char* f = "%.4f") {
+  if (v < 0) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+struct CompareOptions {
+  std::vector<std::string> scenarios;
+  std::vector<std::string> controllers{"stc-sto", "stc-only", "cascaded-pid", "inertial-sto"};
+  std::string out;
+  unsigned jobs = 0;
+  bool quiet = false;
+  bool no_timing = false;
+};
+
+struct SweepOptions {
+  std::string campaign;
+  std::string out;
+  unsigned jobs = 0;
+  std::string shard;
+  bool quiet = false;
+};
+
+}  // namespace
+
+void register_compare(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<CompareOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "compare",
+      "Fly every controller (stc-sto: the paper; stc-only; cascaded-pid: PX4's position controller;\n"
+      "inertial-sto: a 3-axis inertial-frame observer, Remark 2) on the same flights, simulator and\n"
+      "inner loop. Writes DIR/comparison.md, DIR/comparison.csv and DIR/<scenario>/<controller>/.");
+  cmd->add_option("scenarios", o->scenarios, "Scenario files (default: the paper's four flights)");
+  cmd->add_option("--out,-o", o->out, "Output directory")->required();
+  cmd->add_option("--controllers", o->controllers, "Controllers to fly (default: all four)")->delimiter(',');
+  cmd->add_option("--jobs,-j", o->jobs, "Parallel flights (0: all cores)")->check(CLI::Range(0u, 1024u));
+  cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
+  cmd->add_flag("--no-timing", o->no_timing, "Leave wall-clock figures out of the summaries");
+  cmd->callback([o, &exit_code]() {
+    std::vector<control::ControllerKind> kinds;
+    for (const std::string& c : o->controllers) kinds.push_back(parse_kind(c));
+    std::vector<ex::Scenario> base;
+    if (o->scenarios.empty()) {
+      for (const std::string& n : ex::paper_scenario_names()) {
+        base.push_back(ex::parse_scenario(ex::embedded_scenario_text(n), "scenarios/paper/" + n + ".yaml"));
+      }
+    } else {
+      for (const std::string& f : o->scenarios) base.push_back(ex::load_scenario(f));
+    }
+    std::vector<ex::Scenario> flights;
+    for (const ex::Scenario& s : base) {
+      for (control::ControllerKind k : kinds) {
+        ex::Scenario v = s;
+        v.config.controller_kind = k;
+        flights.push_back(v);
+      }
+    }
+    ex::ensure_directory(o->out);
+    Progress bar(flights.size(), o->quiet, "flights");
+    const std::vector<ex::RunResult> results =
+        ex::run_scenarios(flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
+    std::string md = "Every controller on the same flights (RMS errors [m] per phase; observer RMS error / fault size)\n\n";
+    std::string csv = "scenario,controller,phase_t0,phase_t1,rms_ez,rms_e,max_abs_ez,observer_rms_error_ratio,crashed\n";
+    for (std::size_t i = 0; i < flights.size(); ++i) {
+      const ex::Scenario& s = flights[i];
+      const char* kind = control::controller_kind_name(s.config.controller_kind);
+      ex::write_run_results(o->out + "/" + s.name + "/" + kind, s, results[i].log, results[i].summary, !o->no_timing);
+      const ex::Summary& sum = results[i].summary;
+      if (i % kinds.size() == 0) {
+        md += "### " + s.name + "\n\n| controller |";
+        for (const ex::PhaseMetrics& p : sum.phases) md += " e_z " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
+        for (const ex::PhaseMetrics& p : sum.phases) md += " 3-D " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
+        md += " observer error |\n|---|";
+        for (std::size_t k = 0; k < 2 * sum.phases.size() + 1; ++k) md += "---|";
+        md += "\n";
+      }
+      md += std::string("| ") + kind + (sum.crashed ? " (crashed)" : "") + " |";
+      for (const ex::PhaseMetrics& p : sum.phases) md += " " + fmt(p.rms_ez) + " |";
+      for (const ex::PhaseMetrics& p : sum.phases) md += " " + fmt(p.rms_e) + " |";
+      const double r = sum.observer.rms_error_ratio >= 0 ? sum.observer.rms_error_ratio
+                       : (!sum.observer.windows.empty() && sum.observer.rms_error_window_N >= 0 && sum.observer.windows[0].size_N > 0)
+                           ? sum.observer.rms_error_window_N / sum.observer.windows[0].size_N
+                           : -1.0;
+      md += " " + (r < 0 ? std::string("n/a") : fmt(100.0 * r, "%.1f %%")) + " |\n";
+      if ((i + 1) % kinds.size() == 0) md += "\n";
+      for (const ex::PhaseMetrics& p : sum.phases) {
+        csv += s.name + "," + kind + "," + ex::format_number(p.t0) + "," + ex::format_number(p.t1) + "," +
+               ex::format_number(p.rms_ez) + "," + ex::format_number(p.rms_e) + "," + ex::format_number(p.max_abs_ez) + "," +
+               (r < 0 ? std::string() : ex::format_number(r)) + "," + (sum.crashed ? "1" : "0") + "\n";
+      }
+    }
+    md += "Observer error: after convergence where the ±5 % criterion is met, else over the whole fault window.\n";
+    ex::write_files_atomically(o->out, {{"comparison.csv", csv}, {"comparison.md", md}});
+    if (!o->quiet) std::printf("%s\nresults in %s/\n", md.c_str(), o->out.c_str());
+    exit_code = 0;
+  });
+}
+
+void register_sweep(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sweep",
+      "Run a Monte Carlo campaign: a base scenario plus distributions over any scenario field\n"
+      "(see README 'Campaigns'). Writes DIR/runs.csv (one row per run: sampled values, metrics),\n"
+      "DIR/aggregate.{csv,md} (mean, p50, p95, max, failures per metric) and DIR/runs/ (one file\n"
+      "per finished run: re-running the same command resumes). Run i is the same whatever the\n"
+      "number of jobs, shards or MPI ranks (mpirun -n P supertwist sweep ... when built with MPI).");
+  cmd->add_option("campaign", o->campaign, "Campaign file (YAML)")->required();
+  cmd->add_option("--out,-o", o->out, "Output directory")->required();
+  cmd->add_option("--jobs,-j", o->jobs, "Worker threads (0: all cores; 1 per rank under MPI)")->check(CLI::Range(0u, 1024u));
+  cmd->add_option("--shard", o->shard, "K/N: run only runs i with i % N == K (0 <= K < N)");
+  cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
+  cmd->callback([o, &exit_code]() {
+    std::size_t shard_k = 0, shard_n = 1;
+    if (!o->shard.empty()) {
+      const std::size_t slash = o->shard.find('/');
+      bool ok = slash != std::string::npos;
+      try {
+        if (ok) {
+          std::size_t used = 0;
+          shard_k = std::stoul(o->shard.substr(0, slash), &used);
+          ok = used == slash;
+          shard_n = std::stoul(o->shard.substr(slash + 1), &used);
+          ok = ok && used == o->shard.size() - slash - 1;
+        }
+      } catch (const std::exception&) {
+        ok = false;
+      }
+      if (!ok || shard_n == 0 || shard_k >= shard_n) {
+        throw CLI::ValidationError("--shard", "'" + o->shard + "' must be K/N with 0 <= K < N");
+      }
+    }
+    const ex::Campaign c = ex::load_campaign(o->campaign);
+    MpiSession mpi;
+    const std::size_t rank = static_cast<std::size_t>(mpi.rank()), ranks = static_cast<std::size_t>(mpi.size());
+    const bool root = rank == 0;
+    const bool quiet = o->quiet || !root;
+    ex::prepare_campaign_dir(o->out, c);
+    const std::vector<std::size_t> mine = ex::campaign_indices(c, shard_k, shard_n, rank, ranks);
+    std::vector<bool> done_before(c.runs, false);
+    for (const ex::RunRow& r : ex::read_completed_runs(o->out, c)) done_before[r.sample.index] = true;
+    std::vector<std::size_t> todo;
+    for (std::size_t i : mine) {
+      if (!done_before[i]) todo.push_back(i);
+    }
+    const unsigned jobs = o->jobs != 0 ? o->jobs : (mpi.active() ? 1u : ex::default_jobs());
+    if (!quiet) {
+      std::fprintf(stderr, "campaign %s: %zu runs%s; %zu to fly here (%zu already done) on %u thread%s%s\n", c.name.c_str(),
+                   c.runs, shard_n > 1 ? (" (shard " + o->shard + ")").c_str() : "", todo.size(), mine.size() - todo.size(),
+                   jobs, jobs == 1 ? "" : "s", mpi.active() ? (" x " + std::to_string(ranks) + " MPI ranks").c_str() : "");
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    Progress bar(todo.size(), quiet, "runs");
+    const std::vector<ex::RunRow> rows = ex::run_campaign(o->out, c, todo, jobs, [&](std::size_t d, std::size_t) { bar.update(d); });
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (mpi.active() && ranks > 1) {
+      // Gather every rank's rows at rank 0, which writes the ones it does not have (nodes need
+      // not share a file system).
+      std::string text;
+      for (const ex::RunRow& r : rows) text += ex::runs_csv_row(c, r);
+      const std::string all = mpi.gather_text(text);
+      if (root) {
+        std::istringstream in(all);
+        for (std::string line; std::getline(in, line);) {
+          ex::RunRow r;
+          if (ex::parse_runs_csv_row(c, line, r) && !done_before[r.sample.index]) ex::write_completed_run(o->out, c, r);
+        }
+      }
+    }
+    if (root) {
+      const std::size_t missing = ex::finalize_campaign(o->out, c);
+      if (!o->quiet) {
+        std::fprintf(stderr, "%zu runs flown in %.2f s (%.1f flights/s, %.1f flights/s per core)\n", rows.size(), wall,
+                     wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0,
+                     wall > 0 ? static_cast<double>(rows.size()) / wall / (jobs * ranks) : 0.0);
+        if (missing == 0) {
+          std::ifstream agg(o->out + "/aggregate.md");
+          std::printf("%s\nresults in %s/ (runs.csv, aggregate.csv, aggregate.md)\n",
+                      std::string((std::istreambuf_iterator<char>(agg)), std::istreambuf_iterator<char>()).c_str(),
+                      o->out.c_str());
+        } else {
+          std::printf("%zu of %zu runs still missing (other shards); run again without --shard to gather\n", missing, c.runs);
+        }
+      }
+    }
+    exit_code = 0;
+  });
+}
+
+}  // namespace supertwist::cli

@@ -1,0 +1,583 @@
+#include "supertwist/experiment/campaign.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "supertwist/experiment/number_format.hpp"
+#include "supertwist/experiment/results_writer.hpp"
+#include "supertwist/experiment/runner.hpp"
+#include "supertwist/sim/random.hpp"
+
+namespace supertwist::experiment {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& source, const YAML::Node& at, const std::string& path,
+                       const std::string& msg) {
+  const YAML::Mark m = at.Mark();
+  std::string where = source;
+  if (m.line >= 0) where += ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+  throw ScenarioError(where + ": " + path + ": " + msg);
+}
+
+double number(const std::string& source, const YAML::Node& n, const std::string& path) {
+  try {
+    const double v = n.as<double>();
+    if (!std::isfinite(v)) fail(source, n, path, "must be finite");
+    return v;
+  } catch (const YAML::Exception&) {
+    fail(source, n, path, "must be a number");
+  }
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// The node at a dotted path ("a.b[2].c") inside root, created for map keys that are absent.
+YAML::Node node_at(YAML::Node root, const std::string& path) {
+  YAML::Node cur = root;
+  std::size_t pos = 0;
+  while (pos < path.size()) {
+    std::size_t dot = path.find('.', pos);
+    std::string part = path.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+    pos = dot == std::string::npos ? path.size() : dot + 1;
+    int index = -1;
+    const std::size_t br = part.find('[');
+    if (br != std::string::npos) {
+      index = std::stoi(part.substr(br + 1));
+      part = part.substr(0, br);
+    }
+    cur.reset(cur[part]);
+    if (index >= 0) {
+      if (!cur.IsSequence() || index >= static_cast<int>(cur.size())) {
+        throw std::invalid_argument("no element [" + std::to_string(index) + "] at '" + part + "'");
+      }
+      cur.reset(cur[static_cast<std::size_t>(index)]);
+    }
+  }
+  return cur;
+}
+
+std::vector<std::string> compute_metric_names(const Campaign& c);
+
+}  // namespace
+
+std::size_t Campaign::grid_cells() const {
+  std::size_t n = 1;
+  for (const Distribution& d : parameters) {
+    if (d.kind == Distribution::Kind::kGrid) n *= d.values.size();
+  }
+  return n;
+}
+
+std::string Campaign::canonical() const {
+  std::ostringstream os;
+  os << "name: " << name << "\nruns: " << runs << "\nseed: " << seed << "\nparameters:\n";
+  static const char* kinds[] = {"uniform", "normal", "choice", "grid"};
+  for (const Distribution& d : parameters) {
+    os << "  " << d.path << ": " << kinds[static_cast<int>(d.kind)] << " [";
+    if (d.kind == Distribution::Kind::kUniform || d.kind == Distribution::Kind::kNormal) {
+      os << format_number(d.a) << ", " << format_number(d.b);
+    } else {
+      for (std::size_t i = 0; i < d.values.size(); ++i) os << (i ? ", " : "") << d.values[i];
+    }
+    os << "]\n";
+  }
+  os << "base: |\n";
+  std::istringstream base(base_yaml);
+  for (std::string line; std::getline(base, line);) os << "  " << line << "\n";
+  return os.str();
+}
+
+Campaign parse_campaign(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                        ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw ScenarioError(source + ": (top level): a campaign must be a mapping");
+  Campaign c;
+  c.source = source;
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "name" && k != "base" && k != "scenario" && k != "runs" && k != "seed" && k != "parameters") {
+      fail(source, kv.first, k, "unknown key (known: name, base, scenario, runs, seed, parameters)");
+    }
+  }
+  if (root["name"]) c.name = root["name"].as<std::string>();
+  if (root["base"] && root["scenario"]) fail(source, root["base"], "base", "give either base (a file) or scenario (inline), not both");
+  Scenario base;
+  if (root["base"]) {
+    std::filesystem::path p = root["base"].as<std::string>();
+    if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
+    base = load_scenario(p.string());
+  } else if (root["scenario"]) {
+    YAML::Emitter em;
+    em << root["scenario"];
+    base = parse_scenario(em.c_str(), source + " (scenario)");
+  } else {
+    base = parse_scenario("{}", source + " (default scenario)");
+  }
+  c.base_yaml = emit_scenario(base);
+  if (root["runs"]) {
+    const double r = number(source, root["runs"], "runs");
+    if (r < 1 || r > 1e8 || r != std::floor(r)) fail(source, root["runs"], "runs", "must be an integer in [1, 100000000]");
+    c.runs = static_cast<std::size_t>(r);
+  }
+  if (root["seed"]) {
+    const double s = number(source, root["seed"], "seed");
+    if (s < 0 || s != std::floor(s)) fail(source, root["seed"], "seed", "must be a non-negative integer");
+    c.seed = static_cast<std::uint64_t>(s);
+  }
+  const YAML::Node params = root["parameters"];
+  if (params && !params.IsMap()) fail(source, params, "parameters", "must be a mapping of scenario paths to distributions");
+  if (params) {
+    const YAML::Node resolved = YAML::Load(c.base_yaml);
+    for (const auto& kv : params) {
+      Distribution d;
+      d.path = kv.first.as<std::string>();
+      const std::string where = "parameters." + d.path;
+      if (d.path != "seed") {
+        try {
+          const YAML::Node target = node_at(YAML::Clone(resolved), d.path);
+          if (!target.IsDefined() || target.IsNull() || target.IsMap()) {
+            fail(source, kv.first, where, "is not a scenario field (see the resolved scenario.yaml for the names)");
+          }
+          if (target.IsSequence()) fail(source, kv.first, where, "is a list: give an element, e.g. " + d.path + "[0]");
+        } catch (const std::invalid_argument& e) {
+          fail(source, kv.first, where, e.what());
+        }
+      }
+      const YAML::Node spec = kv.second;
+      if (!spec.IsMap() || spec.size() != 1) {
+        fail(source, spec, where, "must be one of {uniform: [lo, hi]}, {normal: [mean, sigma]}, {choice: [...]}, {grid: [...]}");
+      }
+      const std::string kind = spec.begin()->first.as<std::string>();
+      const YAML::Node args = spec.begin()->second;
+      if (!args.IsSequence() || args.size() == 0) fail(source, args, where + "." + kind, "must be a non-empty list");
+      if (kind == "uniform" || kind == "normal") {
+        if (args.size() != 2) fail(source, args, where + "." + kind, "takes exactly two numbers");
+        d.kind = kind == "uniform" ? Distribution::Kind::kUniform : Distribution::Kind::kNormal;
+        d.a = number(source, args[0], where);
+        d.b = number(source, args[1], where);
+        if (d.kind == Distribution::Kind::kUniform && d.b < d.a) fail(source, args, where, "uniform needs lo <= hi");
+        if (d.kind == Distribution::Kind::kNormal && d.b < 0) fail(source, args, where, "normal needs sigma >= 0");
+      } else if (kind == "choice" || kind == "grid") {
+        d.kind = kind == "choice" ? Distribution::Kind::kChoice : Distribution::Kind::kGrid;
+        for (const YAML::Node& v : args) {
+          if (!v.IsScalar()) fail(source, v, where, "values must be scalars");
+          d.values.push_back(v.Scalar());
+        }
+      } else {
+        fail(source, spec, where, "'" + kind + "' is not one of: uniform, normal, choice, grid");
+      }
+      c.parameters.push_back(d);
+    }
+  }
+  c.metric_columns = compute_metric_names(c);
+  // Every grid cell's and choice value's scenario must be valid; try them (cheap: parsing only).
+  for (std::size_t i = 0; i < std::min<std::size_t>(c.grid_cells(), 1000); ++i) scenario_for(c, sample_run(c, i));
+  for (const Distribution& d : c.parameters) {
+    if (d.kind != Distribution::Kind::kChoice) continue;
+    for (const std::string& v : d.values) {
+      YAML::Node root2 = YAML::Load(c.base_yaml);
+      node_at(root2, d.path) = v;
+      YAML::Emitter em;
+      em << root2;
+      parse_scenario(em.c_str(), source + " (parameters." + d.path + " = " + v + ")");
+    }
+  }
+  return c;
+}
+
+Campaign load_campaign(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ScenarioError(path + ": is a directory, not a campaign file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path + ": cannot open the campaign file (missing or unreadable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  if (text.find('\0') != std::string::npos) throw ScenarioError(path + ": is not a text file (contains NUL bytes)");
+  return parse_campaign(text, path, std::filesystem::path(path).parent_path().string());
+}
+
+RunSample sample_run(const Campaign& c, std::size_t i) {
+  RunSample s;
+  s.index = i;
+  sim::Random rng(splitmix64(c.seed * 0x100000001B3ull ^ splitmix64(i)));
+  s.seed = splitmix64(c.seed ^ (0xA24BAED4963EE407ull * (i + 1))) >> 1;  // fits YAML's signed integer
+  std::size_t cell = i % c.grid_cells();
+  for (const Distribution& d : c.parameters) {
+    std::string v;
+    switch (d.kind) {
+      case Distribution::Kind::kUniform: v = format_number(d.a + (d.b - d.a) * rng.uniform()); break;
+      case Distribution::Kind::kNormal: v = format_number(d.a + d.b * rng.normal()); break;
+      case Distribution::Kind::kChoice: {
+        const auto k = static_cast<std::size_t>(rng.uniform() * static_cast<double>(d.values.size()));
+        v = d.values[std::min(k, d.values.size() - 1)];
+        break;
+      }
+      case Distribution::Kind::kGrid:
+        v = d.values[cell % d.values.size()];
+        cell /= d.values.size();
+        break;
+    }
+    if (d.path == "seed") {
+      try {
+        s.seed = static_cast<std::uint64_t>(std::stoull(v));
+      } catch (const std::exception&) {
+        throw ScenarioError(c.source + ": parameters.seed: '" + v + "' is not a non-negative integer");
+      }
+    }
+    s.values.push_back(v);
+  }
+  return s;
+}
+
+Scenario scenario_for(const Campaign& c, const RunSample& s) {
+  YAML::Node root = YAML::Load(c.base_yaml);
+  for (std::size_t k = 0; k < c.parameters.size(); ++k) {
+    if (c.parameters[k].path == "seed") continue;
+    node_at(root, c.parameters[k].path) = s.values[k];
+  }
+  root["seed"] = std::to_string(s.seed);
+  root["name"] = c.name + "_" + std::to_string(s.index);
+  YAML::Emitter em;
+  em << root;
+  return parse_scenario(em.c_str(), c.source + " run " + std::to_string(s.index));
+}
+
+RunRow run_campaign_run(const Campaign& c, std::size_t i) {
+  RunRow row;
+  row.sample = sample_run(c, i);
+  Scenario s;
+  try {
+    s = scenario_for(c, row.sample);
+  } catch (const ScenarioError& e) {
+    row.valid = false;
+    row.error = e.what();
+    return row;
+  }
+  const RunResult r = run_scenario(s);
+  row.crashed = r.summary.crashed;
+  for (const sim::LogRow& l : r.log.rows) {
+    row.max_abs_e = std::max(row.max_abs_e, std::sqrt(l.ex * l.ex + l.ey * l.ey + l.ez * l.ez));
+  }
+  row.diverged = row.crashed || row.max_abs_e > 2.0;
+  row.phases = r.summary.phases;
+  row.convergence_time = r.summary.observer.convergence_time;
+  row.rms_error_ratio = r.summary.observer.rms_error_ratio;
+  return row;
+}
+
+namespace {
+
+std::vector<std::string> compute_metric_names(const Campaign& c);
+const std::vector<std::string>& metric_names(const Campaign& c);
+
+std::string csv_field(const std::string& v) {
+  if (v.find_first_of(",\"\n") == std::string::npos) return v;
+  std::string out = "\"";
+  for (char ch : v) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+std::string opt_number(double v) { return v < 0 ? "" : format_number(v); }
+
+/// Metric columns (after index, seed, parameters, status).
+std::vector<std::string> compute_metric_names(const Campaign& c) {
+  const Scenario base = parse_scenario(c.base_yaml, c.source);
+  std::vector<std::string> names = {"max_abs_e"};
+  for (const Phase& p : base.phases) {
+    const std::string tag = format_number(p.t0) + "_" + format_number(p.t1);
+    for (const char* m : {"rms_ez_", "rms_e_", "max_abs_ez_"}) names.push_back(std::string(m) + tag);
+  }
+  names.push_back("convergence_time");
+  names.push_back("observer_rms_error_ratio");
+  return names;
+}
+
+const std::vector<std::string>& metric_names(const Campaign& c) { return c.metric_columns; }
+
+std::vector<double> metric_values(const RunRow& r, std::size_t n_phases) {
+  std::vector<double> v = {r.max_abs_e};
+  for (std::size_t p = 0; p < n_phases; ++p) {
+    if (p < r.phases.size()) {
+      v.push_back(r.phases[p].rms_ez);
+      v.push_back(r.phases[p].rms_e);
+      v.push_back(r.phases[p].max_abs_ez);
+    } else {
+      v.insert(v.end(), 3, -1.0);
+    }
+  }
+  v.push_back(r.convergence_time);
+  v.push_back(r.rms_error_ratio);
+  return v;
+}
+
+}  // namespace
+
+std::string runs_csv_header(const Campaign& c) {
+  std::string h = "run,seed";
+  for (const Distribution& d : c.parameters) h += "," + csv_field(d.path);
+  h += ",valid,crashed,diverged";
+  for (const std::string& m : metric_names(c)) h += "," + m;
+  return h + ",error\n";
+}
+
+std::string runs_csv_row(const Campaign& c, const RunRow& r) {
+  std::string line = std::to_string(r.sample.index) + "," + std::to_string(r.sample.seed);
+  for (const std::string& v : r.sample.values) line += "," + csv_field(v);
+  line += std::string(",") + (r.valid ? "1" : "0") + "," + (r.crashed ? "1" : "0") + "," + (r.diverged ? "1" : "0");
+  const std::size_t n_metrics = metric_names(c).size();
+  const std::size_t n_phases = (n_metrics - 3) / 3;
+  const std::vector<double> v = metric_values(r, n_phases);
+  for (double x : v) line += "," + (r.valid ? opt_number(x) : std::string());
+  return line + "," + csv_field(r.error) + "\n";
+}
+
+bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out) {
+  // Split respecting quotes.
+  std::vector<std::string> f;
+  std::string cur;
+  bool q = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (q) {
+      if (ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (ch == '"') {
+        q = false;
+      } else {
+        cur += ch;
+      }
+    } else if (ch == '"') {
+      q = true;
+    } else if (ch == ',') {
+      f.push_back(cur);
+      cur.clear();
+    } else if (ch != '\n') {
+      cur += ch;
+    }
+  }
+  f.push_back(cur);
+  const std::vector<std::string>& metrics = metric_names(c);
+  const std::size_t expected = 2 + c.parameters.size() + 3 + metrics.size() + 1;
+  if (f.size() != expected) return false;
+  try {
+    std::size_t k = 0;
+    out = RunRow{};
+    out.sample.index = std::stoull(f[k++]);
+    out.sample.seed = std::stoull(f[k++]);
+    for (std::size_t p = 0; p < c.parameters.size(); ++p) out.sample.values.push_back(f[k++]);
+    out.valid = f[k++] == "1";
+    out.crashed = f[k++] == "1";
+    out.diverged = f[k++] == "1";
+    auto num = [&](const std::string& s) { return s.empty() ? -1.0 : std::stod(s); };
+    out.max_abs_e = num(f[k++]);
+    const std::size_t n_phases = (metrics.size() - 3) / 3;
+    for (std::size_t p = 0; p < n_phases; ++p) {
+      PhaseMetrics m;
+      m.rms_ez = num(f[k++]);
+      m.rms_e = num(f[k++]);
+      m.max_abs_ez = num(f[k++]);
+      out.phases.push_back(m);
+    }
+    out.convergence_time = num(f[k++]);
+    out.rms_error_ratio = num(f[k++]);
+    out.error = f[k++];
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+
+namespace {
+struct Stat {
+  double mean = 0, p50 = 0, p95 = 0, max = 0;
+  std::size_t count = 0, failures = 0;
+};
+
+double percentile(std::vector<double> v, double q) {  // nearest-rank on sorted values
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c, const std::vector<RunRow>& rows) {
+  const std::vector<std::string>& names = metric_names(c);
+  const std::size_t n_phases = (names.size() - 3) / 3;
+  std::vector<std::pair<std::string, Stat>> out;
+  for (std::size_t m = 0; m < names.size(); ++m) {
+    std::vector<double> v;
+    Stat s;
+    for (const RunRow& r : rows) {
+      const double x = r.valid ? metric_values(r, n_phases)[m] : -1.0;
+      if (!r.valid || r.diverged || x < 0 || !std::isfinite(x)) {
+        ++s.failures;
+        continue;
+      }
+      v.push_back(x);
+    }
+    s.count = v.size();
+    if (!v.empty()) {
+      double sum = 0;
+      for (double x : v) sum += x;
+      s.mean = sum / static_cast<double>(v.size());
+      s.p50 = percentile(v, 0.50);
+      s.p95 = percentile(v, 0.95);
+      s.max = *std::max_element(v.begin(), v.end());
+    }
+    out.emplace_back(names[m], s);
+  }
+  return out;
+}
+}  // namespace
+
+std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
+  std::string out = "metric,mean,p50,p95,max,count,failures\n";
+  for (const auto& [name, s] : aggregate(c, rows)) {
+    out += name + "," + format_number(s.mean) + "," + format_number(s.p50) + "," + format_number(s.p95) + "," +
+           format_number(s.max) + "," + std::to_string(s.count) + "," + std::to_string(s.failures) + "\n";
+  }
+  return out;
+}
+
+std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows) {
+  std::size_t crashed = 0, diverged = 0, invalid = 0;
+  for (const RunRow& r : rows) {
+    crashed += r.crashed ? 1 : 0;
+    diverged += r.diverged ? 1 : 0;
+    invalid += r.valid ? 0 : 1;
+  }
+  std::string out = "Campaign " + c.name + ": " + std::to_string(rows.size()) + " runs, " + std::to_string(crashed) +
+                    " crashed, " + std::to_string(diverged) + " diverged (crashed or max |e| > 2 m), " +
+                    std::to_string(invalid) + " invalid samples\n\n| metric | mean | p50 | p95 | max | count | failures |\n"
+                    "| --- | --- | --- | --- | --- | --- | --- |\n";
+  char buf[256];
+  for (const auto& [name, s] : aggregate(c, rows)) {
+    std::snprintf(buf, sizeof buf, "| %s | %.4g | %.4g | %.4g | %.4g | %zu | %zu |\n", name.c_str(), s.mean, s.p50, s.p95,
+                  s.max, s.count, s.failures);
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace supertwist::experiment
+
+namespace supertwist::experiment {
+
+std::vector<std::size_t> campaign_indices(const Campaign& c, std::size_t shard_k, std::size_t shard_n,
+                                          std::size_t rank, std::size_t ranks) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = shard_k; i < c.runs; i += shard_n) {
+    if ((i / shard_n) % ranks == rank) out.push_back(i);
+  }
+  return out;
+}
+
+void prepare_campaign_dir(const std::string& dir, const Campaign& c) {
+  ensure_directory(dir + "/runs");
+  const std::string path = dir + "/campaign.txt";
+  std::ifstream in(path, std::ios::binary);
+  const std::string text = c.canonical();
+  if (in) {
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (ss.str() != text) {
+      throw ScenarioError(dir + ": holds results of a different campaign (campaign.txt differs); "
+                          "use another --out directory");
+    }
+    return;
+  }
+  write_files_atomically(dir, {{"campaign.txt", text}});
+}
+
+std::vector<RunRow> read_completed_runs(const std::string& dir, const Campaign& c) {
+  std::vector<RunRow> rows;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/runs", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.' || e.path().extension() != ".csv") continue;
+    std::ifstream in(e.path());
+    std::string line;
+    RunRow r;
+    if (std::getline(in, line) && parse_runs_csv_row(c, line, r) && r.sample.index < c.runs &&
+        name == std::to_string(r.sample.index) + ".csv") {
+      rows.push_back(std::move(r));
+    }
+  }
+  std::sort(rows.begin(), rows.end(), [](const RunRow& a, const RunRow& b) { return a.sample.index < b.sample.index; });
+  return rows;
+}
+
+void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r) {
+  write_files_atomically(dir + "/runs", {{std::to_string(r.sample.index) + ".csv", runs_csv_row(c, r)}});
+}
+
+std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c, const std::vector<std::size_t>& indices,
+                                 unsigned jobs, const std::function<void(std::size_t, std::size_t)>& progress) {
+  std::vector<RunRow> rows(indices.size());
+  if (jobs == 0) jobs = default_jobs();
+  jobs = std::max(1u, std::min<unsigned>(jobs, static_cast<unsigned>(std::max<std::size_t>(1, indices.size()))));
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::size_t done = 0;
+  std::exception_ptr error;
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= indices.size()) return;
+      try {
+        rows[k] = run_campaign_run(c, indices[k]);
+        if (!dir.empty()) write_completed_run(dir, c, rows[k]);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+        next = indices.size();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      ++done;
+      if (progress) progress(done, indices.size());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < jobs; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return rows;
+}
+
+std::size_t finalize_campaign(const std::string& dir, const Campaign& c) {
+  const std::vector<RunRow> rows = read_completed_runs(dir, c);
+  if (rows.size() < c.runs) return c.runs - rows.size();
+  std::string csv = runs_csv_header(c);
+  for (const RunRow& r : rows) csv += runs_csv_row(c, r);
+  write_files_atomically(dir, {{"runs.csv", csv}, {"aggregate.csv", aggregate_csv(c, rows)},
+                               {"aggregate.md", aggregate_markdown(c, rows)}});
+  return 0;
+}
+
+}  // namespace supertwist::experiment

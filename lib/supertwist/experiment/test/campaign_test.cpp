@@ -1,0 +1,139 @@
+#include "supertwist/experiment/campaign.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+namespace supertwist::experiment {
+namespace {
+
+const char* kCampaign = R"(
+name: t
+scenario: {duration: 2, fault: {type: additive, start: 0.5, end: 1.5}}
+runs: 12
+seed: 5
+parameters:
+  vehicle.mass: {uniform: [0.7, 0.9]}
+  model.c_lift: {normal: [1.2, 0.1]}
+  fault.type: {choice: [additive, effectiveness]}
+  sensors.latency: {grid: [0.0, 0.02]}
+  vehicle.inertia[2]: {grid: [0.004, 0.005, 0.006]}
+)";
+
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_campaign(yaml, "c.yaml", ".");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Campaign, SamplesArePureFunctionsOfCampaignAndIndex) {
+  const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
+  EXPECT_EQ(c.grid_cells(), 6u);
+  const RunSample a = sample_run(c, 7);
+  for (std::size_t i = 0; i < 12; ++i) sample_run(c, i);  // other draws in between change nothing
+  const RunSample b = sample_run(c, 7);
+  EXPECT_EQ(a.values, b.values);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_NE(sample_run(c, 8).values[0], a.values[0]);
+  // Grid cells cycle with the run index: run i uses cell i mod 6, latency fastest.
+  EXPECT_EQ(sample_run(c, 0).values[3], "0.0");
+  EXPECT_EQ(sample_run(c, 1).values[3], "0.02");
+  EXPECT_EQ(sample_run(c, 2).values[4], "0.005");
+  EXPECT_EQ(sample_run(c, 6).values[3], sample_run(c, 0).values[3]);
+  // The sample lands in the scenario, the run gets its own seed.
+  const Scenario s = scenario_for(c, sample_run(c, 2));
+  EXPECT_DOUBLE_EQ(s.config.sim.vehicle.inertia_kgm2(2, 2), 0.005);
+  EXPECT_DOUBLE_EQ(s.config.sim.vehicle.mass_kg, std::stod(sample_run(c, 2).values[0]));
+  EXPECT_DOUBLE_EQ(s.config.controller.model.mass_kg, 0.8);  // the model keeps the base value: a mismatch
+  EXPECT_EQ(s.config.seed, sample_run(c, 2).seed);
+  std::set<std::uint64_t> seeds;
+  for (std::size_t i = 0; i < 12; ++i) seeds.insert(sample_run(c, i).seed);
+  EXPECT_EQ(seeds.size(), 12u);
+}
+
+TEST(Campaign, UniformStaysInItsIntervalAndNormalHasItsMoments) {
+  const Campaign c = parse_campaign(R"(
+runs: 4000
+parameters:
+  vehicle.mass: {uniform: [0.7, 0.9]}
+  model.c_lift: {normal: [1.2, 0.1]}
+)", "c.yaml", ".");
+  double sum = 0, sq = 0;
+  for (std::size_t i = 0; i < 4000; ++i) {
+    const RunSample s = sample_run(c, i);
+    const double m = std::stod(s.values[0]);
+    EXPECT_GE(m, 0.7);
+    EXPECT_LE(m, 0.9);
+    const double l = std::stod(s.values[1]);
+    sum += l;
+    sq += l * l;
+  }
+  const double mean = sum / 4000, sd = std::sqrt(sq / 4000 - mean * mean);
+  EXPECT_NEAR(mean, 1.2, 0.01);
+  EXPECT_NEAR(sd, 0.1, 0.01);
+}
+
+TEST(Campaign, RowsRoundTripThroughCsv) {
+  const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
+  const RunRow r = run_campaign_run(c, 3);
+  ASSERT_TRUE(r.valid) << r.error;
+  const std::string line = runs_csv_row(c, r);
+  RunRow back;
+  ASSERT_TRUE(parse_runs_csv_row(c, line, back));
+  EXPECT_EQ(runs_csv_row(c, back), line);
+  EXPECT_EQ(back.sample.index, 3u);
+  EXPECT_FALSE(parse_runs_csv_row(c, "3,4,5\n", back));
+}
+
+TEST(Campaign, RejectsBadCampaignsNamingTheProblem) {
+  EXPECT_NE(error_of("runz: 3\n").find("runz: unknown key"), std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.weight: {uniform: [1, 2]}}\n").find("parameters.vehicle.weight: is not a scenario field"),
+            std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.mass: {lognormal: [1, 2]}}\n").find("'lognormal' is not one of"), std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.mass: {uniform: [2, 1]}}\n").find("uniform needs lo <= hi"), std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.inertia: {uniform: [1, 2]}}\n").find("is a list"), std::string::npos);
+  EXPECT_NE(error_of("parameters: {fault.type: {choice: [additive, sideways]}}\n").find("fault.type: 'sideways' is not one of"),
+            std::string::npos);
+  EXPECT_NE(error_of("runs: 0\n").find("runs: must be an integer"), std::string::npos);
+  EXPECT_NE(error_of("base: /nonexistent.yaml\n").find("/nonexistent.yaml: cannot open"), std::string::npos);
+}
+
+TEST(Campaign, ResumingRefusesADirectoryOfAnotherCampaign) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("supertwist_campaign_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
+  prepare_campaign_dir(dir.string(), c);
+  prepare_campaign_dir(dir.string(), c);  // same campaign: fine
+  Campaign other = c;
+  other.seed = 6;
+  EXPECT_THROW(prepare_campaign_dir(dir.string(), other), ScenarioError);
+  // Runs finish one by one; only a complete set is gathered.
+  const std::vector<RunRow> first = run_campaign(dir.string(), c, {0, 1, 2}, 2);
+  EXPECT_EQ(read_completed_runs(dir.string(), c).size(), 3u);
+  EXPECT_EQ(finalize_campaign(dir.string(), c), 9u);
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs.csv"));
+  run_campaign(dir.string(), c, campaign_indices(c, 1, 2), 1);
+  run_campaign(dir.string(), c, {4, 6, 8, 10}, 2);
+  EXPECT_EQ(finalize_campaign(dir.string(), c), 0u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "runs.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "aggregate.md"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Campaign, IndicesOfShardsAndRanksPartitionTheRuns) {
+  const Campaign c = parse_campaign("runs: 23\n", "c.yaml", ".");
+  std::vector<int> seen(23, 0);
+  for (std::size_t k = 0; k < 3; ++k) {
+    for (std::size_t r = 0; r < 2; ++r) {
+      for (std::size_t i : campaign_indices(c, k, 3, r, 2)) ++seen[i];
+    }
+  }
+  for (int n : seen) EXPECT_EQ(n, 1);
+}
+
+}  // namespace
+}  // namespace supertwist::experiment

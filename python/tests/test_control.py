@@ -1,0 +1,88 @@
+"""The observer and controllers stepped from Python, against closed-form values and a synthetic
+ramp fault."""
+
+import math
+
+import numpy as np
+import pytest
+
+import supertwist
+
+M, G = 0.80, 9.81
+
+
+def test_observer_converges_on_a_ramp_loss():
+    # A level vehicle moving only vertically, no aerodynamics (c_lift = c_drag = 0 in both the
+    # "truth" and the observer). The loss ramps 0 -> 0.8 N over 2 s (0.4 N/s < f1_bar = 0.75 N/s
+    # of the paper's gains) from t = 2 s and then holds; thrust is a damper that ignores it.
+    obs = supertwist.ThrustLossObserver(mass=M, c_lift=0.0, c_drag=0.0)
+    dt, sub = 0.005, 20
+    vz, f_th = 0.0, M * G
+    t_end, errors, converged_at = 12.0, [], None
+
+    def loss(t):
+        return 0.8 * min(max((t - 2.0) / 2.0, 0.0), 1.0)
+
+    for k in range(int(t_end / dt)):
+        t = k * dt
+        assert obs.update([0.0, 0.0, vz], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], f_th, dt)
+        err = obs.f_loss_hat - loss(t)
+        if t > 4.0:
+            errors.append(err)
+            if converged_at is None and abs(err) < 0.04:
+                converged_at = t
+        assert obs.dk_hat == pytest.approx(obs.f_loss_hat / f_th)
+        f_th = M * G - 2.0 * M * vz  # commanded for the next interval
+        h = dt / sub
+        for i in range(sub):  # fine Euler of M dv/dt = f_th - f_loss - M g
+            vz += h * ((f_th - loss(t + i * h)) / M - G)
+    assert converged_at is not None and converged_at < 5.5, converged_at
+    tail = np.abs(np.array(errors[-600:]))  # last 3 s
+    assert tail.max() < 0.02 * 0.8
+    assert obs.v1 == pytest.approx(obs.f_loss_hat - obs.alpha * math.copysign(math.sqrt(abs(obs.e_v)), obs.e_v))
+
+
+def test_observer_rejects_non_finite_input_and_keeps_state():
+    obs = supertwist.ThrustLossObserver()
+    assert obs.update([0, 0, 0.1], [0, 0, 0], [0, 0, 0], M * G)
+    before = (obs.f_loss_hat, obs.e_v, obs.v1)
+    assert not obs.update([0, 0, float("nan")], [0, 0, 0], [0, 0, 0], M * G)
+    assert not obs.update([0, 0, 0], [0, 0, 0], [0, 0, 0], M * G, dt=0.0)
+    assert (obs.f_loss_hat, obs.e_v, obs.v1) == before
+
+
+def test_observer_parameters_are_checked_and_remark1():
+    with pytest.raises(ValueError, match="alpha"):
+        supertwist.ThrustLossObserver(alpha=-1.0)
+    alpha, beta = supertwist.ThrustLossObserver.gains_from_fault_rate_bound(0.75)
+    assert alpha == pytest.approx(1.5 * math.sqrt(0.75)) and beta == pytest.approx(0.825)
+    assert supertwist.ThrustLossObserver().alpha == 1.30
+
+
+def test_position_controller_hover_and_compensation_closed_form():
+    c = supertwist.PositionController(mass=M)
+    x = np.array([0.0, 0.0, 1.5])
+    assert c.update(x, [0, 0, 0], [0, 0, 0], x_d=x)
+    # On the reference at rest: u = [0, 0, g + (D_z + L_z)/M] = [0, 0, g], so f_th = M g, level.
+    assert c.f_th == pytest.approx(M * G, rel=1e-12)
+    np.testing.assert_allclose(c.euler_d, [0, 0, 0], atol=1e-12)
+    c.reset()
+    # Compensation adds f̂_loss - alpha sig(e_v) (13a); with e_v = 0 that is f̂_loss.
+    assert c.update(x, [0, 0, 0], [0, 0, 0], x_d=x, f_loss_hat=0.5, e_v=0.0, compensation=True)
+    assert c.f_th == pytest.approx(M * G + 0.5, rel=1e-12)
+    c.reset()
+    assert c.update(x, [0, 0, 0], [0, 0, 0], x_d=x, f_loss_hat=0.5, e_v=0.0, compensation=False)
+    assert c.f_th == pytest.approx(M * G, rel=1e-12)
+    assert not c.update([float("inf"), 0, 0], [0, 0, 0], [0, 0, 0], x_d=x)
+    with pytest.raises(ValueError, match="lambda"):
+        supertwist.PositionController(lambda_=[4.0, -1.0, 4.0])
+
+
+def test_fault_tolerant_controller_from_a_scenario(short_additive):
+    ftc = supertwist.controller_for(short_additive)
+    x = [0.0, 0.0, 1.5]
+    assert ftc.update(x, [0, 0, 0], [0, 0, 0], [0, 0, 0], x_d=x)
+    assert ftc.f_th == pytest.approx(M * G, rel=1e-12)
+    hover = M * G / 28.0  # the assumed vehicle's hover thrust (DESIGN.md)
+    assert ftc.thrust_norm == pytest.approx(ftc.f_th * hover / (M * G), rel=1e-12)
+    assert ftc.f_loss_hat == 0.0 and ftc.compensation
