@@ -13,7 +13,10 @@ packages=(
 for extra in "$@"; do
   case "$extra" in
     mpi) packages+=(libopenmpi-dev openmpi-bin) ;;
-    node) packages+=(nodejs npm) ;;
+    node)
+      # Node.js may come from elsewhere than Debian (e.g. an image's own build, with its npm);
+      # Debian's npm package would conflict with it, so ask for the commands, not the packages.
+      if ! command -v node > /dev/null || ! command -v npm > /dev/null; then packages+=(nodejs npm); fi ;;
     fuzz) packages+=(clang libclang-rt-14-dev) ;;
     *) echo "install-deps.sh: unknown group '$extra' (known: mpi, node, fuzz)" >&2; exit 2 ;;
   esac

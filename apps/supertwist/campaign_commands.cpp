@@ -82,6 +82,7 @@ struct CompareOptions {
   unsigned jobs = 0;
   bool quiet = false;
   bool no_timing = false;
+  bool no_figures = false;
 };
 
 struct SweepOptions {
@@ -107,6 +108,7 @@ void register_compare(CLI::App& app, int& exit_code) {
   cmd->add_option("--jobs,-j", o->jobs, "Parallel flights (0: all cores)")->check(CLI::Range(0u, 1024u));
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->add_flag("--no-timing", o->no_timing, "Leave wall-clock figures out of the summaries");
+  cmd->add_flag("--no-figures", o->no_figures, "Do not draw DIR/figures/compare_<scenario>.png");
   cmd->callback([o, &exit_code]() {
     std::vector<control::ControllerKind> kinds;
     for (const std::string& c : o->controllers) kinds.push_back(parse_kind(c));
@@ -162,7 +164,12 @@ void register_compare(CLI::App& app, int& exit_code) {
     }
     md += "Observer error: after convergence where the ±5 % criterion is met, else over the whole fault window.\n";
     ex::write_files_atomically(o->out, {{"comparison.csv", csv}, {"comparison.md", md}});
-    if (!o->quiet) std::printf("%s\nresults in %s/\n", md.c_str(), o->out.c_str());
+    if (!o->quiet) std::printf("%s\n", md.c_str());
+    if (!o->no_figures) {  // a missing matplotlib is reported, not fatal: the tables are written
+      const PlotOutcome figures = draw_figures(o->out, "", o->quiet);
+      if (!figures.ok) std::fprintf(stderr, "supertwist compare: figures skipped: %s\n", figures.message.c_str());
+    }
+    if (!o->quiet) std::printf("results in %s/\n", o->out.c_str());
     exit_code = 0;
   });
 }

@@ -350,6 +350,58 @@ def figure_overview(sources: Iterable[ResultsLike], labels: Optional[Sequence[st
     return fig
 
 
+_CONTROLLER_STYLE = {
+    "stc-sto": ("tab:green", "-", "stc-sto (paper: STO + STC)"),
+    "stc-only": ("tab:red", "--", "stc-only (no compensation)"),
+    "cascaded-pid": ("tab:blue", "-.", "cascaded-pid (PX4)"),
+    "inertial-sto": ("tab:purple", ":", "inertial-sto (Remark 2)"),
+}
+
+
+def figure_compare(scenario_dir: Union[str, "os.PathLike[str]"]):
+    """One scenario of a ``supertwist compare`` directory (DIR/<scenario>/<controller>/): the
+    altitude error e_z [m] and the 3-D error |e| [m] of every controller over time, with the fault
+    and compensation events marked, so the comparison table can be seen."""
+    matplotlib, _, _ = _mpl()
+    scenario_dir = os.fspath(scenario_dir)
+    kinds = [k for k in _CONTROLLER_STYLE if os.path.exists(os.path.join(scenario_dir, k, "summary.json"))]
+    if not kinds:
+        raise FileNotFoundError(f"{scenario_dir}: no controller results (expected <controller>/summary.json)")
+    rs = {k: load_results(os.path.join(scenario_dir, k)) for k in kinds}
+    first = rs[kinds[0]]
+    with matplotlib.rc_context(_STYLE):
+        fig = _new_figure(OVERVIEW_SIZE_IN)
+        az, ae = fig.subplots(2, 1, sharex=True)
+        for k in kinds:
+            color, ls, label = _CONTROLLER_STYLE[k]
+            L = rs[k].log
+            az.plot(L["t"], L["ez"], color=color, ls=ls, lw=1.0, label=label)
+            ae.plot(L["t"], np.sqrt(L["ex"] ** 2 + L["ey"] ** 2 + L["ez"] ** 2), color=color, ls=ls, lw=1.0, label=label)
+        _mark_events([az, ae], first, az)
+        az.set_ylabel("$e_z$ [m]")
+        ae.set_ylabel("$|e|$ [m]")
+        ae.set_xlabel("time t [s]")
+        ae.set_xlim(*_t_range(first))
+        az.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        fig.suptitle(f"{os.path.basename(os.path.normpath(scenario_dir))}: every controller on the same flight",
+                     fontsize=11)
+    return fig
+
+
+def plot_compare(directory: Union[str, "os.PathLike[str]"], out_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+                 dpi: int = DPI) -> list[str]:
+    """Figures for a ``supertwist compare`` directory: compare_<scenario>.png per scenario."""
+    directory = os.fspath(directory)
+    out_dir = os.fspath(out_dir) if out_dir is not None else os.path.join(directory, "figures")
+    names: list[str] = []
+    with open(os.path.join(directory, "comparison.csv"), newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            if row["scenario"] not in names:
+                names.append(row["scenario"])
+    return [save_figure(figure_compare(os.path.join(directory, n)),
+                        os.path.join(out_dir, f"compare_{_safe_name(n)}.png"), dpi) for n in names]
+
+
 # ---- writing ------------------------------------------------------------------------------------
 
 def save_figure(fig, path: Union[str, "os.PathLike[str]"], dpi: int = DPI) -> str:
@@ -436,6 +488,8 @@ def plot_directory(directory: Union[str, "os.PathLike[str]"], out_dir: Optional[
     directory = os.fspath(directory)
     if os.path.exists(os.path.join(directory, "table1.csv")):
         return plot_paper(directory, out_dir, dpi, include_noiseless)
+    if os.path.exists(os.path.join(directory, "comparison.csv")):
+        return plot_compare(directory, out_dir, dpi)
     if os.path.exists(os.path.join(directory, "summary.json")):
         return plot_run(directory, out_dir, dpi)
     subdirs = sorted(d for d in os.listdir(directory) if os.path.exists(os.path.join(directory, d, "summary.json"))) \
