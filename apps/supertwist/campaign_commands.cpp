@@ -250,7 +250,7 @@ void register_sweep(CLI::App& app, int& exit_code) {
       if (!o->quiet) {
         std::fprintf(stderr, "%zu runs flown in %.2f s (%.1f flights/s, %.1f flights/s per core)\n", rows.size(), wall,
                      wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0,
-                     wall > 0 ? static_cast<double>(rows.size()) / wall / (jobs * ranks) : 0.0);
+                     wall > 0 ? static_cast<double>(rows.size()) / wall / static_cast<double>(jobs * ranks) : 0.0);
         if (missing == 0) {
           std::ifstream agg(o->out + "/aggregate.md");
           std::printf("%s\nresults in %s/ (runs.csv, aggregate.csv, aggregate.md)\n",

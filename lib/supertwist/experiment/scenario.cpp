@@ -547,7 +547,15 @@ class Emitter {
   void section(const char* name) { os_ << name << ":\n"; }
   void num(const char* key, Scalar v, int indent = 2) { line(key, format_number(v), indent); }
   void vec(const char* key, const Vec3& v, int indent = 2) {
-    line(key, "[" + format_number(v.x()) + ", " + format_number(v.y()) + ", " + format_number(v.z()) + "]", indent);
+    // Appends rather than operator+ chains: GCC 12 warns falsely (-Wrestrict) on "[" + std::string.
+    std::string text = "[";
+    text += format_number(v.x());
+    text += ", ";
+    text += format_number(v.y());
+    text += ", ";
+    text += format_number(v.z());
+    text += "]";
+    line(key, text, indent);
   }
   void line(const char* key, const std::string& value, int indent = 2) {
     os_ << std::string(static_cast<std::size_t>(indent), ' ') << key << ": " << value << "\n";
