@@ -3,6 +3,8 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(supertwist_cli
   supertwist/main.cpp
   supertwist/observe_demo.cpp
+  supertwist/fly_command.cpp
+  supertwist/sitl_command.cpp
   supertwist/experiment_commands.cpp
   supertwist/campaign_commands.cpp
   supertwist/mpi_session.cpp
@@ -17,7 +19,7 @@ endif()
 target_compile_definitions(supertwist_cli PRIVATE
   SUPERTWIST_PYTHON_INSTALL_DIR="${SUPERTWIST_PYTHON_INSTALL_DIR}"
   SUPERTWIST_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python")
-target_link_libraries(supertwist_cli PRIVATE supertwist::experiment CLI11::CLI11)
+target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge CLI11::CLI11)
 install(TARGETS supertwist_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)

@@ -33,3 +33,16 @@ if(TARGET supertwist_cli)
     set_tests_properties(cli.sweep PROPERTIES PASS_REGULAR_EXPRESSION "mpi: identical")
   endif()
 endif()
+
+if(TARGET supertwist::bridge AND TARGET supertwist_cli)
+  # `sitl` + `fly` on loopback in real time (issue 6): a shortened flight compared with `run`, fly
+  # killed mid-flight, the vehicle's ODOMETRY stream stopped, Ctrl-C, no vehicle. One at a time
+  # (RESOURCE_LOCK): each runs two real-time processes whose timing it checks.
+  foreach(case flight kill pause sigint novehicle)
+    add_test(NAME cli.fly_sitl_${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_end_to_end.sh $<TARGET_FILE:supertwist_cli>
+                     ${PROJECT_BINARY_DIR}/cli_fly_sitl_${case} ${case})
+    set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 120
+                         RESOURCE_LOCK realtime_loopback)
+  endforeach()
+endif()

@@ -14,6 +14,10 @@ void register_observe_demo(CLI::App& app, int& exit_code);
 void register_run(CLI::App& app, int& exit_code);
 /// `supertwist paper --out DIR`: the paper's four flights and Table I.
 void register_paper(CLI::App& app, int& exit_code);
+/// `supertwist fly --connect udp://HOST:PORT --scenario FILE --out DIR`: a PX4 vehicle over MAVLink.
+void register_fly(CLI::App& app, int& exit_code);
+/// `supertwist sitl --listen udp://HOST:PORT --scenario FILE`: the simulator as a MAVLink vehicle.
+void register_sitl(CLI::App& app, int& exit_code);
 /// `supertwist compare --out DIR [SCENARIOS...]`: every controller on the same flights.
 void register_compare(CLI::App& app, int& exit_code);
 /// `supertwist sweep CAMPAIGN --out DIR`: Monte Carlo campaigns (threads, shards, MPI).

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   supertwist::cli::register_paper(app, exit_code);
   supertwist::cli::register_compare(app, exit_code);
   supertwist::cli::register_sweep(app, exit_code);
+  supertwist::cli::register_fly(app, exit_code);
+  supertwist::cli::register_sitl(app, exit_code);
   supertwist::cli::register_plot(app, exit_code);
   supertwist::cli::register_observe_demo(app, exit_code);
   try {

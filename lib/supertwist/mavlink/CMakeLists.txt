@@ -9,6 +9,21 @@ supertwist_add_library(supertwist_mavlink mavlink
 install(TARGETS supertwist_mavlink EXPORT supertwistTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
+# The offboard bridge (`fly`) and the simulated MAVLink vehicle (`sitl`): they fly scenarios, so
+# they sit on top of the experiment layer; the codec above stays free of it.
+find_package(nlohmann_json 3.10 REQUIRED)
+supertwist_add_library(supertwist_bridge bridge
+  link_io.cpp
+  loop_timing.cpp
+  offboard_bridge.cpp
+  offboard_runtime.cpp
+  sitl_vehicle.cpp
+  sitl_runtime.cpp
+  PUBLIC_DEPS supertwist::mavlink supertwist::experiment
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+install(TARGETS supertwist_bridge EXPORT supertwistTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
 supertwist_add_test(mavlink_test
   test/crc_test.cpp
   test/messages_test.cpp
@@ -17,6 +32,11 @@ supertwist_add_test(mavlink_test
   test/vehicle_state_test.cpp
   test/udp_link_test.cpp
   LIBS supertwist::mavlink)
+
+supertwist_add_test(bridge_test
+  test/offboard_bridge_test.cpp
+  test/sitl_vehicle_test.cpp
+  LIBS supertwist::bridge)
 
 # Interoperability with an independent implementation (npm node-mavlink), see
 # tests/mavlink_interop/README.md. The set-up installs the package into the build tree.

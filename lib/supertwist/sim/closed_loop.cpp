@@ -90,9 +90,10 @@ bool ClosedLoop::step() noexcept {
     const bool comp = cfg_.compensation.active(t);
     ctrl_->update(sim_.measurement(), ref, comp, ctrl_dt_);  // on failure the last command is kept
     const control::Command& cmd = ctrl_->command();
-    const Scalar mass = cfg_.sim.vehicle.mass_kg;
-    const Scalar f_loss_cmd = cfg_.fault.loss_N(t, cmd.f_th_N, mass);
-    const Scalar throttle = ctrl_->normalizer().normalize(cmd.f_th_N - f_loss_cmd);
+    const InjectedCommand inj =
+        inject_command_fault(cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
+    const Scalar f_loss_cmd = inj.f_loss_N;
+    const Scalar throttle = inj.throttle;
     sim_.set_setpoint({throttle, cmd.omega_d_B});
 
     Scalar f_loss = f_loss_cmd;
@@ -128,22 +129,37 @@ bool ClosedLoop::check_crash() noexcept {
 void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
                          bool fault_active, bool comp_active) noexcept {
   const State& s = sim_.state();
-  const control::Command& cmd = ctrl_->command();
-  const Vec3 eul = sim_.euler();
+  log_.rows.push_back(make_log_row(t, s.segment<3>(kPos), s.segment<3>(kVel), sim_.euler(),
+                                   s.segment<3>(kOmega), ref, ctrl_->command(), throttle, f_loss,
+                                   fault_active, comp_active));  // capacity reserved in reset()
+}
+
+InjectedCommand inject_command_fault(const fault::ThrustFault& fault, Scalar t, const control::Command& cmd,
+                                     const control::ThrustNormalizer& normalizer,
+                                     Scalar plant_mass_kg) noexcept {
+  InjectedCommand out;
+  out.f_loss_N = fault.loss_N(t, cmd.f_th_N, plant_mass_kg);
+  out.throttle = normalizer.normalize(cmd.f_th_N - out.f_loss_N);
+  return out;
+}
+
+LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul, const Vec3& omega_B,
+                    const control::TrajectoryPoint& ref, const control::Command& cmd, Scalar throttle,
+                    Scalar f_loss, bool fault_active, bool comp_active) noexcept {
   LogRow r;
   r.t = t;
-  r.x = s(kPos);
-  r.y = s(kPos + 1);
-  r.z = s(kPos + 2);
-  r.vx = s(kVel);
-  r.vy = s(kVel + 1);
-  r.vz = s(kVel + 2);
+  r.x = x_W.x();
+  r.y = x_W.y();
+  r.z = x_W.z();
+  r.vx = v_W.x();
+  r.vy = v_W.y();
+  r.vz = v_W.z();
   r.phi = eul.x();
   r.theta = eul.y();
   r.psi = eul.z();
-  r.p = s(kOmega);
-  r.q = s(kOmega + 1);
-  r.r = s(kOmega + 2);
+  r.p = omega_B.x();
+  r.q = omega_B.y();
+  r.r = omega_B.z();
   r.xd = ref.position.x();
   r.yd = ref.position.y();
   r.zd = ref.position.z();
@@ -164,7 +180,7 @@ void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar t
   r.r_d = cmd.omega_d_B.z();
   r.fault_active = fault_active ? 1.0 : 0.0;
   r.comp_active = comp_active ? 1.0 : 0.0;
-  log_.rows.push_back(r);  // capacity reserved in reset(): never reallocates
+  return r;
 }
 
 FlightLog ClosedLoop::run() {

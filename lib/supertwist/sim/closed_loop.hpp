@@ -38,6 +38,24 @@ struct InitialState {
   Scalar motor_thrust_N = std::numeric_limits<Scalar>::quiet_NaN();  ///< Each motor [N]; NaN: M g / 4.
 };
 
+/// The paper's fault at the command (step 3 above), shared by ClosedLoop and the PX4 bridge:
+/// f_loss = fault.loss_N(t, f_th, M), throttle = normalize(f_th - f_loss).
+struct InjectedCommand {
+  Scalar f_loss_N = 0.0;  ///< Loss injected at the command [N].
+  Scalar throttle = 0.0;  ///< Normalised thrust actually commanded [0, 1].
+};
+[[nodiscard]] InjectedCommand inject_command_fault(const fault::ThrustFault& fault, Scalar t,
+                                                   const control::Command& cmd,
+                                                   const control::ThrustNormalizer& normalizer,
+                                                   Scalar plant_mass_kg) noexcept;
+
+/// One log row from a kinematic state (paper frame), the reference and the controller's command
+/// (columns of flight_log.hpp; e = x - x_d). Shared by ClosedLoop and the PX4 bridge.
+[[nodiscard]] LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& euler,
+                                  const Vec3& omega_B, const control::TrajectoryPoint& ref,
+                                  const control::Command& cmd, Scalar throttle, Scalar f_loss,
+                                  bool fault_active, bool comp_active) noexcept;
+
 struct ClosedLoopConfig {
   SimulatorParams sim;                             ///< Plant, rate loop, sensors, rates.
   control::FaultTolerantControllerParams controller;  ///< Model, observer, STC gains, normaliser.

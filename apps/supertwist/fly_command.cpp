@@ -1,0 +1,185 @@
+// `supertwist fly`: the scenario's controller flies a PX4 vehicle over MAVLink (issue 6). The CLI
+// only parses options and installs the signal handlers; the bridge, its failsafes, the real-time
+// loop and the recorder are library code (lib/supertwist/mavlink/offboard_*.hpp).
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "supertwist/commands.hpp"
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/mavlink/offboard_runtime.hpp"
+#include "supertwist/mavlink/udp_link.hpp"
+
+namespace supertwist::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_fly_signals = 0;
+extern "C" void on_fly_signal(int) {
+  g_fly_signals = static_cast<std::sig_atomic_t>(g_fly_signals + 1);
+}
+
+struct FlyOptions {
+  std::string connect;
+  std::string scenario;
+  std::string out;
+  std::string geofence;
+  mavlink::OffboardBridgeParams bridge;
+  int sysid = 245, compid = 191, target_sysid = 1, target_compid = 1;
+  int rt_priority = 0;
+  int local_port = 0;
+  bool quiet = false;
+};
+
+mavlink::GeofenceBox parse_geofence(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t pos = 0;
+      v.push_back(std::stod(item, &pos));
+      if (pos != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw CLI::ValidationError("--geofence", "'" + item + "' is not a number");
+    }
+  }
+  if (v.size() != 6)
+    throw CLI::ValidationError("--geofence", "expected XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX (6 numbers)");
+  mavlink::GeofenceBox g;
+  g.min_W = Vec3(v[0], v[1], v[2]);
+  g.max_W = Vec3(v[3], v[4], v[5]);
+  if (!(g.min_W.array() < g.max_W.array()).all())
+    throw CLI::ValidationError("--geofence", "each MIN must be < MAX");
+  return g;
+}
+
+}  // namespace
+
+void register_fly(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<FlyOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "fly",
+      "Fly a scenario on a PX4 vehicle in OFFBOARD body-rate mode over MAVLink (see README\n"
+      "'Flying a PX4 vehicle'). Streams setpoints, asks for OFFBOARD, arms only with --arm,\n"
+      "flies the trajectory and the fault schedule, lands at the end, on Ctrl-C and on failsafes.\n"
+      "Writes DIR/log.csv (flushed every second), DIR/scenario.yaml and DIR/summary.json.");
+  cmd->add_option("--connect,-c", o->connect,
+                  "The vehicle, udp://HOST:PORT (PX4 SITL offboard: udp://127.0.0.1:14540)")
+      ->required();
+  cmd->add_option("--scenario,-s", o->scenario,
+                  "Scenario file (YAML): trajectory, controller, faults, rates")
+      ->required();
+  cmd->add_option("--out,-o", o->out, "Output directory")->required();
+  cmd->add_flag("--arm", o->bridge.arm, "Arm the vehicle (otherwise the pilot arms it)");
+  cmd->add_option("--duration", o->bridge.duration_s,
+                  "Mission length [s] (default: the scenario's)")
+      ->check(CLI::Range(0.1, 1e6));
+  cmd->add_option("--state-timeout", o->bridge.state_timeout_s,
+                  "State older than this -> hover [s]")
+      ->default_val(0.1)
+      ->check(CLI::Range(0.005, 5.0));
+  cmd->add_option("--land-after", o->bridge.land_after_s,
+                  "Stale state this long after the hover -> land [s]")
+      ->default_val(1.0)
+      ->check(CLI::Range(0.05, 30.0));
+  cmd->add_option("--startup-timeout", o->bridge.startup_timeout_s,
+                  "Vehicle found, OFFBOARD confirmed and armed within this [s]")
+      ->default_val(15.0)
+      ->check(CLI::Range(1.0, 3600.0));
+  cmd->add_option("--max-start-distance", o->bridge.max_start_distance_m,
+                  "Refuse to start farther than this from trajectory(0) [m]")
+      ->default_val(1.0)
+      ->check(CLI::Range(0.01, 1000.0));
+  cmd->add_option("--geofence", o->geofence,
+                  "Box XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX [m, ENU]; outside -> land");
+  cmd->add_option("--land-speed", o->bridge.land_speed_mps, "Controlled descent rate [m/s]")
+      ->default_val(0.5)
+      ->check(CLI::Range(0.05, 3.0));
+  cmd->add_option("--ground-z", o->bridge.ground_z_m, "Ground height in the local frame [m, ENU]")
+      ->default_val(0.0);
+  cmd->add_option("--sysid", o->sysid, "Our MAVLink system id")
+      ->default_val(245)
+      ->check(CLI::Range(1, 255));
+  cmd->add_option("--compid", o->compid, "Our MAVLink component id")
+      ->default_val(191)
+      ->check(CLI::Range(1, 255));
+  cmd->add_option("--target-sysid", o->target_sysid, "The vehicle's system id")
+      ->default_val(1)
+      ->check(CLI::Range(1, 255));
+  cmd->add_option("--target-compid", o->target_compid, "The vehicle's component id")
+      ->default_val(1)
+      ->check(CLI::Range(1, 255));
+  cmd->add_option(
+         "--local-port", o->local_port,
+         "Our UDP port (0: ephemeral). PX4 SITL's offboard link sends to 14540: --local-port 14540")
+      ->default_val(0)
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option("--rt-priority", o->rt_priority,
+                  "SCHED_FIFO priority of the loop (0: normal scheduling)")
+      ->default_val(0)
+      ->check(CLI::Range(0, 99));
+  cmd->add_flag("--quiet,-q", o->quiet,
+                "No progress lines (events and failsafes are still printed)");
+  cmd->callback([o, &exit_code]() {
+    experiment::Scenario s = experiment::load_scenario(o->scenario);
+    mavlink::OffboardBridgeParams p = o->bridge;
+    p.own_sysid = static_cast<std::uint8_t>(o->sysid);
+    p.own_compid = static_cast<std::uint8_t>(o->compid);
+    p.target_sysid = static_cast<std::uint8_t>(o->target_sysid);
+    p.target_compid = static_cast<std::uint8_t>(o->target_compid);
+    if (!o->geofence.empty()) p.geofence = parse_geofence(o->geofence);
+    if (!std::isnan(p.duration_s)) {  // phases past the new end are dropped, the last one cut
+      std::vector<experiment::Phase> kept;
+      for (experiment::Phase ph : s.phases) {
+        if (ph.t0 >= p.duration_s) continue;
+        ph.t1 = std::min(ph.t1, p.duration_s);
+        kept.push_back(ph);
+      }
+      s.phases = kept;
+    }
+    mavlink::UdpPacketIo io(mavlink::UdpLink::connect(mavlink::parse_udp_url(o->connect),
+                                                      static_cast<std::uint16_t>(o->local_port)));
+    mavlink::MonotonicClock clock;
+    mavlink::OffboardBridge bridge(s, p, io, clock);
+    if (o->rt_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = o->rt_priority;
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) std::perror("fly: SCHED_FIFO");
+      if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::perror("fly: mlockall");
+    }
+    struct sigaction sa {};
+    sa.sa_handler = on_fly_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    if (!o->quiet) {
+      std::fprintf(stderr, "[fly] %s -> %s, %d Hz, %s%s\n", s.name.c_str(), o->connect.c_str(),
+                   s.config.sim.rates.controller_hz,
+                   control::controller_kind_name(s.config.controller_kind),
+                   p.arm ? ", will arm" : ", pilot arms");
+    }
+    mavlink::FlyRunOptions ro;
+    ro.out_dir = o->out;
+    ro.connect = o->connect;
+    ro.quiet = o->quiet;
+    ro.signals = &g_fly_signals;
+    const mavlink::FlyRunResult r = mavlink::run_offboard_realtime(bridge, s, ro);
+    std::fprintf(stderr,
+                 "[fly] %s; loop %.0f Hz: jitter p50 %.1f us, p99 %.1f us, max %.1f us, %llu "
+                 "deadline misses; results in %s/\n",
+                 r.ok ? "done" : "FAILED", 1.0 / r.timing.period_s, r.timing.jitter_p50_us,
+                 r.timing.jitter_p99_us, r.timing.jitter_max_us,
+                 static_cast<unsigned long long>(r.timing.deadline_misses), o->out.c_str());
+    exit_code = r.ok ? 0 : 1;
+  });
+}
+
+}  // namespace supertwist::cli

@@ -1,0 +1,105 @@
+// `supertwist sitl`: the simulator as a PX4-like MAVLink vehicle (issue 6). The CLI parses
+// options and maps signals: SIGINT/SIGTERM stop, SIGUSR1 pauses the ODOMETRY stream, SIGUSR2
+// resumes it. The vehicle and its loop are library code (lib/supertwist/mavlink/sitl_*.hpp).
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "supertwist/commands.hpp"
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/mavlink/sitl_runtime.hpp"
+#include "supertwist/mavlink/udp_link.hpp"
+
+namespace supertwist::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_sitl_stop = 0;
+volatile std::sig_atomic_t g_sitl_pause = 0;
+extern "C" void on_sitl_stop(int) { g_sitl_stop = 1; }
+extern "C" void on_sitl_pause(int) { g_sitl_pause = 1; }
+extern "C" void on_sitl_resume(int) { g_sitl_pause = 0; }
+
+struct SitlOptions {
+  std::string listen = "udp://127.0.0.1:14540";
+  std::string scenario;
+  std::string events;
+  std::string odometry_frame = "body";
+  mavlink::SitlParams p;
+  double max_time = 0.0;
+  bool quiet = false;
+};
+
+}  // namespace
+
+void register_sitl(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<SitlOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sitl",
+      "Run the simulator as a PX4-like MAVLink vehicle for `supertwist fly` (or any offboard\n"
+      "client): HEARTBEAT, COMMAND_LONG mode/arm with COMMAND_ACK, OFFBOARD after > 1 s of\n"
+      "setpoints, offboard-loss failsafe -> land, ODOMETRY at the mocap rate, the rate loop on\n"
+      "SET_ATTITUDE_TARGET. SIGUSR1 pauses the ODOMETRY stream, SIGUSR2 resumes it.");
+  cmd->add_option("--listen,-l", o->listen, "Where to listen, udp://HOST:PORT")
+      ->default_val("udp://127.0.0.1:14540");
+  cmd->add_option("--scenario,-s", o->scenario,
+                  "Scenario file (YAML): vehicle, sensors, rates, motor_faults, start")
+      ->required();
+  cmd->add_option("--realtime-factor", o->p.realtime_factor, "Simulated seconds per wall second")
+      ->default_val(1.0)
+      ->check(CLI::Range(0.01, 100.0));
+  cmd->add_option("--com-of-loss-t", o->p.com_of_loss_t_s,
+                  "Offboard-loss timeout COM_OF_LOSS_T [s]")
+      ->default_val(1.0)
+      ->check(CLI::Range(0.05, 60.0));
+  cmd->add_option("--motor-loss", o->p.uniform_motor_loss,
+                  "Per-motor effectiveness loss on every motor, in [0, 1) (a fault the bridge did "
+                  "not cause)")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 0.99));
+  cmd->add_option("--motor-loss-start", o->p.uniform_motor_loss_start_s,
+                  "Start of --motor-loss [s, physics time]")
+      ->default_val(5.0);
+  cmd->add_option("--motor-loss-end", o->p.uniform_motor_loss_end_s,
+                  "End of --motor-loss [s, physics time]")
+      ->default_val(1e9);
+  cmd->add_option("--odometry-frame", o->odometry_frame,
+                  "ODOMETRY velocity frame: body (PX4 1.14) or local")
+      ->check(CLI::IsMember({"body", "local"}))
+      ->default_val("body");
+  cmd->add_option("--events", o->events,
+                  "Write events as JSON lines to this file (flushed per event)");
+  cmd->add_option("--max-time", o->max_time,
+                  "Exit after this many wall seconds (0: until SIGINT/SIGTERM)")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->add_option("--sysid", o->p.sysid, "Vehicle system id")->default_val(1);
+  cmd->add_flag("--quiet,-q", o->quiet, "No event lines on stderr");
+  cmd->callback([o, &exit_code]() {
+    const experiment::Scenario s = experiment::load_scenario(o->scenario);
+    mavlink::SitlParams p = o->p;
+    p.odometry_child_frame =
+        o->odometry_frame == "local" ? mavlink::kMavFrameLocalNed : mavlink::kMavFrameBodyFrd;
+    mavlink::UdpPacketIo io(mavlink::UdpLink::listen(o->listen));
+    mavlink::MonotonicClock clock;
+    mavlink::SitlVehicle vehicle(s, p, io, clock);
+    std::signal(SIGINT, on_sitl_stop);
+    std::signal(SIGTERM, on_sitl_stop);
+    std::signal(SIGUSR1, on_sitl_pause);
+    std::signal(SIGUSR2, on_sitl_resume);
+    if (!o->quiet) {
+      std::fprintf(stderr, "[sitl] %s listening on %s (%gx real time)\n", s.name.c_str(),
+                   io.link().local().to_string().c_str(), p.realtime_factor);
+    }
+    mavlink::SitlRunOptions ro;
+    ro.events_path = o->events;
+    ro.quiet = o->quiet;
+    ro.max_wall_s = o->max_time;
+    ro.stop = &g_sitl_stop;
+    ro.pause = &g_sitl_pause;
+    exit_code = mavlink::run_sitl_realtime(vehicle, ro);
+  });
+}
+
+}  // namespace supertwist::cli

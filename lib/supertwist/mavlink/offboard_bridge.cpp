@@ -1,0 +1,691 @@
+#include "supertwist/mavlink/offboard_bridge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "supertwist/control/cascaded_pid_controller.hpp"
+#include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/math/rotation.hpp"
+#include "supertwist/sim/closed_loop.hpp"
+
+namespace supertwist::mavlink {
+
+namespace {
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+constexpr Scalar kLandedHeight = 0.15;  // above ground_z: touched down [m]
+constexpr Scalar kRampS = 1.0;          // thrust ramp to zero after touchdown [s]
+
+std::int64_t ns(Scalar s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+Scalar seconds(std::int64_t ns) { return static_cast<Scalar>(ns) * 1e-9; }
+
+void require(bool ok, const char* field, Scalar v, const char* range) {
+  if (!ok) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s = %g is out of range (allowed %s)", field, v, range);
+    throw std::invalid_argument(buf);
+  }
+}
+
+std::string fmt(const char* f, Scalar a, Scalar b = 0.0, Scalar c = 0.0) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+}  // namespace
+
+void OffboardBridgeParams::validate() const {
+  require(state_timeout_s > 0 && state_timeout_s < 10, "state_timeout", state_timeout_s,
+          "(0, 10) s");
+  require(land_after_s > 0 && land_after_s < 60, "land_after", land_after_s, "(0, 60) s");
+  require(setpoint_warmup_s > 1.0 && setpoint_warmup_s < 30, "setpoint_warmup", setpoint_warmup_s,
+          "(1, 30) s: PX4 wants more than 1 s of setpoints");
+  require(command_retry_s > 0 && command_retry_s < 10, "command_retry", command_retry_s,
+          "(0, 10) s");
+  require(startup_timeout_s > 0, "startup_timeout", startup_timeout_s, "> 0 s");
+  require(heartbeat_period_s >= 0.5 && heartbeat_period_s <= 1.0, "heartbeat_period",
+          heartbeat_period_s, "[0.5, 1] s");
+  require(max_start_distance_m > 0, "max_start_distance", max_start_distance_m, "> 0 m");
+  require(std::isnan(duration_s) || (duration_s > 0 && duration_s < 1e6), "duration", duration_s,
+          "(0, 1e6) s");
+  require(land_speed_mps > 0 && land_speed_mps <= 3, "land_speed", land_speed_mps, "(0, 3] m/s");
+  require(std::isfinite(ground_z_m), "ground_z", ground_z_m, "finite");
+  require(land_timeout_s > 0, "land_timeout", land_timeout_s, "> 0 s");
+  if (geofence.enabled()) {
+    for (int i = 0; i < 3; ++i) {
+      require(geofence.min_W(i) < geofence.max_W(i), "geofence.min", geofence.min_W(i),
+              "< geofence.max");
+    }
+  }
+}
+
+const char* to_string(BridgePhase p) noexcept {
+  switch (p) {
+    case BridgePhase::kConnecting:
+      return "connecting";
+    case BridgePhase::kWarmup:
+      return "warmup";
+    case BridgePhase::kRequestOffboard:
+      return "request-offboard";
+    case BridgePhase::kArming:
+      return "arming";
+    case BridgePhase::kMission:
+      return "mission";
+    case BridgePhase::kLanding:
+      return "landing";
+    case BridgePhase::kBlindLanding:
+      return "blind-landing";
+    case BridgePhase::kDone:
+      return "done";
+    case BridgePhase::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+const char* to_string(BridgeEventKind k) noexcept {
+  switch (k) {
+    case BridgeEventKind::kInfo:
+      return "info";
+    case BridgeEventKind::kVehicleFound:
+      return "vehicle_found";
+    case BridgeEventKind::kOffboardRequested:
+      return "offboard_requested";
+    case BridgeEventKind::kOffboardConfirmed:
+      return "offboard_confirmed";
+    case BridgeEventKind::kArmRequested:
+      return "arm_requested";
+    case BridgeEventKind::kArmed:
+      return "armed";
+    case BridgeEventKind::kMissionStart:
+      return "mission_start";
+    case BridgeEventKind::kStateTimeout:
+      return "state_timeout";
+    case BridgeEventKind::kStateRecovered:
+      return "state_recovered";
+    case BridgeEventKind::kBlindLand:
+      return "blind_land";
+    case BridgeEventKind::kNonFiniteState:
+      return "nonfinite_state";
+    case BridgeEventKind::kEstimatorReset:
+      return "estimator_reset";
+    case BridgeEventKind::kOffboardLost:
+      return "offboard_lost";
+    case BridgeEventKind::kOffboardRegained:
+      return "offboard_regained";
+    case BridgeEventKind::kGeofence:
+      return "geofence";
+    case BridgeEventKind::kInterrupt:
+      return "interrupt";
+    case BridgeEventKind::kMissionComplete:
+      return "mission_complete";
+    case BridgeEventKind::kLanding:
+      return "landing";
+    case BridgeEventKind::kLanded:
+      return "landed";
+    case BridgeEventKind::kStartupFailed:
+      return "startup_failed";
+  }
+  return "?";
+}
+
+bool is_failsafe(BridgeEventKind k) noexcept {
+  switch (k) {
+    case BridgeEventKind::kStateTimeout:
+    case BridgeEventKind::kBlindLand:
+    case BridgeEventKind::kNonFiniteState:
+    case BridgeEventKind::kEstimatorReset:
+    case BridgeEventKind::kOffboardLost:
+    case BridgeEventKind::kGeofence:
+    case BridgeEventKind::kInterrupt:
+      return true;
+    default:
+      return false;
+  }
+}
+
+namespace {
+const OffboardBridgeParams& validated(const OffboardBridgeParams& p) {
+  p.validate();
+  return p;
+}
+}  // namespace
+
+OffboardBridge::OffboardBridge(const experiment::Scenario& scenario,
+                               const OffboardBridgeParams& params, PacketIo& io, const Clock& clock)
+    : scenario_(scenario),
+      p_(validated(params)),
+      io_(&io),
+      clock_(&clock),
+      traj_(scenario_.trajectory.make()),
+      ctrl_(control::make_outer_loop_controller(scenario_.config.controller_kind,
+                                                scenario_.config.controller, scenario_.config.pid)),
+      sender_(p_.own_sysid, p_.own_compid),
+      period_ns_(kNsPerS / scenario_.config.sim.rates.controller_hz),
+      dt_(1.0 / scenario_.config.sim.rates.controller_hz),
+      duration_s_(std::isnan(p_.duration_s) ? scenario_.config.duration_s : p_.duration_s),
+      mass_(scenario_.config.sim.vehicle.mass_kg) {
+  ctrl_->reset();
+  created_ns_ = phase_since_ns_ = last_step_ns_ = clock_->now_ns();
+  const auto rows = static_cast<std::size_t>((duration_s_ + p_.land_timeout_s + 10.0) / dt_) + 16;
+  log_.rows.reserve(rows);
+  extra_.reserve(rows);
+  events_.reserve(64);
+  last_throttle_ = ctrl_->command().thrust_norm;
+}
+
+BridgeLinkStats OffboardBridge::link_stats() const noexcept {
+  BridgeLinkStats s = stats_;
+  s.malformed += parser_.stats().rejected();
+  s.garbage_bytes = parser_.stats().discarded_bytes;
+  return s;
+}
+
+Scalar OffboardBridge::flight_time(std::int64_t now) const noexcept {
+  return phase_ >= BridgePhase::kMission ? seconds(now - mission_t0_ns_)
+                                         : std::numeric_limits<Scalar>::quiet_NaN();
+}
+
+void OffboardBridge::event(BridgeEventKind k, std::int64_t now, std::string text) {
+  events_.push_back({now, flight_time(now), seconds(now - created_ns_), k, std::move(text)});
+}
+
+control::Measurement OffboardBridge::measurement() const noexcept {
+  control::Measurement y;
+  y.x_W = state_.x_W;
+  y.v_W = state_.v_W;
+  y.euler = math::euler_from_quaternion(state_.q_WB);
+  y.omega_B = state_.omega_B;
+  return y;
+}
+
+// ---- receiving ----
+
+void OffboardBridge::receive(std::int64_t now) {
+  for (int guard = 0; guard < 256; ++guard) {  // bounded: a flood cannot stall the loop
+    const UdpReceive r = io_->poll(rx_);
+    if (r.size == 0) break;
+    ++stats_.datagrams;
+    if (r.truncated) {
+      ++stats_.malformed;
+      continue;
+    }
+    if (have_peer_ && !(r.from == peer_)) {
+      ++stats_.foreign_address;
+      continue;
+    }
+    // A datagram holds whole frames; a new parser state per datagram keeps one sender's garbage
+    // from corrupting the next datagram.
+    parser_.reset();
+    bool locked_now = false;
+    parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.size), [&](const Frame& f) {
+      if (f.sysid != p_.target_sysid || f.compid != p_.target_compid) {
+        ++stats_.foreign_system;
+        return;
+      }
+      if (!have_peer_) {
+        if (f.msgid != Heartbeat::kSpec.id) {
+          ++stats_.before_vehicle;  // not yet known as the vehicle
+          return;
+        }
+        have_peer_ = true;
+        locked_now = true;
+        peer_ = r.from;
+      }
+      ++stats_.frames;
+      on_frame(f, now);
+    });
+    if (locked_now) {
+      event(BridgeEventKind::kVehicleFound, now,
+            "vehicle " + std::to_string(p_.target_sysid) + "/" + std::to_string(p_.target_compid) +
+                " at " + peer_.to_string());
+    }
+  }
+}
+
+void OffboardBridge::on_frame(const Frame& f, std::int64_t now) {
+  switch (f.msgid) {
+    case Heartbeat::kSpec.id: {
+      Heartbeat hb;
+      decode(f, hb);
+      offboard_ = is_offboard(hb);
+      armed_ = is_armed(hb);
+      break;
+    }
+    case CommandAck::kSpec.id: {
+      CommandAck ack;
+      decode(f, ack);
+      if (ack.command == pending_cmd_ && ack.result == kMavResultAccepted) cmd_acked_ = true;
+      if (ack.command == pending_cmd_ && ack.result != kMavResultAccepted) {
+        event(BridgeEventKind::kInfo, now,
+              "command " + std::to_string(ack.command) + " refused (result " +
+                  std::to_string(ack.result) + ")");
+      }
+      break;
+    }
+    case Odometry::kSpec.id: {
+      Odometry m;
+      decode(f, m);
+      odometry_seen_ = true;
+      VehicleState s;
+      const StateStatus st = state_from_odometry(m, s);
+      if (st == StateStatus::kNonFinite) {
+        ++stats_.rejected_states;
+        ctrl_->reset();
+        event(BridgeEventKind::kNonFiniteState, now,
+              "non-finite state: sample dropped, observer and integrators reset");
+        break;
+      }
+      if (st != StateStatus::kOk) {
+        ++stats_.rejected_states;
+        break;
+      }
+      if (have_reset_counter_ && m.reset_counter != reset_counter_) {
+        ctrl_->reset();
+        event(BridgeEventKind::kEstimatorReset, now,
+              "estimator reset (reset_counter " + std::to_string(reset_counter_) + " -> " +
+                  std::to_string(m.reset_counter) + "): observer and integrators reset");
+      }
+      have_reset_counter_ = true;
+      reset_counter_ = m.reset_counter;
+      accept_state(s, now);
+      break;
+    }
+    case AttitudeQuaternion::kSpec.id:
+      decode(f, att_);
+      have_att_ = true;
+      break;
+    case LocalPositionNed::kSpec.id: {
+      if (odometry_seen_ || !have_att_) break;  // ODOMETRY preferred when the vehicle sends both
+      LocalPositionNed m;
+      decode(f, m);
+      VehicleState s;
+      const StateStatus st = state_from_local_position(m, att_, s);
+      if (st == StateStatus::kNonFinite) {
+        ++stats_.rejected_states;
+        ctrl_->reset();
+        event(BridgeEventKind::kNonFiniteState, now,
+              "non-finite state: sample dropped, observer and integrators reset");
+      } else if (st == StateStatus::kOk) {
+        accept_state(s, now);
+      } else {
+        ++stats_.rejected_states;
+      }
+      break;
+    }
+    default:
+      break;
+  }
+}
+
+void OffboardBridge::accept_state(const VehicleState& s, std::int64_t now) {
+  ++stats_.states;
+  state_ = s;
+  state_ns_ = now;  // arrival time: without TIMESYNC the vehicle's clock is not ours
+  have_state_ = true;
+}
+
+// ---- sending ----
+
+void OffboardBridge::send_heartbeat(std::int64_t now) {
+  Heartbeat hb;
+  hb.type = kMavTypeOnboardController;
+  hb.autopilot = kMavAutopilotInvalid;
+  hb.system_status = kMavStateActive;
+  hb.mavlink_version = 3;
+  if (io_->send(sender_.pack(hb)))
+    ++stats_.heartbeats_sent;
+  else
+    ++stats_.send_errors;
+  last_hb_sent_ns_ = now;
+}
+
+void OffboardBridge::send_command(std::uint16_t command, float p1, float p2, std::int64_t now) {
+  CommandLong c;
+  c.command = command;
+  c.param1 = p1;
+  c.param2 = p2;
+  c.target_system = p_.target_sysid;
+  c.target_component = p_.target_compid;
+  if (pending_cmd_ == command)
+    c.confirmation = static_cast<std::uint8_t>(std::min(255, c.confirmation + 1));
+  if (pending_cmd_ != command) cmd_acked_ = false;
+  pending_cmd_ = command;
+  if (io_->send(sender_.pack(c)))
+    ++stats_.commands_sent;
+  else
+    ++stats_.send_errors;
+  last_cmd_sent_ns_ = now;
+}
+
+void OffboardBridge::send_setpoint(const Vec3& omega_B, Scalar throttle, std::int64_t now) {
+  // The last line of defence before the wire: never a non-finite value, thrust within [0, 1].
+  Vec3 w = omega_B;
+  if (!w.allFinite()) w = Vec3::Zero();
+  if (!std::isfinite(throttle)) throttle = last_throttle_;
+  throttle = std::clamp(throttle, 0.0, 1.0);
+  last_throttle_ = throttle;
+  last_rates_ = w;
+  last_sp_ = rates_thrust_setpoint({w, throttle}, p_.target_sysid, p_.target_compid,
+                                   static_cast<std::uint32_t>((now - created_ns_) / 1'000'000));
+  if (io_->send(sender_.pack(last_sp_)))
+    ++stats_.setpoints_sent;
+  else
+    ++stats_.send_errors;
+}
+
+// ---- the state machine ----
+
+void OffboardBridge::request_land(const std::string& why) {
+  const std::int64_t now = clock_->now_ns();
+  if (phase_ < BridgePhase::kMission) {
+    event(BridgeEventKind::kInterrupt, now,
+          why + " before the mission: stopping (nothing to land)");
+    phase_ = BridgePhase::kFailed;
+    return;
+  }
+  if (pilot_ && phase_ == BridgePhase::kMission) {
+    event(BridgeEventKind::kInterrupt, now,
+          why + ": the pilot has the vehicle, stopping (nothing to land)");
+    phase_ = BridgePhase::kDone;
+    return;
+  }
+  if (phase_ == BridgePhase::kMission || phase_ == BridgePhase::kBlindLanding) {
+    event(BridgeEventKind::kInterrupt, now, why + ": land");
+    if (phase_ == BridgePhase::kMission) start_land(now, "interrupt");
+  }
+}
+
+void OffboardBridge::start_land(std::int64_t now, const char* why) {
+  phase_ = BridgePhase::kLanding;
+  phase_since_ns_ = land_start_ns_ = now;
+  land_start_ = have_state_ ? state_.x_W : hold_position_;
+  land_yaw_ = have_state_ ? math::euler_from_quaternion(state_.q_WB).z() : 0.0;
+  land_ramp_ = false;
+  event(BridgeEventKind::kLanding, now,
+        std::string("landing (") + why + ") from " +
+            fmt("[%.2f, %.2f, %.2f] m", land_start_.x(), land_start_.y(), land_start_.z()));
+}
+
+void OffboardBridge::step() {
+  const std::int64_t now = clock_->now_ns();
+  receive(now);
+  if (now - last_hb_sent_ns_ >= ns(p_.heartbeat_period_s)) send_heartbeat(now);
+  if (phase_ < BridgePhase::kMission) {
+    startup(now);
+  } else if (!finished()) {
+    fly(now);
+  }
+  last_step_ns_ = now;
+}
+
+void OffboardBridge::startup(std::int64_t now) {
+  const Scalar in_phase = seconds(now - phase_since_ns_);
+  if (seconds(now - created_ns_) > p_.startup_timeout_s) {
+    const char* what = phase_ == BridgePhase::kConnecting ? "no vehicle (HEARTBEAT + state)"
+                       : phase_ == BridgePhase::kArming   ? "vehicle not armed"
+                                                          : "OFFBOARD not confirmed";
+    event(BridgeEventKind::kStartupFailed, now,
+          std::string("start-up failed: ") + what + fmt(" within %.1f s", p_.startup_timeout_s));
+    phase_ = BridgePhase::kFailed;
+    return;
+  }
+  const control::TrajectoryPoint ref0 = traj_->sample(0.0);
+  switch (phase_) {
+    case BridgePhase::kConnecting:
+      if (have_peer_ && have_state_) {
+        phase_ = BridgePhase::kWarmup;
+        phase_since_ns_ = now;
+      }
+      return;  // nothing is streamed before we know where the vehicle is
+    case BridgePhase::kWarmup:
+      if (in_phase > p_.setpoint_warmup_s) {
+        const Scalar d = (state_.x_W - ref0.position).norm();
+        if (d > p_.max_start_distance_m) {
+          event(BridgeEventKind::kStartupFailed, now,
+                fmt("start-up refused: vehicle %.2f m from trajectory(0) (max %.2f m); bring it "
+                    "closer first",
+                    d, p_.max_start_distance_m));
+          phase_ = BridgePhase::kFailed;
+          return;
+        }
+        phase_ = BridgePhase::kRequestOffboard;
+        phase_since_ns_ = now;
+        send_command(kMavCmdDoSetMode, 1.0F, static_cast<float>(kPx4MainModeOffboard), now);
+        event(BridgeEventKind::kOffboardRequested, now, "DO_SET_MODE OFFBOARD sent");
+      }
+      break;
+    case BridgePhase::kRequestOffboard:
+      if (cmd_acked_ && offboard_) {
+        event(BridgeEventKind::kOffboardConfirmed, now,
+              "OFFBOARD confirmed (COMMAND_ACK + HEARTBEAT)");
+        phase_ = BridgePhase::kArming;
+        phase_since_ns_ = now;
+        pending_cmd_ = 0;
+        if (p_.arm && !armed_) {
+          send_command(kMavCmdComponentArmDisarm, 1.0F, 0.0F, now);
+          event(BridgeEventKind::kArmRequested, now, "arm sent (--arm)");
+        } else if (!armed_) {
+          event(BridgeEventKind::kInfo, now, "waiting for the pilot to arm (no --arm)");
+        }
+      } else if (seconds(now - last_cmd_sent_ns_) >= p_.command_retry_s) {
+        send_command(kMavCmdDoSetMode, 1.0F, static_cast<float>(kPx4MainModeOffboard), now);
+      }
+      break;
+    case BridgePhase::kArming:
+      if (!offboard_) {
+        // The pilot (or PX4) left OFFBOARD before the mission started: do not fight it.
+        event(BridgeEventKind::kStartupFailed, now, "vehicle left OFFBOARD during start-up");
+        phase_ = BridgePhase::kFailed;
+        return;
+      }
+      if (armed_ && (!p_.arm || cmd_acked_ || pending_cmd_ == 0)) {
+        if (p_.arm || pending_cmd_ != 0) event(BridgeEventKind::kArmed, now, "armed");
+        phase_ = BridgePhase::kMission;
+        mission_t0_ns_ = now;
+        phase_since_ns_ = now;
+        offboard_seen_in_mission_ = true;
+        ctrl_->reset();
+        event(BridgeEventKind::kMissionStart, now,
+              fmt("mission started: %.1f s of ", duration_s_) + scenario_.name);
+        fly(now);
+        return;
+      }
+      if (p_.arm && seconds(now - last_cmd_sent_ns_) >= p_.command_retry_s) {
+        send_command(kMavCmdComponentArmDisarm, 1.0F, 0.0F, now);
+      }
+      break;
+    default:
+      break;
+  }
+  // Stream the controller's initial (hover) command: PX4 needs the stream before OFFBOARD.
+  send_setpoint(Vec3::Zero(), ctrl_->command().thrust_norm, now);
+}
+
+void OffboardBridge::fly(std::int64_t now) {
+  const Scalar t = flight_time(now);
+  const Scalar age = have_state_ ? seconds(now - state_ns_) : 1e9;
+
+  // Pilot: leaving OFFBOARD freezes us; we never ask for the mode again.
+  if (!offboard_ && !pilot_) {
+    pilot_ = true;
+    event(BridgeEventKind::kOffboardLost, now,
+          "vehicle left OFFBOARD: controller frozen (integrators, observer), streaming continues, "
+          "pilot has control");
+  } else if (offboard_ && pilot_) {
+    pilot_ = false;
+    event(BridgeEventKind::kOffboardRegained, now, "back in OFFBOARD: controller resumes");
+  }
+
+  // Stale state.
+  if (age > p_.state_timeout_s && !stale_) {
+    stale_ = true;
+    stale_since_ns_ = now;
+    hold_position_ = have_state_ ? state_.x_W : hold_position_;
+    hold_f_th_ = ctrl_->command().f_th_N;
+    hold_throttle_ = ctrl_->normalizer().normalize(hold_f_th_);
+    event(BridgeEventKind::kStateTimeout, now,
+          fmt("state %.0f ms old (timeout %.0f ms): hover", age * 1e3, p_.state_timeout_s * 1e3));
+  } else if (age <= p_.state_timeout_s && stale_) {
+    stale_ = false;
+    event(BridgeEventKind::kStateRecovered, now,
+          fmt("state back after %.3f s", seconds(now - stale_since_ns_)));
+    if (phase_ == BridgePhase::kBlindLanding) start_land(now, "state back during blind land");
+  }
+  if (stale_ && phase_ != BridgePhase::kBlindLanding &&
+      seconds(now - stale_since_ns_) > p_.land_after_s) {
+    phase_ = BridgePhase::kBlindLanding;
+    phase_since_ns_ = now;
+    blind_descent_s_ = std::max(0.0, hold_position_.z() - p_.ground_z_m) / 1.0;
+    event(BridgeEventKind::kBlindLand, now,
+          fmt("no state for %.2f s: blind land (open loop, about %.1f s)", seconds(now - state_ns_),
+              blind_descent_s_ + 2.0));
+  }
+
+  // Geofence.
+  if (have_state_ && !stale_ && p_.geofence.enabled() && !p_.geofence.contains(state_.x_W) &&
+      phase_ == BridgePhase::kMission) {
+    failsafe_ |= kFailsafeGeofence;
+    event(BridgeEventKind::kGeofence, now,
+          fmt("outside the geofence at [%.2f, %.2f, %.2f] m: land", state_.x_W.x(), state_.x_W.y(),
+              state_.x_W.z()));
+    start_land(now, "geofence");
+  }
+
+  if (phase_ == BridgePhase::kMission && t >= duration_s_) {
+    event(BridgeEventKind::kMissionComplete, now, fmt("mission complete (%.1f s)", duration_s_));
+    if (pilot_) {
+      phase_ = BridgePhase::kDone;  // the pilot has the vehicle: nothing for us to land
+      return;
+    }
+    start_land(now, "end of mission");
+  }
+
+  failsafe_ = static_cast<std::uint8_t>(
+      (failsafe_ & kFailsafeGeofence) | (stale_ ? kFailsafeStaleState : 0) |
+      (phase_ == BridgePhase::kBlindLanding ? kFailsafeBlindLand : 0) |
+      (pilot_ ? kFailsafePilot : 0) | (phase_ == BridgePhase::kLanding ? kFailsafeLand : 0));
+
+  // Reference and fault for this step.
+  control::TrajectoryPoint ref;
+  bool comp = true;
+  bool inject = false;
+  if (phase_ == BridgePhase::kMission) {
+    ref = traj_->sample(t);
+    comp = scenario_.config.compensation.active(t);
+    inject = true;
+  } else if (phase_ == BridgePhase::kLanding) {
+    const Scalar tl = seconds(now - land_start_ns_);
+    const Scalar z_floor = p_.ground_z_m - 0.3;
+    const Scalar z_d = std::max(land_start_.z() - p_.land_speed_mps * tl, z_floor);
+    ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
+    ref.velocity = Vec3(0.0, 0.0, z_d > z_floor ? -p_.land_speed_mps : 0.0);
+    ref.yaw = land_yaw_;
+  } else {
+    ref.position = hold_position_;
+  }
+  if (stale_) {
+    ref = control::TrajectoryPoint{};
+    ref.position = hold_position_;
+  }
+
+  Vec3 rates = Vec3::Zero();
+  Scalar throttle = last_throttle_;
+  Scalar f_loss = 0.0;
+  bool fault_active = false;
+  // Every period on the latest (held) state, as in ClosedLoop: the state comes at the mocap rate
+  // (120 Hz), the controller runs at 200 Hz with its fixed step, so its time runs with ours.
+  const bool step_controller =
+      !stale_ && !pilot_ && have_state_ && phase_ != BridgePhase::kBlindLanding;
+  if (phase_ == BridgePhase::kBlindLanding) {
+    const Scalar tb = seconds(now - phase_since_ns_);
+    if (tb < 1.0)
+      throttle = 0.9 * hold_throttle_;
+    else if (tb < 1.0 + blind_descent_s_)
+      throttle = hold_throttle_;
+    else
+      throttle = hold_throttle_ * std::max(0.0, 1.0 - (tb - 1.0 - blind_descent_s_) / kRampS);
+    if (tb >= 1.0 + blind_descent_s_ + kRampS) {
+      event(BridgeEventKind::kLanded, now, "blind land finished (thrust 0)");
+      phase_ = BridgePhase::kDone;
+    }
+  } else if (pilot_) {
+    throttle = last_throttle_;  // streamed as it was; PX4 ignores it outside OFFBOARD
+    rates = last_rates_;
+  } else if (stale_) {
+    // Hover: the thrust the controller last computed, with the scenario's fault still injected
+    // during the mission (the fault is part of the experiment), zero body rates: PX4's rate
+    // loop holds the attitude it has.
+    control::Command hold = ctrl_->command();
+    hold.f_th_N = hold_f_th_;
+    if (phase_ == BridgePhase::kMission) {
+      const sim::InjectedCommand inj =
+          sim::inject_command_fault(scenario_.config.fault, t, hold, ctrl_->normalizer(), mass_);
+      throttle = inj.throttle;
+      f_loss = inj.f_loss_N;
+      fault_active = scenario_.config.fault.active(t);
+    } else {
+      throttle = hold_throttle_;
+    }
+  } else {
+    if (step_controller) {
+      // The paper's fixed step; a skipped deadline (overrun) counts as the periods it lasted.
+      const auto periods =
+          std::clamp<std::int64_t>((now - last_step_ns_ + period_ns_ / 2) / period_ns_, 1, 5);
+      ctrl_->update(measurement(), ref, comp, dt_ * static_cast<Scalar>(periods));
+    }
+    const control::Command& cmd = ctrl_->command();
+    rates = cmd.omega_d_B;
+    if (inject) {
+      const sim::InjectedCommand inj =
+          sim::inject_command_fault(scenario_.config.fault, t, cmd, ctrl_->normalizer(), mass_);
+      throttle = inj.throttle;
+      f_loss = inj.f_loss_N;
+      fault_active = scenario_.config.fault.active(t);
+    } else {
+      throttle = ctrl_->normalizer().normalize(cmd.f_th_N);
+    }
+    if (phase_ == BridgePhase::kLanding) {
+      const bool touched = have_state_ && state_.x_W.z() < p_.ground_z_m + kLandedHeight;
+      if (!land_ramp_ &&
+          (touched || !armed_ || seconds(now - land_start_ns_) > p_.land_timeout_s)) {
+        land_ramp_ = true;
+        land_ramp_ns_ = now;
+        land_ramp_from_ = throttle;
+        event(BridgeEventKind::kInfo, now,
+              touched   ? "touchdown: thrust ramp to 0"
+              : !armed_ ? "vehicle disarmed"
+                        : "land timeout: thrust ramp to 0");
+      }
+      if (land_ramp_) {
+        const Scalar tr = seconds(now - land_ramp_ns_);
+        throttle = land_ramp_from_ * std::max(0.0, 1.0 - tr / kRampS);
+        rates = Vec3::Zero();
+        if (tr >= kRampS || !armed_) {
+          if (p_.arm && armed_) send_command(kMavCmdComponentArmDisarm, 0.0F, 0.0F, now);
+          event(BridgeEventKind::kLanded, now, "landed");
+          phase_ = BridgePhase::kDone;
+        }
+      }
+    }
+  }
+  send_setpoint(rates, throttle, now);
+  log_step(t, ref, last_throttle_, f_loss, fault_active, comp && !stale_, now);
+}
+
+void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle,
+                              Scalar f_loss, bool fault_active, bool comp, std::int64_t now) {
+  if (log_.rows.size() == log_.rows.capacity()) return;  // never reallocate in the loop
+  const control::Measurement y = measurement();
+  log_.rows.push_back(sim::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref, ctrl_->command(),
+                                        throttle, f_loss, fault_active, comp));
+  BridgeRowExtra e;
+  e.state_age_s = have_state_ ? seconds(now - state_ns_) : -1.0;
+  e.failsafe = failsafe_;
+  e.phase = static_cast<std::uint8_t>(phase_);
+  e.offboard = offboard_ ? 1 : 0;
+  extra_.push_back(e);
+}
+
+}  // namespace supertwist::mavlink

@@ -1,0 +1,291 @@
+// The PX4 offboard bridge behind `supertwist fly`: a state machine that brings a PX4 vehicle into
+// OFFBOARD body-rate mode, flies a scenario (trajectory + fault schedule injected at the command)
+// with the outer-loop controller at the scenario's controller rate, and runs the failsafes.
+// It owns no socket and no clock: it reads and writes datagrams through PacketIo and reads time
+// from Clock (link_io.hpp), so tests drive it with in-memory queues and a manual clock, and
+// run_offboard_realtime() (offboard_runtime.hpp) drives it on UDP at absolute deadlines.
+//
+// One step() = one controller period, in this order:
+//   1. drain every waiting datagram: only the configured vehicle is heard (its UDP address, locked
+//      at its first valid HEARTBEAT, and its sysid/compid); the rest is counted and dropped;
+//      ODOMETRY (or LOCAL_POSITION_NED + ATTITUDE_QUATERNION) -> state in ENU/FLU, converted once
+//      by vehicle_state.hpp; HEARTBEAT -> mode and armed state; COMMAND_ACK -> pending command;
+//   2. the start-up sequence and the failsafes (below) decide the phase;
+//   3. the controller is stepped (only on a fresh state, in OFFBOARD), the scenario's fault is
+//      injected at the command (sim::inject_command_fault, as in the paper and in ClosedLoop), one
+//      SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]) is sent and a log row kept;
+//   4. a HEARTBEAT every heartbeat_period_s.
+//
+// Start-up (PX4's rules, DESIGN.md "PX4 over MAVLink"): wait for the vehicle's HEARTBEAT and a
+// state; stream setpoints (the controller's hover command: thrust M g normalised, zero rates) for
+// setpoint_warmup_s (> 1 s); check the vehicle is within max_start_distance_m of trajectory(0);
+// COMMAND_LONG DO_SET_MODE (param1 1, param2 6), repeated every command_retry_s until COMMAND_ACK
+// accepted AND the HEARTBEAT shows main mode 6; then, only when params.arm, arm (command 400)
+// the same way; without it the pilot arms. Flight time t = 0 when OFFBOARD and armed are both seen.
+// Trajectory positions are absolute, in the vehicle's local frame (ENU of PX4's local origin).
+//
+// Failsafes (each one an event: events(), summary.json, a line on stderr):
+//   state older than state_timeout_s  -> hover: the controller is not stepped (observer and
+//        integrators hold), the last thrust it computed is commanded with zero body rates, the
+//        reference becomes the last good position; state back within land_after_s -> mission
+//        resumes; stale longer -> blind land: open loop, 0.9 x the hover throttle for 1 s, then the
+//        hover throttle (about 1 m/s down) for the time the last height needs, then a 1 s ramp to
+//        0; a state arriving meanwhile switches to the controlled land.
+//   non-finite state                   -> sample dropped, controller reset (observer +
+//   integrators). ODOMETRY reset_counter change      -> controller reset, sample used. vehicle
+//   leaves OFFBOARD            -> controller not stepped (integrators and observer frozen),
+//        the last command keeps streaming (PX4 needs it to return to OFFBOARD), the mode is never
+//        requested again: the pilot has the vehicle. Back in OFFBOARD -> the mission goes on.
+//   thrust, tilt and body-rate limits  -> in the controller; every setpoint is checked finite and
+//        thrust clamped to [0, 1] before it goes on the wire.
+//   outside the geofence box           -> controlled land.
+//   request_land() (SIGINT/SIGTERM)    -> controlled land.
+// Controlled land: x, y held where it started, z_d descends at land_speed_mps to ground_z_m - 0.3
+// m, compensation on, the scenario's artificial fault no longer injected; below ground_z_m + 0.15 m
+// (or when the vehicle disarms, or after land_timeout_s) thrust ramps to 0 over 1 s, then a disarm
+// is sent (with params.arm) and the bridge is done.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "supertwist/control/outer_loop_controller.hpp"
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/mavlink/codec.hpp"
+#include "supertwist/mavlink/link_io.hpp"
+#include "supertwist/mavlink/vehicle_state.hpp"
+#include "supertwist/sim/flight_log.hpp"
+
+namespace supertwist::mavlink {
+
+/// An axis-aligned box in the world frame (ENU) [m]. Disabled while any bound is NaN.
+struct GeofenceBox {
+  Vec3 min_W = Vec3::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+  Vec3 max_W = Vec3::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+  [[nodiscard]] bool enabled() const noexcept { return !min_W.hasNaN() && !max_W.hasNaN(); }
+  [[nodiscard]] bool contains(const Vec3& x_W) const noexcept {
+    return !enabled() ||
+           ((x_W.array() >= min_W.array()).all() && (x_W.array() <= max_W.array()).all());
+  }
+};
+
+struct OffboardBridgeParams {
+  std::uint8_t own_sysid = 245;       ///< Our MAVLink system id (MAVSDK's default companion id).
+  std::uint8_t own_compid = 191;      ///< MAV_COMP_ID_ONBOARD_COMPUTER.
+  std::uint8_t target_sysid = 1;      ///< The vehicle (PX4 default 1).
+  std::uint8_t target_compid = 1;     ///< PX4's autopilot component.
+  bool arm = false;                   ///< Send the arm command (otherwise the pilot arms).
+  Scalar state_timeout_s = 0.1;       ///< State older than this -> hover [s], > 0.
+  Scalar land_after_s = 1.0;          ///< Hover on stale state this long -> blind land [s], > 0.
+  Scalar setpoint_warmup_s = 1.2;     ///< Setpoints streamed before DO_SET_MODE [s], > 1 (PX4).
+  Scalar command_retry_s = 0.5;       ///< Resend an unacknowledged command after [s], > 0.
+  Scalar startup_timeout_s = 15.0;    ///< Vehicle, OFFBOARD and armed within this [s], > 0.
+  Scalar heartbeat_period_s = 1.0;    ///< Our HEARTBEAT period [s], in [0.5, 1] (1-2 Hz).
+  Scalar max_start_distance_m = 1.0;  ///< Refuse to start farther than this from trajectory(0) [m].
+  Scalar duration_s = std::numeric_limits<Scalar>::quiet_NaN();  ///< NaN: the scenario's.
+  GeofenceBox geofence;                                          ///< Disabled by default.
+  Scalar land_speed_mps = 0.5;   ///< Controlled descent rate [m/s], > 0.
+  Scalar ground_z_m = 0.0;       ///< Height of the ground in the world frame [m].
+  Scalar land_timeout_s = 30.0;  ///< Give up a landing after this [s].
+  void validate() const;         ///< Throws std::invalid_argument naming the bad field.
+};
+
+enum class BridgePhase : std::uint8_t {
+  kConnecting = 0,   ///< Waiting for the vehicle's HEARTBEAT and state.
+  kWarmup,           ///< Streaming setpoints before asking for OFFBOARD.
+  kRequestOffboard,  ///< DO_SET_MODE sent, waiting for ACK + heartbeat.
+  kArming,           ///< Arm sent (or waiting for the pilot to arm).
+  kMission,          ///< Flying the scenario.
+  kLanding,          ///< Controlled land (position-controlled descent, then thrust ramp).
+  kBlindLanding,     ///< Open-loop land on lost state.
+  kDone,             ///< Landed, mission over, or handed to the pilot; nothing more to do.
+  kFailed,           ///< Start-up failed (no vehicle, mode refused, too far from the start).
+};
+const char* to_string(BridgePhase p) noexcept;
+
+/// Bits of the log's `failsafe` column.
+enum FailsafeBits : std::uint8_t {
+  kFailsafeStaleState = 1,  ///< Hover on stale state.
+  kFailsafeBlindLand = 2,   ///< Open-loop land.
+  kFailsafePilot = 4,       ///< Not in OFFBOARD: controller frozen.
+  kFailsafeLand = 8,        ///< Controlled land (geofence, interrupt, end of mission).
+  kFailsafeGeofence = 16,   ///< The state is outside the geofence.
+};
+
+enum class BridgeEventKind : std::uint8_t {
+  kInfo,
+  kVehicleFound,
+  kOffboardRequested,
+  kOffboardConfirmed,
+  kArmRequested,
+  kArmed,
+  kMissionStart,
+  kStateTimeout,  ///< failsafe: hover
+  kStateRecovered,
+  kBlindLand,       ///< failsafe
+  kNonFiniteState,  ///< failsafe: reset
+  kEstimatorReset,  ///< failsafe: reset (reset_counter)
+  kOffboardLost,    ///< failsafe: pilot has control
+  kOffboardRegained,
+  kGeofence,   ///< failsafe: land
+  kInterrupt,  ///< failsafe: land (SIGINT/SIGTERM)
+  kMissionComplete,
+  kLanding,
+  kLanded,
+  kStartupFailed,
+};
+const char* to_string(BridgeEventKind k) noexcept;
+/// True for the kinds that are failsafes (counted in summary.json's "failsafes").
+bool is_failsafe(BridgeEventKind k) noexcept;
+
+struct BridgeEvent {
+  std::int64_t mono_ns = 0;    ///< Clock time [ns].
+  Scalar t = 0.0;              ///< Flight time [s]; NaN before the mission starts.
+  Scalar since_start_s = 0.0;  ///< Time since the bridge was created [s].
+  BridgeEventKind kind = BridgeEventKind::kInfo;
+  std::string text;
+};
+
+/// What the bridge counted on the link.
+struct BridgeLinkStats {
+  std::uint64_t datagrams = 0;
+  std::uint64_t frames = 0;  ///< Valid frames from the vehicle.
+  std::uint64_t malformed =
+      0;  ///< Parser rejects (CRC, unknown id, v1, signed) + truncated datagrams.
+  std::uint64_t garbage_bytes = 0;    ///< Bytes dropped while looking for a frame start.
+  std::uint64_t foreign_address = 0;  ///< Datagrams from another UDP address than the vehicle's.
+  std::uint64_t foreign_system = 0;   ///< Valid frames from another sysid/compid.
+  std::uint64_t before_vehicle = 0;   ///< Vehicle frames before its first HEARTBEAT (dropped).
+  std::uint64_t rejected_states = 0;  ///< Unsupported frame, bad quaternion or non-finite state.
+  std::uint64_t states = 0;           ///< Accepted states.
+  std::uint64_t setpoints_sent = 0;
+  std::uint64_t heartbeats_sent = 0;
+  std::uint64_t commands_sent = 0;
+  std::uint64_t send_errors = 0;
+};
+
+/// Extra log columns beyond DESIGN.md's (after comp_active).
+struct BridgeRowExtra {
+  Scalar state_age_s = 0.0;   ///< Age of the state the row used [s].
+  std::uint8_t failsafe = 0;  ///< FailsafeBits.
+  std::uint8_t phase = 0;     ///< BridgePhase.
+  std::uint8_t offboard = 0;  ///< Heartbeat shows OFFBOARD.
+};
+
+class OffboardBridge {
+ public:
+  /// The scenario's trajectory, controller kind and gains, fault schedule, compensation window,
+  /// controller rate and duration are used. `io` and `clock` must outlive the bridge.
+  OffboardBridge(const experiment::Scenario& scenario, const OffboardBridgeParams& params,
+                 PacketIo& io, const Clock& clock);
+
+  /// One controller period at clock.now_ns() (see the order above).
+  void step();
+  /// Asks for a controlled land (SIGINT/SIGTERM); `why` goes into the event.
+  void request_land(const std::string& why);
+
+  [[nodiscard]] BridgePhase phase() const noexcept { return phase_; }
+  [[nodiscard]] bool finished() const noexcept {
+    return phase_ == BridgePhase::kDone || phase_ == BridgePhase::kFailed;
+  }
+  [[nodiscard]] bool failed() const noexcept { return phase_ == BridgePhase::kFailed; }
+  [[nodiscard]] std::int64_t period_ns() const noexcept { return period_ns_; }
+  [[nodiscard]] Scalar duration_s() const noexcept { return duration_s_; }
+  [[nodiscard]] const std::vector<BridgeEvent>& events() const noexcept { return events_; }
+  [[nodiscard]] const sim::FlightLog& log() const noexcept { return log_; }
+  [[nodiscard]] const std::vector<BridgeRowExtra>& log_extra() const noexcept { return extra_; }
+  [[nodiscard]] BridgeLinkStats link_stats() const noexcept;
+  [[nodiscard]] const OffboardBridgeParams& params() const noexcept { return p_; }
+  [[nodiscard]] const control::OuterLoopController& controller() const noexcept { return *ctrl_; }
+  [[nodiscard]] bool vehicle_offboard() const noexcept { return offboard_; }
+  [[nodiscard]] bool vehicle_armed() const noexcept { return armed_; }
+  [[nodiscard]] bool has_vehicle() const noexcept { return have_peer_; }
+  [[nodiscard]] const UdpAddress& vehicle_address() const noexcept { return peer_; }
+  /// The last SET_ATTITUDE_TARGET sent (as on the wire).
+  [[nodiscard]] const SetAttitudeTarget& last_setpoint() const noexcept { return last_sp_; }
+  [[nodiscard]] std::uint8_t failsafe_bits() const noexcept { return failsafe_; }
+
+ private:
+  void receive(std::int64_t now);
+  void on_frame(const Frame& f, std::int64_t now);
+  void accept_state(const VehicleState& s, std::int64_t now);
+  void startup(std::int64_t now);
+  void fly(std::int64_t now);
+  void start_land(std::int64_t now, const char* why);
+  void send_command(std::uint16_t command, float p1, float p2, std::int64_t now);
+  void send_setpoint(const Vec3& omega_B, Scalar throttle, std::int64_t now);
+  void send_heartbeat(std::int64_t now);
+  void event(BridgeEventKind k, std::int64_t now, std::string text);
+  void log_step(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
+                bool fault_active, bool comp, std::int64_t now);
+  [[nodiscard]] Scalar flight_time(std::int64_t now) const noexcept;
+  [[nodiscard]] control::Measurement measurement() const noexcept;
+
+  experiment::Scenario scenario_;
+  OffboardBridgeParams p_;
+  PacketIo* io_;
+  const Clock* clock_;
+  std::unique_ptr<control::Trajectory> traj_;
+  std::unique_ptr<control::OuterLoopController> ctrl_;
+  Sender sender_;
+  Parser parser_;
+  std::int64_t period_ns_;
+  Scalar dt_;
+  Scalar duration_s_;
+  Scalar mass_;
+
+  BridgePhase phase_ = BridgePhase::kConnecting;
+  std::int64_t created_ns_ = 0;
+  std::int64_t phase_since_ns_ = 0;
+  std::int64_t last_hb_sent_ns_ = std::numeric_limits<std::int64_t>::min() / 2;
+  std::int64_t last_cmd_sent_ns_ = 0;
+  std::uint16_t pending_cmd_ = 0;
+  bool cmd_acked_ = false;
+  std::int64_t mission_t0_ns_ = 0;
+  std::int64_t last_step_ns_ = 0;
+
+  // Vehicle.
+  bool have_peer_ = false;
+  UdpAddress peer_{};
+  bool offboard_ = false;
+  bool armed_ = false;
+  bool offboard_seen_in_mission_ = true;
+  bool have_state_ = false;
+  VehicleState state_{};
+  std::int64_t state_ns_ = 0;
+  bool have_reset_counter_ = false;
+  std::uint8_t reset_counter_ = 0;
+  bool odometry_seen_ = false;
+  bool have_att_ = false;
+  AttitudeQuaternion att_{};
+
+  // Failsafes.
+  std::uint8_t failsafe_ = 0;
+  bool stale_ = false;
+  std::int64_t stale_since_ns_ = 0;
+  Vec3 hold_position_ = Vec3::Zero();
+  Scalar hold_throttle_ = 0.0;
+  Scalar hold_f_th_ = 0.0;
+  Scalar blind_descent_s_ = 0.0;
+  bool land_ramp_ = false;
+  std::int64_t land_ramp_ns_ = 0;
+  Scalar land_ramp_from_ = 0.0;
+  Vec3 land_start_ = Vec3::Zero();
+  Scalar land_yaw_ = 0.0;
+  std::int64_t land_start_ns_ = 0;
+  bool pilot_ = false;
+
+  SetAttitudeTarget last_sp_{};
+  Scalar last_throttle_ = 0.0;
+  Vec3 last_rates_ = Vec3::Zero();
+  BridgeLinkStats stats_{};
+  std::array<std::uint8_t, 2048> rx_{};
+  std::vector<BridgeEvent> events_;
+  sim::FlightLog log_;
+  std::vector<BridgeRowExtra> extra_;
+};
+
+}  // namespace supertwist::mavlink

@@ -1,0 +1,66 @@
+// `supertwist fly` without the command line: the real-time loop that drives an OffboardBridge on
+// absolute CLOCK_MONOTONIC deadlines (clock_nanosleep TIMER_ABSTIME) at the scenario's controller
+// rate, the flight recorder (DIR/log.csv appended and fsync'ed at least once a second, so a crash
+// leaves a valid partial CSV; DIR/scenario.yaml and DIR/summary.json written atomically at the end,
+// summary.json with "complete": true), the events on stderr as STATUSTEXT-style lines, and the
+// summary: `run`'s fields plus "fly": events, failsafes, link counters and loop timing.
+// If a deadline is missed by more than a period, the missed deadlines are skipped (counted), never
+// caught up in a burst.
+#pragma once
+
+#include <csignal>
+#include <cstdio>
+#include <string>
+
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/mavlink/loop_timing.hpp"
+#include "supertwist/mavlink/offboard_bridge.hpp"
+
+namespace supertwist::mavlink {
+
+/// Appends log rows to DIR/log.csv: DESIGN.md's columns then state_age, failsafe, phase, offboard.
+class FlightRecorder {
+ public:
+  /// Truncates DIR/log.csv and removes a stale DIR/summary.json. Throws experiment::OutputError.
+  explicit FlightRecorder(const std::string& dir);
+  FlightRecorder(const FlightRecorder&) = delete;
+  FlightRecorder& operator=(const FlightRecorder&) = delete;
+  ~FlightRecorder();
+  /// Appends the rows not written yet; fsync when `sync` (the caller does it once a second).
+  void append(const sim::FlightLog& log, const std::vector<BridgeRowExtra>& extra, bool sync);
+  [[nodiscard]] std::size_t rows_written() const noexcept { return written_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::size_t written_ = 0;
+  std::string buffer_;
+};
+
+/// summary.json of a `fly` flight: summarize() of the log, then the "fly" object.
+std::string fly_summary_json(const experiment::Scenario& s, const OffboardBridge& bridge,
+                             const LoopTimingStats& timing, const std::string& connect,
+                             Scalar wall_time_s);
+
+/// One line per event: "[fly] t=12.345 WARN state_timeout: state 101 ms old ...".
+std::string format_event(const BridgeEvent& e);
+
+struct FlyRunOptions {
+  std::string out_dir;
+  std::string connect;  ///< For the summary.
+  bool quiet = false;   ///< Events still go to stderr; the progress line does not.
+  /// Incremented by the signal handler: 1 -> land, 2 -> stop at once (the log is still written).
+  const volatile std::sig_atomic_t* signals = nullptr;
+};
+
+struct FlyRunResult {
+  bool ok = false;  ///< The bridge did not fail (start-up) and was not stopped by a second signal.
+  LoopTimingStats timing;
+};
+
+/// Runs the bridge until finished() (or a second signal), recording as it goes, then writes the
+/// summary. The bridge must use a MonotonicClock.
+FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const experiment::Scenario& scenario,
+                                   const FlyRunOptions& opt);
+
+}  // namespace supertwist::mavlink

@@ -1,0 +1,28 @@
+// `supertwist sitl` without the command line: drives a SitlVehicle in real time (a 1 kHz loop on
+// absolute CLOCK_MONOTONIC deadlines; the vehicle advances its physics to the clock each cycle),
+// writes its events to stderr and, as JSON lines {"mono_s", "sim_t", "event", "text"} flushed one
+// by one, to an events file that tests read.
+#pragma once
+
+#include <csignal>
+#include <string>
+
+#include "supertwist/mavlink/sitl_vehicle.hpp"
+
+namespace supertwist::mavlink {
+
+struct SitlRunOptions {
+  std::string events_path;                            ///< Empty: no events file.
+  bool quiet = false;                                 ///< No event lines on stderr.
+  Scalar max_wall_s = 0.0;                            ///< Stop after this long (0: until stopped).
+  const volatile std::sig_atomic_t* stop = nullptr;   ///< Non-zero: exit.
+  const volatile std::sig_atomic_t* pause = nullptr;  ///< Non-zero: ODOMETRY paused.
+};
+
+/// Runs until *stop or max_wall_s. Returns 0, or 1 if the events file cannot be written.
+int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt);
+
+/// One JSON line for an event (no trailing newline).
+std::string sitl_event_json(const SitlEvent& e);
+
+}  // namespace supertwist::mavlink

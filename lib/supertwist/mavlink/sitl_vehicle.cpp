@@ -1,0 +1,310 @@
+#include "supertwist/mavlink/sitl_vehicle.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "supertwist/control/cascaded_pid_controller.hpp"
+#include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/math/rotation.hpp"
+#include "supertwist/sim/closed_loop.hpp"
+
+namespace supertwist::mavlink {
+
+namespace {
+Scalar seconds(std::int64_t ns) { return static_cast<Scalar>(ns) * 1e-9; }
+std::string fmt(const char* f, Scalar a, Scalar b = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+const SitlParams& validated(const SitlParams& p) {
+  p.validate();
+  return p;
+}
+sim::State initial_state(const experiment::Scenario& s) {
+  const auto traj = s.trajectory.make();
+  return sim::ClosedLoop(s.config, *traj).initial_state();  // the same start as `run`
+}
+}  // namespace
+
+void SitlParams::validate() const {
+  auto req = [](bool ok, const char* what, Scalar v, const char* range) {
+    if (!ok)
+      throw std::invalid_argument(std::string(what) + " = " + std::to_string(v) + " out of range " +
+                                  range);
+  };
+  req(com_of_loss_t_s > 0 && com_of_loss_t_s < 60, "com_of_loss_t", com_of_loss_t_s, "(0, 60) s");
+  req(offboard_min_stream_s >= 0, "offboard_min_stream", offboard_min_stream_s, ">= 0 s");
+  req(offboard_max_gap_s > 0, "offboard_max_gap", offboard_max_gap_s, "> 0 s");
+  req(heartbeat_period_s > 0 && heartbeat_period_s <= 1, "heartbeat_period", heartbeat_period_s,
+      "(0, 1] s");
+  req(realtime_factor > 0 && realtime_factor <= 100, "realtime_factor", realtime_factor,
+      "(0, 100]");
+  req(land_speed_mps > 0 && land_speed_mps <= 3, "land_speed", land_speed_mps, "(0, 3] m/s");
+  req(uniform_motor_loss >= 0 && uniform_motor_loss < 1, "motor_loss", uniform_motor_loss,
+      "[0, 1)");
+  req(uniform_motor_loss_end_s >= uniform_motor_loss_start_s, "motor_loss_end",
+      uniform_motor_loss_end_s, ">= motor_loss_start");
+}
+
+SitlVehicle::SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params,
+                         PacketIo& io, const Clock& clock)
+    : scenario_(scenario),
+      p_(validated(params)),
+      io_(&io),
+      clock_(&clock),
+      traj_(scenario_.trajectory.make()),
+      x0_(initial_state(scenario_)),
+      sim_(scenario_.config.sim, x0_, scenario_.config.seed),
+      autopilot_(control::make_outer_loop_controller(
+          control::ControllerKind::kStcOnly, scenario_.config.controller, scenario_.config.pid)),
+      motor_faults_(scenario_.config.motor_faults),
+      sender_(p_.sysid, p_.compid),
+      start_ns_(clock.now_ns()),
+      ctrl_div_(scenario_.config.sim.rates.controller_hz, scenario_.config.sim.rates.physics_hz) {
+  if (p_.uniform_motor_loss > 0) {
+    for (fault::Profile& d : motor_faults_.dk) {
+      if (d.magnitude == 0.0) {
+        d = fault::Profile::abrupt(p_.uniform_motor_loss, p_.uniform_motor_loss_start_s,
+                                   p_.uniform_motor_loss_end_s);
+      }
+    }
+  }
+  motor_faults_on_ = motor_faults_.any();
+  next_held_odom_ns_ = start_ns_;
+  events_.reserve(64);
+}
+
+Heartbeat SitlVehicle::heartbeat() const noexcept {
+  Heartbeat hb;
+  hb.type = kMavTypeQuadrotor;
+  hb.autopilot = kMavAutopilotPx4;
+  hb.base_mode = static_cast<std::uint8_t>(kMavModeFlagCustomModeEnabled |
+                                           (armed_ ? kMavModeFlagSafetyArmed : 0));
+  hb.custom_mode = (static_cast<std::uint32_t>(main_mode_) << 16) |
+                   (static_cast<std::uint32_t>(sub_mode_) << 24);
+  hb.system_status = armed_ ? kMavStateActive : kMavStateStandby;
+  hb.mavlink_version = 3;
+  return hb;
+}
+
+Vec3 SitlVehicle::position() const noexcept {
+  return physics_running_ || touched_down_ ? sim_.position() : x0_.segment<3>(sim::kPos);
+}
+
+void SitlVehicle::event(std::int64_t now, std::string name, std::string text) {
+  const Scalar t = physics_running_ || touched_down_ ? sim_.time() : 0.0;
+  events_.push_back({now, t, std::move(name), std::move(text)});
+}
+
+void SitlVehicle::send_heartbeat(std::int64_t now) {
+  io_->send(sender_.pack(heartbeat()));
+  last_hb_ns_ = now;
+}
+
+void SitlVehicle::set_stream_paused(bool paused) {
+  if (paused == paused_) return;
+  paused_ = paused;
+  event(clock_->now_ns(), paused ? "odometry_paused" : "odometry_resumed",
+        paused ? "ODOMETRY stream paused" : "ODOMETRY stream resumed");
+}
+
+bool SitlVehicle::stream_ok(std::int64_t now) const noexcept {
+  return seconds(now - last_setpoint_ns_) <= p_.offboard_max_gap_s &&
+         seconds(now - stream_start_ns_) > p_.offboard_min_stream_s;
+}
+
+void SitlVehicle::set_mode(std::uint8_t main, std::uint8_t sub, std::int64_t now,
+                           const std::string& why) {
+  if (main == main_mode_ && sub == sub_mode_) return;
+  main_mode_ = main;
+  sub_mode_ = sub;
+  const char* name = main == kPx4MainModeOffboard                             ? "OFFBOARD"
+                     : main == kPx4MainModeAuto && sub == kPx4AutoSubModeLand ? "AUTO.LAND"
+                     : main == kPx4MainModePosctl                             ? "POSCTL"
+                                                                              : "OTHER";
+  event(now, main == kPx4MainModeAuto && sub == kPx4AutoSubModeLand ? "mode_land" : "mode",
+        std::string(name) + " (" + why + ")");
+  if (physics_running_) {
+    hold_position_ = sim_.position();
+    land_start_ = sim_.position();
+    land_start_tick_ = sim_.tick();
+    autopilot_->reset();
+  }
+  send_heartbeat(now);  // PX4 announces a mode change at once
+}
+
+void SitlVehicle::on_command(const CommandLong& c, std::int64_t now) {
+  CommandAck ack;
+  ack.command = c.command;
+  ack.result = kMavResultUnsupported;
+  ack.target_system = 0;
+  if (c.target_system != p_.sysid && c.target_system != 0) return;
+  if (c.command == kMavCmdDoSetMode) {
+    const auto main = static_cast<std::uint8_t>(std::lround(c.param2));
+    const auto sub = static_cast<std::uint8_t>(std::lround(c.param3));
+    if ((std::lround(c.param1) & 1) == 0) {
+      ack.result = kMavResultDenied;
+    } else if (main == kPx4MainModeOffboard) {
+      if (stream_ok(now)) {
+        ack.result = kMavResultAccepted;
+        set_mode(main, 0, now, "commanded");
+      } else {
+        ack.result = kMavResultDenied;
+        event(now, "offboard_rejected",
+              fmt("OFFBOARD refused: %.2f s of setpoints (need > %.2f s)",
+                  seconds(now - stream_start_ns_), p_.offboard_min_stream_s));
+      }
+    } else if (main == kPx4MainModePosctl ||
+               (main == kPx4MainModeAuto && sub == kPx4AutoSubModeLand)) {
+      ack.result = kMavResultAccepted;
+      set_mode(main, main == kPx4MainModeAuto ? sub : 0, now, "commanded");
+    } else {
+      ack.result = kMavResultUnsupported;
+    }
+  } else if (c.command == kMavCmdComponentArmDisarm) {
+    if (c.param1 > 0.5F) {
+      if (touched_down_) {
+        ack.result = kMavResultDenied;
+      } else {
+        ack.result = kMavResultAccepted;
+        if (!armed_) {
+          armed_ = true;
+          event(now, "armed", "armed");
+          send_heartbeat(now);
+        }
+      }
+    } else {
+      const bool on_ground = !physics_running_ || touched_down_;
+      if (on_ground || std::lround(c.param2) == 21196) {
+        ack.result = kMavResultAccepted;
+        if (armed_) {
+          armed_ = false;
+          event(now, "disarmed", "disarmed (commanded)");
+          send_heartbeat(now);
+        }
+      } else {
+        ack.result = kMavResultDenied;
+      }
+    }
+  }
+  io_->send(sender_.pack(ack));
+}
+
+void SitlVehicle::on_frame(const Frame& f, std::int64_t now) {
+  if (f.msgid == CommandLong::kSpec.id) {
+    CommandLong c;
+    decode(f, c);
+    on_command(c, now);
+  } else if (f.msgid == SetAttitudeTarget::kSpec.id) {
+    SetAttitudeTarget m;
+    decode(f, m);
+    if (m.target_system != p_.sysid || (m.type_mask & kAttitudeTargetIgnoreAttitude) == 0) return;
+    const RatesThrust rt = rates_thrust_from_setpoint(m);
+    if (!std::isfinite(rt.thrust) || !rt.omega_B.allFinite()) return;  // PX4 rejects these
+    if (seconds(now - last_setpoint_ns_) > p_.offboard_max_gap_s) stream_start_ns_ = now;
+    last_setpoint_ns_ = now;
+    ++setpoints_;
+    if (main_mode_ == kPx4MainModeOffboard && physics_running_) {
+      sim_.set_setpoint({std::clamp(rt.thrust, 0.0, 1.0), rt.omega_B});
+    }
+  }
+}
+
+void SitlVehicle::send_odometry(const VehicleState& s, std::int64_t now) {
+  const auto t_us = static_cast<std::uint64_t>((now - start_ns_) / 1000);
+  io_->send(sender_.pack(odometry_from_state(s, t_us, 0, p_.odometry_child_frame)));
+  ++odometry_sent_;
+}
+
+void SitlVehicle::physics_tick(std::int64_t now) {
+  const Scalar t = sim_.time();
+  if (motor_faults_on_) sim_.set_motor_effectiveness(motor_faults_.effectiveness(t));
+  const sim::SensorEvents ev = sim_.sample_sensors();
+  if (ev.mocap_delivered && !paused_) {
+    const sim::MocapSample& m = sim_.mocap();
+    VehicleState s;
+    s.x_W = m.x_W;
+    s.v_W = m.v_W;
+    s.q_WB = m.q_WB;
+    s.omega_B = sim_.gyro();
+    send_odometry(s, now);
+  }
+  const bool land = main_mode_ == kPx4MainModeAuto && sub_mode_ == kPx4AutoSubModeLand;
+  if (!armed_) {
+    sim_.set_setpoint({0.0, Vec3::Zero()});
+  } else if (main_mode_ != kPx4MainModeOffboard && ctrl_div_.fires(sim_.tick())) {
+    control::TrajectoryPoint ref;
+    ref.position = hold_position_;
+    if (land) {
+      const Scalar tl = static_cast<Scalar>(sim_.tick() - land_start_tick_) * sim_.dt();
+      const Scalar z_d = std::max(land_start_.z() - p_.land_speed_mps * tl, p_.ground_z_m - 0.5);
+      ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
+      ref.velocity = Vec3(0, 0, -p_.land_speed_mps);
+    }
+    autopilot_->update(sim_.measurement(), ref, false,
+                       1.0 / scenario_.config.sim.rates.controller_hz);
+    sim_.set_setpoint({autopilot_->command().thrust_norm, autopilot_->command().omega_d_B});
+  }
+  sim_.advance();
+  if (sim_.position().z() <= p_.ground_z_m) {
+    touched_down_ = true;
+    physics_running_ = false;
+    event(now, "touchdown",
+          fmt("touched down at t = %.3f s, vz = %.2f m/s", sim_.time(), sim_.velocity().z()));
+    if (armed_) {
+      armed_ = false;
+      event(now, "disarmed", "disarmed (landed)");
+    }
+    send_heartbeat(now);
+  }
+}
+
+void SitlVehicle::step() {
+  const std::int64_t now = clock_->now_ns();
+  for (int guard = 0; guard < 256; ++guard) {
+    const UdpReceive r = io_->poll(rx_);
+    if (r.size == 0) break;
+    parser_.reset();
+    parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.size),
+                 [&](const Frame& f) { on_frame(f, now); });
+  }
+  // PX4's offboard-loss failsafe.
+  if (main_mode_ == kPx4MainModeOffboard && armed_ &&
+      seconds(now - last_setpoint_ns_) > p_.com_of_loss_t_s) {
+    event(now, "offboard_loss",
+          fmt("no setpoint for %.3f s (COM_OF_LOSS_T %.2f s)", seconds(now - last_setpoint_ns_),
+              p_.com_of_loss_t_s));
+    set_mode(kPx4MainModeAuto, kPx4AutoSubModeLand, now, "offboard loss failsafe");
+  }
+  if (!physics_running_ && !touched_down_ && armed_ && main_mode_ == kPx4MainModeOffboard) {
+    physics_running_ = true;
+    physics_t0_ns_ = now;
+    sim_.reset(x0_, scenario_.config.seed);
+    sim_.set_setpoint({autopilot_->normalizer().normalize(scenario_.config.sim.vehicle.mass_kg *
+                                                          scenario_.config.sim.vehicle.gravity),
+                       Vec3::Zero()});
+    event(now, "physics_start", "armed and OFFBOARD: physics runs");
+  }
+  if (physics_running_) {
+    const auto target = static_cast<std::int64_t>(
+        seconds(now - physics_t0_ns_) * p_.realtime_factor * scenario_.config.sim.rates.physics_hz);
+    for (int k = 0; physics_running_ && sim_.tick() < target && k < 500; ++k) physics_tick(now);
+  } else if (now >= next_held_odom_ns_) {
+    const std::int64_t period = 1'000'000'000 / scenario_.config.sim.rates.mocap_hz;
+    next_held_odom_ns_ =
+        now - next_held_odom_ns_ > period ? now + period : next_held_odom_ns_ + period;
+    if (!paused_) {
+      VehicleState s;
+      s.x_W = position();
+      s.q_WB = touched_down_ ? sim_.attitude()
+                             : Quat(x0_(sim::kQuat), x0_(sim::kQuat + 1), x0_(sim::kQuat + 2),
+                                    x0_(sim::kQuat + 3));
+      send_odometry(s, now);
+    }
+  }
+  if (seconds(now - last_hb_ns_) >= p_.heartbeat_period_s) send_heartbeat(now);
+}
+
+}  // namespace supertwist::mavlink

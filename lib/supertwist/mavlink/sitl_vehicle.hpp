@@ -1,0 +1,136 @@
+// The simulator as a MAVLink vehicle (`supertwist sitl`): sim::Simulator (plant, PX4-like rate
+// loop, mixer, sensors) behind PX4's offboard interface, as far as the bridge uses it:
+//   HEARTBEAT (2 Hz and on every change): type quadrotor, autopilot PX4, custom_mode = main mode
+//     << 16 | sub mode << 24 (POSCTL 3 at start, OFFBOARD 6, AUTO 4 / LAND 6), base_mode armed bit.
+//   COMMAND_LONG -> COMMAND_ACK: DO_SET_MODE (176; param2 = main mode, param3 = sub mode):
+//     OFFBOARD only after more than offboard_min_stream_s of setpoints with no gap over
+//     offboard_max_gap_s (> 2 Hz), otherwise DENIED; POSCTL and AUTO.LAND accepted. ARM_DISARM
+//     (400): arm accepted before touchdown; disarm only on the ground (or with 21196 in param2).
+//   SET_ATTITUDE_TARGET with type_mask 128 addressed to us -> rate loop setpoint (OFFBOARD only).
+//   Offboard loss: in OFFBOARD and armed with no setpoint for com_of_loss_t_s -> AUTO.LAND
+//     (COM_OBL_RC_ACT = land).
+//   ODOMETRY at the mocap rate (the simulator's mocap samples with their noise and latency; the
+//     latest gyro as the rates), frame_id LOCAL_NED, velocity in child_frame_id (BODY_FRD as PX4
+//     1.14), reset_counter 0; the stream can be paused (a test hook: `sitl` maps SIGUSR1/SIGUSR2).
+// Until it is armed and in OFFBOARD for the first time the vehicle is held at the scenario's
+// initial state (as if PX4 hovered it perfectly in Position mode) and physics does not run; from
+// then on physics runs in real time x realtime_factor. POSCTL (after the start) and LAND are flown
+// by an internal copy of the scenario's controller on the true state: hold the position, or descend
+// at land_speed_mps. Below ground_z_m the vehicle has touched down: disarmed, physics stops. Motor
+// faults: the scenario's motor_faults (times from the physics start) or a uniform per-motor loss
+// set here, so the bridge meets a fault it did not cause. The scenario's command fault
+// (`fault:`) is the bridge's business and is ignored here.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "supertwist/control/outer_loop_controller.hpp"
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/mavlink/codec.hpp"
+#include "supertwist/mavlink/link_io.hpp"
+#include "supertwist/mavlink/vehicle_state.hpp"
+#include "supertwist/sim/simulator.hpp"
+
+namespace supertwist::mavlink {
+
+inline constexpr std::uint8_t kPx4MainModePosctl = 3;
+inline constexpr std::uint8_t kPx4MainModeAuto = 4;
+inline constexpr std::uint8_t kPx4AutoSubModeLand = 6;
+
+struct SitlParams {
+  std::uint8_t sysid = 1;
+  std::uint8_t compid = 1;
+  Scalar com_of_loss_t_s = 1.0;        ///< PX4 COM_OF_LOSS_T [s], > 0.
+  Scalar offboard_min_stream_s = 1.0;  ///< Setpoints needed before OFFBOARD [s].
+  Scalar offboard_max_gap_s = 0.5;     ///< A longer gap restarts the count (stream > 2 Hz).
+  Scalar heartbeat_period_s = 0.5;
+  Scalar realtime_factor = 1.0;  ///< Simulated seconds per wall second, > 0.
+  Scalar land_speed_mps = 0.7;
+  Scalar ground_z_m = 0.0;
+  std::uint8_t odometry_child_frame = kMavFrameBodyFrd;
+  /// Uniform per-motor effectiveness loss Δk in [0, 1) from uniform_motor_loss_start_s to _end_s
+  /// (physics time), added to the scenario's motor_faults when > 0.
+  Scalar uniform_motor_loss = 0.0;
+  Scalar uniform_motor_loss_start_s = 5.0;
+  Scalar uniform_motor_loss_end_s = 1e9;
+  void validate() const;
+};
+
+struct SitlEvent {
+  std::int64_t mono_ns = 0;
+  Scalar sim_t = 0.0;  ///< Physics time [s] (0 before the physics start).
+  std::string name;
+  std::string text;
+};
+
+class SitlVehicle {
+ public:
+  SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params, PacketIo& io,
+              const Clock& clock);
+
+  /// Reads every waiting datagram, then advances physics to the clock's time and sends what is due.
+  void step();
+  /// Pauses (true) or resumes the ODOMETRY stream (test hook).
+  void set_stream_paused(bool paused);
+
+  [[nodiscard]] std::uint8_t main_mode() const noexcept { return main_mode_; }
+  [[nodiscard]] std::uint8_t sub_mode() const noexcept { return sub_mode_; }
+  [[nodiscard]] bool armed() const noexcept { return armed_; }
+  [[nodiscard]] bool flying() const noexcept { return physics_running_; }
+  [[nodiscard]] bool touched_down() const noexcept { return touched_down_; }
+  [[nodiscard]] const sim::Simulator& simulator() const noexcept { return sim_; }
+  [[nodiscard]] const std::vector<SitlEvent>& events() const noexcept { return events_; }
+  [[nodiscard]] std::uint64_t setpoints_received() const noexcept { return setpoints_; }
+  [[nodiscard]] std::uint64_t odometry_sent() const noexcept { return odometry_sent_; }
+  [[nodiscard]] Heartbeat heartbeat() const noexcept;
+  /// Position of the vehicle now (held or simulated), ENU [m].
+  [[nodiscard]] Vec3 position() const noexcept;
+
+ private:
+  void on_frame(const Frame& f, std::int64_t now);
+  void on_command(const CommandLong& c, std::int64_t now);
+  void set_mode(std::uint8_t main, std::uint8_t sub, std::int64_t now, const std::string& why);
+  void physics_tick(std::int64_t now);
+  void send_odometry(const VehicleState& s, std::int64_t now);
+  void send_heartbeat(std::int64_t now);
+  void event(std::int64_t now, std::string name, std::string text);
+  [[nodiscard]] bool stream_ok(std::int64_t now) const noexcept;
+
+  experiment::Scenario scenario_;
+  SitlParams p_;
+  PacketIo* io_;
+  const Clock* clock_;
+  std::unique_ptr<control::Trajectory> traj_;
+  sim::State x0_;
+  sim::Simulator sim_;
+  std::unique_ptr<control::OuterLoopController> autopilot_;  // POSCTL hold and LAND
+  fault::MotorFaults motor_faults_;
+  bool motor_faults_on_ = false;
+  Sender sender_;
+  Parser parser_;
+  std::array<std::uint8_t, 2048> rx_{};
+
+  std::int64_t start_ns_;
+  std::uint8_t main_mode_ = kPx4MainModePosctl;
+  std::uint8_t sub_mode_ = 0;
+  bool armed_ = false;
+  bool physics_running_ = false;
+  bool touched_down_ = false;
+  bool paused_ = false;
+  std::int64_t physics_t0_ns_ = 0;
+  std::int64_t last_hb_ns_ = -(std::int64_t{1} << 60);
+  std::int64_t next_held_odom_ns_ = 0;
+  std::int64_t last_setpoint_ns_ = -(std::int64_t{1} << 60);
+  std::int64_t stream_start_ns_ = 0;
+  std::uint64_t setpoints_ = 0, odometry_sent_ = 0;
+  Vec3 hold_position_ = Vec3::Zero();
+  std::int64_t land_start_tick_ = 0;
+  Vec3 land_start_ = Vec3::Zero();
+  sim::RateDivider ctrl_div_;
+  std::vector<SitlEvent> events_;
+};
+
+}  // namespace supertwist::mavlink

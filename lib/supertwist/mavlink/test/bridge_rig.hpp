@@ -1,0 +1,118 @@
+// Test rig: an OffboardBridge and a SitlVehicle on in-memory datagram queues and one manual clock,
+// stepped in lock-step (vehicle every 1 ms, bridge every controller period).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/mavlink/codec.hpp"
+#include "supertwist/mavlink/offboard_bridge.hpp"
+#include "supertwist/mavlink/sitl_vehicle.hpp"
+
+namespace supertwist::mavlink::testing {
+
+inline constexpr UdpAddress kBridgeAddr{0x7F000001, 50000};
+inline constexpr UdpAddress kVehicleAddr{0x7F000001, 14540};
+inline constexpr UdpAddress kStrangerAddr{0x7F000001, 14999};
+
+/// A PacketIo that records the message ids (and the frames) it sends, then forwards them.
+class RecordingIo final : public PacketIo {
+ public:
+  struct Sent {
+    std::int64_t t_ns;
+    Frame frame;
+  };
+  RecordingIo(PacketIo& inner, const Clock& clock) : inner_(inner), clock_(clock) {}
+  bool send(std::span<const std::uint8_t> d) noexcept override {
+    parser_.feed(d, [&](const Frame& f) { sent.push_back({clock_.now_ns(), f}); });
+    return inner_.send(d);
+  }
+  UdpReceive poll(std::span<std::uint8_t> b) noexcept override { return inner_.poll(b); }
+  std::vector<Sent> sent;
+
+ private:
+  PacketIo& inner_;
+  const Clock& clock_;
+  Parser parser_;
+};
+
+inline experiment::Scenario short_scenario(const std::string& extra = "") {
+  return experiment::parse_scenario(
+      "name: short_abrupt_additive\n"
+      "duration: 20\n"
+      "fault: {type: additive, shape: abrupt, magnitude: 1.0, start: 5, end: 16}\n"
+      "compensation: {on: 0, off: 12}\n"
+      "phases: [[0, 5], [5, 12], [12, 16], [16, 20]]\n" +
+          extra,
+      "<test>");
+}
+
+struct Rig {
+  explicit Rig(const experiment::Scenario& s, OffboardBridgeParams bp = {}, SitlParams sp = {})
+      : scenario(s),
+        bridge_end(kBridgeAddr),
+        vehicle_end(kVehicleAddr),
+        recorder(bridge_end, clock),
+        vehicle(scenario, sp, vehicle_end, clock),
+        bridge(scenario, bp, recorder, clock) {
+    bridge_end.connect(&vehicle_end);
+    vehicle_end.connect(&bridge_end);
+    period_ms = static_cast<int>(bridge.period_ns() / 1'000'000);
+  }
+  /// Advances by `seconds` in 1 ms steps; the bridge steps every period unless bridge_alive is
+  /// false.
+  void run_for(double seconds) {
+    const auto n = static_cast<long>(seconds * 1000.0 + 0.5);
+    for (long k = 0; k < n; ++k) {
+      clock.advance(1'000'000);
+      ++ms;
+      vehicle.step();
+      if (bridge_alive && ms % period_ms == 0 && !bridge.finished()) bridge.step();
+    }
+  }
+  /// Runs until pred() or `max_s` seconds; returns whether pred() held.
+  template <class Pred>
+  bool run_until(Pred pred, double max_s) {
+    for (long k = 0; k < static_cast<long>(max_s * 1000); ++k) {
+      if (pred()) return true;
+      run_for(0.001);
+    }
+    return pred();
+  }
+  [[nodiscard]] double now_s() const { return static_cast<double>(clock.now_ns()) * 1e-9; }
+  const BridgeEvent* find(BridgeEventKind k) const {
+    for (const BridgeEvent& e : bridge.events()) {
+      if (e.kind == k) return &e;
+    }
+    return nullptr;
+  }
+  /// Sends `msg` to the bridge as if `from` (sysid/compid) had sent it from `addr`.
+  template <class M>
+  void inject_to_bridge(const M& msg, std::uint8_t sysid, std::uint8_t compid,
+                        const UdpAddress& addr) {
+    std::array<std::uint8_t, kMaxFrameLength> buf{};
+    const std::size_t n = encode_frame(msg, {0, sysid, compid}, buf);
+    bridge_end.inject(std::span<const std::uint8_t>(buf.data(), n), addr);
+  }
+  template <class M>
+  void inject_to_vehicle(const M& msg, std::uint8_t sysid, std::uint8_t compid,
+                         const UdpAddress& addr) {
+    std::array<std::uint8_t, kMaxFrameLength> buf{};
+    const std::size_t n = encode_frame(msg, {0, sysid, compid}, buf);
+    vehicle_end.inject(std::span<const std::uint8_t>(buf.data(), n), addr);
+  }
+
+  experiment::Scenario scenario;
+  ManualClock clock;
+  MemoryPacketIo bridge_end;
+  MemoryPacketIo vehicle_end;
+  RecordingIo recorder;
+  SitlVehicle vehicle;
+  OffboardBridge bridge;
+  int period_ms = 5;
+  long ms = 0;
+  bool bridge_alive = true;
+};
+
+}  // namespace supertwist::mavlink::testing

@@ -1,0 +1,467 @@
+#include "supertwist/mavlink/offboard_bridge.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "alloc_counter.hpp"
+#include "bridge_rig.hpp"
+#include "supertwist/experiment/runner.hpp"
+#include "supertwist/experiment/summary.hpp"
+
+namespace supertwist::mavlink {
+namespace {
+
+using testing::kStrangerAddr;
+using testing::kVehicleAddr;
+using testing::Rig;
+using testing::short_scenario;
+
+OffboardBridgeParams armed_params() {
+  OffboardBridgeParams p;
+  p.arm = true;
+  return p;
+}
+
+bool in_mission(const Rig& r) { return r.bridge.phase() == BridgePhase::kMission; }
+
+TEST(OffboardBridge, StartsUpInPx4Order) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  std::int64_t first_sp = -1, set_mode = -1, arm = -1;
+  std::size_t sp_before_mode = 0;
+  std::int64_t last_sp = -1, max_gap = 0;
+  for (const auto& s : r.recorder.sent) {
+    if (s.frame.msgid == SetAttitudeTarget::kSpec.id) {
+      if (first_sp < 0) first_sp = s.t_ns;
+      if (set_mode < 0) {
+        ++sp_before_mode;
+        if (last_sp >= 0) max_gap = std::max(max_gap, s.t_ns - last_sp);
+        last_sp = s.t_ns;
+      }
+    }
+    if (s.frame.msgid == CommandLong::kSpec.id) {
+      CommandLong c;
+      decode(s.frame, c);
+      if (c.command == kMavCmdDoSetMode && set_mode < 0) {
+        set_mode = s.t_ns;
+        EXPECT_EQ(c.param1, 1.0F);
+        EXPECT_EQ(c.param2, 6.0F);
+        EXPECT_EQ(c.target_system, 1);
+        EXPECT_EQ(c.target_component, 1);
+      }
+      if (c.command == kMavCmdComponentArmDisarm && arm < 0) {
+        arm = s.t_ns;
+        EXPECT_EQ(c.param1, 1.0F);
+      }
+    }
+  }
+  ASSERT_GE(first_sp, 0);
+  ASSERT_GE(set_mode, 0);
+  ASSERT_GE(arm, 0);
+  EXPECT_GT(set_mode - first_sp, 1'000'000'000) << "PX4 needs more than 1 s of setpoints first";
+  EXPECT_LT(max_gap, 500'000'000) << "the stream must be faster than 2 Hz";
+  EXPECT_GT(sp_before_mode, 200U);
+  EXPECT_GT(arm, set_mode) << "arm only after OFFBOARD is confirmed";
+  const BridgeEvent* confirmed = r.find(BridgeEventKind::kOffboardConfirmed);
+  ASSERT_NE(confirmed, nullptr);
+  EXPECT_LE(confirmed->mono_ns, arm);
+  EXPECT_EQ(r.vehicle.main_mode(), kPx4MainModeOffboard);
+  EXPECT_TRUE(r.vehicle.armed());
+  // Heartbeats at 1 Hz from the start.
+  std::size_t hb = 0;
+  for (const auto& s : r.recorder.sent) hb += s.frame.msgid == Heartbeat::kSpec.id ? 1 : 0;
+  EXPECT_GE(hb, static_cast<std::size_t>(r.now_s() - 1.0 - 1.0));
+}
+
+TEST(OffboardBridge, NeverArmsWithoutTheArmOption) {
+  OffboardBridgeParams p;  // arm = false
+  p.startup_timeout_s = 4.0;
+  Rig r(short_scenario(), p);
+  r.run_for(5.0);
+  for (const auto& s : r.recorder.sent) {
+    if (s.frame.msgid != CommandLong::kSpec.id) continue;
+    CommandLong c;
+    decode(s.frame, c);
+    EXPECT_NE(c.command, kMavCmdComponentArmDisarm) << "sent an arm command without --arm";
+  }
+  EXPECT_FALSE(r.vehicle.armed());
+  EXPECT_EQ(r.vehicle.main_mode(), kPx4MainModeOffboard);  // OFFBOARD is requested, arming is not
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kFailed);
+  EXPECT_NE(r.find(BridgeEventKind::kStartupFailed), nullptr);
+}
+
+TEST(OffboardBridge, StartsWhenThePilotArms) {
+  Rig r(short_scenario());
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.phase() == BridgePhase::kArming; }, 5.0));
+  r.run_for(0.5);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kArming);
+  CommandLong arm;
+  arm.command = kMavCmdComponentArmDisarm;
+  arm.param1 = 1;
+  arm.target_system = 1;
+  r.inject_to_vehicle(arm, 255, 190, testing::kStrangerAddr);  // the pilot's ground station
+  EXPECT_TRUE(r.run_until([&] { return in_mission(r); }, 2.0));
+}
+
+TEST(OffboardBridge, RefusesToStartFarFromTheTrajectory) {
+  OffboardBridgeParams p = armed_params();
+  p.max_start_distance_m = 0.5;
+  Rig r(short_scenario("initial: {position: [0, 0, 1.5]}\n"), p);  // 1 m from trajectory(0)
+  r.run_for(3.0);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kFailed);
+  EXPECT_NE(r.vehicle.main_mode(), kPx4MainModeOffboard);
+}
+
+TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(3.0);
+  r.vehicle.set_stream_paused(true);
+  const std::int64_t paused = r.clock.now_ns();
+  ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kStateTimeout) != nullptr; }, 1.0));
+  const BridgeEvent* hover = r.find(BridgeEventKind::kStateTimeout);
+  // The last sample was delivered at most one mocap period before the pause.
+  EXPECT_LE(hover->mono_ns - paused, 110'000'000);
+  EXPECT_GE(hover->mono_ns - paused, 100'000'000 - 9'000'000);
+  EXPECT_TRUE(r.bridge.failsafe_bits() & kFailsafeStaleState);
+  r.run_for(0.1);
+  const SetAttitudeTarget sp = r.bridge.last_setpoint();
+  EXPECT_EQ(sp.body_roll_rate, 0.0F);
+  EXPECT_EQ(sp.body_pitch_rate, 0.0F);
+  EXPECT_EQ(sp.body_yaw_rate, 0.0F);
+  EXPECT_GT(sp.thrust, 0.2F);
+  EXPECT_EQ(r.find(BridgeEventKind::kBlindLand), nullptr);
+  ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kBlindLand) != nullptr; }, 1.5));
+  EXPECT_NEAR(
+      static_cast<double>(r.find(BridgeEventKind::kBlindLand)->mono_ns - hover->mono_ns) * 1e-9,
+      1.0, 0.011);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kBlindLanding);
+  // Open loop, the vehicle comes down; the bridge ends with zero thrust.
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
+  EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
+  EXPECT_LT(r.vehicle.position().z(), 0.6);
+}
+
+TEST(OffboardBridge, StateBackBeforeLandAfterResumesTheMission) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(2.0);
+  r.vehicle.set_stream_paused(true);
+  r.run_for(0.4);
+  r.vehicle.set_stream_paused(false);
+  r.run_for(0.2);
+  EXPECT_NE(r.find(BridgeEventKind::kStateTimeout), nullptr);
+  EXPECT_NE(r.find(BridgeEventKind::kStateRecovered), nullptr);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kMission);
+  EXPECT_EQ(r.bridge.failsafe_bits() & kFailsafeStaleState, 0);
+}
+
+TEST(OffboardBridge, NonFiniteStateResetsTheControllerAndIsDropped) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(6.0);  // into the fault: the observer holds an estimate
+  ASSERT_GT(r.bridge.controller().command().f_loss_hat_N, 0.4);
+  Odometry bad = odometry_from_state(VehicleState{}, 0, 0);
+  bad.x = std::numeric_limits<float>::quiet_NaN();
+  r.inject_to_bridge(bad, 1, 1, kVehicleAddr);
+  const auto rejected = r.bridge.link_stats().rejected_states;
+  r.run_for(0.005);
+  EXPECT_NE(r.find(BridgeEventKind::kNonFiniteState), nullptr);
+  EXPECT_EQ(r.bridge.link_stats().rejected_states, rejected + 1);
+  // Reset: the observer starts again from zero (its first estimates are small).
+  EXPECT_LT(std::abs(r.bridge.controller().command().f_loss_hat_N), 0.3);
+  EXPECT_TRUE(std::isfinite(r.bridge.last_setpoint().thrust));
+}
+
+TEST(OffboardBridge, EstimatorResetCounterChangeResetsTheController) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(1.0);
+  VehicleState s;
+  s.x_W = r.vehicle.position();
+  r.inject_to_bridge(odometry_from_state(s, 0, 7), 1, 1, kVehicleAddr);
+  r.run_for(0.005);
+  const BridgeEvent* e = r.find(BridgeEventKind::kEstimatorReset);
+  ASSERT_NE(e, nullptr);
+  EXPECT_NE(e->text.find("0 -> 7"), std::string::npos) << e->text;
+}
+
+TEST(OffboardBridge, LeavingOffboardFreezesTheControllerAndNeverFightsThePilot) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(6.0);
+  CommandLong posctl;
+  posctl.command = kMavCmdDoSetMode;
+  posctl.param1 = 1;
+  posctl.param2 = kPx4MainModePosctl;
+  posctl.target_system = 1;
+  r.inject_to_vehicle(posctl, 255, 190, kStrangerAddr);  // the pilot switches to Position mode
+  ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kOffboardLost) != nullptr; }, 0.1));
+  const std::size_t sent_before = r.recorder.sent.size();
+  r.run_for(0.02);
+  const control::Command frozen = r.bridge.controller().command();
+  r.run_for(2.0);
+  const control::Command later = r.bridge.controller().command();
+  EXPECT_EQ(frozen.f_loss_hat_N, later.f_loss_hat_N) << "observer must be frozen";
+  EXPECT_EQ(frozen.f_th_N, later.f_th_N);
+  EXPECT_TRUE(r.bridge.failsafe_bits() & kFailsafePilot);
+  std::size_t setpoints = 0;
+  for (std::size_t i = sent_before; i < r.recorder.sent.size(); ++i) {
+    const Frame& f = r.recorder.sent[i].frame;
+    setpoints += f.msgid == SetAttitudeTarget::kSpec.id ? 1 : 0;
+    if (f.msgid == CommandLong::kSpec.id) {
+      CommandLong c;
+      decode(f, c);
+      EXPECT_NE(c.command, kMavCmdDoSetMode) << "asked for OFFBOARD again: fighting the pilot";
+    }
+  }
+  EXPECT_GT(setpoints, 350U) << "the stream must continue";
+  EXPECT_EQ(r.vehicle.main_mode(), kPx4MainModePosctl);
+  // The pilot hands back: the mission resumes.
+  posctl.param2 = kPx4MainModeOffboard;
+  r.inject_to_vehicle(posctl, 255, 190, kStrangerAddr);
+  ASSERT_TRUE(
+      r.run_until([&] { return r.find(BridgeEventKind::kOffboardRegained) != nullptr; }, 0.1));
+  r.run_for(0.1);
+  EXPECT_NE(r.bridge.controller().command().f_th_N, later.f_th_N);
+}
+
+TEST(OffboardBridge, GeofenceBreachLands) {
+  OffboardBridgeParams p = armed_params();
+  p.geofence.min_W = Vec3(-0.5, -2, 0.2);  // the unit circle leaves it at x < -0.5
+  p.geofence.max_W = Vec3(1.2, 2, 3);
+  Rig r(short_scenario(), p);
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kGeofence) != nullptr; }, 10.0));
+  EXPECT_LT(r.find(BridgeEventKind::kGeofence)->t, 5.0);  // x = cos(0.5 t) < -0.5 after t = 4.2 s
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kLanding);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
+  EXPECT_TRUE(r.vehicle.touched_down());
+  EXPECT_FALSE(r.vehicle.armed());
+}
+
+TEST(OffboardBridge, InterruptLandsAndFinishes) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(2.0);
+  r.bridge.request_land("SIGINT");
+  EXPECT_NE(r.find(BridgeEventKind::kInterrupt), nullptr);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kLanding);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kDone);
+  EXPECT_NE(r.find(BridgeEventKind::kLanded), nullptr);
+  EXPECT_TRUE(r.vehicle.touched_down());
+  EXPECT_LT(std::abs(r.vehicle.simulator().velocity().z()), 2.0) << "a landing, not a fall";
+}
+
+TEST(OffboardBridge, AcceptsOnlyItsVehicle) {
+  Rig r(short_scenario(), armed_params());
+  // Before its first HEARTBEAT nobody is the vehicle: an impostor's heartbeat with another sysid
+  // does not lock the address.
+  Heartbeat hb = r.vehicle.heartbeat();
+  r.inject_to_bridge(hb, 42, 1, kStrangerAddr);
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  EXPECT_EQ(r.bridge.vehicle_address(), kVehicleAddr);
+  r.run_for(1.0);
+  const BridgeLinkStats before = r.bridge.link_stats();
+  const Vec3 x_before = r.vehicle.position();
+  VehicleState far;
+  far.x_W = Vec3(50, 50, 50);
+  r.inject_to_bridge(odometry_from_state(far, 0, 0), 1, 1,
+                     kStrangerAddr);  // right ids, wrong address
+  r.inject_to_bridge(odometry_from_state(far, 0, 0), 7, 1,
+                     kVehicleAddr);  // right address, wrong sysid
+  r.inject_to_bridge(odometry_from_state(far, 0, 0), 1, 200, kVehicleAddr);  // wrong compid
+  std::array<std::uint8_t, 40> junk{};
+  for (std::size_t i = 0; i < junk.size(); ++i)
+    junk[i] = static_cast<std::uint8_t>(0xFD ^ (i * 37));
+  r.bridge_end.inject(junk, kVehicleAddr);
+  std::array<std::uint8_t, kMaxFrameLength> buf{};
+  std::size_t n = encode_frame(odometry_from_state(far, 0, 0), {0, 1, 1}, buf);
+  buf[n - 1] ^= 0x55;  // bad CRC
+  r.bridge_end.inject(std::span<const std::uint8_t>(buf.data(), n), kVehicleAddr);
+  r.run_for(0.05);
+  const BridgeLinkStats after = r.bridge.link_stats();
+  EXPECT_EQ(after.foreign_address, before.foreign_address + 1);
+  EXPECT_EQ(after.foreign_system, before.foreign_system + 2);
+  EXPECT_GE(after.malformed, before.malformed + 1);           // the bad CRC
+  EXPECT_GE(after.garbage_bytes, before.garbage_bytes + 30);  // the junk
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kMission);
+  EXPECT_LT(std::abs(r.bridge.log().rows.back().x - x_before.x()), 0.5) << "a foreign state got in";
+  EXPECT_EQ(r.find(BridgeEventKind::kGeofence), nullptr);
+}
+
+TEST(OffboardBridge, EverySetpointOnTheWireIsWithinLimits) {
+  experiment::Scenario s = short_scenario();
+  Rig r(s, armed_params());
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 40.0));
+  const auto& pc = s.config.controller.controller;
+  std::size_t n = 0;
+  for (const auto& sent : r.recorder.sent) {
+    if (sent.frame.msgid != SetAttitudeTarget::kSpec.id) continue;
+    SetAttitudeTarget m;
+    decode(sent.frame, m);
+    ++n;
+    EXPECT_EQ(m.type_mask, kAttitudeTargetIgnoreAttitude);
+    EXPECT_EQ(m.target_system, 1);
+    EXPECT_EQ(m.target_component, 1);
+    ASSERT_TRUE(std::isfinite(m.thrust));
+    EXPECT_GE(m.thrust, 0.0F);
+    EXPECT_LE(m.thrust, 1.0F);
+    for (float w : {m.body_roll_rate, m.body_pitch_rate, m.body_yaw_rate}) {
+      ASSERT_TRUE(std::isfinite(w));
+      EXPECT_LE(std::abs(w), pc.max_body_rate + 1e-6);
+    }
+  }
+  EXPECT_GT(n, 4000U);
+  for (const sim::LogRow& row : r.bridge.log().rows) {
+    const Scalar tilt_d = std::acos(std::cos(row.phi_d) * std::cos(row.theta_d));
+    EXPECT_LE(tilt_d, pc.max_tilt_rad + 1e-9);
+  }
+  EXPECT_TRUE(r.vehicle.touched_down());
+}
+
+// The bridge and the MAVLink vehicle in lock-step (no network, no scheduling noise) fly the
+// shortened abrupt-additive flight about as well as the in-process closed loop.
+TEST(OffboardBridge, LockStepFlightMatchesTheInProcessRun) {
+  const experiment::Scenario s = short_scenario();
+  Rig r(s, armed_params());
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 40.0));
+  const experiment::Summary fly = experiment::summarize(s, r.bridge.log());
+  const experiment::RunResult run = experiment::run_scenario(s);
+  ASSERT_EQ(fly.phases.size(), 4U);
+  const Scalar ratio = fly.phases[1].rms_ez / run.summary.phases[1].rms_ez;
+  RecordProperty("rms_ratio_fault_comp_on", std::to_string(ratio));
+  std::printf("lock-step: rms_ez 5-12 s fly %.4f, run %.4f, ratio %.2f\n", fly.phases[1].rms_ez,
+              run.summary.phases[1].rms_ez, ratio);
+  EXPECT_LT(ratio, 1.5);
+  EXPECT_GT(fly.phases[2].rms_ez, 3 * fly.phases[1].rms_ez);  // compensation off: visibly worse
+  EXPECT_EQ(r.bridge.events().front().kind, BridgeEventKind::kVehicleFound);
+}
+
+}  // namespace
+}  // namespace supertwist::mavlink
+
+namespace supertwist::mavlink {
+namespace {
+
+/// A vehicle reduced to fixed buffers, so that nothing but the bridge can allocate: it answers
+/// every command with an accepted ACK, and each poll round delivers one HEARTBEAT (OFFBOARD, armed)
+/// and one ODOMETRY at the start point.
+class ScriptedVehicleIo final : public PacketIo {
+ public:
+  explicit ScriptedVehicleIo(bool local_position = false) : local_position_(local_position) {
+    Heartbeat hb;
+    hb.type = kMavTypeQuadrotor;
+    hb.autopilot = kMavAutopilotPx4;
+    hb.base_mode = kMavModeFlagCustomModeEnabled | kMavModeFlagSafetyArmed;
+    hb.custom_mode = static_cast<std::uint32_t>(kPx4MainModeOffboard) << 16;
+    hb_len_ = encode_frame(hb, {0, 1, 1}, hb_);
+    VehicleState s;
+    s.x_W = Vec3(1.0, 0.0, 1.5);
+    odom_len_ = encode_frame(odometry_from_state(s, 0, 0), {0, 1, 1}, odom_);
+    if (local_position_) {  // ATTITUDE_QUATERNION first (in the HEARTBEAT slot's place), then the
+                            // position
+      hb_len_ += encode_frame(attitude_from_state(s, 0), {0, 1, 1},
+                              std::span<std::uint8_t>(hb_.data() + hb_len_, hb_.size() - hb_len_));
+      odom_len_ = encode_frame(local_position_from_state(s, 0), {0, 1, 1}, odom_);
+    }
+  }
+  bool send(std::span<const std::uint8_t> d) noexcept override {
+    parser_.feed(d, [&](const Frame& f) {
+      CommandLong c;
+      if (decode(f, c)) {
+        CommandAck a;
+        a.command = c.command;
+        ack_len_ = encode_frame(a, {0, 1, 1}, ack_);
+      }
+    });
+    return true;
+  }
+  // One round per bridge step: HEARTBEAT, ODOMETRY, the pending ACK if any, then nothing.
+  UdpReceive poll(std::span<std::uint8_t> b) noexcept override {
+    UdpReceive r;
+    r.from = testing::kVehicleAddr;
+    const std::uint8_t* src = nullptr;
+    switch (next_++) {
+      case 0:
+        src = hb_.data(), r.size = hb_len_;
+        break;
+      case 1:
+        src = odom_.data(), r.size = odom_len_;
+        break;
+      case 2:
+        if (ack_len_ > 0) {
+          src = ack_.data(), r.size = ack_len_, ack_len_ = 0;
+          break;
+        }
+        [[fallthrough]];
+      default:
+        next_ = 0;
+        return r;
+    }
+    std::copy_n(src, r.size, b.begin());
+    return r;
+  }
+
+ private:
+  bool local_position_;
+  std::array<std::uint8_t, 2 * kMaxFrameLength> hb_{};
+  std::array<std::uint8_t, kMaxFrameLength> odom_{}, ack_{};
+  std::size_t hb_len_ = 0, odom_len_ = 0, ack_len_ = 0;
+  int next_ = 0;
+  Parser parser_;
+};
+
+TEST(OffboardBridge, MissionStepAllocatesNothing) {
+  ScriptedVehicleIo io;
+  ManualClock clock;
+  OffboardBridgeParams p;
+  p.arm = true;
+  OffboardBridge bridge(testing::short_scenario(), p, io, clock);
+  for (int k = 0; k < 2000 && bridge.phase() != BridgePhase::kMission; ++k) {
+    clock.advance(bridge.period_ns());
+    bridge.step();
+  }
+  ASSERT_EQ(bridge.phase(), BridgePhase::kMission);
+  for (int k = 0; k < 100; ++k) {  // past the first steps
+    clock.advance(bridge.period_ns());
+    bridge.step();
+  }
+  const std::size_t events = bridge.events().size();
+  const std::size_t rows = bridge.log().rows.size();
+  test::AllocationCounter counter;
+  for (int k = 0; k < 1000; ++k) {  // 5 s into the fault window: controller, injection, log, send
+    clock.advance(bridge.period_ns());
+    bridge.step();
+  }
+  EXPECT_EQ(counter.count(), 0U);
+  EXPECT_EQ(bridge.events().size(), events) << "no event expected in steady flight";
+  EXPECT_EQ(bridge.log().rows.size(), rows + 1000);
+}
+
+TEST(OffboardBridge, FliesOnLocalPositionAndAttitudeWithoutOdometry) {
+  ScriptedVehicleIo io(/*local_position=*/true);
+  ManualClock clock;
+  OffboardBridgeParams p;
+  p.arm = true;
+  OffboardBridge bridge(testing::short_scenario(), p, io, clock);
+  for (int k = 0; k < 2000 && bridge.phase() != BridgePhase::kMission; ++k) {
+    clock.advance(bridge.period_ns());
+    bridge.step();
+  }
+  ASSERT_EQ(bridge.phase(), BridgePhase::kMission);
+  for (int k = 0; k < 200; ++k) {
+    clock.advance(bridge.period_ns());
+    bridge.step();
+  }
+  EXPECT_GT(bridge.link_stats().states, 400U);
+  EXPECT_EQ(bridge.link_stats().rejected_states, 0U);
+  EXPECT_DOUBLE_EQ(bridge.log().rows.back().x, 1.0);
+  EXPECT_DOUBLE_EQ(bridge.log().rows.back().z, 1.5);
+  EXPECT_EQ(bridge.failsafe_bits(), 0);
+}
+
+}  // namespace
+}  // namespace supertwist::mavlink

@@ -1,0 +1,166 @@
+#include "supertwist/mavlink/sitl_vehicle.hpp"
+
+#include <gtest/gtest.h>
+
+#include "bridge_rig.hpp"
+
+namespace supertwist::mavlink {
+namespace {
+
+using testing::kBridgeAddr;
+using testing::kVehicleAddr;
+using testing::short_scenario;
+
+/// A scripted offboard client for the vehicle: setpoints and commands, and what comes back.
+struct Client {
+  explicit Client(const SitlParams& p = {})
+      : scenario(short_scenario()),
+        me(kBridgeAddr),
+        them(kVehicleAddr),
+        vehicle(scenario, p, them, clock) {
+    me.connect(&them);
+    them.connect(&me);
+  }
+  void setpoint(float thrust) {
+    SetAttitudeTarget m = rates_thrust_setpoint({Vec3::Zero(), thrust}, 1, 1, 0);
+    me.send(sender.pack(m));
+  }
+  void command(std::uint16_t cmd, float p1, float p2, float p3 = 0) {
+    CommandLong c;
+    c.command = cmd;
+    c.param1 = p1;
+    c.param2 = p2;
+    c.param3 = p3;
+    c.target_system = 1;
+    c.target_component = 1;
+    me.send(sender.pack(c));
+  }
+  /// Steps the vehicle for `s` seconds at 1 kHz, streaming setpoints every `sp_period_ms` (0:
+  /// none).
+  void run(double s, int sp_period_ms) {
+    for (int k = 0; k < static_cast<int>(s * 1000); ++k) {
+      clock.advance(1'000'000);
+      ++ms;
+      if (sp_period_ms > 0 && ms % sp_period_ms == 0) setpoint(0.28F);
+      vehicle.step();
+      drain();
+    }
+  }
+  void drain() {
+    std::array<std::uint8_t, 2048> buf{};
+    for (UdpReceive r = me.poll(buf); r.size > 0; r = me.poll(buf)) {
+      parser.feed(std::span<const std::uint8_t>(buf.data(), r.size), [&](const Frame& f) {
+        if (f.msgid == CommandAck::kSpec.id) {
+          CommandAck a;
+          decode(f, a);
+          acks.push_back(a);
+        } else if (f.msgid == Heartbeat::kSpec.id) {
+          decode(f, last_hb);
+          ++heartbeats;
+        } else if (f.msgid == Odometry::kSpec.id) {
+          ++odometry;
+        }
+      });
+    }
+  }
+  const SitlEvent* find(const std::string& name) const {
+    for (const SitlEvent& e : vehicle.events()) {
+      if (e.name == name) return &e;
+    }
+    return nullptr;
+  }
+  experiment::Scenario scenario;
+  ManualClock clock;
+  MemoryPacketIo me, them;
+  SitlVehicle vehicle;
+  Sender sender{245, 191};
+  Parser parser;
+  std::vector<CommandAck> acks;
+  Heartbeat last_hb{};
+  int heartbeats = 0, odometry = 0;
+  long ms = 0;
+};
+
+TEST(SitlVehicle, HeartbeatCarriesPx4ModeAndArmedBit) {
+  Client c;
+  c.run(1.2, 0);
+  EXPECT_GE(c.heartbeats, 2);
+  EXPECT_EQ(c.last_hb.autopilot, kMavAutopilotPx4);
+  EXPECT_EQ(c.last_hb.type, kMavTypeQuadrotor);
+  EXPECT_EQ(px4_main_mode(c.last_hb), kPx4MainModePosctl);
+  EXPECT_FALSE(is_armed(c.last_hb));
+  // ODOMETRY at the mocap rate (120 Hz) while held.
+  EXPECT_NEAR(c.odometry, 1.2 * 120, 3);
+}
+
+TEST(SitlVehicle, AcceptsOffboardOnlyAfterMoreThanOneSecondOfSetpoints) {
+  Client c;
+  c.run(0.6, 20);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.run(0.01, 20);
+  ASSERT_EQ(c.acks.size(), 1U);
+  EXPECT_EQ(c.acks[0].result, kMavResultDenied);
+  EXPECT_NE(c.vehicle.main_mode(), kPx4MainModeOffboard);
+  // A 2 Hz trickle (gap 0.6 s > 0.5 s) never qualifies.
+  c.run(2.0, 600);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.run(0.01, 0);
+  ASSERT_EQ(c.acks.size(), 2U);
+  EXPECT_EQ(c.acks[1].result, kMavResultDenied);
+  c.run(1.1, 20);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.run(0.01, 20);
+  ASSERT_EQ(c.acks.size(), 3U);
+  EXPECT_EQ(c.acks[2].result, kMavResultAccepted);
+  EXPECT_EQ(c.vehicle.main_mode(), kPx4MainModeOffboard);
+  EXPECT_TRUE(is_offboard(c.last_hb)) << "mode change announced at once";
+}
+
+TEST(SitlVehicle, OffboardLossLandsAfterComOfLossTAndDisarmsOnTheGround) {
+  Client c;
+  c.run(1.2, 5);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.command(kMavCmdComponentArmDisarm, 1, 0);
+  c.run(1.0, 5);
+  ASSERT_TRUE(c.vehicle.flying());
+  c.command(kMavCmdComponentArmDisarm, 0, 0);  // disarm in the air: refused
+  c.run(0.01, 5);
+  EXPECT_EQ(c.acks.back().result, kMavResultDenied);
+  const std::int64_t last_sp = c.clock.now_ns();
+  c.run(3.0, 0);
+  const SitlEvent* loss = c.find("offboard_loss");
+  ASSERT_NE(loss, nullptr);
+  EXPECT_NEAR(static_cast<double>(loss->mono_ns - last_sp) * 1e-9, 1.0, 0.002);
+  EXPECT_EQ(c.vehicle.main_mode(), kPx4MainModeAuto);
+  EXPECT_EQ(c.vehicle.sub_mode(), kPx4AutoSubModeLand);
+  c.run(6.0, 0);
+  EXPECT_TRUE(c.vehicle.touched_down());
+  EXPECT_FALSE(c.vehicle.armed());
+  EXPECT_LT(std::abs(c.vehicle.simulator().velocity().z()), 1.5) << "landed, not dropped";
+}
+
+TEST(SitlVehicle, UniformMotorLossReducesThrustAtTheMotors) {
+  SitlParams p;
+  p.uniform_motor_loss = 0.1;
+  p.uniform_motor_loss_start_s = 0.5;
+  Client c(p);
+  c.run(1.2, 5);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.command(kMavCmdComponentArmDisarm, 1, 0);
+  c.run(1.0, 5);
+  const Vec4 e = c.vehicle.simulator().plant_input().motor_effectiveness;
+  EXPECT_NEAR(e.sum(), 4 * 0.9, 1e-12);
+}
+
+TEST(SitlVehicle, PausedStreamSendsNoOdometry) {
+  Client c;
+  c.run(0.5, 0);
+  c.vehicle.set_stream_paused(true);
+  const int before = c.odometry;
+  c.run(0.5, 0);
+  EXPECT_EQ(c.odometry, before);
+  ASSERT_NE(c.find("odometry_paused"), nullptr);
+}
+
+}  // namespace
+}  // namespace supertwist::mavlink

@@ -1,0 +1,177 @@
+#!/usr/bin/env bash
+# `supertwist sitl` + `supertwist fly` end to end on loopback, in real time (issue 6). One case per
+# call, so ctest reports them separately:
+#   flight  shortened abrupt-additive flight (20 s: fault at 5 s, compensation off at 12 s); the RMS
+#           altitude error with the fault on and compensation on (5-12 s) is within 1.5x of the same
+#           scenario flown in-process by `supertwist run`.
+#   kill    SIGKILL to fly mid-flight: sitl switches to AUTO.LAND within COM_OF_LOSS_T + 0.5 s of
+#           the kill, then touches down and disarms.
+#   pause   SIGUSR1 to sitl (ODOMETRY stops): fly commands hover within 150 ms, then lands.
+#   sigint  SIGINT to fly mid-flight: it lands (controlled descent), exits 0 with the log written.
+#   novehicle  nobody answers: fly gives up after --startup-timeout, exit 1, nothing armed, a
+#           complete summary saying why; a bad URL is bad input (exit 2).
+# Random free ports; every process is killed on exit, whatever happens.
+set -euo pipefail
+cli=$1
+work=$2
+case_name=$3
+rm -rf "$work" && mkdir -p "$work"
+pids=()
+cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
+trap cleanup EXIT
+
+port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+mono() { /usr/bin/python3 -c 'import time; print(time.monotonic())'; }
+
+cat > "$work/short.yaml" <<'YAML'
+name: short_abrupt_additive
+duration: 20
+fault: {type: additive, shape: abrupt, magnitude: 1.0, start: 5, end: 16}
+compensation: {on: 0, off: 12}
+phases: [[0, 5], [5, 12], [12, 16], [16, 20]]
+YAML
+
+"$cli" sitl --listen "udp://127.0.0.1:$port" --scenario "$work/short.yaml" --events "$work/sitl_events.jsonl" \
+  --max-time 60 2> "$work/sitl.err" &
+sitl_pid=$!
+pids+=("$sitl_pid")
+sleep 0.3
+if [ "$case_name" = novehicle ]; then kill -9 "$sitl_pid"; fi
+
+fly_args=(fly --connect "udp://127.0.0.1:$port" --scenario "$work/short.yaml" --arm --out "$work/fly" --quiet)
+
+wait_for() {  # wait_for FILE PATTERN SECONDS
+  local i
+  for ((i = 0; i < $3 * 20; i++)); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
+  echo "timed out waiting for '$2' in $1"; cat "$1" || true; return 1
+}
+
+case "$case_name" in
+flight)
+  timeout 60 "$cli" "${fly_args[@]}" 2> "$work/fly.err" || { cat "$work/fly.err"; exit 1; }
+  "$cli" run "$work/short.yaml" --out "$work/run" --quiet
+  /usr/bin/python3 - "$work" <<'PY'
+import csv, json, sys
+w = sys.argv[1]
+fly = json.load(open(f"{w}/fly/summary.json"))
+run = json.load(open(f"{w}/run/summary.json"))
+assert fly["complete"] is True and fly["fly"]["failed"] is False, fly["fly"]
+assert fly["fly"]["failsafes"] == [], fly["fly"]["failsafes"]
+events = [e["event"] for e in fly["fly"]["events"]]
+order = ["vehicle_found", "offboard_requested", "offboard_confirmed", "arm_requested", "armed", "mission_start",
+         "mission_complete", "landing", "landed"]
+assert [e for e in events if e in order] == order, events
+a, b = fly["phases"][1]["rms_ez"], run["phases"][1]["rms_ez"]
+ratio = a / b
+t = fly["fly"]["loop_timing"]
+print(f"fault on, compensation on (5-12 s): rms_ez fly {a:.4f} m, run {b:.4f} m, ratio {ratio:.2f}")
+print(f"loop: {t['cycles']} cycles, jitter p50 {t['jitter_p50_us']:.1f} us, p99 {t['jitter_p99_us']:.1f} us, "
+      f"max {t['jitter_max_us']:.1f} us, deadline misses {t['deadline_misses']}")
+assert ratio < 1.5, ratio
+assert fly["phases"][2]["rms_ez"] > 3 * a, fly["phases"]      # compensation off: visibly worse
+link = fly["fly"]["link"]
+assert link["foreign_address"] == 0 and link["malformed"] == 0 and link["states"] > 2000, link
+rows = list(csv.reader(open(f"{w}/fly/log.csv")))
+assert rows[0][:33] == ["t","x","y","z","vx","vy","vz","phi","theta","psi","p","q","r","xd","yd","zd","ex","ey","ez",
+                        "f_th","throttle","f_loss","f_loss_hat","dk_hat","e_v","phi_d","theta_d","psi_d","p_d","q_d","r_d",
+                        "fault_active","comp_active"], rows[0]
+assert len(rows) - 1 == fly["rows"], (len(rows), fly["rows"])
+f_loss = [float(r[21]) for r in rows[1:] if 6 <= float(r[0]) < 15.9]
+assert all(abs(v - 0.8) < 1e-9 for v in f_loss), "f_loss must be M * 1.0 m/s^2 on the plateau"
+sitl = [json.loads(l) for l in open(f"{w}/sitl_events.jsonl")]
+assert any(e["event"] == "touchdown" for e in sitl), sitl
+PY
+  ;;
+kill)
+  "$cli" "${fly_args[@]}" 2> "$work/fly.err" &
+  fly_pid=$!
+  pids+=("$fly_pid")
+  wait_for "$work/fly.err" mission_start 10
+  sleep 3
+  t_kill=$(mono)  # taken just before the kill, so the bound is not loosened by python's start-up
+  kill -9 "$fly_pid"
+  wait_for "$work/sitl_events.jsonl" '"touchdown"' 15
+  /usr/bin/python3 - "$work" "$t_kill" <<'PY'
+import csv, json, sys
+w, t_kill = sys.argv[1], float(sys.argv[2])
+ev = [json.loads(l) for l in open(f"{w}/sitl_events.jsonl")]
+first = lambda name: next(e for e in ev if e["event"] == name)
+loss, land, down = first("offboard_loss"), first("mode_land"), first("touchdown")
+dt = land["mono_s"] - t_kill
+print(f"offboard loss -> AUTO.LAND {dt:.3f} s after SIGKILL (bound 1.5 s); touchdown {down['mono_s'] - t_kill:.2f} s after")
+assert 0.9 < dt <= 1.5, dt
+assert any(e["event"] == "disarmed" for e in ev), ev
+# The killed fly left a valid partial log: a header and whole rows.
+rows = list(csv.reader(open(f"{w}/fly/log.csv")))
+assert len(rows) > 200 and all(len(r) == len(rows[0]) for r in rows), len(rows)
+PY
+  ;;
+pause)
+  "$cli" "${fly_args[@]}" 2> "$work/fly.err" &
+  fly_pid=$!
+  pids+=("$fly_pid")
+  wait_for "$work/fly.err" mission_start 10
+  sleep 3
+  kill -USR1 "$sitl_pid"
+  for ((i = 0; i < 300; i++)); do kill -0 "$fly_pid" 2>/dev/null || break; sleep 0.05; done
+  if kill -0 "$fly_pid" 2>/dev/null; then echo "fly did not finish after the stream stopped"; exit 1; fi
+  wait "$fly_pid" || { echo "fly failed"; cat "$work/fly.err"; exit 1; }
+  /usr/bin/python3 - "$work" <<'PY'
+import json, sys
+w = sys.argv[1]
+s = json.load(open(f"{w}/fly/summary.json"))
+sitl = [json.loads(l) for l in open(f"{w}/sitl_events.jsonl")]
+paused = next(e for e in sitl if e["event"] == "odometry_paused")["mono_s"]
+ev = {e["event"]: e for e in s["fly"]["events"]}
+hover = ev["state_timeout"]["mono_s"] - paused
+land = ev["blind_land"]["mono_s"] - paused
+print(f"ODOMETRY paused -> hover {1e3 * hover:.1f} ms (bound 150 ms), -> land {land:.3f} s")
+assert 0 < hover <= 0.150, hover
+assert 1.0 < land < 1.3, land
+assert [f["event"] for f in s["fly"]["failsafes"]] == ["state_timeout", "blind_land"], s["fly"]["failsafes"]
+assert "landed" in ev and s["complete"] is True
+PY
+  grep -q "WARN state_timeout" "$work/fly.err" || { echo "no failsafe line on stderr"; exit 1; }
+  ;;
+sigint)
+  "$cli" "${fly_args[@]}" 2> "$work/fly.err" &
+  fly_pid=$!
+  pids+=("$fly_pid")
+  wait_for "$work/fly.err" mission_start 10
+  sleep 3
+  kill -INT "$fly_pid"
+  for ((i = 0; i < 300; i++)); do kill -0 "$fly_pid" 2>/dev/null || break; sleep 0.05; done
+  if kill -0 "$fly_pid" 2>/dev/null; then echo "fly did not land and exit after SIGINT"; exit 1; fi
+  wait "$fly_pid" || { echo "fly exited non-zero after SIGINT"; cat "$work/fly.err"; exit 1; }
+  /usr/bin/python3 - "$work" <<'PY'
+import json, sys
+w = sys.argv[1]
+s = json.load(open(f"{w}/fly/summary.json"))
+ev = [e["event"] for e in s["fly"]["events"]]
+assert s["complete"] is True and [f["event"] for f in s["fly"]["failsafes"]] == ["interrupt"], s["fly"]["failsafes"]
+assert ev.index("interrupt") < ev.index("landing") < ev.index("landed"), ev
+sitl = [json.loads(l) for l in open(f"{w}/sitl_events.jsonl")]
+down = next(e for e in sitl if e["event"] == "touchdown")
+assert not any(e["event"] == "offboard_loss" for e in sitl if e["mono_s"] < down["mono_s"]), sitl
+print(f"SIGINT -> landed, touchdown: {down['text']}")
+PY
+  ;;
+novehicle)
+  rc=0
+  timeout 20 "$cli" "${fly_args[@]}" --startup-timeout 1 2> "$work/fly.err" || rc=$?
+  [ "$rc" -eq 1 ] || { echo "expected exit 1 without a vehicle, got $rc"; cat "$work/fly.err"; exit 1; }
+  grep -q "startup_failed" "$work/fly.err" || { echo "no startup_failed line"; exit 1; }
+  /usr/bin/python3 - "$work" <<'PY'
+import json, sys
+s = json.load(open(f"{sys.argv[1]}/fly/summary.json"))
+assert s["complete"] is True and s["fly"]["failed"] is True and s["rows"] == 0, s["fly"]
+assert s["fly"]["link"]["commands_sent"] == 0 and s["fly"]["link"]["setpoints_sent"] == 0, s["fly"]["link"]
+PY
+  rc=0
+  "$cli" fly --connect "udp://127.0.0.1" --scenario "$work/short.yaml" --out "$work/bad" 2> "$work/bad.err" || rc=$?
+  [ "$rc" -eq 2 ] || { echo "expected exit 2 for a bad URL, got $rc"; exit 1; }
+  grep -q "missing ':PORT'" "$work/bad.err" || { cat "$work/bad.err"; exit 1; }
+  ;;
+*) echo "unknown case $case_name"; exit 2 ;;
+esac
+echo "fly/sitl $case_name: ok"
