@@ -14,9 +14,7 @@ install(TARGETS supertwist_core EXPORT supertwistTargets
 
 add_subdirectory(math)
 add_subdirectory(control)
-# Further areas add themselves here when they exist.
-foreach(area sim fault experiment mavlink)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST SUPERTWIST_SKIP_AREAS)
-    add_subdirectory(${area})
-  endif()
-endforeach()
+add_subdirectory(sim)
+add_subdirectory(fault)
+add_subdirectory(experiment)
+add_subdirectory(mavlink)
