@@ -74,10 +74,9 @@ bool PositionController::update(const ControllerInput& in, Scalar dt) noexcept {
 bool PositionController::update(const ControllerInput& in, const math::EulerTrig& trig,
                                 Scalar dt) noexcept {
   const TrajectoryPoint& ref = in.reference;
-  if (!(std::isfinite(dt) && dt > 0.0) || !in.x_W.allFinite() || !in.v_W.allFinite() ||
-      !in.euler.allFinite() || !ref.position.allFinite() || !ref.velocity.allFinite() ||
-      !ref.acceleration.allFinite() || !std::isfinite(ref.yaw) ||
-      !std::isfinite(in.f_loss_hat_N) || !std::isfinite(in.e_v_N) || !in.compensation_force_W.allFinite()) {
+  if (!(dt > 0.0) || !math::all_finite_values(dt, in.x_W, in.v_W, in.euler, ref.position, ref.velocity,
+                                               ref.acceleration, ref.yaw, in.f_loss_hat_N, in.e_v_N,
+                                               in.compensation_force_W)) {
     return false;
   }
   const Scalar M = model_.mass_kg;
@@ -144,8 +143,7 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
   }
 
   out.w = w_;
-  if (!std::isfinite(out.f_th_N) || !out.u_W.allFinite() || !out.euler_d.allFinite() ||
-      !out.omega_d_B.allFinite()) {
+  if (!math::all_finite_values(out.f_th_N, out.u_W, out.euler_d, out.omega_d_B)) {
     return false;  // never reached for finite input; kept as the last line of defence
   }
 

@@ -36,15 +36,15 @@ void ThrustLossObserver::reset() noexcept {
   v_hat_ = v1_ = a_known_ = 0.0;
 }
 
-Scalar ThrustLossObserver::known_acceleration_z(const VehicleModel& p, const ObserverInput& in,
+Scalar ThrustLossObserver::known_acceleration_z(const VehicleModel& m, const ObserverInput& in,
                                                 const math::EulerTrig& trig, Scalar* v_z_B) noexcept {
   const Mat3 R_WB = math::rotation_from_euler(trig);
   const Vec3 v_B = R_WB.transpose() * in.v_W;
-  const Vec3 aero_B = math::aero_force_B(R_WB, in.v_W, p.aero);  // D^B + L^B
+  const Vec3 aero_B = math::aero_force_B(R_WB, in.v_W, m.aero);  // D^B + L^B
   if (v_z_B != nullptr) *v_z_B = v_B.z();
   // (4): q v_x^B - p v_y^B - (D_z^B + L_z^B)/M - C_theta C_phi g. R(2,2) = C_theta C_phi.
-  return in.omega_B.y() * v_B.x() - in.omega_B.x() * v_B.y() - aero_B.z() / p.mass_kg -
-         R_WB(2, 2) * p.gravity;
+  return in.omega_B.y() * v_B.x() - in.omega_B.x() * v_B.y() - aero_B.z() / m.mass_kg -
+         R_WB(2, 2) * m.gravity;
 }
 
 bool ThrustLossObserver::update(const ObserverInput& in, Scalar dt) noexcept {
@@ -53,10 +53,7 @@ bool ThrustLossObserver::update(const ObserverInput& in, Scalar dt) noexcept {
 
 bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& trig,
                                 Scalar dt) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0) || !in.v_W.allFinite() || !in.euler.allFinite() ||
-      !in.omega_B.allFinite() || !std::isfinite(in.f_th_N)) {
-    return false;
-  }
+  if (!(dt > 0.0) || !math::all_finite_values(dt, in.v_W, in.euler, in.omega_B, in.f_th_N)) return false;
   const Scalar M = model_.mass_kg;
   Scalar v_z_B = 0.0;
   const Scalar a_known = known_acceleration_z(model_, in, trig, &v_z_B);
