@@ -38,6 +38,21 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
+# Sanitizers (issue 8): -DSUPERTWIST_SANITIZE=address,undefined builds everything instrumented
+# (`make sanitize`); any report aborts (no recovery), so a ctest run fails on the first finding.
+set(SUPERTWIST_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined (empty: none)")
+if(SUPERTWIST_SANITIZE)
+  add_compile_options(-fsanitize=${SUPERTWIST_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SUPERTWIST_SANITIZE})
+endif()
+# libFuzzer targets in fuzz/ (clang only, `make fuzz`): the library gets coverage instrumentation
+# and ASan + UBSan; the fuzzers link libFuzzer's main.
+option(SUPERTWIST_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(SUPERTWIST_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(cmake/SupertwistHelpers.cmake)
 if(SUPERTWIST_BUILD_TESTS)
   add_subdirectory(tests/support)
@@ -55,6 +70,9 @@ if(SUPERTWIST_BUILD_BENCHMARKS)
 endif()
 if(SUPERTWIST_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SUPERTWIST_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- Installable package: find_package(supertwist) -> supertwist::core ----

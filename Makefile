@@ -5,8 +5,9 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 OUT ?= out/paper
 CMAKE_FLAGS ?=
+FUZZ_SECONDS ?= 60
 
-.PHONY: all deps configure build run test bench install clean
+.PHONY: all deps configure build run test bench install clean fuzz sanitize lint
 
 all: build
 
@@ -24,13 +25,40 @@ run: build
 	@./$(BUILD_DIR)/apps/supertwist paper --out $(OUT)
 
 test: build
-	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -LE soak
 
 bench: build
 	@./$(BUILD_DIR)/bench/supertwist_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 install: build
 	@cmake --install $(BUILD_DIR) --prefix $(or $(PREFIX),/usr/local)
+
+# ---- Reliability (issue 8): README "What we test and what it survives" ----
+# Fuzzers (libFuzzer, clang, ASan + UBSan), FUZZ_SECONDS each, from the seed corpora in fuzz/corpus.
+fuzz:
+	@./scripts/install-deps.sh fuzz
+	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DSUPERTWIST_FUZZ=ON -DSUPERTWIST_BUILD_BENCHMARKS=OFF -DSUPERTWIST_BUILD_PYTHON=OFF \
+	  -DSUPERTWIST_WITH_MPI=OFF -DSUPERTWIST_SKIP_AREAS="" > /dev/null
+	@cmake --build build-fuzz -j $(JOBS) --target fuzzers
+	@./fuzz/run.sh build-fuzz $(FUZZ_SECONDS)
+
+# The whole ctest suite built with ASan + UBSan; the first report fails the run. The real-time
+# loopback tests (labels realtime, soak) are left out: they assert wall-clock deadlines, which an
+# instrumented build does not keep; their logic runs under ASan in bridge_test (manual clock).
+# Full unwinding on malloc lets LSan see through OpenMPI's frames (scripts/sanitizer/lsan.supp).
+SANITIZE_ENV = ASAN_OPTIONS=abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/sanitizer/lsan.supp:fast_unwind_on_malloc=0
+sanitize: deps
+	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSUPERTWIST_SANITIZE=address,undefined \
+	  -DSUPERTWIST_BUILD_BENCHMARKS=OFF -DSUPERTWIST_SKIP_AREAS="" $(CMAKE_FLAGS) > /dev/null
+	@cmake --build build-asan -j $(JOBS)
+	@cd build-asan && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE "realtime|soak"
+
+# clang-tidy (.clang-tidy) and cppcheck over lib/; any finding fails.
+lint:
+	@./scripts/lint.sh build-lint $(JOBS)
 
 clean:
 	@rm -rf $(BUILD_DIR)

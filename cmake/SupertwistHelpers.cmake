@@ -21,4 +21,9 @@ function(supertwist_add_library target export_name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  if(SUPERTWIST_SANITIZE)
+    # An instrumented static library needs the sanitizer runtime wherever it is linked, also in
+    # a project that uses the installed package (install.consumer under `make sanitize`).
+    target_link_options(${target} INTERFACE -fsanitize=${SUPERTWIST_SANITIZE})
+  endif()
 endfunction()

@@ -60,5 +60,16 @@ if(SUPERTWIST_BUILD_TESTS)
     list(APPEND _env "SUPERTWIST_CLI=$<TARGET_FILE:supertwist_cli>")
   endif()
   list(APPEND _env "SUPERTWIST_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(SUPERTWIST_SANITIZE MATCHES "address")
+    # The sanitized module is loaded into an uninstrumented python3: the ASan runtime must come
+    # first (preloaded), and libstdc++ with it, or ASan cannot find the real __cxa_throw (python3
+    # does not link libstdc++; it arrives later with the module). CPython's own allocations at
+    # exit are not ours: no leak check in this process.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE _libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                    OUTPUT_VARIABLE _libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND _env "LD_PRELOAD=${_libasan}:${_libstdcxx}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
   set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${_env}" LABELS "python" TIMEOUT 120)
 endif()

@@ -25,6 +25,20 @@ if(TARGET supertwist_cli)
   if(SUPERTWIST_MPIRUN AND SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)
     set(_mpirun ${SUPERTWIST_MPIRUN})
   endif()
+  # Issue 8: bad input to every subcommand (table-driven).
+  add_test(NAME cli.bad_input
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_bad_input)
+  set_tests_properties(cli.bad_input PROPERTIES LABELS integration TIMEOUT 300)
+  # Issue 8: `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials).
+  add_test(NAME cli.kill_safety
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_safety.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_kill_safety 30 15)
+  # Issue 8: run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards.
+  add_test(NAME cli.determinism
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_determinism)
+  set_tests_properties(cli.kill_safety cli.determinism PROPERTIES LABELS integration TIMEOUT 600)
   add_test(NAME cli.sweep
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_sweep ${_mpirun})
@@ -45,4 +59,23 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 120
                          RESOURCE_LOCK realtime_loopback)
   endforeach()
+  # Issue 8, the bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
+  # then cuts the stream (cut), or floods fly with garbage (garbage); tests/cli/fly_sitl_impaired.sh.
+  foreach(case loss cut garbage)
+    add_test(NAME cli.fly_sitl_impaired_${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_impaired.sh $<TARGET_FILE:supertwist_cli>
+                     ${PROJECT_BINARY_DIR}/cli_fly_sitl_impaired_${case} ${case})
+    set_tests_properties(cli.fly_sitl_impaired_${case} PROPERTIES LABELS "integration;realtime"
+                         TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
+  endforeach()
+  # Issue 8: 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
+  # Label soak only: not in `make test` (ctest -LE soak), run by .ci/run after it.
+  # Not in sanitizer builds (`make sanitize` runs every label): its RSS and timing bounds are for
+  # the real binary.
+  if(NOT SUPERTWIST_SANITIZE)
+    add_test(NAME cli.soak
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/soak.sh $<TARGET_FILE:supertwist_cli>
+                     ${PROJECT_BINARY_DIR}/cli_soak 600)
+    set_tests_properties(cli.soak PROPERTIES LABELS soak TIMEOUT 900 RESOURCE_LOCK realtime_loopback)
+  endif()
 endif()

@@ -111,7 +111,13 @@ void register_compare(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-figures", o->no_figures, "Do not draw DIR/figures/compare_<scenario>.png");
   cmd->callback([o, &exit_code]() {
     std::vector<control::ControllerKind> kinds;
-    for (const std::string& c : o->controllers) kinds.push_back(parse_kind(c));
+    for (const std::string& c : o->controllers) {
+      const control::ControllerKind k = parse_kind(c);
+      for (control::ControllerKind seen : kinds) {
+        if (seen == k) throw CLI::ValidationError("--controllers", "'" + c + "' is given twice");
+      }
+      kinds.push_back(k);
+    }
     std::vector<ex::Scenario> base;
     if (o->scenarios.empty()) {
       for (const std::string& n : ex::paper_scenario_names()) {
@@ -119,6 +125,16 @@ void register_compare(CLI::App& app, int& exit_code) {
       }
     } else {
       for (const std::string& f : o->scenarios) base.push_back(ex::load_scenario(f));
+      // Results go to DIR/<name>/: two scenarios of one name would overwrite each other.
+      for (std::size_t i = 0; i < base.size(); ++i) {
+        for (std::size_t j = 0; j < i; ++j) {
+          if (base[i].name == base[j].name) {
+            throw CLI::ValidationError("scenarios", o->scenarios[j] + " and " + o->scenarios[i] + " have the same name '" +
+                                                        base[i].name + "' (their results would share " + o->out + "/" +
+                                                        base[i].name + "/)");
+          }
+        }
+      }
     }
     std::vector<ex::Scenario> flights;
     for (const ex::Scenario& s : base) {

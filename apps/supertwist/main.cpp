@@ -1,6 +1,7 @@
 // supertwist: thrust-loss fault-tolerant flight control for quadrotors.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -16,20 +17,33 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   supertwist::cli::register_run(app, exit_code);
   supertwist::cli::register_paper(app, exit_code);
-  supertwist::cli::register_compare(app, exit_code);
-  supertwist::cli::register_sweep(app, exit_code);
   supertwist::cli::register_fly(app, exit_code);
   supertwist::cli::register_sitl(app, exit_code);
+  supertwist::cli::register_compare(app, exit_code);
+  supertwist::cli::register_sweep(app, exit_code);
   supertwist::cli::register_plot(app, exit_code);
   supertwist::cli::register_observe_demo(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    // Usage errors are bad input (exit 2); --help and --version exit 0.
-    return rc == 0 ? 0 : 2;
+    // --help and --version exit 0; usage errors are bad input: one line naming the subcommand
+    // and the problem, exit 2.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string where = "supertwist";
+    for (const CLI::App* sub : app.get_subcommands()) where += " " + sub->get_name();
+    std::string what = e.what();
+    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
+      what = std::string("'") + argv[1] + "' is not a subcommand (one of:";
+      for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) what += " " + sub->get_name();
+      what += ")";
+    }
+    for (char& c : what) c = c == '\n' ? ' ' : c;
+    std::fprintf(stderr, "%s: error: %s (see --help)\n", where.c_str(), what.c_str());
+    return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "supertwist: error: %s\n", e.what());
+    std::string what = e.what();
+    for (char& c : what) c = c == '\n' ? ' ' : c;
+    std::fprintf(stderr, "supertwist: error: %s\n", what.c_str());
     return 2;
   }
   return exit_code;

@@ -107,13 +107,23 @@ void register_observe_demo(CLI::App& app, int& exit_code) {
       "observe-demo",
       "Run the thrust-loss observer alone on a synthetic hover with an abrupt and a gradual loss,\n"
       "and print its convergence time and accuracy (paper defaults: alpha 1.30, beta 0.825).");
-  cmd->add_option("--duration", opts->duration, "Flight length [s]")->check(CLI::Range(5.0, 3600.0));
-  cmd->add_option("--onset", opts->onset, "Fault onset [s]")->check(CLI::Range(0.0, 3600.0));
+  // CLI::Range lets NaN through (every comparison with it is false); refuse non-finite numbers first.
+  const CLI::Validator finite(
+      [](std::string& v) {
+        try {
+          if (std::isfinite(std::stod(v))) return std::string();
+        } catch (const std::exception&) {
+        }
+        return "'" + v + "' is not a finite number";
+      },
+      "FINITE");
+  cmd->add_option("--duration", opts->duration, "Flight length [s]")->check(finite)->check(CLI::Range(5.0, 3600.0));
+  cmd->add_option("--onset", opts->onset, "Fault onset [s]")->check(finite)->check(CLI::Range(0.0, 3600.0));
   cmd->add_option("--loss", opts->accel_loss, "Loss size as an acceleration [m/s^2] (f_loss = M a)")
-      ->check(CLI::Range(0.01, 9.0));
-  cmd->add_option("--ramp", opts->ramp, "Ramp time of the abrupt fault [s]")->check(CLI::Range(1e-3, 10.0));
+      ->check(finite)->check(CLI::Range(0.01, 9.0));
+  cmd->add_option("--ramp", opts->ramp, "Ramp time of the abrupt fault [s]")->check(finite)->check(CLI::Range(1e-3, 10.0));
   cmd->add_option("--velocity-noise", opts->velocity_noise, "Sigma of the velocity measurement [m/s]")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(finite)->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--seed", opts->seed, "Seed of the noise generator");
   cmd->callback([opts, &exit_code]() {
     if (opts->onset >= opts->duration - 2.0) {

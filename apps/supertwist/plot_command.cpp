@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <system_error>
@@ -39,6 +40,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// draw_figures()'s message when supertwist.plot refused the directory and printed the reason
+// (one line on stderr): `plot` then adds nothing, so the error stays one line.
+constexpr const char* kPlotRejectedInput = "supertwist.plot rejected the directory (reason above)";
+constexpr int kExitBadInput = 2;       // supertwist.plot's status for a bad directory (it said why)
 constexpr int kExitNoMatplotlib = 3;  // supertwist.plot's status when matplotlib cannot be imported
 constexpr int kExitExecFailed = 127;
 
@@ -64,6 +69,27 @@ std::string find_package_parent() {
   return {};
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+// Built with ASan (`make sanitize`): Python loads our instrumented module, so the child needs the
+// ASan runtime preloaded (with libstdc++, or ASan cannot intercept __cxa_throw), the very ones this
+// process runs with; CPython's allocations at exit are not leaks of ours.
+void add_sanitizer_environment(std::vector<std::string>& env) {
+  std::ifstream maps("/proc/self/maps");
+  std::string asan, cxx;
+  for (std::string line; std::getline(maps, line);) {
+    const std::size_t slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string path = line.substr(slash);
+    if (asan.empty() && path.find("/libasan.so") != std::string::npos) asan = path;
+    if (cxx.empty() && path.find("/libstdc++.so") != std::string::npos) cxx = path;
+  }
+  if (asan.empty()) return;
+  std::erase_if(env, [](const std::string& e) { return e.starts_with("LD_PRELOAD=") || e.starts_with("ASAN_OPTIONS="); });
+  env.push_back("LD_PRELOAD=" + asan + (cxx.empty() ? "" : ":" + cxx));
+  env.emplace_back("ASAN_OPTIONS=detect_leaks=0:abort_on_error=1");
+}
+#endif
+
 }  // namespace
 
 PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, bool quiet) {
@@ -88,6 +114,9 @@ PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, boo
   }
   env_strings.push_back("PYTHONPATH=" + package + ((old_path && *old_path) ? ":" + std::string(old_path) : ""));
   env_strings.emplace_back("MPLBACKEND=Agg");
+#if defined(__SANITIZE_ADDRESS__)
+  add_sanitizer_environment(env_strings);
+#endif
   std::vector<char*> argv, envp;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -113,6 +142,7 @@ PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, boo
       return {false, "matplotlib is not available for " + python + " (Debian: apt-get install python3-matplotlib)"};
     }
     if (rc == kExitExecFailed) return {false, "Python could not be started (" + python + ")"};
+    if (rc == kExitBadInput) return {false, kPlotRejectedInput};
     return {false, "supertwist.plot failed (exit status " + std::to_string(rc) + ")"};
   }
   return {false, "supertwist.plot was killed by signal " + std::to_string(WTERMSIG(status))};
@@ -147,7 +177,9 @@ void register_plot(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code]() {
     const PlotOutcome r = draw_figures(o->dir, o->out, o->quiet);
     if (!r.ok) {
-      std::fprintf(stderr, "supertwist: error: cannot draw figures: %s\n", r.message.c_str());
+      if (r.message != kPlotRejectedInput) {
+        std::fprintf(stderr, "supertwist: error: cannot draw figures: %s\n", r.message.c_str());
+      }
       exit_code = 2;
       return;
     }

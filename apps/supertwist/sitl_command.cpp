@@ -1,6 +1,8 @@
 // `supertwist sitl`: the simulator as a PX4-like MAVLink vehicle (issue 6). The CLI parses
 // options and maps signals: SIGINT/SIGTERM stop, SIGUSR1 pauses the ODOMETRY stream, SIGUSR2
-// resumes it. The vehicle and its loop are library code (lib/supertwist/mavlink/sitl_*.hpp).
+// resumes it. The vehicle and its loop are library code (lib/supertwist/mavlink/sitl_*.hpp); the
+// link impairment options (--drop ... --garbage-rate) put a LinkImpairment (link_impairment.hpp)
+// between the vehicle and its socket.
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -8,6 +10,7 @@
 
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/scenario.hpp"
+#include "supertwist/mavlink/link_impairment.hpp"
 #include "supertwist/mavlink/sitl_runtime.hpp"
 #include "supertwist/mavlink/udp_link.hpp"
 
@@ -27,6 +30,8 @@ struct SitlOptions {
   std::string events;
   std::string odometry_frame = "body";
   mavlink::SitlParams p;
+  mavlink::ImpairmentParams impair;
+  bool impair_incoming = false;
   double max_time = 0.0;
   bool quiet = false;
 };
@@ -64,6 +69,11 @@ void register_sitl(CLI::App& app, int& exit_code) {
   cmd->add_option("--motor-loss-end", o->p.uniform_motor_loss_end_s,
                   "End of --motor-loss [s, physics time]")
       ->default_val(1e9);
+  cmd->add_option("--motor-fault-period", o->p.motor_fault_period_s,
+                  "Repeat the motor-fault schedule (motor_faults, --motor-loss) every this many "
+                  "seconds of physics time (0: once)")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--odometry-frame", o->odometry_frame,
                   "ODOMETRY velocity frame: body (PX4 1.14) or local")
       ->check(CLI::IsMember({"body", "local"}))
@@ -74,6 +84,44 @@ void register_sitl(CLI::App& app, int& exit_code) {
                   "Exit after this many wall seconds (0: until SIGINT/SIGTERM)")
       ->default_val(0.0)
       ->check(CLI::Range(0.0, 1e7));
+  // Link impairment (issue 8): what the vehicle sends (and with --impair-incoming what it
+  // receives) goes through a lossy, slow, reordering network; --garbage-rate floods the peer.
+  cmd->add_option("--drop", o->impair.drop, "Link impairment: probability a datagram is dropped")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--duplicate", o->impair.duplicate,
+                  "Link impairment: probability a datagram is sent twice")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--delay", o->impair.delay_s, "Link impairment: extra delay of every datagram [s]")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--delay-jitter", o->impair.jitter_s,
+                  "Link impairment: uniform jitter +-this on the delay [s] (order kept)")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--reorder", o->impair.reorder,
+                  "Link impairment: probability a datagram is held back --reorder-hold, so later "
+                  "ones overtake it")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--reorder-hold", o->impair.reorder_hold_s,
+                  "Link impairment: how long a reordered datagram is held [s]")
+      ->default_val(0.02)
+      ->check(CLI::Range(0.0001, 10.0));
+  cmd->add_option("--impair-seed", o->impair.seed, "Link impairment: seed of its random generator")
+      ->default_val(1);
+  cmd->add_flag("--impair-incoming", o->impair_incoming,
+                "Apply the same impairment (own seed) to what the vehicle receives, too");
+  cmd->add_option("--garbage-rate", o->impair.garbage_rate_hz,
+                  "Send this many garbage datagrams a second to the peer (random bytes, corrupted "
+                  "and truncated frames)")
+      ->default_val(0.0)
+      ->check(CLI::Range(0.0, 100000.0));
+  cmd->add_option("--garbage-bytes", o->impair.garbage_bytes,
+                  "Length of a random-bytes garbage datagram")
+      ->default_val(64)
+      ->check(CLI::Range(1, 512));
   cmd->add_option("--sysid", o->p.sysid, "Vehicle system id")->default_val(1);
   cmd->add_flag("--quiet,-q", o->quiet, "No event lines on stderr");
   cmd->callback([o, &exit_code]() {
@@ -83,7 +131,16 @@ void register_sitl(CLI::App& app, int& exit_code) {
         o->odometry_frame == "local" ? mavlink::kMavFrameLocalNed : mavlink::kMavFrameBodyFrd;
     mavlink::UdpPacketIo io(mavlink::UdpLink::listen(o->listen));
     mavlink::MonotonicClock clock;
-    mavlink::SitlVehicle vehicle(s, p, io, clock);
+    const bool impaired = o->impair.impairs() || o->impair.garbage_rate_hz > 0;
+    std::unique_ptr<mavlink::ImpairedPacketIo> impaired_io;
+    if (impaired) {
+      mavlink::ImpairmentParams in = o->impair;
+      in.garbage_rate_hz = 0;
+      impaired_io = std::make_unique<mavlink::ImpairedPacketIo>(io, clock, o->impair,
+                                                                o->impair_incoming ? &in : nullptr);
+    }
+    mavlink::SitlVehicle vehicle(s, p, impaired ? static_cast<mavlink::PacketIo&>(*impaired_io) : io,
+                                 clock);
     std::signal(SIGINT, on_sitl_stop);
     std::signal(SIGTERM, on_sitl_stop);
     std::signal(SIGUSR1, on_sitl_pause);
@@ -91,6 +148,15 @@ void register_sitl(CLI::App& app, int& exit_code) {
     if (!o->quiet) {
       std::fprintf(stderr, "[sitl] %s listening on %s (%gx real time)\n", s.name.c_str(),
                    io.link().local().to_string().c_str(), p.realtime_factor);
+      if (impaired) {
+        const mavlink::ImpairmentParams& q = o->impair;
+        std::fprintf(stderr,
+                     "[sitl] link impaired (%s): drop %g, duplicate %g, delay %g s +- %g s, "
+                     "reorder %g (hold %g s), seed %llu; garbage %g/s of %zu bytes\n",
+                     o->impair_incoming ? "both ways" : "outgoing", q.drop, q.duplicate, q.delay_s,
+                     q.jitter_s, q.reorder, q.reorder_hold_s,
+                     static_cast<unsigned long long>(q.seed), q.garbage_rate_hz, q.garbage_bytes);
+      }
     }
     mavlink::SitlRunOptions ro;
     ro.events_path = o->events;
@@ -98,6 +164,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
     ro.max_wall_s = o->max_time;
     ro.stop = &g_sitl_stop;
     ro.pause = &g_sitl_pause;
+    ro.impairment = impaired_io.get();
     exit_code = mavlink::run_sitl_realtime(vehicle, ro);
   });
 }

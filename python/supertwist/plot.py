@@ -526,10 +526,27 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except ImportError as e:
         print(f"supertwist.plot: {e}", file=sys.stderr)
         return EXIT_NO_MATPLOTLIB
+    out_dir = a.out if a.out is not None else os.path.join(a.directory, "figures")
+    before = set(os.listdir(out_dir)) if os.path.isdir(out_dir) else None
     try:
         written = plot_directory(a.directory, a.out, a.dpi, a.all)
-    except (OSError, ValueError, KeyError) as e:
-        print(f"supertwist.plot: {e}", file=sys.stderr)
+    except Exception as e:  # any bad input: one line naming the directory, no traceback
+        # No partial output: take away the figures this call had drawn before it failed.
+        if os.path.isdir(out_dir):
+            for f in set(os.listdir(out_dir)) - (before or set()):
+                try:
+                    os.remove(os.path.join(out_dir, f))
+                except OSError:
+                    pass
+            if before is None:
+                try:
+                    os.rmdir(out_dir)
+                except OSError:
+                    pass
+        what = str(e).replace("\n", " ") or type(e).__name__
+        if a.directory not in what:
+            what = f"{a.directory}: {what}"
+        print(f"supertwist.plot: {what}", file=sys.stderr)
         return 2
     if not a.quiet:
         for w in written:

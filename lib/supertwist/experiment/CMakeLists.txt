@@ -35,4 +35,6 @@ supertwist_add_test(experiment_test
   test/results_writer_test.cpp
   test/campaign_test.cpp
   LIBS supertwist::experiment)
-target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET experiment_test)
+  target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -47,7 +47,7 @@ std::uint64_t splitmix64(std::uint64_t x) {
 }
 
 /// The node at a dotted path ("a.b[2].c") inside root, created for map keys that are absent.
-YAML::Node node_at(YAML::Node root, const std::string& path) {
+YAML::Node node_at(const YAML::Node& root, const std::string& path) {
   YAML::Node cur = root;
   std::size_t pos = 0;
   while (pos < path.size()) {
@@ -58,7 +58,7 @@ YAML::Node node_at(YAML::Node root, const std::string& path) {
     const std::size_t br = part.find('[');
     if (br != std::string::npos) {
       index = std::stoi(part.substr(br + 1));
-      part = part.substr(0, br);
+      part.resize(br);
     }
     cur.reset(cur[part]);
     if (index >= 0) {
@@ -288,7 +288,6 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
 
 namespace {
 
-std::vector<std::string> compute_metric_names(const Campaign& c);
 const std::vector<std::string>& metric_names(const Campaign& c);
 
 std::string csv_field(const std::string& v) {
@@ -311,8 +310,8 @@ std::vector<std::string> compute_metric_names(const Campaign& c) {
     const std::string tag = format_number(p.t0) + "_" + format_number(p.t1);
     for (const char* m : {"rms_ez_", "rms_e_", "max_abs_ez_"}) names.push_back(std::string(m) + tag);
   }
-  names.push_back("convergence_time");
-  names.push_back("observer_rms_error_ratio");
+  names.emplace_back("convergence_time");
+  names.emplace_back("observer_rms_error_ratio");
   return names;
 }
 

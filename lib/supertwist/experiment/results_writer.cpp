@@ -1,6 +1,8 @@
 #include "supertwist/experiment/results_writer.hpp"
 
 #include <fcntl.h>
+#include <signal.h>  // NOLINT(modernize-deprecated-headers): POSIX kill() is declared here, not in <csignal>
+#include <sys/types.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -62,6 +64,23 @@ void write_whole_file(const std::string& path, const std::string& text) {
   if (::fsync(fd) != 0 || ::close(fd) != 0) throw OutputError(path + ": cannot flush (" + os_error() + ")");
 }
 
+// Removes DIR/.NAME.tmp.PID left by a writer that was killed (PID no longer exists), so that
+// repeated killed runs do not pile up temporaries. A live PID's file (another writer, or a
+// recycled PID) is left alone; nothing but these temporaries of `name` is touched.
+void remove_stale_temporaries(const std::string& dir, const std::string& name) {
+  const std::string prefix = "." + name + ".tmp.";
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = file.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const auto pid = static_cast<pid_t>(std::stol(digits));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) != 0 && errno == ESRCH) std::remove(it->path().c_str());
+  }
+}
+
 }  // namespace
 
 void write_files_atomically(const std::string& dir,
@@ -69,11 +88,18 @@ void write_files_atomically(const std::string& dir,
   ensure_directory(dir);
   const std::string suffix = ".tmp." + std::to_string(::getpid());
   std::vector<std::pair<std::string, std::string>> staged;  // temp, final
+  for (const auto& [name, text] : files) remove_stale_temporaries(dir, name);
   try {
     for (const auto& [name, text] : files) {
       const std::string tmp = dir + "/." + name + suffix;
       staged.emplace_back(tmp, dir + "/" + name);
       write_whole_file(tmp, text);
+    }
+    // The last file marks a complete set. Take the old marker away before the other files are
+    // replaced: a writer killed between two renames then leaves an incomplete set without a
+    // marker, never new files beside an old marker that vouches for them.
+    if (staged.size() > 1 && std::remove(staged.back().second.c_str()) != 0 && errno != ENOENT) {
+      throw OutputError(staged.back().second + ": cannot remove the previous result (" + os_error() + ")");
     }
     for (const auto& [tmp, final_path] : staged) {
       if (std::rename(tmp.c_str(), final_path.c_str()) != 0) {

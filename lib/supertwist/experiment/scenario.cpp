@@ -54,8 +54,8 @@ const Range kAnyFinite{};
 /// A YAML node with its key path, the keys read from it, and the file for error messages.
 class Node {
  public:
-  Node(YAML::Node n, std::string path, const std::string* file)
-      : n_(std::move(n)), path_(std::move(path)), file_(file) {}
+  Node(const YAML::Node& n, std::string path, const std::string* file)
+      : n_(n), path_(std::move(path)), file_(file) {}
 
   [[noreturn]] void fail(const std::string& msg) const { fail_at(n_, path_, msg); }
   [[noreturn]] void fail_at(const YAML::Node& at, const std::string& path, const std::string& msg) const {
@@ -379,7 +379,9 @@ void read_motor_faults(Node& parent, Scenario& s, const std::string* file) {
     Node n(list[i], "motor_faults[" + std::to_string(i) + "]", file);
     n.require_map();
     long long motor = 0;
-    if (!n.has("motor")) n.fail("needs 'motor' (1 to 4, PX4 quad-X numbering)");
+    // A present but empty key (`motor:` or `motor: ~`) is missing too: integer() leaves `motor`
+    // at 0 for a null, and dk[motor - 1] would then be written out of bounds.
+    if (!n.has("motor") || n.yaml()["motor"].IsNull()) n.fail("needs 'motor' (1 to 4, PX4 quad-X numbering)");
     n.integer("motor", motor, 1, 4);
     if (!seen.insert(motor).second) n.fail_at(n.yaml()["motor"], n.sub("motor"), "motor " + std::to_string(motor) + " listed twice");
     FaultShape shape = FaultShape::kAbrupt;
@@ -426,7 +428,7 @@ void read_phases(Node& parent, Scenario& s) {
     if (!item.IsSequence() || item.size() != 2) parent.fail_at(item, path, "must be a pair [t0, t1] in seconds");
     Scalar t[2];
     for (std::size_t j = 0; j < 2; ++j) {
-      const std::string& txt = item[j].IsScalar() ? item[j].Scalar() : std::string();
+      const std::string txt = item[j].IsScalar() ? item[j].Scalar() : std::string();
       Scalar v = 0.0;
       const auto res = std::from_chars(txt.data(), txt.data() + txt.size(), v);
       if (txt.empty() || res.ec != std::errc() || res.ptr != txt.data() + txt.size() || !std::isfinite(v)) {

@@ -14,6 +14,7 @@ install(TARGETS supertwist_mavlink EXPORT supertwistTargets
 find_package(nlohmann_json 3.10 REQUIRED)
 supertwist_add_library(supertwist_bridge bridge
   link_io.cpp
+  link_impairment.cpp
   loop_timing.cpp
   offboard_bridge.cpp
   offboard_runtime.cpp
@@ -36,6 +37,7 @@ supertwist_add_test(mavlink_test
 supertwist_add_test(bridge_test
   test/offboard_bridge_test.cpp
   test/sitl_vehicle_test.cpp
+  test/link_impairment_test.cpp
   LIBS supertwist::bridge)
 
 # Interoperability with an independent implementation (npm node-mavlink), see

@@ -28,9 +28,10 @@ void require(bool ok, const char* field, Scalar v, const char* range) {
   }
 }
 
-std::string fmt(const char* f, Scalar a, Scalar b = 0.0, Scalar c = 0.0) {
+template <typename... Args>
+std::string fmt(const char* f, Args... args) {  // event text only: never on the hot path
   char buf[200];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
+  std::snprintf(buf, sizeof buf, f, static_cast<double>(args)...);
   return buf;
 }
 }  // namespace
@@ -591,7 +592,8 @@ void OffboardBridge::fly(std::int64_t now) {
   }
 
   Vec3 rates = Vec3::Zero();
-  Scalar throttle = last_throttle_;
+  // Every branch below sets the throttle; the initial value keeps it defined for a new branch.
+  Scalar throttle = last_throttle_;  // NOLINT(clang-analyzer-deadcode.DeadStores)
   Scalar f_loss = 0.0;
   bool fault_active = false;
   // Every period on the latest (held) state, as in ClosedLoop: the state comes at the mocap rate

@@ -14,6 +14,45 @@ std::string sitl_event_json(const SitlEvent& e) {
   return j.dump();
 }
 
+namespace {
+
+nlohmann::ordered_json stats_json(const ImpairmentStats& s) {
+  return {{"offered", s.offered},       {"dropped", s.dropped},     {"duplicated", s.duplicated},
+          {"delayed", s.delayed},       {"reordered", s.reordered}, {"overflow", s.overflow},
+          {"oversize", s.oversize},     {"released", s.released},   {"max_queued", s.max_queued}};
+}
+
+}  // namespace
+
+std::string impairment_event_json(const ImpairedPacketIo& io, std::int64_t mono_ns, Scalar sim_t) {
+  const ImpairmentStats& o = io.outgoing().stats();
+  const ImpairmentStats& g = io.garbage_stats();
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "out: %llu offered, %llu dropped, %llu duplicated, %llu delayed, %llu reordered, "
+                "%llu overflow; garbage: %llu sent",
+                static_cast<unsigned long long>(o.offered),
+                static_cast<unsigned long long>(o.dropped),
+                static_cast<unsigned long long>(o.duplicated),
+                static_cast<unsigned long long>(o.delayed),
+                static_cast<unsigned long long>(o.reordered),
+                static_cast<unsigned long long>(o.overflow),
+                static_cast<unsigned long long>(g.garbage_sent));
+  nlohmann::ordered_json j;
+  j["mono_s"] = static_cast<double>(mono_ns) * 1e-9;
+  j["sim_t"] = sim_t;
+  j["event"] = "link_impairment";
+  j["text"] = text;
+  j["outgoing"] = stats_json(o);
+  j["incoming"] =
+      io.incoming() != nullptr ? stats_json(io.incoming()->stats()) : nlohmann::ordered_json(nullptr);
+  j["garbage"] = {{"sent", g.garbage_sent},
+                  {"bytes", g.garbage_bytes},
+                  {"skipped", g.garbage_skipped}};
+  j["send_failures"] = io.send_failures();
+  return j.dump();
+}
+
 int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt) {
   std::FILE* events = nullptr;
   if (!opt.events_path.empty()) {
@@ -31,6 +70,7 @@ int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt) {
     sleep_until_monotonic_ns(deadline, opt.stop);
     if (opt.pause != nullptr) vehicle.set_stream_paused(*opt.pause != 0);
     vehicle.step();
+    if (opt.impairment != nullptr) opt.impairment->service();
     for (; printed < vehicle.events().size(); ++printed) {
       const SitlEvent& e = vehicle.events()[printed];
       if (!opt.quiet)
@@ -46,6 +86,16 @@ int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt) {
     deadline += kPeriod;
     const std::int64_t now = monotonic_now_ns();
     if (now > deadline + kPeriod) deadline += (now - deadline) / kPeriod * kPeriod;
+  }
+  if (opt.impairment != nullptr) {
+    const std::string line = impairment_event_json(
+        *opt.impairment, monotonic_now_ns(),
+        vehicle.flying() || vehicle.touched_down() ? vehicle.simulator().time() : 0.0);
+    if (!opt.quiet) std::fprintf(stderr, "[sitl] %s\n", line.c_str());
+    if (events != nullptr) {
+      std::fprintf(events, "%s\n", line.c_str());
+      std::fflush(events);
+    }
   }
   if (events != nullptr) std::fclose(events);
   return 0;

@@ -46,6 +46,8 @@ void SitlParams::validate() const {
       "[0, 1)");
   req(uniform_motor_loss_end_s >= uniform_motor_loss_start_s, "motor_loss_end",
       uniform_motor_loss_end_s, ">= motor_loss_start");
+  req(motor_fault_period_s >= 0 && motor_fault_period_s <= 1e6, "motor_fault_period",
+      motor_fault_period_s, "[0, 1e6] s");
 }
 
 SitlVehicle::SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params,
@@ -220,7 +222,10 @@ void SitlVehicle::send_odometry(const VehicleState& s, std::int64_t now) {
 
 void SitlVehicle::physics_tick(std::int64_t now) {
   const Scalar t = sim_.time();
-  if (motor_faults_on_) sim_.set_motor_effectiveness(motor_faults_.effectiveness(t));
+  if (motor_faults_on_) {
+    const Scalar tf = p_.motor_fault_period_s > 0 ? std::fmod(t, p_.motor_fault_period_s) : t;
+    sim_.set_motor_effectiveness(motor_faults_.effectiveness(tf));
+  }
   const sim::SensorEvents ev = sim_.sample_sensors();
   if (ev.mocap_delivered && !paused_) {
     const sim::MocapSample& m = sim_.mocap();

@@ -56,6 +56,9 @@ struct SitlParams {
   Scalar uniform_motor_loss = 0.0;
   Scalar uniform_motor_loss_start_s = 5.0;
   Scalar uniform_motor_loss_end_s = 1e9;
+  /// > 0: the whole motor-fault schedule (motor_faults and the uniform loss) repeats with this
+  /// period [s, physics time]: effectiveness(t mod period). 0: once (long runs, the soak test).
+  Scalar motor_fault_period_s = 0.0;
   void validate() const;
 };
 

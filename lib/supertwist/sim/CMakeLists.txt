@@ -21,4 +21,5 @@ supertwist_add_test(sim_test
   test/scheduler_test.cpp
   test/simulator_test.cpp
   test/closed_loop_test.cpp
+  test/flight_log_test.cpp
   LIBS supertwist::sim)

@@ -45,8 +45,20 @@ struct LogRow {
     return kColumns;
   }
   /// Value of column i (0 <= i < kColumnCount), in the order of kColumns.
-  [[nodiscard]] Scalar value(std::size_t i) const noexcept { return (&t)[i]; }
-  [[nodiscard]] Scalar& value(std::size_t i) noexcept { return (&t)[i]; }
+  // Through a table of members: indexing from &t past the first field (the former `(&t)[i]`) is
+  // undefined behaviour, whatever the layout (cppcheck objectIndex).
+  [[nodiscard]] Scalar value(std::size_t i) const noexcept { return this->*kMembers[i]; }
+  [[nodiscard]] Scalar& value(std::size_t i) noexcept { return this->*kMembers[i]; }
+
+ private:
+  static constexpr std::array<Scalar LogRow::*, kColumnCount> kMembers = {
+      &LogRow::t,        &LogRow::x,          &LogRow::y,       &LogRow::z,     &LogRow::vx,
+      &LogRow::vy,       &LogRow::vz,         &LogRow::phi,     &LogRow::theta, &LogRow::psi,
+      &LogRow::p,        &LogRow::q,          &LogRow::r,       &LogRow::xd,    &LogRow::yd,
+      &LogRow::zd,       &LogRow::ex,         &LogRow::ey,      &LogRow::ez,    &LogRow::f_th,
+      &LogRow::throttle, &LogRow::f_loss,     &LogRow::f_loss_hat, &LogRow::dk_hat, &LogRow::e_v,
+      &LogRow::phi_d,    &LogRow::theta_d,    &LogRow::psi_d,   &LogRow::p_d,   &LogRow::q_d,
+      &LogRow::r_d,      &LogRow::fault_active, &LogRow::comp_active};
 };
 
 static_assert(sizeof(LogRow) == LogRow::kColumnCount * sizeof(Scalar), "LogRow must be 33 packed doubles");

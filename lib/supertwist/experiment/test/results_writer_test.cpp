@@ -1,6 +1,8 @@
 #include "supertwist/experiment/results_writer.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -67,6 +69,49 @@ TEST(ResultsWriter, FailureKeepsThePreviousCompleteResult) {
   for (const auto& e : fs::directory_iterator(dir)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   }
+  fs::remove_all(dir);
+}
+
+// Regression (issue 8): the old marker (last file) stayed in place while the other files were
+// replaced, so a writer stopped between two renames left new files beside an old summary.json
+// that vouched for them. Here the second rename fails (a directory is in its way); a SIGKILL at
+// that moment is the same state.
+TEST(ResultsWriter, StopBetweenRenamesLeavesNoMarkerBesideNewFiles) {
+  const fs::path dir = scratch("marker");
+  fs::create_directories(dir);
+  write_files_atomically(dir.string(), {{"log.csv", "old log"}, {"summary.json", "old summary"}});
+  fs::create_directories(dir / "scenario.yaml" / "in_the_way");
+  EXPECT_THROW(write_files_atomically(dir.string(), {{"log.csv", "new log"}, {"scenario.yaml", "new"},
+                                                     {"summary.json", "new summary"}}),
+               OutputError);
+  EXPECT_FALSE(fs::exists(dir / "summary.json")) << "an old marker beside a replaced log.csv";
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  fs::remove_all(dir);
+}
+
+// Regression (issue 8): each killed run left its .NAME.tmp.PID behind for good (a new PID each
+// time). The next write of NAME removes those of dead processes, and only those.
+TEST(ResultsWriter, RemovesTemporariesOfDeadWritersOnly) {
+  const fs::path dir = scratch("stale");
+  fs::create_directories(dir);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // reaped: its PID names no process now
+  const std::string dead = std::to_string(child);
+  const std::string alive = std::to_string(::getppid());
+  std::ofstream(dir / (".log.csv.tmp." + dead)) << "half";
+  std::ofstream(dir / (".log.csv.tmp." + alive)) << "someone else, still writing";
+  std::ofstream(dir / (".other.csv.tmp." + dead)) << "not a name we write";
+  std::ofstream(dir / ".log.csv.tmp.notapid") << "not ours";
+  write_files_atomically(dir.string(), {{"log.csv", "new"}});
+  EXPECT_EQ(read(dir / "log.csv"), "new");
+  EXPECT_FALSE(fs::exists(dir / (".log.csv.tmp." + dead)));
+  EXPECT_TRUE(fs::exists(dir / (".log.csv.tmp." + alive)));
+  EXPECT_TRUE(fs::exists(dir / (".other.csv.tmp." + dead)));
+  EXPECT_TRUE(fs::exists(dir / ".log.csv.tmp.notapid"));
   fs::remove_all(dir);
 }
 

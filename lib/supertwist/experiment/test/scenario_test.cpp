@@ -141,6 +141,16 @@ TEST(Scenario, RejectsBadInputNamingFileLineKeyAndRange) {
   }
 }
 
+// Regression (issue 8, found by fuzz/fuzz_scenario): a motor fault whose `motor` key is present
+// but empty passed the "needs 'motor'" check, kept motor = 0 and wrote dk[-1] (out of bounds).
+TEST(Scenario, MotorFaultWithAnEmptyMotorKeyIsRejected) {
+  for (const char* yaml : {"motor_faults: [{motor: , dk: 0.3, start: 12, end: 25}]\n",
+                           "motor_faults: [{motor: ~, dk: 0.3}]\n", "motor_faults:\n  - motor:\n    dk: 0.3\n"}) {
+    const std::string msg = error_of(yaml);
+    EXPECT_NE(msg.find("motor_faults[0]: needs 'motor' (1 to 4"), std::string::npos) << yaml << msg;
+  }
+}
+
 TEST(Scenario, MissingAndBinaryFilesAreScenarioErrors) {
   EXPECT_THROW(load_scenario("/nonexistent/dir/x.yaml"), ScenarioError);
   try {

@@ -152,6 +152,27 @@ TEST(SitlVehicle, UniformMotorLossReducesThrustAtTheMotors) {
   EXPECT_NEAR(e.sum(), 4 * 0.9, 1e-12);
 }
 
+TEST(SitlVehicle, MotorFaultPeriodRepeatsTheSchedule) {
+  SitlParams p;
+  p.uniform_motor_loss = 0.1;  // plateau 0.6-0.8 s of every second (0.1 s ramps)
+  p.uniform_motor_loss_start_s = 0.5;
+  p.uniform_motor_loss_end_s = 0.9;
+  p.motor_fault_period_s = 1.0;
+  Client c(p);
+  c.run(1.2, 5);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.command(kMavCmdComponentArmDisarm, 1, 0);
+  auto sum = [&] { return c.vehicle.simulator().plant_input().motor_effectiveness.sum(); };
+  c.run(0.7, 5);  // physics t ~ 0.7
+  EXPECT_NEAR(sum(), 4 * 0.9, 1e-12);
+  c.run(0.5, 5);  // ~ 1.2: between windows
+  EXPECT_NEAR(sum(), 4.0, 1e-12);
+  c.run(0.5, 5);  // ~ 1.7: the second window
+  EXPECT_NEAR(sum(), 4 * 0.9, 1e-12);
+  p.motor_fault_period_s = -1;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
 TEST(SitlVehicle, PausedStreamSendsNoOdometry) {
   Client c;
   c.run(0.5, 0);

@@ -1,0 +1,186 @@
+#!/usr/bin/env bash
+# Bad input to every subcommand (issue 8), table-driven: each row must give exit code 2, exactly
+# one line on stderr that contains the expected text (naming the problem), nothing on stdout, no
+# stack trace (C++ terminate or Python traceback), and no output (the row's --out directory is not
+# created; plot leaves no figures).
+#   bad_input.sh SUPERTWIST_BINARY WORK_DIR
+# Unreadable files: as root, the rows marked "nobody" run as uid 65534 through setpriv (root reads
+# mode-000 files); without setpriv they are skipped and said so.
+set -uo pipefail
+cli=$1
+W=$2
+rm -rf "$W" && mkdir -p "$W" && chmod 755 "$W"
+fail=0
+rows=0
+skipped=()
+
+# ---- Fixtures ----
+: > "$W/empty.yaml"
+head -c 512 /dev/urandom > "$W/binary.yaml"; printf '\0' >> "$W/binary.yaml"
+mkdir -p "$W/dir.yaml"
+printf 'duration: 2\nphases: [[0, 1], [1, 2]]\nfault: {start: 0.5, end: 1.5}\ncompensation: {off: never}\n' > "$W/ok.yaml"
+printf 'vehicle: {mass: heavy}\n' > "$W/wrong_type.yaml"
+printf 'vehicle: {mass: -0.8}\n' > "$W/out_of_range.yaml"
+printf 'duration: .nan\n' > "$W/nan.yaml"
+printf 'name: twin\nduration: 2\nphases: [[0, 2]]\n' > "$W/twin_a.yaml"
+cp "$W/twin_a.yaml" "$W/twin_b.yaml"
+echo "duration: 10" > "$W/unreadable.yaml"; chmod 000 "$W/unreadable.yaml"
+mkdir -p "$W/readonly"; chmod 555 "$W/readonly"
+mkdir -p "$W/mplconfig"; chmod 777 "$W/mplconfig"
+echo "x" > "$W/a_file"
+campaign() {  # name, body -> $W/NAME.yaml (a campaign over ok.yaml)
+  printf 'name: %s\nscenario: {duration: 1, phases: [[0, 1]]}\n%s' "$1" "$2" > "$W/$1.yaml"
+}
+campaign c_ok $'runs: 2\nparameters:\n  vehicle.mass: {uniform: [0.78, 0.82]}\n'
+campaign c_runs_negative $'runs: -3\n'
+campaign c_runs_text $'runs: many\n'
+campaign c_bad_range $'runs: 2\nparameters:\n  vehicle.mass: {uniform: [0.9, 0.7]}\n'
+campaign c_unknown_field $'runs: 2\nparameters:\n  vehicle.colour: {choice: [red]}\n'
+printf 'name: c_base_missing\nbase: does_not_exist.yaml\nruns: 2\n' > "$W/c_base_missing.yaml"
+campaign c_other $'runs: 1\n'
+"$cli" sweep "$W/c_other.yaml" --out "$W/taken" -q > /dev/null 2>&1 || { echo "FAIL setup: sweep c_other"; fail=1; }
+# Results directories for plot: one complete run, then damaged copies.
+"$cli" run "$W/ok.yaml" --out "$W/good" -q --no-timing > /dev/null 2>&1 || { echo "FAIL setup: run ok.yaml"; fail=1; }
+mkdir -p "$W/plot_empty"
+cp -r "$W/good" "$W/plot_junk";  head -c 400 /dev/urandom > "$W/plot_junk/log.csv"; head -c 400 /dev/urandom > "$W/plot_junk/summary.json"
+cp -r "$W/good" "$W/plot_types"; printf '{"phases": 3, "observer": 1}\n' > "$W/plot_types/summary.json"
+cp -r "$W/good" "$W/plot_text";  printf 't,x\nfoo,bar\n' > "$W/plot_text/log.csv"
+cp -r "$W/good" "$W/plot_unreadable"; chmod 000 "$W/plot_unreadable/summary.json"
+chmod -R a+rX "$W/good" "$W/plot_"{empty,junk,types,text}
+
+as_nobody=()
+if [ "$(id -u)" = 0 ]; then
+  if command -v setpriv > /dev/null; then as_nobody=(setpriv --reuid=65534 --regid=65534 --clear-groups); else as_nobody=(none); fi
+fi
+have_matplotlib=1
+/usr/bin/python3 -c 'import matplotlib' 2> /dev/null || have_matplotlib=0
+
+# row NAME WHO EXPECT -- ARGS...   (WHO: "-" as we are, "nobody" for the unreadable cases)
+# "@OUT" in ARGS stands for the row's own, not yet existing, output directory.
+row() {
+  local name=$1 who=$2 expect=$3
+  shift 4
+  local out="$W/out_$name" args=() a
+  for a in "$@"; do args+=("${a//@OUT/$out}"); done
+  local prefix=()
+  if [ "$who" = nobody ] && [ ${#as_nobody[@]} -gt 0 ]; then
+    if [ "${as_nobody[0]}" = none ]; then skipped+=("$name (root without setpriv)"); return; fi
+    # HOME stays root's: give matplotlib a cache it may write, as any real user has.
+    prefix=(env MPLCONFIGDIR="$W/mplconfig" "${as_nobody[@]}")
+  fi
+  rows=$((rows + 1))
+  local err="$W/$name.err" outf="$W/$name.out" rc
+  "${prefix[@]}" "$cli" "${args[@]}" > "$outf" 2> "$err"; rc=$?
+  local msg; msg=$(cat "$err")
+  local problems=()
+  [ $rc -eq 2 ] || problems+=("exit $rc (want 2)")
+  grep -qF -- "$expect" "$err" || problems+=("message lacks '$expect'")
+  [ "$(wc -l < "$err")" -eq 1 ] || problems+=("$(wc -l < "$err") lines on stderr (want 1)")
+  [ -s "$outf" ] && problems+=("stdout not empty: $(head -c 200 "$outf")")
+  grep -qE 'Traceback|terminate called|what\(\):|Aborted|core dumped|AddressSanitizer|runtime error' "$err" &&
+    problems+=("stack trace / crash")
+  [ -e "$out" ] && problems+=("output written to $out")
+  if [ ${#problems[@]} -gt 0 ]; then
+    fail=1
+    echo "FAIL $name: ${problems[*]}"
+    echo "     $ supertwist ${args[*]}"
+    printf '     | %s\n' "$msg"
+  fi
+}
+
+# ---- run ----
+row run_missing        -      "does_not_exist.yaml: cannot open the scenario file" -- run "$W/does_not_exist.yaml" --out @OUT
+row run_unreadable     nobody "unreadable.yaml: cannot open the scenario file" -- run "$W/unreadable.yaml" --out @OUT
+row run_empty          -      "empty.yaml: (top level): the scenario is empty" -- run "$W/empty.yaml" --out @OUT
+row run_binary         -      "binary.yaml" -- run "$W/binary.yaml" --out @OUT
+row run_directory      -      "dir.yaml: is a directory" -- run "$W/dir.yaml" --out @OUT
+row run_wrong_type     -      "vehicle.mass: 'heavy' is not a number" -- run "$W/wrong_type.yaml" --out @OUT
+row run_out_of_range   -      "vehicle.mass: -0.8 is out of range" -- run "$W/out_of_range.yaml" --out @OUT
+row run_non_finite     -      "duration: '.nan' is not finite" -- run "$W/nan.yaml" --out @OUT
+row run_no_scenario    -      "scenario is required" -- run
+row run_no_out         -      "--out is required" -- run "$W/ok.yaml"
+row run_out_is_file    -      "a_file: cannot create the output directory" -- run "$W/ok.yaml" --out "$W/a_file"
+row run_out_readonly   nobody "readonly/sub: cannot create the output directory" -- run "$W/ok.yaml" --out "$W/readonly/sub"
+row run_unknown_option -      "--bogus" -- run "$W/ok.yaml" --out @OUT --bogus
+row no_subcommand      -      "A subcommand is required" --
+row unknown_subcommand -      "'nosuch' is not a subcommand" -- nosuch
+# ---- paper ----
+row paper_jobs_negative -     "--jobs" -- paper --out @OUT --jobs -1
+row paper_jobs_text    -      "--jobs" -- paper --out @OUT --jobs many
+row paper_jobs_huge    -      "--jobs" -- paper --out @OUT --jobs 99999
+row paper_out_is_file  -      "a_file: cannot create the output directory" -- paper --out "$W/a_file" --no-figures -q
+row paper_out_readonly nobody "readonly/sub: cannot create the output directory" -- paper --out "$W/readonly/sub" --no-figures -q
+row paper_extra_arg    -      "extra" -- paper --out @OUT extra
+# ---- plot ----
+row plot_missing       -      "does_not_exist" -- plot "$W/does_not_exist"
+row plot_file          -      "a_file" -- plot "$W/a_file"
+row plot_no_dir        -      "dir is required" -- plot
+if [ $have_matplotlib = 1 ]; then
+  row plot_empty_dir   -      "plot_empty: no results here" -- plot "$W/plot_empty" --out @OUT
+  row plot_binary_junk -      "plot_junk" -- plot "$W/plot_junk" --out @OUT
+  row plot_wrong_types -      "plot_types" -- plot "$W/plot_types" --out @OUT
+  row plot_text_numbers -     "plot_text" -- plot "$W/plot_text" --out @OUT
+  row plot_unreadable  nobody "plot_unreadable" -- plot "$W/plot_unreadable" --out @OUT
+  row plot_default_out -      "plot_types" -- plot "$W/plot_types"
+  [ -e "$W/plot_types/figures" ] && { echo "FAIL plot_default_out: partial figures left in plot_types/figures"; fail=1; }
+else
+  row plot_no_matplotlib -    "matplotlib" -- plot "$W/good" --out @OUT
+fi
+# ---- compare ----
+row compare_missing    -      "does_not_exist.yaml: cannot open the scenario file" -- compare "$W/does_not_exist.yaml" --out @OUT
+row compare_unreadable nobody "unreadable.yaml: cannot open the scenario file" -- compare "$W/unreadable.yaml" --out @OUT
+row compare_empty      -      "the scenario is empty" -- compare "$W/empty.yaml" --out @OUT
+row compare_binary     -      "binary.yaml" -- compare "$W/binary.yaml" --out @OUT
+row compare_wrong_type -      "'heavy' is not a number" -- compare "$W/wrong_type.yaml" --out @OUT
+row compare_no_out     -      "--out is required" -- compare "$W/ok.yaml"
+row compare_bad_controller - "'pid' is not one of" -- compare "$W/ok.yaml" --out @OUT --controllers stc-sto,pid
+row compare_empty_controller - "'' is not one of" -- compare "$W/ok.yaml" --out @OUT --controllers ''
+row compare_twice_controller - "'stc-sto' is given twice" -- compare "$W/ok.yaml" --out @OUT --controllers stc-sto,stc-sto
+row compare_same_name  -      "have the same name 'twin'" -- compare "$W/twin_a.yaml" "$W/twin_b.yaml" --out @OUT
+row compare_jobs_text  -      "--jobs" -- compare "$W/ok.yaml" --out @OUT --jobs many
+# ---- sweep ----
+row sweep_missing      -      "does_not_exist.yaml: cannot open the campaign file" -- sweep "$W/does_not_exist.yaml" --out @OUT
+row sweep_unreadable   nobody "unreadable.yaml: cannot open the campaign file" -- sweep "$W/unreadable.yaml" --out @OUT
+row sweep_empty        -      "empty.yaml" -- sweep "$W/empty.yaml" --out @OUT
+row sweep_binary       -      "binary.yaml" -- sweep "$W/binary.yaml" --out @OUT
+row sweep_directory    -      "dir.yaml" -- sweep "$W/dir.yaml" --out @OUT
+row sweep_runs_negative -     "runs: must be an integer in [1, 100000000]" -- sweep "$W/c_runs_negative.yaml" --out @OUT
+row sweep_runs_text    -      "runs: must be a number" -- sweep "$W/c_runs_text.yaml" --out @OUT
+row sweep_bad_range    -      "parameters.vehicle.mass: uniform needs lo <= hi" -- sweep "$W/c_bad_range.yaml" --out @OUT
+row sweep_unknown_field -     "parameters.vehicle.colour: is not a scenario field" -- sweep "$W/c_unknown_field.yaml" --out @OUT
+row sweep_base_missing -      "does_not_exist.yaml: cannot open the scenario file" -- sweep "$W/c_base_missing.yaml" --out @OUT
+row sweep_shard_text   -      "--shard: 'x' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard x
+row sweep_shard_range  -      "--shard: '3/2' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 3/2
+row sweep_shard_zero   -      "--shard: '0/0' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 0/0
+row sweep_jobs_huge    -      "--jobs" -- sweep "$W/c_ok.yaml" --out @OUT --jobs 99999
+row sweep_no_out       -      "--out is required" -- sweep "$W/c_ok.yaml"
+row sweep_out_is_file  -      "a_file" -- sweep "$W/c_ok.yaml" --out "$W/a_file"
+before=$(cd "$W/taken" && find . -type f -exec md5sum {} + | sort)
+row sweep_other_campaign - "holds results of a different campaign" -- sweep "$W/c_ok.yaml" --out "$W/taken"
+after=$(cd "$W/taken" && find . -type f -exec md5sum {} + | sort)
+[ "$before" = "$after" ] || { echo "FAIL sweep_other_campaign: the other campaign's files changed"; fail=1; }
+# ---- observe-demo ----
+row demo_nan           -      "'nan' is not a finite number" -- observe-demo --velocity-noise nan
+row demo_inf           -      "'inf' is not a finite number" -- observe-demo --loss inf
+row demo_text          -      "--duration" -- observe-demo --duration long
+row demo_range         -      "--velocity-noise" -- observe-demo --velocity-noise -1
+row demo_conflict      -      "--onset: must be at least 2 s before the end of --duration" -- observe-demo --duration 10 --onset 9
+row demo_unknown_option -     "--bogus" -- observe-demo --bogus
+# ---- fly / sitl: option errors only (no vehicle, no network) ----
+if "$cli" fly --help > /dev/null 2>&1; then
+  row fly_no_connect   -      "--connect is required" -- fly --scenario "$W/ok.yaml" --out @OUT
+  row fly_bad_sysid    -      "--sysid" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --sysid 300
+  row fly_bad_number   -      "--land-speed" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --land-speed fast
+  row fly_unknown_option -    "--bogus" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --bogus
+fi
+if "$cli" sitl --help > /dev/null 2>&1; then
+  row sitl_no_scenario -      "--scenario is required" -- sitl
+  row sitl_bad_frame   -      "--odometry-frame" -- sitl --scenario "$W/ok.yaml" --odometry-frame sideways
+  row sitl_bad_number  -      "--realtime-factor" -- sitl --scenario "$W/ok.yaml" --realtime-factor 1000
+  row sitl_unknown_option -   "--bogus" -- sitl --scenario "$W/ok.yaml" --bogus
+fi
+
+chmod -R u+rwX "$W" 2> /dev/null
+for s in "${skipped[@]}"; do echo "skipped: $s"; done
+[ $fail -eq 0 ] && echo "bad input: ok ($rows rows, ${#skipped[@]} skipped)"
+exit $fail
