@@ -39,7 +39,7 @@ fuzz:
 	@./scripts/install-deps.sh fuzz
 	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
 	  -DSUPERTWIST_FUZZ=ON -DSUPERTWIST_BUILD_BENCHMARKS=OFF -DSUPERTWIST_BUILD_PYTHON=OFF \
-	  -DSUPERTWIST_WITH_MPI=OFF -DSUPERTWIST_SKIP_AREAS="" > /dev/null
+	  -DSUPERTWIST_WITH_MPI=OFF > /dev/null
 	@cmake --build build-fuzz -j $(JOBS) --target fuzzers
 	@./fuzz/run.sh build-fuzz $(FUZZ_SECONDS)
 
@@ -52,7 +52,7 @@ SANITIZE_ENV = ASAN_OPTIONS=abort_on_error=1:detect_leaks=1:strict_string_checks
   LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/sanitizer/lsan.supp:fast_unwind_on_malloc=0
 sanitize: deps
 	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSUPERTWIST_SANITIZE=address,undefined \
-	  -DSUPERTWIST_BUILD_BENCHMARKS=OFF -DSUPERTWIST_SKIP_AREAS="" $(CMAKE_FLAGS) > /dev/null
+	  -DSUPERTWIST_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS) > /dev/null
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE "realtime|soak"
 
