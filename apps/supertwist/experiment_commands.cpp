@@ -242,9 +242,20 @@ void register_paper(CLI::App& app, int& exit_code) {
     }
     const std::string md = ex::table1_markdown(measured);
     ex::write_files_atomically(o->out, {{"table1.csv", ex::table1_csv(measured)}, {"table1.md", md}});
+    // Figures, then the report that links them. Missing Python/matplotlib is not an error here:
+    // the tables are written; the report and the console say the figures were skipped.
+    PlotOutcome figures;
+    if (!o->no_figures) {
+      if (!o->quiet) std::printf("\nfigures:\n");
+      figures = draw_figures(o->out, "", o->quiet);
+      if (!figures.ok) std::fprintf(stderr, "supertwist: figures skipped: %s\n", figures.message.c_str());
+    }
+    ex::write_files_atomically(
+        o->out, {{"report.md", paper_report(o->out, rows, flights, results, md, checks, o->no_figures ? nullptr : &figures)}});
+    if (!o->quiet) std::printf("\nreport in %s/report.md\nresults in %s/\n", o->out.c_str(), o->out.c_str());
+    // The checks, then Table I last, so that `make run` ends with the table.
     if (!o->quiet) {
-      std::printf("\n%s\n", md.c_str());
-      std::printf("Observer (convergence after onset; RMS estimation error after convergence / fault size):\n");
+      std::printf("\nObserver (convergence after onset; RMS estimation error after convergence / fault size):\n");
       for (std::size_t i = 0; i < n; ++i) {
         const ex::ObserverMetrics& a = results[i].summary.observer;
         const ex::ObserverMetrics& b = results[n + i].summary.observer;
@@ -271,18 +282,8 @@ void register_paper(CLI::App& app, int& exit_code) {
         std::printf("%zu of %zu checks not met; the reasons and the evidence are in README.md, section\n"
                     "\"Reproducing the paper: where the simulation differs\".\n", failed, checks.size());
       }
+      std::printf("\n%s", md.c_str());
     }
-    // Figures, then the report that links them. Missing Python/matplotlib is not an error here:
-    // the tables are written; the report and the console say the figures were skipped.
-    PlotOutcome figures;
-    if (!o->no_figures) {
-      if (!o->quiet) std::printf("\nfigures:\n");
-      figures = draw_figures(o->out, "", o->quiet);
-      if (!figures.ok) std::fprintf(stderr, "supertwist: figures skipped: %s\n", figures.message.c_str());
-    }
-    ex::write_files_atomically(
-        o->out, {{"report.md", paper_report(o->out, rows, flights, results, md, checks, o->no_figures ? nullptr : &figures)}});
-    if (!o->quiet) std::printf("\nreport in %s/report.md\nresults in %s/\n", o->out.c_str(), o->out.c_str());
     exit_code = 0;
   });
 }
