@@ -46,9 +46,8 @@ void CascadedPidController::reset() noexcept {
 }
 
 bool CascadedPidController::update(const Measurement& y, const TrajectoryPoint& ref, bool, Scalar dt) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0) || !y.x_W.allFinite() || !y.v_W.allFinite() || !y.euler.allFinite() ||
-      !ref.position.allFinite() || !ref.velocity.allFinite() || !ref.acceleration.allFinite() ||
-      !std::isfinite(ref.yaw)) {
+  if (!(dt > 0.0) ||
+      !math::all_finite_values(dt, y.x_W, y.v_W, y.euler, ref.position, ref.velocity, ref.acceleration, ref.yaw)) {
     return false;
   }
   const Scalar g = model_.gravity;
@@ -118,7 +117,7 @@ bool CascadedPidController::update(const Measurement& y, const TrajectoryPoint& 
   c.euler_d = math::euler_from_rotation(R_d);
   c.omega_d_B = omega;
   c.compensation = false;
-  if (!std::isfinite(c.f_th_N) || !c.omega_d_B.allFinite() || !c.euler_d.allFinite()) return false;
+  if (!math::all_finite_values(c.f_th_N, c.omega_d_B, c.euler_d)) return false;
   prev_v_ = y.v_W;
   has_prev_ = true;
   cmd_ = c;

@@ -36,9 +36,7 @@ void InertialDisturbanceObserver::reset() noexcept {
 }
 
 bool InertialDisturbanceObserver::update(const Vec3& v_W, const Vec3& euler, Scalar f_th_N, Scalar dt) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0) || !v_W.allFinite() || !euler.allFinite() || !std::isfinite(f_th_N)) {
-    return false;
-  }
+  if (!(dt > 0.0) || !math::all_finite_values(dt, v_W, euler, f_th_N)) return false;
   const Scalar M = model_.mass_kg;
   Vec3 v_hat = v_hat_, v1 = v1_;
   if (!initialized_) {
@@ -54,7 +52,7 @@ bool InertialDisturbanceObserver::update(const Vec3& v_W, const Vec3& euler, Sca
   const Vec3 e = M * (v_hat - v_W);
   Vec3 d;
   for (int i = 0; i < 3; ++i) d(i) = p_.alpha * math::sig(e(i)) + v1(i);
-  if (!e.allFinite() || !d.allFinite()) return false;
+  if (!math::all_finite_values(e, d)) return false;
   const Mat3 R = math::rotation_from_euler(euler);
   v_hat_ = v_hat;
   v1_ = v1;
