@@ -38,7 +38,7 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
-# Sanitizers (issue 8): -DSUPERTWIST_SANITIZE=address,undefined builds everything instrumented
+# Sanitizers: -DSUPERTWIST_SANITIZE=address,undefined builds everything instrumented
 # (`make sanitize`); any report aborts (no recovery), so a ctest run fails on the first finding.
 set(SUPERTWIST_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined (empty: none)")
 if(SUPERTWIST_SANITIZE)

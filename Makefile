@@ -33,7 +33,7 @@ bench: build
 install: build
 	@cmake --install $(BUILD_DIR) --prefix $(or $(PREFIX),/usr/local)
 
-# ---- Reliability (issue 8): README "What we test and what it survives" ----
+# ---- Reliability: README "What we test and what it survives" ----
 # Fuzzers (libFuzzer, clang, ASan + UBSan), FUZZ_SECONDS each, from the seed corpora in fuzz/corpus.
 fuzz:
 	@./scripts/install-deps.sh fuzz

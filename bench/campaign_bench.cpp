@@ -1,4 +1,4 @@
-// BM_Campaign: Monte Carlo throughput (issue 7). The paper's abrupt-additive 60 s flight, seeds
+// BM_Campaign: Monte Carlo throughput. The paper's abrupt-additive 60 s flight, seeds
 // varied per run (the campaign's own per-run seeds), summaries only (no files), on 1 and 2 worker
 // threads. Counters: flights per second and per second per core; parallel efficiency at 2 jobs is
 // flights_per_s(2) / (2 * flights_per_s(1)). Target: 1000 flights in <= 15 s on this 2-core machine.

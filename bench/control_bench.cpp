@@ -1,6 +1,6 @@
 // BM_ControlStep: one full 200 Hz step of the paper's method (observer (7)-(8) + controller
 // (10)-(14) + thrust normalisation), on a state that moves along the paper's circle so that every
-// branch (sig, sign, trig of (13c)-(14)) does real work. Target (issue 2): <= 150 ns median.
+// branch (sig, sign, trig of (13c)-(14)) does real work. Target: <= 150 ns median.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 8), built only with clang and -DSUPERTWIST_FUZZ=ON (`make fuzz`).
+# libFuzzer targets, built only with clang and -DSUPERTWIST_FUZZ=ON (`make fuzz`).
 # The top-level CMakeLists compiles the whole library with -fsanitize=fuzzer-no-link,address,
 # undefined in that configuration, so coverage and the sanitizers reach into the library code.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

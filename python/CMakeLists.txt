@@ -1,4 +1,4 @@
-# The Python package `supertwist` (issue 5): the pybind11 extension `_supertwist` plus the
+# The Python package `supertwist`: the pybind11 extension `_supertwist` plus the
 # pure-Python modules, assembled in ${CMAKE_CURRENT_BINARY_DIR}/supertwist so that
 #   PYTHONPATH=<build>/python /usr/bin/python3 -c "import supertwist"
 # works straight from the build tree.

@@ -49,7 +49,7 @@ if(TARGET supertwist_cli)
 endif()
 
 if(TARGET supertwist::bridge AND TARGET supertwist_cli)
-  # `sitl` + `fly` on loopback in real time (issue 6): a shortened flight compared with `run`, fly
+  # `sitl` + `fly` on loopback in real time: a shortened flight compared with `run`, fly
   # killed mid-flight, the vehicle's ODOMETRY stream stopped, Ctrl-C, no vehicle. One at a time
   # (RESOURCE_LOCK): each runs two real-time processes whose timing it checks.
   foreach(case flight kill pause sigint novehicle)

@@ -1,5 +1,5 @@
 // `supertwist compare` (every controller on the same flights) and `supertwist sweep` (Monte
-// Carlo campaigns on threads, shards and MPI ranks) -- issue 7.
+// Carlo campaigns on threads, shards and MPI ranks).
 #include <unistd.h>
 
 #include <chrono>

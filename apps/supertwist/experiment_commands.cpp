@@ -1,5 +1,5 @@
-// `supertwist run` and `supertwist paper`: the experiment runner (issue 4); `paper` also draws
-// the figures and writes report.md (issue 5).
+// `supertwist run` and `supertwist paper`: the experiment runner; `paper` also draws
+// the figures and writes report.md.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -52,7 +52,7 @@ void print_run_summary(const ex::Summary& s) {
 void register_run(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("run", "Fly one scenario in the simulator and write its results:\n"
-                                            "  DIR/log.csv       one row per controller step (DESIGN.md columns)\n"
+                                            "  DIR/log.csv       one row per controller step (docs/design.md columns)\n"
                                             "  DIR/summary.json  per-phase RMS errors, observer convergence, timing\n"
                                             "  DIR/scenario.yaml the fully resolved scenario (re-runnable, byte for byte)");
   cmd->add_option("scenario", o->scenario, "Scenario file (YAML); see README 'Writing a scenario'")->required();
@@ -161,7 +161,7 @@ std::string paper_report(const std::string& out, const std::vector<ex::Table1Row
     }
   }
 
-  r << "## Parameters\n\nShared by the flights (the paper's values; the vehicle is **assumed**, DESIGN.md):\n\n";
+  r << "## Parameters\n\nShared by the flights (the paper's values; the vehicle is **assumed**, docs/design.md):\n\n";
   const ex::Scenario& s0 = flights.front();
   const auto& c = s0.config;
   r << "| parameter | value |\n| --- | --- |\n"
@@ -275,7 +275,7 @@ void register_paper(CLI::App& app, int& exit_code) {
                     rows[i].scenario.c_str(), conv(a).c_str(), pct(a.rms_error_ratio).c_str(),
                     conv(b).c_str(), pct(b.rms_error_ratio).c_str());
       }
-      std::printf("\nWhat the reproduction must show (issue 4):\n%s", ex::format_checks(checks).c_str());
+      std::printf("\nWhat the reproduction must show:\n%s", ex::format_checks(checks).c_str());
       std::size_t failed = 0;
       for (const ex::ReproductionCheck& c : checks) failed += c.pass ? 0 : 1;
       if (failed > 0) {

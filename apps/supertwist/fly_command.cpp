@@ -1,4 +1,4 @@
-// `supertwist fly`: the scenario's controller flies a PX4 vehicle over MAVLink (issue 6). The CLI
+// `supertwist fly`: the scenario's controller flies a PX4 vehicle over MAVLink. The CLI
 // only parses options and installs the signal handlers; the bridge, its failsafes, the real-time
 // loop and the recorder are library code (lib/supertwist/mavlink/offboard_*.hpp).
 #include <sched.h>

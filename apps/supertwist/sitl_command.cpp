@@ -1,4 +1,4 @@
-// `supertwist sitl`: the simulator as a PX4-like MAVLink vehicle (issue 6). The CLI parses
+// `supertwist sitl`: the simulator as a PX4-like MAVLink vehicle. The CLI parses
 // options and maps signals: SIGINT/SIGTERM stop, SIGUSR1 pauses the ODOMETRY stream, SIGUSR2
 // resumes it. The vehicle and its loop are library code (lib/supertwist/mavlink/sitl_*.hpp); the
 // link impairment options (--drop ... --garbage-rate) put a LinkImpairment (link_impairment.hpp)
@@ -84,7 +84,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
                   "Exit after this many wall seconds (0: until SIGINT/SIGTERM)")
       ->default_val(0.0)
       ->check(CLI::Range(0.0, 1e7));
-  // Link impairment (issue 8): what the vehicle sends (and with --impair-incoming what it
+  // Link impairment: what the vehicle sends (and with --impair-incoming what it
   // receives) goes through a lossy, slow, reordering network; --garbage-rate floods the peer.
   cmd->add_option("--drop", o->impair.drop, "Link impairment: probability a datagram is dropped")
       ->default_val(0.0)

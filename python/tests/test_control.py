@@ -83,6 +83,6 @@ def test_fault_tolerant_controller_from_a_scenario(short_additive):
     x = [0.0, 0.0, 1.5]
     assert ftc.update(x, [0, 0, 0], [0, 0, 0], [0, 0, 0], x_d=x)
     assert ftc.f_th == pytest.approx(M * G, rel=1e-12)
-    hover = M * G / 28.0  # the assumed vehicle's hover thrust (DESIGN.md)
+    hover = M * G / 28.0  # the assumed vehicle's hover thrust (docs/design.md)
     assert ftc.thrust_norm == pytest.approx(ftc.f_th * hover / (M * G), rel=1e-12)
     assert ftc.f_loss_hat == 0.0 and ftc.compensation

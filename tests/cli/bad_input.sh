@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input to every subcommand (issue 8), table-driven: each row must give exit code 2, exactly
+# Bad input to every subcommand, table-driven: each row must give exit code 2, exactly
 # one line on stderr that contains the expected text (naming the problem), nothing on stdout, no
 # stack trace (C++ terminate or Python traceback), and no output (the row's --out directory is not
 # created; plot leaves no figures).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Determinism across the board (issue 8): the same inputs give byte-identical outputs, whatever
+# Determinism across the board: the same inputs give byte-identical outputs, whatever
 # the number of jobs or shards. `run`, `paper` and `compare` with --no-timing (the only wall-clock
 # figures are in summary.json's timing block); `sweep`'s files carry no timing. With Debian's
 # matplotlib, the PNG figures of `paper` and `compare` are compared too.

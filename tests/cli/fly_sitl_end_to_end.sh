@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `supertwist sitl` + `supertwist fly` end to end on loopback, in real time (issue 6). One case per
+# `supertwist sitl` + `supertwist fly` end to end on loopback, in real time. One case per
 # call, so ctest reports them separately:
 #   flight  shortened abrupt-additive flight (20 s: fault at 5 s, compensation off at 12 s); the RMS
 #           altitude error with the fault on and compensation on (5-12 s) is within 1.5x of the same

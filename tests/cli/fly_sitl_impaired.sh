@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `supertwist fly` through `supertwist sitl`'s link impairment on loopback, in real time (issue 8,
+# `supertwist fly` through `supertwist sitl`'s link impairment on loopback, in real time (README
 # "the bridge under bad conditions"). One case per call, so ctest reports them separately:
 #   loss     20 % of the vehicle's datagrams dropped, 50 ms extra delay (±5 ms jitter, order kept),
 #            1 % duplicated: the 20 s flight completes with no failsafe, and the RMS altitude error

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Data safety under SIGKILL (issue 8): real `run` and `sweep` processes killed at random moments.
+# Data safety under SIGKILL: real `run` and `sweep` processes killed at random moments.
 #   kill_safety.sh SUPERTWIST_BINARY WORK_DIR [RUN_TRIALS] [SWEEP_TRIALS]
 # run: the output directory holds a complete earlier result of another scenario; a new run into it
 #   is killed after a random delay. Afterwards either summary.json is absent (no result), or the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soak test (issue 8): `supertwist fly` flies DURATION seconds (default 600) through
+# Soak test: `supertwist fly` flies DURATION seconds (default 600) through
 # `supertwist sitl` on loopback, in real time, over a bad link with faults on a repeating schedule:
 #   link    both ways: 15 % dropped, 20 ms ± 5 ms extra delay, 1 % duplicated, 1 % reordered;
 #           plus 200 garbage datagrams/s to fly (random bytes, corrupted and truncated frames);

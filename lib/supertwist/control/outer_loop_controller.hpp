@@ -1,6 +1,6 @@
 // The outer (position) controller the simulator and the PX4 bridge fly with: measured state and
 // reference in, thrust and body-rate command out. The paper's method (FaultTolerantController) is
-// one implementation; the baselines it is compared with (issue 7) are the others:
+// one implementation; the baselines it is compared with are the others:
 //   stc-sto       the paper: STO (7)-(8) in the body frame + STC (10)-(14) with compensation (13a);
 //   stc-only      the same STC with the compensation always off (the observer runs, unused);
 //   cascaded-pid  PX4's multicopter position controller (P position, PID velocity) + attitude P;

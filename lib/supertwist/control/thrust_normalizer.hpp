@@ -11,7 +11,7 @@ namespace supertwist::control {
 
 struct ThrustNormalizerParams {
   /// Normalised thrust that hovers the vehicle, in (0, 1). The default is the assumed
-  /// QAV250-class vehicle of DESIGN.md: 0.80 kg * 9.81 / (4 * 7.0 N) = 0.2803.
+  /// QAV250-class vehicle of docs/design.md: 0.80 kg * 9.81 / (4 * 7.0 N) = 0.2803.
   Scalar hover_thrust = 0.80 * kGravity / 28.0;
   Scalar min_thrust = 0.02;     ///< Lower limit [0..1]: keeps the motors spinning (idle).
   Scalar max_thrust = 0.95;     ///< Upper limit [0..1]: leaves headroom for attitude control.

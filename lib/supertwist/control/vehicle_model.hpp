@@ -9,7 +9,7 @@
 namespace supertwist::control {
 
 struct VehicleModel {
-  Scalar mass_kg = 0.80;        ///< M [kg], > 0 (assumed QAV250-class vehicle, DESIGN.md).
+  Scalar mass_kg = 0.80;        ///< M [kg], > 0 (assumed QAV250-class vehicle, docs/design.md).
   Scalar gravity = kGravity;    ///< g [m/s^2], > 0.
   math::AeroCoefficients aero;  ///< C_L = 1.2, C_D = 0.04 (paper, Section IV), >= 0.
   void validate() const;        ///< Throws std::invalid_argument naming the bad field.

@@ -1,4 +1,4 @@
-# Experiments (issue 4): scenarios (YAML), the runner, summaries, results files and Table I.
+# Experiments: scenarios (YAML), the runner, summaries, results files and Table I.
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 

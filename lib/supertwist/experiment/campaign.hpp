@@ -1,4 +1,4 @@
-// Monte Carlo campaigns (issue 7): a base scenario plus distributions over any scenario field,
+// Monte Carlo campaigns: a base scenario plus distributions over any scenario field,
 // and a number of runs. Run i is a pure function of (campaign, i): its sample comes from a
 // generator seeded by the campaign seed and i alone, so it is the same however many threads,
 // shards or MPI ranks run the campaign, and in whatever order.

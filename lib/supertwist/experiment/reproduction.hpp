@@ -1,4 +1,4 @@
-// What the reproduction of the paper must show (issue 4), as checks shared by `supertwist paper`
+// What the reproduction of the paper must show, as checks shared by `supertwist paper`
 // (which prints them) and the integration test (which asserts them):
 //   * 15-30 s (fault on, compensation on): RMS e_z <= the paper's Table I value;
 //   * 30-45 s (fault on, compensation off): RMS e_z >= 3x the 15-30 s value;

@@ -25,7 +25,7 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// log.csv: a header with the DESIGN.md columns, then one row per logged controller step, numbers
+/// log.csv: a header with the docs/design.md columns, then one row per logged controller step, numbers
 /// in shortest round-trip form.
 std::string log_csv(const sim::FlightLog& log);
 

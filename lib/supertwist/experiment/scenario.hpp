@@ -1,6 +1,6 @@
 // A scenario: everything one simulated flight needs (vehicle, aerodynamics, observer and
 // controller gains, trajectory, faults and their schedule, sensors, rates, duration, seed and the
-// phases to report), loaded strictly from YAML. Every field has the paper's value (or DESIGN.md's
+// phases to report), loaded strictly from YAML. Every field has the paper's value (or docs/design.md's
 // assumed vehicle) as its default, so a file only states what differs.
 //
 // Strictness: an unknown key, a wrong type, a non-finite or out-of-range value, or inconsistent

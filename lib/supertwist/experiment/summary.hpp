@@ -1,4 +1,4 @@
-// Metrics of one flight, as written to summary.json (DESIGN.md contract):
+// Metrics of one flight, as written to summary.json (docs/design.md contract):
 //   phases[]: t0, t1, rms_ez, rms_e, max_abs_ez over the samples with t0 <= t < t1;
 //   observer: convergence_time seconds from each fault onset until the 0.25 s trailing moving
 //                              average of f_loss - f̂_loss stays within ±5 % of the fault's size,

@@ -4,7 +4,7 @@
 // the controller computed, f_th of (13a), is reduced just before it is commanded,
 //   f_cmd = f_th - f_loss(t),
 // so that (1b) sees R [0, 0, f_th - f_loss]^T: the term R F_loss^B of (1b) enters only through the
-// reduced command. Two kinds (DESIGN.md, "Frames and units"):
+// reduced command. Two kinds (docs/design.md, "Frames and units"):
 //   additive       f_loss = M_plant a(t)          (a given in m/s^2, paper: 1.0 m/s^2)
 //   effectiveness  f_loss = Δk(t) f_th            (paper: Δk = 10 %)
 // Both follow one trapezoid profile (abrupt = a short ramp, gradual = a long one):

@@ -1,4 +1,4 @@
-# MAVLink v2 (issue 6): codec, frame conversion NED/FRD <-> ENU/FLU, offboard-message state
+# MAVLink v2: codec, frame conversion NED/FRD <-> ENU/FLU, offboard-message state
 # helpers and the UDP transport. The bridge (`fly`) and the MAVLink vehicle (`sitl`) build on it.
 supertwist_add_library(supertwist_mavlink mavlink
   codec.cpp

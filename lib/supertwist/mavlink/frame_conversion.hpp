@@ -1,4 +1,4 @@
-// Conversion between our frames and PX4's, written once (DESIGN.md, "Frames and units").
+// Conversion between our frames and PX4's, written once (docs/design.md, "Frames and units").
 //
 // Ours: world ENU (x east, y north, z up; the paper's z-up inertial frame), body FLU (x forward,
 // y left, z up along the thrust). PX4/MAVLink: world NED, body FRD. As in ROS/mavros:

@@ -1,4 +1,4 @@
-// A bad network between `sitl` and `fly` (issue 8): datagrams dropped, duplicated, delayed (fixed
+// A bad network between `sitl` and `fly`: datagrams dropped, duplicated, delayed (fixed
 // extra delay + jitter) and reordered at set rates, plus a flood of garbage datagrams, all driven
 // by one seeded generator so that a run is reproducible.
 //

@@ -16,7 +16,7 @@
 //      SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]) is sent and a log row kept;
 //   4. a HEARTBEAT every heartbeat_period_s.
 //
-// Start-up (PX4's rules, DESIGN.md "PX4 over MAVLink"): wait for the vehicle's HEARTBEAT and a
+// Start-up (PX4's rules, docs/design.md "PX4 over MAVLink"): wait for the vehicle's HEARTBEAT and a
 // state; stream setpoints (the controller's hover command: thrust M g normalised, zero rates) for
 // setpoint_warmup_s (> 1 s); check the vehicle is within max_start_distance_m of trajectory(0);
 // COMMAND_LONG DO_SET_MODE (param1 1, param2 6), repeated every command_retry_s until COMMAND_ACK
@@ -167,7 +167,7 @@ struct BridgeLinkStats {
   std::uint64_t send_errors = 0;
 };
 
-/// Extra log columns beyond DESIGN.md's (after comp_active).
+/// Extra log columns beyond docs/design.md's (after comp_active).
 struct BridgeRowExtra {
   Scalar state_age_s = 0.0;   ///< Age of the state the row used [s].
   std::uint8_t failsafe = 0;  ///< FailsafeBits.

@@ -18,7 +18,7 @@
 
 namespace supertwist::mavlink {
 
-/// Appends log rows to DIR/log.csv: DESIGN.md's columns then state_age, failsafe, phase, offboard.
+/// Appends log rows to DIR/log.csv: docs/design.md's columns then state_age, failsafe, phase, offboard.
 class FlightRecorder {
  public:
   /// Truncates DIR/log.csv and removes a stale DIR/summary.json. Throws experiment::OutputError.

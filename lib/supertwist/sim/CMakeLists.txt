@@ -1,4 +1,4 @@
-# Simulator (issue 3): plant, PX4-like inner loop, sensors, scheduler and the closed-loop runner.
+# Simulator: plant, PX4-like inner loop, sensors, scheduler and the closed-loop runner.
 # fault/ adds its sources to this library (lib/supertwist/fault/CMakeLists.txt).
 supertwist_add_library(supertwist_sim sim
   vehicle_params.cpp

@@ -1,4 +1,4 @@
-// The closed loop of DESIGN.md's data flow: the paper's controller (control::FaultTolerantController,
+// The closed loop of docs/design.md's data flow: the paper's controller (control::FaultTolerantController,
 // observer (7)-(8) + STC (10)-(14), 200 Hz) flies the simulated vehicle (sim::Simulator: plant,
 // PX4-like inner loop, sensors), with the paper's fault injected at the command.
 //
@@ -59,7 +59,7 @@ struct InjectedCommand {
 struct ClosedLoopConfig {
   SimulatorParams sim;                             ///< Plant, rate loop, sensors, rates.
   control::FaultTolerantControllerParams controller;  ///< Model, observer, STC gains, normaliser.
-  /// Which outer controller flies (issue 7): the paper's stc-sto by default, or a baseline.
+  /// Which outer controller flies: the paper's stc-sto by default, or a baseline.
   control::ControllerKind controller_kind = control::ControllerKind::kStcSto;
   control::CascadedPidParams pid;                  ///< Gains of the cascaded-pid baseline.
   fault::ThrustFault fault;                        ///< Uniform command fault (paper). Default none.

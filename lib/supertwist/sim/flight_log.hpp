@@ -1,4 +1,4 @@
-// One row per (logged) controller step, exactly the columns of DESIGN.md's log.csv, in order.
+// One row per (logged) controller step, exactly the columns of docs/design.md's log.csv, in order.
 // x..r are the TRUE plant state, e = x_true - x_d; f_th is the thrust the controller computed
 // (before the fault), throttle the normalised collective thrust commanded after the fault,
 // f_loss the true loss (never shown to the observer). Flags are stored as 0.0 / 1.0 so that every
@@ -34,7 +34,7 @@ struct LogRow {
   Scalar comp_active = 0.0;                      ///< 1 while compensation is on
 
   static constexpr std::size_t kColumnCount = 33;
-  /// Column names, in order (DESIGN.md).
+  /// Column names, in order (docs/design.md).
   static constexpr std::array<std::string_view, kColumnCount> kColumns = {
       "t",      "x",       "y",       "z",     "vx",         "vy",           "vz",
       "phi",    "theta",   "psi",     "p",     "q",          "r",            "xd",

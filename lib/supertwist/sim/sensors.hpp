@@ -1,7 +1,7 @@
 // Sensors of the simulated vehicle: motion capture (position, attitude and a velocity estimate)
 // sampled at the mocap rate with noise and a fixed latency, and a gyro at the inner-loop rate.
 //
-// Defaults: mocap sigma 1 mm and 0.2 deg (issue 3; typical of a Vicon/OptiTrack room), 10 ms
+// Defaults: mocap sigma 1 mm and 0.2 deg (typical of a Vicon/OptiTrack room), 10 ms
 // latency, velocity-estimate sigma 1 cm/s (about what an autopilot's estimator fusing 120 Hz mocap
 // with its IMU delivers); gyro white noise sigma 0.005 rad/s per sample at 1 kHz (ASSUMED; an
 // ICM-42688/BMI088-class MEMS gyro has a noise density of ~0.004-0.014 deg/s/sqrt(Hz), i.e.

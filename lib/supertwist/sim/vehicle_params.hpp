@@ -2,7 +2,7 @@
 // control::VehicleModel so that a model mismatch can be studied.
 //
 // Every default is ASSUMED (the paper does not give its vehicle): a QAV250-class X-frame quadrotor
-// with a Pixhawk (DESIGN.md, "Default vehicle"), except C_L and C_D, which are the paper's
+// with a Pixhawk (docs/design.md, "Default vehicle"), except C_L and C_D, which are the paper's
 // identified values (Section IV).
 #pragma once
 

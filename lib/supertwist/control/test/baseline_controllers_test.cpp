@@ -1,4 +1,4 @@
-// The baselines of issue 7: PX4-style cascaded PID and the inertial-frame super-twisting
+// The baselines: PX4-style cascaded PID and the inertial-frame super-twisting
 // observer, plus the factory that builds every outer controller.
 #include <gtest/gtest.h>
 

@@ -72,7 +72,7 @@ TEST(ResultsWriter, FailureKeepsThePreviousCompleteResult) {
   fs::remove_all(dir);
 }
 
-// Regression (issue 8): the old marker (last file) stayed in place while the other files were
+// Regression: the old marker (last file) stayed in place while the other files were
 // replaced, so a writer stopped between two renames left new files beside an old summary.json
 // that vouched for them. Here the second rename fails (a directory is in its way); a SIGKILL at
 // that moment is the same state.
@@ -91,7 +91,7 @@ TEST(ResultsWriter, StopBetweenRenamesLeavesNoMarkerBesideNewFiles) {
   fs::remove_all(dir);
 }
 
-// Regression (issue 8): each killed run left its .NAME.tmp.PID behind for good (a new PID each
+// Regression: each killed run left its .NAME.tmp.PID behind for good (a new PID each
 // time). The next write of NAME removes those of dead processes, and only those.
 TEST(ResultsWriter, RemovesTemporariesOfDeadWritersOnly) {
   const fs::path dir = scratch("stale");

@@ -141,7 +141,7 @@ TEST(Scenario, RejectsBadInputNamingFileLineKeyAndRange) {
   }
 }
 
-// Regression (issue 8, found by fuzz/fuzz_scenario): a motor fault whose `motor` key is present
+// Regression (found by fuzz/fuzz_scenario): a motor fault whose `motor` key is present
 // but empty passed the "needs 'motor'" check, kept motor = 0 and wrote dk[-1] (out of bounds).
 TEST(Scenario, MotorFaultWithAnEmptyMotorKeyIsRejected) {
   for (const char* yaml : {"motor_faults: [{motor: , dk: 0.3, start: 12, end: 25}]\n",

@@ -91,7 +91,7 @@ TEST(Messages, CrcExtraAndLengthsFollowFromTheFieldLists) {
 }
 
 TEST(Messages, SpecsMatchThePublishedNumbers) {
-  // DESIGN.md / common.xml: ids, CRC_EXTRA and the payload lengths quoted there.
+  // docs/design.md / common.xml: ids, CRC_EXTRA and the payload lengths quoted there.
   EXPECT_EQ(Heartbeat::kSpec.id, 0u);
   EXPECT_EQ(Heartbeat::kSpec.crc_extra, 50);
   EXPECT_EQ(SetAttitudeTarget::kSpec.id, 82u);

@@ -44,7 +44,7 @@ ErrorStats errors_after(const FlightLog& log, Scalar t0) {
   return s;
 }
 
-// Finding (issue 3): with the paper's lambda_omega = 1.0, (14) makes the attitude follow Phi_d with
+// Finding: with the paper's lambda_omega = 1.0, (14) makes the attitude follow Phi_d with
 // a 1 s time constant, slower than the position loop (lambda = 4 1/s plus the super-twisting term,
 // whose sig() has infinite gain at 0). In this simulator that leaves a horizontal limit cycle of
 // about 10-16 cm amplitude, with or without sensor noise (noise only starts it in hover); the

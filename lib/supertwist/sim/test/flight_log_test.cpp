@@ -5,7 +5,7 @@
 namespace supertwist::sim {
 namespace {
 
-// Regression (issue 8, cppcheck objectIndex): value(i) indexed from &t past the first member,
+// Regression (cppcheck objectIndex): value(i) indexed from &t past the first member,
 // which is undefined behaviour. It now goes through a table of members; every column must still
 // map to the field of its name, both ways.
 TEST(FlightLog, ValueReadsAndWritesTheFieldOfEachColumnName) {
