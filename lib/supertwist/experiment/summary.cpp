@@ -79,12 +79,23 @@ FaultWindowMetrics window_metrics(const std::vector<sim::LogRow>& rows, const fa
 
 }  // namespace
 
+const char* to_string(FlightStatus s) noexcept {
+  switch (s) {
+    case FlightStatus::kCompleted: return "completed";
+    case FlightStatus::kCrashed: return "crashed";
+    case FlightStatus::kNotFlown: return "not_flown";
+    case FlightStatus::kAborted: return "aborted";
+  }
+  return "completed";
+}
+
 Summary summarize(const Scenario& s, const sim::FlightLog& log) {
   Summary out;
   out.scenario = s.name;
   out.duration = s.config.duration_s;
   out.rows = log.rows.size();
   out.crashed = log.crashed;
+  if (log.crashed) out.status = FlightStatus::kCrashed;
   out.crash_time = log.crash_time_s;
   out.crash_reason = log.crash_reason;
   const std::vector<sim::LogRow>& rows = log.rows;
@@ -172,7 +183,9 @@ std::string summary_json(const Summary& s, bool with_timing) {
   auto opt = [](Scalar v) { return v < 0 ? ordered_json(nullptr) : ordered_json(v); };
   ordered_json j;
   j["scenario"] = s.scenario;
-  j["complete"] = true;
+  j["status"] = to_string(s.status);
+  j["complete"] = s.status == FlightStatus::kCompleted;
+  j["failure"] = s.failure.empty() ? ordered_json(nullptr) : ordered_json(s.failure);
   j["duration"] = s.duration;
   j["rows"] = s.rows;
   j["crashed"] = s.crashed;
@@ -183,9 +196,11 @@ std::string summary_json(const Summary& s, bool with_timing) {
     ordered_json o;
     o["t0"] = p.t0;
     o["t1"] = p.t1;
-    o["rms_ez"] = p.rms_ez;
-    o["rms_e"] = p.rms_e;
-    o["max_abs_ez"] = p.max_abs_ez;
+    // A phase with no samples has no errors (not a perfect score of 0).
+    const bool flown = p.samples > 0;
+    o["rms_ez"] = flown ? ordered_json(p.rms_ez) : ordered_json(nullptr);
+    o["rms_e"] = flown ? ordered_json(p.rms_e) : ordered_json(nullptr);
+    o["max_abs_ez"] = flown ? ordered_json(p.max_abs_ez) : ordered_json(nullptr);
     o["samples"] = p.samples;
     phases.push_back(o);
   }

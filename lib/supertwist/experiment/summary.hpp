@@ -13,7 +13,11 @@
 //                              (size / ramp > beta, so Assumption 1 does not hold) is left out: the
 //                              interval then ends where the removal begins; rms_error_ratio
 //                              = rms_error / size; rms_error_whole_window over the whole window;
-//   and the flight's status (rows, crash) and timing (wall time, real-time factor).
+//   status: "completed" (the whole mission was flown), "crashed" (the simulated vehicle hit the
+//           ground, tipped over or diverged: see crash), "not_flown" (a real vehicle never took
+//           off under our control: see failure) or "aborted" (the mission was cut short: a
+//           failsafe or an interrupt ended it early; see failure); complete = (status == completed);
+//   and the flight's rows and timing (wall time, real-time factor).
 #pragma once
 
 #include <string>
@@ -26,10 +30,10 @@ namespace supertwist::experiment {
 
 struct PhaseMetrics {
   Scalar t0 = 0.0, t1 = 0.0;  ///< [s]
-  Scalar rms_ez = 0.0;        ///< RMS of z - z_d [m]
+  Scalar rms_ez = 0.0;        ///< RMS of z - z_d [m] (meaningless, and null in JSON, when samples == 0)
   Scalar rms_e = 0.0;         ///< RMS of |x - x_d| [m]
   Scalar max_abs_ez = 0.0;    ///< max |z - z_d| [m]
-  std::size_t samples = 0;
+  std::size_t samples = 0;    ///< Log rows in [t0, t1); 0: nothing was flown in the phase
 };
 
 struct FaultWindowMetrics {
@@ -50,11 +54,18 @@ struct ObserverMetrics {
   bool converged = false;        ///< Every window converged.
 };
 
+/// How a flight ended (summary.json "status").
+enum class FlightStatus { kCompleted, kCrashed, kNotFlown, kAborted };
+/// "completed", "crashed", "not_flown", "aborted".
+const char* to_string(FlightStatus s) noexcept;
+
 struct Summary {
   std::string scenario;
   Scalar duration = 0.0;
   std::size_t rows = 0;
-  bool crashed = false;
+  FlightStatus status = FlightStatus::kCompleted;
+  std::string failure;  ///< Why the mission did not fly or was cut short (kNotFlown, kAborted).
+  bool crashed = false;  ///< status == kCrashed
   Scalar crash_time = 0.0;
   std::string crash_reason;
   std::vector<PhaseMetrics> phases;
