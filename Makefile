@@ -1,5 +1,6 @@
 # supertwist: the two commands a new user needs are `make run` and `make test`.
-# Both install the Debian packages they need first (scripts/install-deps.sh, idempotent).
+# Both install the Debian packages they need first (scripts/install-deps.sh, idempotent), each only
+# what it needs: `run` the build's packages, `test` also Node.js for the MAVLink interop test.
 BUILD_DIR ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
@@ -7,11 +8,14 @@ OUT ?= out/paper
 CMAKE_FLAGS ?=
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps configure build run test bench install clean fuzz sanitize lint
+.PHONY: all deps test-deps configure build run test bench install clean fuzz sanitize lint
 
 all: build
 
 deps:
+	@./scripts/install-deps.sh mpi
+
+test-deps:
 	@./scripts/install-deps.sh mpi node
 
 configure: deps
@@ -24,7 +28,7 @@ build: configure
 run: build
 	@./$(BUILD_DIR)/apps/supertwist paper --out $(OUT)
 
-test: build
+test: test-deps build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -LE soak
 
 bench: build
@@ -50,7 +54,7 @@ fuzz:
 SANITIZE_ENV = ASAN_OPTIONS=abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/sanitizer/lsan.supp:fast_unwind_on_malloc=0
-sanitize: deps
+sanitize: test-deps
 	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSUPERTWIST_SANITIZE=address,undefined \
 	  -DSUPERTWIST_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS) > /dev/null
 	@cmake --build build-asan -j $(JOBS)

@@ -25,16 +25,16 @@ if(TARGET supertwist_cli)
   if(SUPERTWIST_MPIRUN AND SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)
     set(_mpirun ${SUPERTWIST_MPIRUN})
   endif()
-  # Issue 8: bad input to every subcommand (table-driven).
+  # bad input to every subcommand (table-driven).
   add_test(NAME cli.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_bad_input)
   set_tests_properties(cli.bad_input PROPERTIES LABELS integration TIMEOUT 300)
-  # Issue 8: `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials).
+  # `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials).
   add_test(NAME cli.kill_safety
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_safety.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_kill_safety 30 15)
-  # Issue 8: run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards.
+  # run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards.
   add_test(NAME cli.determinism
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_determinism)
@@ -59,7 +59,7 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 120
                          RESOURCE_LOCK realtime_loopback)
   endforeach()
-  # Issue 8, the bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
+  # The bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
   # then cuts the stream (cut), or floods fly with garbage (garbage); tests/cli/fly_sitl_impaired.sh.
   foreach(case loss cut garbage)
     add_test(NAME cli.fly_sitl_impaired_${case}
@@ -68,7 +68,7 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_impaired_${case} PROPERTIES LABELS "integration;realtime"
                          TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
   endforeach()
-  # Issue 8: 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
+  # 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
   # Label soak only: not in `make test` (ctest -LE soak), run by .ci/run after it.
   # Not in sanitizer builds (`make sanitize` runs every label): its RSS and timing bounds are for
   # the real binary.
@@ -78,4 +78,16 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
                      ${PROJECT_BINARY_DIR}/cli_soak 600)
     set_tests_properties(cli.soak PROPERTIES LABELS soak TIMEOUT 900 RESOURCE_LOCK realtime_loopback)
   endif()
+endif()
+
+if(TARGET supertwist_cli AND SUPERTWIST_BUILD_PYTHON)
+  # Every example of the README, run as written from a scratch copy of the repository root
+  # (tests/readme/readme_examples.py): code blocks, shipped files shown in it, its tables of
+  # results, the paths it mentions and the options of the commands it quotes.
+  add_test(NAME readme.examples
+           COMMAND ${SUPERTWIST_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/readme/readme_examples.py
+                   --repo ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR}
+                   --work ${PROJECT_BINARY_DIR}/readme_examples)
+  set_tests_properties(readme.examples PROPERTIES LABELS "integration;realtime" TIMEOUT 900
+                       RESOURCE_LOCK realtime_loopback)
 endif()

@@ -1,4 +1,4 @@
-// Issue 7: every controller flies the paper's abrupt additive flight on the same simulator and
+// Every controller flies the paper's abrupt additive flight on the same simulator and
 // inner loop, and the comparison says what the paper says.
 #include <gtest/gtest.h>
 

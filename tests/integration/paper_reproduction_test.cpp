@@ -1,4 +1,4 @@
-// Issue 4, "What the reproduction must show": the paper's four flights in simulation with the
+// What the reproduction must show: the paper's four flights in simulation with the
 // default vehicle and sensor noise, no tuning beyond the paper's gains. Each bound that holds is
 // asserted as stated. The observer-accuracy bounds that do not hold in this simulator (see README,
 // "Reproducing the paper: where it differs") are asserted at what is measured, so that a
