@@ -4,13 +4,13 @@
 
 #include <algorithm>
 #include <atomic>
-#include <mutex>
-#include <thread>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "supertwist/experiment/number_format.hpp"
 #include "supertwist/experiment/results_writer.hpp"
@@ -73,6 +73,18 @@ YAML::Node node_at(const YAML::Node& root, const std::string& path) {
 
 std::vector<std::string> compute_metric_names(const Campaign& c);
 
+/// Deep merge: a mapping merges key by key, anything else replaces the value below it.
+void merge_into(YAML::Node base, const YAML::Node& over) {
+  for (const auto& kv : over) {
+    const std::string key = kv.first.as<std::string>();
+    if (kv.second.IsMap() && base[key] && base[key].IsMap()) {
+      merge_into(base[key], kv.second);
+    } else {
+      base[key] = YAML::Clone(kv.second);
+    }
+  }
+}
+
 }  // namespace
 
 std::size_t Campaign::grid_cells() const {
@@ -85,7 +97,9 @@ std::size_t Campaign::grid_cells() const {
 
 std::string Campaign::canonical() const {
   std::ostringstream os;
-  os << "name: " << name << "\nruns: " << runs << "\nseed: " << seed << "\nparameters:\n";
+  // Not `runs`: run i depends on (campaign, i) alone, so a campaign grown or shrunk is the same
+  // campaign (its finished runs stay valid).
+  os << "name: " << name << "\nseed: " << seed << "\nparameters:\n";
   static const char* kinds[] = {"uniform", "normal", "choice", "grid"};
   for (const Distribution& d : parameters) {
     os << "  " << d.path << ": " << kinds[static_cast<int>(d.kind)] << " [";
@@ -102,50 +116,92 @@ std::string Campaign::canonical() const {
   return os.str();
 }
 
-Campaign parse_campaign(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
+Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
+                        const std::string& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                        ": not valid YAML: " + e.msg);
+    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                        std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
   }
   if (!root.IsMap()) throw ScenarioError(source + ": (top level): a campaign must be a mapping");
   Campaign c;
   c.source = source;
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
-    if (k != "name" && k != "base" && k != "scenario" && k != "runs" && k != "seed" && k != "parameters") {
-      fail(source, kv.first, k, "unknown key (known: name, base, scenario, runs, seed, parameters)");
+    if (k != "name" && k != "base" && k != "scenario" && k != "overrides" && k != "runs" &&
+        k != "seed" && k != "parameters") {
+      fail(source, kv.first, k,
+           "unknown key (known: name, base, scenario, overrides, runs, seed, parameters)");
     }
   }
   if (root["name"]) c.name = root["name"].as<std::string>();
-  if (root["base"] && root["scenario"]) fail(source, root["base"], "base", "give either base (a file) or scenario (inline), not both");
+  if (root["base"] && root["scenario"])
+    fail(source, root["base"], "base", "give either base (a file) or scenario (inline), not both");
+  const YAML::Node overrides = root["overrides"];
+  if (overrides && !overrides.IsMap())
+    fail(source, overrides, "overrides",
+         "must be a mapping of scenario keys (merged into the base)");
   Scenario base;
   if (root["base"]) {
-    std::filesystem::path p = root["base"].as<std::string>();
-    if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
-    base = load_scenario(p.string());
-  } else if (root["scenario"]) {
-    YAML::Emitter em;
-    em << root["scenario"];
-    base = parse_scenario(em.c_str(), source + " (scenario)");
+    const std::string given = root["base"].as<std::string>();
+    std::filesystem::path p = given;
+    if (p.is_relative()) p = std::filesystem::path(base_dir.empty() ? "." : base_dir) / p;
+    std::error_code ec;
+    if (!std::filesystem::exists(p, ec)) {
+      const std::filesystem::path folder =
+          std::filesystem::absolute(base_dir.empty() ? "." : base_dir, ec).lexically_normal();
+      const std::string shown = folder.string().size() > 1 && folder.string().back() == '/'
+                                    ? folder.string().substr(0, folder.string().size() - 1)
+                                    : folder.string();
+      fail(source, root["base"], "base",
+           "'" + given + "' not found" +
+               (std::filesystem::path(given).is_relative()
+                    ? " (relative to the campaign file's folder " + shown + ")"
+                    : ""));
+    }
+    if (overrides) {
+      std::ifstream in(p, std::ios::binary);
+      if (!in)
+        throw ScenarioError(p.string() + ": cannot open the scenario file (missing or unreadable)");
+      std::ostringstream text;
+      text << in.rdbuf();
+      load_scenario(p.string());  // the base alone must be valid (its own file:line:col messages)
+      YAML::Node merged = YAML::Load(text.str());
+      if (merged.IsNull()) merged = YAML::Node(YAML::NodeType::Map);
+      merge_into(merged, overrides);
+      YAML::Emitter em;
+      em << merged;
+      base = parse_scenario(em.c_str(), p.string() + " (with the overrides of " + source + ")");
+    } else {
+      base = load_scenario(p.string());
+    }
   } else {
-    base = parse_scenario("{}", source + " (default scenario)");
+    YAML::Node inline_scenario =
+        root["scenario"] ? YAML::Clone(root["scenario"]) : YAML::Node(YAML::NodeType::Map);
+    if (overrides) merge_into(inline_scenario, overrides);
+    YAML::Emitter em;
+    em << inline_scenario;
+    base = parse_scenario(em.c_str(),
+                          source + (root["scenario"] ? " (scenario)" : " (default scenario)"));
   }
   c.base_yaml = emit_scenario(base);
   if (root["runs"]) {
     const double r = number(source, root["runs"], "runs");
-    if (r < 1 || r > 1e8 || r != std::floor(r)) fail(source, root["runs"], "runs", "must be an integer in [1, 100000000]");
+    if (r < 1 || r > 1e8 || r != std::floor(r))
+      fail(source, root["runs"], "runs", "must be an integer in [1, 100000000]");
     c.runs = static_cast<std::size_t>(r);
   }
   if (root["seed"]) {
     const double s = number(source, root["seed"], "seed");
-    if (s < 0 || s != std::floor(s)) fail(source, root["seed"], "seed", "must be a non-negative integer");
+    if (s < 0 || s != std::floor(s))
+      fail(source, root["seed"], "seed", "must be a non-negative integer");
     c.seed = static_cast<std::uint64_t>(s);
   }
   const YAML::Node params = root["parameters"];
-  if (params && !params.IsMap()) fail(source, params, "parameters", "must be a mapping of scenario paths to distributions");
+  if (params && !params.IsMap())
+    fail(source, params, "parameters", "must be a mapping of scenario paths to distributions");
   if (params) {
     const YAML::Node resolved = YAML::Load(c.base_yaml);
     for (const auto& kv : params) {
@@ -156,27 +212,34 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
         try {
           const YAML::Node target = node_at(YAML::Clone(resolved), d.path);
           if (!target.IsDefined() || target.IsNull() || target.IsMap()) {
-            fail(source, kv.first, where, "is not a scenario field (see the resolved scenario.yaml for the names)");
+            fail(source, kv.first, where,
+                 "is not a scenario field (see the resolved scenario.yaml for the names)");
           }
-          if (target.IsSequence()) fail(source, kv.first, where, "is a list: give an element, e.g. " + d.path + "[0]");
+          if (target.IsSequence())
+            fail(source, kv.first, where, "is a list: give an element, e.g. " + d.path + "[0]");
         } catch (const std::invalid_argument& e) {
           fail(source, kv.first, where, e.what());
         }
       }
       const YAML::Node spec = kv.second;
       if (!spec.IsMap() || spec.size() != 1) {
-        fail(source, spec, where, "must be one of {uniform: [lo, hi]}, {normal: [mean, sigma]}, {choice: [...]}, {grid: [...]}");
+        fail(source, spec, where,
+             "must be one of {uniform: [lo, hi]}, {normal: [mean, sigma]}, {choice: [...]}, {grid: "
+             "[...]}");
       }
       const std::string kind = spec.begin()->first.as<std::string>();
       const YAML::Node args = spec.begin()->second;
-      if (!args.IsSequence() || args.size() == 0) fail(source, args, where + "." + kind, "must be a non-empty list");
+      if (!args.IsSequence() || args.size() == 0)
+        fail(source, args, where + "." + kind, "must be a non-empty list");
       if (kind == "uniform" || kind == "normal") {
         if (args.size() != 2) fail(source, args, where + "." + kind, "takes exactly two numbers");
         d.kind = kind == "uniform" ? Distribution::Kind::kUniform : Distribution::Kind::kNormal;
         d.a = number(source, args[0], where);
         d.b = number(source, args[1], where);
-        if (d.kind == Distribution::Kind::kUniform && d.b < d.a) fail(source, args, where, "uniform needs lo <= hi");
-        if (d.kind == Distribution::Kind::kNormal && d.b < 0) fail(source, args, where, "normal needs sigma >= 0");
+        if (d.kind == Distribution::Kind::kUniform && d.b < d.a)
+          fail(source, args, where, "uniform needs lo <= hi");
+        if (d.kind == Distribution::Kind::kNormal && d.b < 0)
+          fail(source, args, where, "normal needs sigma >= 0");
       } else if (kind == "choice" || kind == "grid") {
         d.kind = kind == "choice" ? Distribution::Kind::kChoice : Distribution::Kind::kGrid;
         for (const YAML::Node& v : args) {
@@ -191,7 +254,8 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
   }
   c.metric_columns = compute_metric_names(c);
   // Every grid cell's and choice value's scenario must be valid; try them (cheap: parsing only).
-  for (std::size_t i = 0; i < std::min<std::size_t>(c.grid_cells(), 1000); ++i) scenario_for(c, sample_run(c, i));
+  for (std::size_t i = 0; i < std::min<std::size_t>(c.grid_cells(), 1000); ++i)
+    scenario_for(c, sample_run(c, i));
   for (const Distribution& d : c.parameters) {
     if (d.kind != Distribution::Kind::kChoice) continue;
     for (const std::string& v : d.values) {
@@ -207,13 +271,15 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
 
 Campaign load_campaign(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ScenarioError(path + ": is a directory, not a campaign file");
+  if (std::filesystem::is_directory(path, ec))
+    throw ScenarioError(path + ": is a directory, not a campaign file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path + ": cannot open the campaign file (missing or unreadable)");
   std::ostringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw ScenarioError(path + ": is not a text file (contains NUL bytes)");
+  if (text.find('\0') != std::string::npos)
+    throw ScenarioError(path + ": is not a text file (contains NUL bytes)");
   return parse_campaign(text, path, std::filesystem::path(path).parent_path().string());
 }
 
@@ -221,15 +287,21 @@ RunSample sample_run(const Campaign& c, std::size_t i) {
   RunSample s;
   s.index = i;
   sim::Random rng(splitmix64(c.seed * 0x100000001B3ull ^ splitmix64(i)));
-  s.seed = splitmix64(c.seed ^ (0xA24BAED4963EE407ull * (i + 1))) >> 1;  // fits YAML's signed integer
+  s.seed =
+      splitmix64(c.seed ^ (0xA24BAED4963EE407ull * (i + 1))) >> 1;  // fits YAML's signed integer
   std::size_t cell = i % c.grid_cells();
   for (const Distribution& d : c.parameters) {
     std::string v;
     switch (d.kind) {
-      case Distribution::Kind::kUniform: v = format_number(d.a + (d.b - d.a) * rng.uniform()); break;
-      case Distribution::Kind::kNormal: v = format_number(d.a + d.b * rng.normal()); break;
+      case Distribution::Kind::kUniform:
+        v = format_number(d.a + (d.b - d.a) * rng.uniform());
+        break;
+      case Distribution::Kind::kNormal:
+        v = format_number(d.a + d.b * rng.normal());
+        break;
       case Distribution::Kind::kChoice: {
-        const auto k = static_cast<std::size_t>(rng.uniform() * static_cast<double>(d.values.size()));
+        const auto k =
+            static_cast<std::size_t>(rng.uniform() * static_cast<double>(d.values.size()));
         v = d.values[std::min(k, d.values.size() - 1)];
         break;
       }
@@ -242,7 +314,8 @@ RunSample sample_run(const Campaign& c, std::size_t i) {
       try {
         s.seed = static_cast<std::uint64_t>(std::stoull(v));
       } catch (const std::exception&) {
-        throw ScenarioError(c.source + ": parameters.seed: '" + v + "' is not a non-negative integer");
+        throw ScenarioError(c.source + ": parameters.seed: '" + v +
+                            "' is not a non-negative integer");
       }
     }
     s.values.push_back(v);
@@ -308,7 +381,8 @@ std::vector<std::string> compute_metric_names(const Campaign& c) {
   std::vector<std::string> names = {"max_abs_e"};
   for (const Phase& p : base.phases) {
     const std::string tag = format_number(p.t0) + "_" + format_number(p.t1);
-    for (const char* m : {"rms_ez_", "rms_e_", "max_abs_ez_"}) names.push_back(std::string(m) + tag);
+    for (const char* m : {"rms_ez_", "rms_e_", "max_abs_ez_"})
+      names.push_back(std::string(m) + tag);
   }
   names.emplace_back("convergence_time");
   names.emplace_back("observer_rms_error_ratio");
@@ -346,7 +420,8 @@ std::string runs_csv_header(const Campaign& c) {
 std::string runs_csv_row(const Campaign& c, const RunRow& r) {
   std::string line = std::to_string(r.sample.index) + "," + std::to_string(r.sample.seed);
   for (const std::string& v : r.sample.values) line += "," + csv_field(v);
-  line += std::string(",") + (r.valid ? "1" : "0") + "," + (r.crashed ? "1" : "0") + "," + (r.diverged ? "1" : "0");
+  line += std::string(",") + (r.valid ? "1" : "0") + "," + (r.crashed ? "1" : "0") + "," +
+          (r.diverged ? "1" : "0");
   const std::size_t n_metrics = metric_names(c).size();
   const std::size_t n_phases = (n_metrics - 3) / 3;
   const std::vector<double> v = metric_values(r, n_phases);
@@ -423,7 +498,8 @@ double percentile(std::vector<double> v, double q) {  // nearest-rank on sorted 
   return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
-std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c, const std::vector<RunRow>& rows) {
+std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c,
+                                                    const std::vector<RunRow>& rows) {
   const std::vector<std::string>& names = metric_names(c);
   const std::size_t n_phases = (names.size() - 3) / 3;
   std::vector<std::pair<std::string, Stat>> out;
@@ -456,8 +532,9 @@ std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c, const std
 std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
   std::string out = "metric,mean,p50,p95,max,count,failures\n";
   for (const auto& [name, s] : aggregate(c, rows)) {
-    out += name + "," + format_number(s.mean) + "," + format_number(s.p50) + "," + format_number(s.p95) + "," +
-           format_number(s.max) + "," + std::to_string(s.count) + "," + std::to_string(s.failures) + "\n";
+    out += name + "," + format_number(s.mean) + "," + format_number(s.p50) + "," +
+           format_number(s.p95) + "," + format_number(s.max) + "," + std::to_string(s.count) + "," +
+           std::to_string(s.failures) + "\n";
   }
   return out;
 }
@@ -469,14 +546,15 @@ std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& row
     diverged += r.diverged ? 1 : 0;
     invalid += r.valid ? 0 : 1;
   }
-  std::string out = "Campaign " + c.name + ": " + std::to_string(rows.size()) + " runs, " + std::to_string(crashed) +
-                    " crashed, " + std::to_string(diverged) + " diverged (crashed or max |e| > 2 m), " +
-                    std::to_string(invalid) + " invalid samples\n\n| metric | mean | p50 | p95 | max | count | failures |\n"
+  std::string out = "Campaign " + c.name + ": " + std::to_string(rows.size()) + " runs, " +
+                    std::to_string(crashed) + " crashed, " + std::to_string(diverged) +
+                    " diverged (crashed or max |e| > 2 m), " + std::to_string(invalid) +
+                    " invalid samples\n\n| metric | mean | p50 | p95 | max | count | failures |\n"
                     "| --- | --- | --- | --- | --- | --- | --- |\n";
   char buf[256];
   for (const auto& [name, s] : aggregate(c, rows)) {
-    std::snprintf(buf, sizeof buf, "| %s | %.4g | %.4g | %.4g | %.4g | %zu | %zu |\n", name.c_str(), s.mean, s.p50, s.p95,
-                  s.max, s.count, s.failures);
+    std::snprintf(buf, sizeof buf, "| %s | %.4g | %.4g | %.4g | %.4g | %zu | %zu |\n", name.c_str(),
+                  s.mean, s.p50, s.p95, s.max, s.count, s.failures);
     out += buf;
   }
   return out;
@@ -486,14 +564,54 @@ std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& row
 
 namespace supertwist::experiment {
 
-std::vector<std::size_t> campaign_indices(const Campaign& c, std::size_t shard_k, std::size_t shard_n,
-                                          std::size_t rank, std::size_t ranks) {
+std::vector<std::size_t> campaign_indices(const Campaign& c, std::size_t shard_k,
+                                          std::size_t shard_n, std::size_t rank,
+                                          std::size_t ranks) {
   std::vector<std::size_t> out;
   for (std::size_t i = shard_k; i < c.runs; i += shard_n) {
     if ((i / shard_n) % ranks == rank) out.push_back(i);
   }
   return out;
 }
+
+namespace {
+/// campaign.txt as written before the run count was left out of it: the same text with a
+/// "runs: N" line after the name; such a directory is the same campaign.
+std::string without_runs_line(const std::string& text) {
+  const std::size_t at = text.find("\nruns: ");
+  if (at == std::string::npos) return text;
+  const std::size_t end = text.find('\n', at + 1);
+  return end == std::string::npos ? text : text.substr(0, at) + text.substr(end);
+}
+
+/// The first line where two campaign texts differ, as "DIR/campaign.txt has 'A', the campaign file
+/// 'B'".
+std::string first_difference(const std::string& stored, const std::string& now,
+                             const std::string& campaign_txt) {
+  std::istringstream a(stored), b(now);
+  std::string la, lb, section;
+  for (;;) {
+    const bool ha = static_cast<bool>(std::getline(a, la)),
+               hb = static_cast<bool>(std::getline(b, lb));
+    if (!ha && !hb) return "";
+    if (!ha) la = "(nothing)";
+    if (!hb) lb = "(nothing)";
+    if (la != lb || !ha || !hb) {
+      auto trim = [](std::string s) {
+        s.erase(0, s.find_first_not_of(' '));
+        return s.size() > 80 ? s.substr(0, 77) + "..." : s;
+      };
+      return (section.empty() ? "" : "in " + section + ", ") + campaign_txt + " has '" + trim(la) +
+             "', the campaign file '" + trim(lb) + "'";
+    }
+    if (!la.empty() &&
+        la[0] != ' ') {  // a top-level line; "parameters:" and "base: |" open a section
+      const std::string key = la.substr(0, la.find(':'));
+      section = key == "parameters" ? "parameters" : key == "base" ? "the base scenario" : "";
+    }
+  }
+}
+}  // namespace
 
 void prepare_campaign_dir(const std::string& dir, const Campaign& c) {
   ensure_directory(dir + "/runs");
@@ -503,13 +621,32 @@ void prepare_campaign_dir(const std::string& dir, const Campaign& c) {
   if (in) {
     std::ostringstream ss;
     ss << in.rdbuf();
-    if (ss.str() != text) {
-      throw ScenarioError(dir + ": holds results of a different campaign (campaign.txt differs); "
-                          "use another --out directory");
+    const std::string stored = without_runs_line(ss.str());
+    if (stored != text) {
+      throw ScenarioError(dir + ": holds results of a different campaign (" +
+                          first_difference(stored, text, path) +
+                          "; only runs: may differ); use another --out directory");
     }
+    if (stored != ss.str()) write_files_atomically(dir, {{"campaign.txt", text}});
     return;
   }
   write_files_atomically(dir, {{"campaign.txt", text}});
+}
+
+std::vector<std::size_t> runs_beyond(const std::string& dir, const Campaign& c) {
+  std::vector<std::size_t> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/runs", ec)) {
+    const std::string stem = e.path().stem().string();
+    if (e.path().extension() != ".csv" || stem.empty() ||
+        stem.find_first_not_of("0123456789") != std::string::npos || stem.size() > 18) {
+      continue;
+    }
+    const std::size_t i = std::stoull(stem);
+    if (i >= c.runs && std::to_string(i) == stem) out.push_back(i);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 std::vector<RunRow> read_completed_runs(const std::string& dir, const Campaign& c) {
@@ -526,19 +663,23 @@ std::vector<RunRow> read_completed_runs(const std::string& dir, const Campaign& 
       rows.push_back(std::move(r));
     }
   }
-  std::sort(rows.begin(), rows.end(), [](const RunRow& a, const RunRow& b) { return a.sample.index < b.sample.index; });
+  std::sort(rows.begin(), rows.end(),
+            [](const RunRow& a, const RunRow& b) { return a.sample.index < b.sample.index; });
   return rows;
 }
 
 void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r) {
-  write_files_atomically(dir + "/runs", {{std::to_string(r.sample.index) + ".csv", runs_csv_row(c, r)}});
+  write_files_atomically(dir + "/runs",
+                         {{std::to_string(r.sample.index) + ".csv", runs_csv_row(c, r)}});
 }
 
-std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c, const std::vector<std::size_t>& indices,
-                                 unsigned jobs, const std::function<void(std::size_t, std::size_t)>& progress) {
+std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
+                                 const std::vector<std::size_t>& indices, unsigned jobs,
+                                 const std::function<void(std::size_t, std::size_t)>& progress) {
   std::vector<RunRow> rows(indices.size());
   if (jobs == 0) jobs = default_jobs();
-  jobs = std::max(1u, std::min<unsigned>(jobs, static_cast<unsigned>(std::max<std::size_t>(1, indices.size()))));
+  jobs = std::max(1u, std::min<unsigned>(
+                          jobs, static_cast<unsigned>(std::max<std::size_t>(1, indices.size()))));
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::size_t done = 0;
@@ -574,7 +715,8 @@ std::size_t finalize_campaign(const std::string& dir, const Campaign& c) {
   if (rows.size() < c.runs) return c.runs - rows.size();
   std::string csv = runs_csv_header(c);
   for (const RunRow& r : rows) csv += runs_csv_row(c, r);
-  write_files_atomically(dir, {{"runs.csv", csv}, {"aggregate.csv", aggregate_csv(c, rows)},
+  write_files_atomically(dir, {{"runs.csv", csv},
+                               {"aggregate.csv", aggregate_csv(c, rows)},
                                {"aggregate.md", aggregate_markdown(c, rows)}});
   return 0;
 }

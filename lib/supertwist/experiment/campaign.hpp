@@ -1,13 +1,16 @@
 // Monte Carlo campaigns: a base scenario plus distributions over any scenario field,
 // and a number of runs. Run i is a pure function of (campaign, i): its sample comes from a
 // generator seeded by the campaign seed and i alone, so it is the same however many threads,
-// shards or MPI ranks run the campaign, and in whatever order.
+// shards or MPI ranks run the campaign, and in whatever order, and however many runs it has.
 //
 // Campaign file (YAML):
 //   name: mass_and_lift               # optional
-//   base: ../scenarios/paper/abrupt_additive.yaml   # path relative to this file, or
+//   base: ../scenarios/paper/abrupt_additive.yaml   # a scenario file, or
 //   # scenario: {fault: {type: additive}}           # an inline scenario mapping
-//   runs: 1000                        # number of runs (with grids: any number; run i uses grid cell i mod cells)
+//   overrides: {duration: 30}         # optional: merged into the base key by key (mappings merge,
+//                                     #   anything else replaces), before the parameters
+//   runs: 1000                        # number of runs (with grids: any number;
+//                                     #   run i uses grid cell i mod cells)
 //   seed: 1                           # campaign seed
 //   parameters:                       # dotted scenario paths; list elements as key[i]
 //     vehicle.mass: {uniform: [0.72, 0.88]}
@@ -15,7 +18,14 @@
 //     fault.type: {choice: [additive, effectiveness]}
 //     fault.magnitude: {grid: [0.5, 1.0, 1.5]}
 //     sensors.latency: {uniform: [0.0, 0.03]}
+// `base:` is resolved relative to the campaign file's folder, not the working directory (an
+// absolute path is used as it is).
 // Unless `seed` is a parameter, each run's scenario seed is derived from (campaign seed, i).
+//
+// Identity: a results directory records the campaign (DIR/campaign.txt: name, seed, parameters
+// and the resolved base scenario, everything that decides what run i is) and refuses any other.
+// `runs` is not part of it: raising it flies only the new runs; lowering it writes runs.csv and
+// the aggregate over the first `runs` runs and leaves the other per-run files where they are.
 #pragma once
 
 #include <cstdint>
@@ -30,7 +40,7 @@ namespace supertwist::experiment {
 
 struct Distribution {
   enum class Kind { kUniform, kNormal, kChoice, kGrid };
-  std::string path;                 ///< e.g. "vehicle.mass", "vehicle.inertia[2]"
+  std::string path;  ///< e.g. "vehicle.mass", "vehicle.inertia[2]"
   Kind kind = Kind::kUniform;
   double a = 0.0, b = 0.0;          ///< uniform [a, b]; normal (mean a, sigma b)
   std::vector<std::string> values;  ///< choice / grid values, as YAML scalars
@@ -38,22 +48,25 @@ struct Distribution {
 
 struct Campaign {
   std::string name = "campaign";
-  std::string source;               ///< file name, for messages
-  std::string base_yaml;            ///< the base scenario, fully resolved
+  std::string source;     ///< file name, for messages
+  std::string base_yaml;  ///< the base scenario, fully resolved
   std::vector<Distribution> parameters;
   std::size_t runs = 1;
   std::uint64_t seed = 1;
   std::vector<std::string> metric_columns;  ///< runs.csv metric columns (from the base's phases)
   [[nodiscard]] std::size_t grid_cells() const;  ///< product of the grid sizes (1 without grids)
-  /// A canonical text of the whole campaign: equal texts mean the same runs (for resuming).
+  /// A canonical text of the campaign without its run count: equal texts mean that run i is the
+  /// same in both, whatever their `runs` (for resuming and growing).
   [[nodiscard]] std::string canonical() const;
 };
 
 /// Loads and validates a campaign (ScenarioError naming file, line and key on bad input). Every
-/// parameter path is checked by building run 0's scenario... and the extreme values are not
-/// sampled, so an out-of-range draw still fails that run's scenario validation (reported).
+/// parameter path, grid cell and choice value is checked by building its scenario; a drawn
+/// (uniform, normal) value out of a field's range fails only that run (valid = false, reported).
 Campaign load_campaign(const std::string& path);
-Campaign parse_campaign(const std::string& yaml_text, const std::string& source, const std::string& base_dir);
+/// base_dir: the campaign file's folder, which a relative `base:` is resolved against.
+Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
+                        const std::string& base_dir);
 
 struct RunSample {
   std::size_t index = 0;
@@ -69,11 +82,11 @@ Scenario scenario_for(const Campaign& c, const RunSample& s);
 /// Per-run metrics, as one CSV row of runs.csv.
 struct RunRow {
   RunSample sample;
-  bool valid = true;          ///< false: the sample gave an invalid scenario (error kept)
+  bool valid = true;  ///< false: the sample gave an invalid scenario (error kept)
   std::string error;
   bool crashed = false;
-  bool diverged = false;      ///< crashed, or max |e| above 2 m
-  double max_abs_e = 0.0;     ///< max |x - x_d| over the flight [m]
+  bool diverged = false;   ///< crashed, or max |e| above 2 m
+  double max_abs_e = 0.0;  ///< max |x - x_d| over the flight [m]
   std::vector<PhaseMetrics> phases;
   double convergence_time = -1.0;
   double rms_error_ratio = -1.0;
@@ -92,21 +105,28 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
 
 /// The run indices this process owns: i in [0, runs) with i % shard_n == shard_k and
 /// (i / shard_n) % ranks == rank (so shards and ranks compose).
-std::vector<std::size_t> campaign_indices(const Campaign& c, std::size_t shard_k, std::size_t shard_n,
-                                          std::size_t rank = 0, std::size_t ranks = 1);
+std::vector<std::size_t> campaign_indices(const Campaign& c, std::size_t shard_k,
+                                          std::size_t shard_n, std::size_t rank = 0,
+                                          std::size_t ranks = 1);
 /// Creates DIR and DIR/runs/, and records the campaign in DIR/campaign.txt; a DIR that already
-/// holds a different campaign is a ScenarioError (resuming must not mix campaigns).
+/// holds a different campaign (any difference but `runs`) is a ScenarioError naming the first
+/// difference (resuming must not mix campaigns).
 void prepare_campaign_dir(const std::string& dir, const Campaign& c);
-/// Completed runs found in DIR/runs/ (one file per run, written atomically), by index.
+/// Indices of the finished runs in DIR/runs/ at or beyond c.runs (kept from when the campaign had
+/// more runs; runs.csv leaves them out), sorted.
+std::vector<std::size_t> runs_beyond(const std::string& dir, const Campaign& c);
+/// Completed runs found in DIR/runs/ (one file per run, written atomically) with index < c.runs.
 std::vector<RunRow> read_completed_runs(const std::string& dir, const Campaign& c);
 /// Writes one run's row to DIR/runs/<index>.csv atomically.
 void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r);
 /// Flies the given runs on `jobs` threads, writing each to DIR/runs/ as it completes (so a killed
 /// campaign resumes where it stopped); progress(done, total) after each.
-std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c, const std::vector<std::size_t>& indices,
-                                 unsigned jobs, const std::function<void(std::size_t, std::size_t)>& progress = {});
-/// When every run of the campaign is in DIR/runs/, writes DIR/runs.csv (sorted by run), and
-/// DIR/aggregate.csv / aggregate.md; returns the number of runs still missing (0: written).
+std::vector<RunRow> run_campaign(
+    const std::string& dir, const Campaign& c, const std::vector<std::size_t>& indices,
+    unsigned jobs, const std::function<void(std::size_t, std::size_t)>& progress = {});
+/// When runs 0 .. c.runs-1 are all in DIR/runs/, writes DIR/runs.csv (those runs, sorted), and
+/// DIR/aggregate.csv / aggregate.md over them; returns the number of runs still missing (0:
+/// written).
 std::size_t finalize_campaign(const std::string& dir, const Campaign& c);
 
 /// Aggregate table over rows (sorted by index): per metric mean, p50, p95, max, count, failures.

@@ -1,9 +1,14 @@
 #include "supertwist/experiment/campaign.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
+
+#include "supertwist/experiment/runner.hpp"
 
 namespace supertwist::experiment {
 namespace {
@@ -48,7 +53,8 @@ TEST(Campaign, SamplesArePureFunctionsOfCampaignAndIndex) {
   const Scenario s = scenario_for(c, sample_run(c, 2));
   EXPECT_DOUBLE_EQ(s.config.sim.vehicle.inertia_kgm2(2, 2), 0.005);
   EXPECT_DOUBLE_EQ(s.config.sim.vehicle.mass_kg, std::stod(sample_run(c, 2).values[0]));
-  EXPECT_DOUBLE_EQ(s.config.controller.model.mass_kg, 0.8);  // the model keeps the base value: a mismatch
+  EXPECT_DOUBLE_EQ(s.config.controller.model.mass_kg,
+                   0.8);  // the model keeps the base value: a mismatch
   EXPECT_EQ(s.config.seed, sample_run(c, 2).seed);
   std::set<std::uint64_t> seeds;
   for (std::size_t i = 0; i < 12; ++i) seeds.insert(sample_run(c, i).seed);
@@ -61,7 +67,8 @@ runs: 4000
 parameters:
   vehicle.mass: {uniform: [0.7, 0.9]}
   model.c_lift: {normal: [1.2, 0.1]}
-)", "c.yaml", ".");
+)",
+                                    "c.yaml", ".");
   double sum = 0, sq = 0;
   for (std::size_t i = 0; i < 4000; ++i) {
     const RunSample s = sample_run(c, i);
@@ -91,19 +98,29 @@ TEST(Campaign, RowsRoundTripThroughCsv) {
 
 TEST(Campaign, RejectsBadCampaignsNamingTheProblem) {
   EXPECT_NE(error_of("runz: 3\n").find("runz: unknown key"), std::string::npos);
-  EXPECT_NE(error_of("parameters: {vehicle.weight: {uniform: [1, 2]}}\n").find("parameters.vehicle.weight: is not a scenario field"),
+  EXPECT_NE(error_of("parameters: {vehicle.weight: {uniform: [1, 2]}}\n")
+                .find("parameters.vehicle.weight: is not a scenario field"),
             std::string::npos);
-  EXPECT_NE(error_of("parameters: {vehicle.mass: {lognormal: [1, 2]}}\n").find("'lognormal' is not one of"), std::string::npos);
-  EXPECT_NE(error_of("parameters: {vehicle.mass: {uniform: [2, 1]}}\n").find("uniform needs lo <= hi"), std::string::npos);
-  EXPECT_NE(error_of("parameters: {vehicle.inertia: {uniform: [1, 2]}}\n").find("is a list"), std::string::npos);
-  EXPECT_NE(error_of("parameters: {fault.type: {choice: [additive, sideways]}}\n").find("fault.type: 'sideways' is not one of"),
+  EXPECT_NE(error_of("parameters: {vehicle.mass: {lognormal: [1, 2]}}\n")
+                .find("'lognormal' is not one of"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("parameters: {vehicle.mass: {uniform: [2, 1]}}\n").find("uniform needs lo <= hi"),
+      std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.inertia: {uniform: [1, 2]}}\n").find("is a list"),
+            std::string::npos);
+  EXPECT_NE(error_of("parameters: {fault.type: {choice: [additive, sideways]}}\n")
+                .find("fault.type: 'sideways' is not one of"),
             std::string::npos);
   EXPECT_NE(error_of("runs: 0\n").find("runs: must be an integer"), std::string::npos);
-  EXPECT_NE(error_of("base: /nonexistent.yaml\n").find("/nonexistent.yaml: cannot open"), std::string::npos);
+  EXPECT_NE(
+      error_of("base: /nonexistent.yaml\n").find("c.yaml:1:7: base: '/nonexistent.yaml' not found"),
+      std::string::npos);
 }
 
 TEST(Campaign, ResumingRefusesADirectoryOfAnotherCampaign) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("supertwist_campaign_" + std::to_string(::getpid()));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("supertwist_campaign_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
   prepare_campaign_dir(dir.string(), c);
@@ -122,6 +139,163 @@ TEST(Campaign, ResumingRefusesADirectoryOfAnotherCampaign) {
   EXPECT_TRUE(std::filesystem::exists(dir / "runs.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "aggregate.md"));
   std::filesystem::remove_all(dir);
+}
+
+std::filesystem::path fresh_dir(const std::string& tag) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("supertwist_campaign_" + tag + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string refusal(const std::string& dir, const Campaign& c) {
+  try {
+    prepare_campaign_dir(dir, c);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Campaign, IdentityLeavesOutTheRunCountAndNothingElse) {
+  const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
+  Campaign more = c;
+  more.runs = 50;
+  EXPECT_EQ(more.canonical(), c.canonical());
+  EXPECT_EQ(c.canonical().find("runs:"), std::string::npos);
+  const std::filesystem::path dir = fresh_dir("identity");
+  prepare_campaign_dir(dir.string(), c);
+  EXPECT_EQ(refusal(dir.string(), more), "");
+  Campaign seed = c;
+  seed.seed = 6;
+  EXPECT_NE(
+      refusal(dir.string(), seed).find("campaign.txt has 'seed: 5', the campaign file 'seed: 6'"),
+      std::string::npos);
+  std::string text = kCampaign;
+  text.replace(text.find("[0.7, 0.9]"), 10, "[0.7, 0.95]");
+  EXPECT_NE(refusal(dir.string(), parse_campaign(text, "c.yaml", ".")).find("in parameters, "),
+            std::string::npos);
+  text = kCampaign;
+  text.replace(text.find("end: 1.5"), 8, "end: 1.6");
+  EXPECT_NE(
+      refusal(dir.string(), parse_campaign(text, "c.yaml", ".")).find("in the base scenario, "),
+      std::string::npos);
+  text = kCampaign;
+  text.replace(text.find("sensors.latency: {grid"), 22, "sensors.latency: {choice");
+  EXPECT_NE(refusal(dir.string(), parse_campaign(text, "c.yaml", ".")), "");
+  // A directory recorded with the run count in campaign.txt (as older versions wrote it) is the
+  // same campaign; its campaign.txt is rewritten without it.
+  std::string old = c.canonical();
+  old.insert(old.find('\n') + 1, "runs: 12\n");
+  std::ofstream(dir / "campaign.txt", std::ios::binary) << old;
+  EXPECT_EQ(refusal(dir.string(), more), "");
+  EXPECT_EQ(read_text(dir / "campaign.txt"), c.canonical());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Campaign, GrowingFliesOnlyTheNewRunsAndShrinkingKeepsTheirFiles) {
+  Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
+  c.runs = 4;
+  const std::filesystem::path dir = fresh_dir("grow"), ref = fresh_dir("grow_ref");
+  prepare_campaign_dir(dir.string(), c);
+  run_campaign(dir.string(), c, campaign_indices(c, 0, 1), 2);
+  ASSERT_EQ(finalize_campaign(dir.string(), c), 0u);
+  Campaign grown = c;
+  grown.runs = 6;
+  prepare_campaign_dir(dir.string(), grown);
+  EXPECT_EQ(read_completed_runs(dir.string(), grown).size(), 4u);
+  EXPECT_EQ(finalize_campaign(dir.string(), grown), 2u);  // runs 4 and 5 missing
+  run_campaign(dir.string(), grown, {4, 5}, 2);
+  ASSERT_EQ(finalize_campaign(dir.string(), grown), 0u);
+  prepare_campaign_dir(ref.string(), grown);
+  run_campaign(ref.string(), grown, campaign_indices(grown, 0, 1), 1);
+  ASSERT_EQ(finalize_campaign(ref.string(), grown), 0u);
+  EXPECT_EQ(read_text(dir / "runs.csv"), read_text(ref / "runs.csv"));
+  EXPECT_EQ(read_text(dir / "aggregate.csv"), read_text(ref / "aggregate.csv"));
+  // Shrinking to 3: runs.csv holds runs 0-2; runs 3-5 stay in runs/ and are reported.
+  Campaign fewer = c;
+  fewer.runs = 3;
+  prepare_campaign_dir(dir.string(), fewer);
+  ASSERT_EQ(finalize_campaign(dir.string(), fewer), 0u);
+  const std::string csv = read_text(dir / "runs.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header + 3 rows
+  EXPECT_EQ(csv, read_text(ref / "runs.csv").substr(0, csv.size()));
+  EXPECT_EQ(runs_beyond(dir.string(), fewer), (std::vector<std::size_t>{3, 4, 5}));
+  EXPECT_TRUE(runs_beyond(dir.string(), grown).empty());
+  for (int i = 0; i < 6; ++i)
+    EXPECT_TRUE(std::filesystem::exists(dir / "runs" / (std::to_string(i) + ".csv")));
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(ref);
+}
+
+TEST(Campaign, BaseIsRelativeToTheCampaignFilesFolder) {
+  const std::filesystem::path dir = fresh_dir("base");
+  std::filesystem::create_directories(dir / "campaigns");
+  std::filesystem::create_directories(dir / "scenarios");
+  std::ofstream(dir / "scenarios" / "b.yaml") << "duration: 3\nphases: [[0, 3]]\n";
+  std::ofstream(dir / "campaigns" / "c.yaml") << "base: ../scenarios/b.yaml\nruns: 2\n";
+  std::ofstream(dir / "campaigns" / "missing.yaml") << "base: b.yaml\nruns: 2\n";
+  // Loaded from the working directory of the test, not the campaign's folder.
+  const Campaign c = load_campaign((dir / "campaigns" / "c.yaml").string());
+  EXPECT_EQ(scenario_for(c, sample_run(c, 0)).config.duration_s, 3.0);
+  try {
+    load_campaign((dir / "campaigns" / "missing.yaml").string());
+    ADD_FAILURE() << "a missing base was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find(
+            "missing.yaml:1:7: base: 'b.yaml' not found (relative to the campaign file's folder " +
+            (dir / "campaigns").string() + ")"),
+        std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Campaign, OverridesMergeIntoTheBaseAndArePartOfTheIdentity) {
+  const std::filesystem::path dir = fresh_dir("overrides");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "b.yaml") << "duration: 3\nfault: {type: additive, magnitude: 1.0, start: 1, "
+                                   "end: 2}\nphases: [[0, 3]]\n";
+  std::ofstream(dir / "c.yaml") << "base: b.yaml\noverrides: {duration: 2, phases: [[0, 2]], "
+                                   "fault: {magnitude: 0.5}}\nruns: 2\n";
+  const Campaign c = load_campaign((dir / "c.yaml").string());
+  const Scenario s = scenario_for(c, sample_run(c, 0));
+  EXPECT_EQ(s.config.duration_s, 2.0);
+  EXPECT_NE(c.base_yaml.find("magnitude: 0.5"), std::string::npos);
+  EXPECT_NE(c.base_yaml.find("start: 1"),
+            std::string::npos);  // the other fault keys are the base's
+  std::ofstream(dir / "c2.yaml") << "base: b.yaml\nruns: 2\n";
+  EXPECT_NE(load_campaign((dir / "c2.yaml").string()).canonical(), c.canonical());
+  std::ofstream(dir / "bad.yaml") << "base: b.yaml\noverrides: {duration: -1}\n";
+  EXPECT_THROW(load_campaign((dir / "bad.yaml").string()), ScenarioError);
+  std::ofstream(dir / "list.yaml") << "base: b.yaml\noverrides: [1, 2]\n";
+  EXPECT_THROW(load_campaign((dir / "list.yaml").string()), ScenarioError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Campaign, ARunFlownAloneHasTheMetricsOfItsCampaignRow) {
+  const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
+  for (std::size_t i : {2u, 7u}) {
+    const RunRow row = run_campaign_run(c, i);
+    const RunResult alone = run_scenario(scenario_for(c, sample_run(c, i)));
+    ASSERT_EQ(alone.summary.phases.size(), row.phases.size());
+    for (std::size_t p = 0; p < row.phases.size(); ++p) {
+      EXPECT_EQ(alone.summary.phases[p].rms_ez, row.phases[p].rms_ez);
+      EXPECT_EQ(alone.summary.phases[p].rms_e, row.phases[p].rms_e);
+      EXPECT_EQ(alone.summary.phases[p].max_abs_ez, row.phases[p].max_abs_ez);
+    }
+    EXPECT_EQ(alone.summary.observer.convergence_time, row.convergence_time);
+    EXPECT_EQ(alone.summary.crashed, row.crashed);
+  }
 }
 
 TEST(Campaign, IndicesOfShardsAndRanksPartitionTheRuns) {
