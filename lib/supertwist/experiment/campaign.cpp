@@ -354,6 +354,9 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
   }
   row.diverged = row.crashed || row.max_abs_e > 2.0;
   row.phases = r.summary.phases;
+  for (PhaseMetrics& p : row.phases) {  // nothing flown in the phase (a crash before it): n/a
+    if (p.samples == 0) p.rms_ez = p.rms_e = p.max_abs_ez = -1.0;
+  }
   row.convergence_time = r.summary.observer.convergence_time;
   row.rms_error_ratio = r.summary.observer.rms_error_ratio;
   return row;

@@ -87,7 +87,7 @@ struct RunRow {
   bool crashed = false;
   bool diverged = false;   ///< crashed, or max |e| above 2 m
   double max_abs_e = 0.0;  ///< max |x - x_d| over the flight [m]
-  std::vector<PhaseMetrics> phases;
+  std::vector<PhaseMetrics> phases;  ///< errors < 0 (empty in runs.csv) for a phase not flown
   double convergence_time = -1.0;
   double rms_error_ratio = -1.0;
 };
