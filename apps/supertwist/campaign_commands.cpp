@@ -28,25 +28,34 @@ namespace {
 class Progress {
  public:
   Progress(std::size_t total, bool quiet, const char* what)
-      : total_(total), quiet_(quiet), what_(what), tty_(::isatty(STDERR_FILENO) != 0),
+      : total_(total),
+        quiet_(quiet),
+        what_(what),
+        tty_(::isatty(STDERR_FILENO) != 0),
         start_(std::chrono::steady_clock::now()) {}
   void update(std::size_t done) {
     if (quiet_ || total_ == 0) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double left = done > 0 ? elapsed * static_cast<double>(total_ - done) / static_cast<double>(done) : 0.0;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double left =
+        done > 0 ? elapsed * static_cast<double>(total_ - done) / static_cast<double>(done) : 0.0;
     if (tty_) {
       if (done != total_ && elapsed - last_draw_ < 0.1) return;
       last_draw_ = elapsed;
       const int width = 30;
-      const int fill = static_cast<int>(width * static_cast<double>(done) / static_cast<double>(total_));
-      std::fprintf(stderr, "\r  [%s%s] %zu/%zu %s  %.1f s elapsed  ~%.1f s left ", std::string(static_cast<std::size_t>(fill), '=').c_str(),
-                   std::string(static_cast<std::size_t>(width - fill), ' ').c_str(), done, total_, what_, elapsed, left);
+      const int fill =
+          static_cast<int>(width * static_cast<double>(done) / static_cast<double>(total_));
+      std::fprintf(stderr, "\r  [%s%s] %zu/%zu %s  %.1f s elapsed  ~%.1f s left ",
+                   std::string(static_cast<std::size_t>(fill), '=').c_str(),
+                   std::string(static_cast<std::size_t>(width - fill), ' ').c_str(), done, total_,
+                   what_, elapsed, left);
       if (done == total_) std::fprintf(stderr, "\n");
     } else {
       const std::size_t decile = done * 10 / total_;
       if (decile == last_decile_ && done != total_) return;
       last_decile_ = decile;
-      std::fprintf(stderr, "  %zu/%zu %s, %.1f s elapsed, ~%.1f s left\n", done, total_, what_, elapsed, left);
+      std::fprintf(stderr, "  %zu/%zu %s, %.1f s elapsed, ~%.1f s left\n", done, total_, what_,
+                   elapsed, left);
     }
   }
 
@@ -61,11 +70,14 @@ class Progress {
 };
 
 control::ControllerKind parse_kind(const std::string& name) {
-  for (control::ControllerKind k : {control::ControllerKind::kStcSto, control::ControllerKind::kStcOnly,
-                                    control::ControllerKind::kCascadedPid, control::ControllerKind::kInertialSto}) {
+  for (control::ControllerKind k :
+       {control::ControllerKind::kStcSto, control::ControllerKind::kStcOnly,
+        control::ControllerKind::kCascadedPid, control::ControllerKind::kInertialSto}) {
     if (name == control::controller_kind_name(k)) return k;
   }
-  throw CLI::ValidationError("--controllers", "'" + name + "' is not one of stc-sto, stc-only, cascaded-pid, inertial-sto");
+  throw CLI::ValidationError(
+      "--controllers",
+      "'" + name + "' is not one of stc-sto, stc-only, cascaded-pid, inertial-sto");
 }
 
 std::string fmt(double v, const char* f = "%.4f") {
@@ -91,7 +103,52 @@ struct SweepOptions {
   unsigned jobs = 0;
   std::string shard;
   bool quiet = false;
+  std::size_t run = 0;  ///< with --run: the one run to fly again
+  bool print_scenario = false;
+  bool no_timing = false;
 };
+
+/// "0-3, 7, 9-12": a sorted index list as ranges.
+std::string index_ranges(const std::vector<std::size_t>& v) {
+  std::string out;
+  for (std::size_t a = 0; a < v.size();) {
+    std::size_t b = a;
+    while (b + 1 < v.size() && v[b + 1] == v[b] + 1) ++b;
+    out += (out.empty() ? "" : ", ") + std::to_string(v[a]) +
+           (b > a ? "-" + std::to_string(v[b]) : "");
+    a = b + 1;
+  }
+  return out;
+}
+
+/// `sweep CAMPAIGN --run I`: run I alone, exactly as the campaign flies it (same sample, same
+/// seed), with the full results of `supertwist run`, or its resolved scenario on stdout.
+void fly_one_run(const SweepOptions& o, const ex::Campaign& c) {
+  if (o.run >= c.runs) {
+    throw CLI::ValidationError("--run", std::to_string(o.run) + " is not a run of " + o.campaign +
+                                            " (it has runs 0-" + std::to_string(c.runs - 1) + ")");
+  }
+  const ex::Scenario s =
+      ex::scenario_for(c, ex::sample_run(c, o.run));  // an invalid sample: exit 2
+  if (o.print_scenario) {
+    const std::string yaml = ex::emit_scenario(s);
+    std::fwrite(yaml.data(), 1, yaml.size(), stdout);
+    if (o.out.empty()) return;
+  }
+  ex::ensure_directory(o.out);
+  if (!o.quiet)
+    std::fprintf(stderr, "flying run %zu of campaign %s (%.0f s)...\n", o.run, c.name.c_str(),
+                 s.config.duration_s);
+  const ex::RunResult r = ex::run_scenario(s);
+  ex::write_run_results(o.out, s, r.log, r.summary, !o.no_timing);
+  if (!o.quiet && !o.print_scenario) {
+    print_run_summary(r.summary);
+    std::printf(
+        "  results in %s/ (log.csv, summary.json, scenario.yaml: supertwist run %s/scenario.yaml "
+        "flies it again)\n",
+        o.out.c_str(), o.out.c_str());
+  }
+}
 
 }  // namespace
 
@@ -99,13 +156,17 @@ void register_compare(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<CompareOptions>();
   CLI::App* cmd = app.add_subcommand(
       "compare",
-      "Fly every controller (stc-sto: the paper; stc-only; cascaded-pid: PX4's position controller;\n"
-      "inertial-sto: a 3-axis inertial-frame observer, Remark 2) on the same flights, simulator and\n"
+      "Fly every controller (stc-sto: the paper; stc-only; cascaded-pid: PX4's position "
+      "controller;\n"
+      "inertial-sto: a 3-axis inertial-frame observer, Remark 2) on the same flights, simulator "
+      "and\n"
       "inner loop. Writes DIR/comparison.md, DIR/comparison.csv and DIR/<scenario>/<controller>/.");
   cmd->add_option("scenarios", o->scenarios, "Scenario files (default: the paper's four flights)");
   cmd->add_option("--out,-o", o->out, "Output directory")->required();
-  cmd->add_option("--controllers", o->controllers, "Controllers to fly (default: all four)")->delimiter(',');
-  cmd->add_option("--jobs,-j", o->jobs, "Parallel flights (0: all cores)")->check(CLI::Range(0u, 1024u));
+  cmd->add_option("--controllers", o->controllers, "Controllers to fly (default: all four)")
+      ->delimiter(',');
+  cmd->add_option("--jobs,-j", o->jobs, "Parallel flights (0: all cores)")
+      ->check(CLI::Range(0u, 1024u));
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->add_flag("--no-timing", o->no_timing, "Leave wall-clock figures out of the summaries");
   cmd->add_flag("--no-figures", o->no_figures, "Do not draw DIR/figures/compare_<scenario>.png");
@@ -121,7 +182,8 @@ void register_compare(CLI::App& app, int& exit_code) {
     std::vector<ex::Scenario> base;
     if (o->scenarios.empty()) {
       for (const std::string& n : ex::paper_scenario_names()) {
-        base.push_back(ex::parse_scenario(ex::embedded_scenario_text(n), "scenarios/paper/" + n + ".yaml"));
+        base.push_back(
+            ex::parse_scenario(ex::embedded_scenario_text(n), "scenarios/paper/" + n + ".yaml"));
       }
     } else {
       for (const std::string& f : o->scenarios) base.push_back(ex::load_scenario(f));
@@ -129,9 +191,10 @@ void register_compare(CLI::App& app, int& exit_code) {
       for (std::size_t i = 0; i < base.size(); ++i) {
         for (std::size_t j = 0; j < i; ++j) {
           if (base[i].name == base[j].name) {
-            throw CLI::ValidationError("scenarios", o->scenarios[j] + " and " + o->scenarios[i] + " have the same name '" +
-                                                        base[i].name + "' (their results would share " + o->out + "/" +
-                                                        base[i].name + "/)");
+            throw CLI::ValidationError("scenarios", o->scenarios[j] + " and " + o->scenarios[i] +
+                                                        " have the same name '" + base[i].name +
+                                                        "' (their results would share " + o->out +
+                                                        "/" + base[i].name + "/)");
           }
         }
       }
@@ -146,19 +209,26 @@ void register_compare(CLI::App& app, int& exit_code) {
     }
     ex::ensure_directory(o->out);
     Progress bar(flights.size(), o->quiet, "flights");
-    const std::vector<ex::RunResult> results =
-        ex::run_scenarios(flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
-    std::string md = "Every controller on the same flights (RMS errors [m] per phase; observer RMS error / fault size)\n\n";
-    std::string csv = "scenario,controller,phase_t0,phase_t1,rms_ez,rms_e,max_abs_ez,observer_rms_error_ratio,crashed\n";
+    const std::vector<ex::RunResult> results = ex::run_scenarios(
+        flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
+    std::string md =
+        "Every controller on the same flights (RMS errors [m] per phase; observer RMS error / "
+        "fault size)\n\n";
+    std::string csv =
+        "scenario,controller,phase_t0,phase_t1,rms_ez,rms_e,max_abs_ez,observer_rms_error_ratio,"
+        "crashed\n";
     for (std::size_t i = 0; i < flights.size(); ++i) {
       const ex::Scenario& s = flights[i];
       const char* kind = control::controller_kind_name(s.config.controller_kind);
-      ex::write_run_results(o->out + "/" + s.name + "/" + kind, s, results[i].log, results[i].summary, !o->no_timing);
+      ex::write_run_results(o->out + "/" + s.name + "/" + kind, s, results[i].log,
+                            results[i].summary, !o->no_timing);
       const ex::Summary& sum = results[i].summary;
       if (i % kinds.size() == 0) {
         md += "### " + s.name + "\n\n| controller |";
-        for (const ex::PhaseMetrics& p : sum.phases) md += " e_z " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
-        for (const ex::PhaseMetrics& p : sum.phases) md += " 3-D " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
+        for (const ex::PhaseMetrics& p : sum.phases)
+          md += " e_z " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
+        for (const ex::PhaseMetrics& p : sum.phases)
+          md += " 3-D " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
         md += " observer error |\n|---|";
         for (std::size_t k = 0; k < 2 * sum.phases.size() + 1; ++k) md += "---|";
         md += "\n";
@@ -167,23 +237,29 @@ void register_compare(CLI::App& app, int& exit_code) {
       for (const ex::PhaseMetrics& p : sum.phases) md += " " + fmt(p.rms_ez) + " |";
       for (const ex::PhaseMetrics& p : sum.phases) md += " " + fmt(p.rms_e) + " |";
       const double r = sum.observer.rms_error_ratio >= 0 ? sum.observer.rms_error_ratio
-                       : (!sum.observer.windows.empty() && sum.observer.rms_error_window_N >= 0 && sum.observer.windows[0].size_N > 0)
+                       : (!sum.observer.windows.empty() && sum.observer.rms_error_window_N >= 0 &&
+                          sum.observer.windows[0].size_N > 0)
                            ? sum.observer.rms_error_window_N / sum.observer.windows[0].size_N
                            : -1.0;
       md += " " + (r < 0 ? std::string("n/a") : fmt(100.0 * r, "%.1f %%")) + " |\n";
       if ((i + 1) % kinds.size() == 0) md += "\n";
       for (const ex::PhaseMetrics& p : sum.phases) {
-        csv += s.name + "," + kind + "," + ex::format_number(p.t0) + "," + ex::format_number(p.t1) + "," +
-               ex::format_number(p.rms_ez) + "," + ex::format_number(p.rms_e) + "," + ex::format_number(p.max_abs_ez) + "," +
-               (r < 0 ? std::string() : ex::format_number(r)) + "," + (sum.crashed ? "1" : "0") + "\n";
+        csv += s.name + "," + kind + "," + ex::format_number(p.t0) + "," + ex::format_number(p.t1) +
+               "," + ex::format_number(p.rms_ez) + "," + ex::format_number(p.rms_e) + "," +
+               ex::format_number(p.max_abs_ez) + "," +
+               (r < 0 ? std::string() : ex::format_number(r)) + "," + (sum.crashed ? "1" : "0") +
+               "\n";
       }
     }
-    md += "Observer error: after convergence where the ±5 % criterion is met, else over the whole fault window.\n";
+    md +=
+        "Observer error: after convergence where the ±5 % criterion is met, else over the whole "
+        "fault window.\n";
     ex::write_files_atomically(o->out, {{"comparison.csv", csv}, {"comparison.md", md}});
     if (!o->quiet) std::printf("%s\n", md.c_str());
     if (!o->no_figures) {  // a missing matplotlib is reported, not fatal: the tables are written
       const PlotOutcome figures = draw_figures(o->out, "", o->quiet);
-      if (!figures.ok) std::fprintf(stderr, "supertwist compare: figures skipped: %s\n", figures.message.c_str());
+      if (!figures.ok)
+        std::fprintf(stderr, "supertwist compare: figures skipped: %s\n", figures.message.c_str());
     }
     if (!o->quiet) std::printf("results in %s/\n", o->out.c_str());
     exit_code = 0;
@@ -197,14 +273,43 @@ void register_sweep(CLI::App& app, int& exit_code) {
       "Run a Monte Carlo campaign: a base scenario plus distributions over any scenario field\n"
       "(see README 'Campaigns'). Writes DIR/runs.csv (one row per run: sampled values, metrics),\n"
       "DIR/aggregate.{csv,md} (mean, p50, p95, max, failures per metric) and DIR/runs/ (one file\n"
-      "per finished run: re-running the same command resumes). Run i is the same whatever the\n"
-      "number of jobs, shards or MPI ranks (mpirun -n P supertwist sweep ... when built with MPI).");
-  cmd->add_option("campaign", o->campaign, "Campaign file (YAML)")->required();
-  cmd->add_option("--out,-o", o->out, "Output directory")->required();
-  cmd->add_option("--jobs,-j", o->jobs, "Worker threads (0: all cores; 1 per rank under MPI)")->check(CLI::Range(0u, 1024u));
-  cmd->add_option("--shard", o->shard, "K/N: run only runs i with i % N == K (0 <= K < N)");
+      "per finished run: re-running the same command resumes; raising runs: in the campaign file\n"
+      "flies only the new runs, lowering it keeps the other runs' files). Run i is the same\n"
+      "whatever the number of jobs, shards or MPI ranks: mpirun -n P supertwist sweep ... (as\n"
+      "root, mpirun needs --allow-run-as-root). `--run I --out RUNDIR` flies run I alone with\n"
+      "the full results of `supertwist run`. Figures: supertwist plot DIR.");
+  cmd->add_option("campaign", o->campaign, "Campaign file (YAML); base: is relative to its folder")
+      ->required();
+  cmd->add_option("--out,-o", o->out,
+                  "Output directory (required; with --run: run I's results directory,\noptional "
+                  "with --print-scenario)");
+  const unsigned cores = ex::default_jobs();
+  cmd->add_option("--jobs,-j", o->jobs,
+                  "Worker threads; default 0: all cores (" + std::to_string(cores) +
+                      " here), or 1 per rank under MPI")
+      ->default_val(0u)
+      ->check(CLI::Range(0u, 1024u));
+  CLI::Option* shard =
+      cmd->add_option("--shard", o->shard, "K/N: run only runs i with i % N == K (0 <= K < N)");
+  CLI::Option* run = cmd->add_option(
+      "--run", o->run,
+      "Fly run I alone, exactly as the campaign does (same sample and seed), and write\n"
+      "log.csv, summary.json and scenario.yaml to --out, as `supertwist run` does");
+  run->excludes(shard)->type_name("I");
+  cmd->add_flag("--print-scenario", o->print_scenario,
+                "With --run: print run I's resolved scenario (YAML) on stdout")
+      ->needs(run);
+  cmd->add_flag("--no-timing", o->no_timing,
+                "With --run: leave wall-clock figures out of summary.json")
+      ->needs(run);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
-  cmd->callback([o, &exit_code]() {
+  cmd->callback([o, run, &exit_code]() {
+    if (o->out.empty() && !o->print_scenario) throw CLI::RequiredError("--out");
+    if (run->count() > 0) {
+      fly_one_run(*o, ex::load_campaign(o->campaign));
+      exit_code = 0;
+      return;
+    }
     std::size_t shard_k = 0, shard_n = 1;
     if (!o->shard.empty()) {
       const std::size_t slash = o->shard.find('/');
@@ -226,27 +331,33 @@ void register_sweep(CLI::App& app, int& exit_code) {
     }
     const ex::Campaign c = ex::load_campaign(o->campaign);
     MpiSession mpi;
-    const std::size_t rank = static_cast<std::size_t>(mpi.rank()), ranks = static_cast<std::size_t>(mpi.size());
+    const std::size_t rank = static_cast<std::size_t>(mpi.rank()),
+                      ranks = static_cast<std::size_t>(mpi.size());
     const bool root = rank == 0;
     const bool quiet = o->quiet || !root;
     ex::prepare_campaign_dir(o->out, c);
     const std::vector<std::size_t> mine = ex::campaign_indices(c, shard_k, shard_n, rank, ranks);
     std::vector<bool> done_before(c.runs, false);
-    for (const ex::RunRow& r : ex::read_completed_runs(o->out, c)) done_before[r.sample.index] = true;
+    for (const ex::RunRow& r : ex::read_completed_runs(o->out, c))
+      done_before[r.sample.index] = true;
     std::vector<std::size_t> todo;
     for (std::size_t i : mine) {
       if (!done_before[i]) todo.push_back(i);
     }
     const unsigned jobs = o->jobs != 0 ? o->jobs : (mpi.active() ? 1u : ex::default_jobs());
     if (!quiet) {
-      std::fprintf(stderr, "campaign %s: %zu runs%s; %zu to fly here (%zu already done) on %u thread%s%s\n", c.name.c_str(),
-                   c.runs, shard_n > 1 ? (" (shard " + o->shard + ")").c_str() : "", todo.size(), mine.size() - todo.size(),
-                   jobs, jobs == 1 ? "" : "s", mpi.active() ? (" x " + std::to_string(ranks) + " MPI ranks").c_str() : "");
+      std::fprintf(stderr,
+                   "campaign %s: %zu runs%s; %zu to fly here (%zu already done) on %u thread%s%s\n",
+                   c.name.c_str(), c.runs, shard_n > 1 ? (" (shard " + o->shard + ")").c_str() : "",
+                   todo.size(), mine.size() - todo.size(), jobs, jobs == 1 ? "" : "s",
+                   mpi.active() ? (" x " + std::to_string(ranks) + " MPI ranks").c_str() : "");
     }
     const auto t0 = std::chrono::steady_clock::now();
     Progress bar(todo.size(), quiet, "runs");
-    const std::vector<ex::RunRow> rows = ex::run_campaign(o->out, c, todo, jobs, [&](std::size_t d, std::size_t) { bar.update(d); });
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::vector<ex::RunRow> rows =
+        ex::run_campaign(o->out, c, todo, jobs, [&](std::size_t d, std::size_t) { bar.update(d); });
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (mpi.active() && ranks > 1) {
       // Gather every rank's rows at rank 0, which writes the ones it does not have (nodes need
       // not share a file system).
@@ -257,23 +368,40 @@ void register_sweep(CLI::App& app, int& exit_code) {
         std::istringstream in(all);
         for (std::string line; std::getline(in, line);) {
           ex::RunRow r;
-          if (ex::parse_runs_csv_row(c, line, r) && !done_before[r.sample.index]) ex::write_completed_run(o->out, c, r);
+          if (ex::parse_runs_csv_row(c, line, r) && !done_before[r.sample.index])
+            ex::write_completed_run(o->out, c, r);
         }
       }
     }
     if (root) {
       const std::size_t missing = ex::finalize_campaign(o->out, c);
+      const std::vector<std::size_t> beyond = ex::runs_beyond(o->out, c);
       if (!o->quiet) {
-        std::fprintf(stderr, "%zu runs flown in %.2f s (%.1f flights/s, %.1f flights/s per core)\n", rows.size(), wall,
-                     wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0,
-                     wall > 0 ? static_cast<double>(rows.size()) / wall / static_cast<double>(jobs * ranks) : 0.0);
+        std::fprintf(
+            stderr, "%zu runs flown in %.2f s (%.1f flights/s, %.1f flights/s per core)\n",
+            rows.size(), wall, wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0,
+            wall > 0 ? static_cast<double>(rows.size()) / wall / static_cast<double>(jobs * ranks)
+                     : 0.0);
         if (missing == 0) {
           std::ifstream agg(o->out + "/aggregate.md");
-          std::printf("%s\nresults in %s/ (runs.csv, aggregate.csv, aggregate.md)\n",
-                      std::string((std::istreambuf_iterator<char>(agg)), std::istreambuf_iterator<char>()).c_str(),
-                      o->out.c_str());
+          std::printf(
+              "%s\nresults in %s/ (runs.csv, aggregate.csv, aggregate.md); figures: supertwist "
+              "plot %s\n",
+              std::string((std::istreambuf_iterator<char>(agg)), std::istreambuf_iterator<char>())
+                  .c_str(),
+              o->out.c_str(), o->out.c_str());
+          if (!beyond.empty()) {
+            std::printf(
+                "runs.csv and the aggregate cover runs 0-%zu (runs: %zu); %zu finished run%s "
+                "beyond that (%s) %s kept "
+                "in %s/runs/, left out, not deleted: raise runs: to count them again\n",
+                c.runs - 1, c.runs, beyond.size(), beyond.size() == 1 ? "" : "s",
+                index_ranges(beyond).c_str(), beyond.size() == 1 ? "is" : "are", o->out.c_str());
+          }
         } else {
-          std::printf("%zu of %zu runs still missing (other shards); run again without --shard to gather\n", missing, c.runs);
+          std::printf(
+              "%zu of %zu runs still missing (other shards); run again without --shard to gather\n",
+              missing, c.runs);
         }
       }
     }

@@ -6,7 +6,14 @@
 
 #include <CLI/CLI.hpp>
 
+namespace supertwist::experiment {
+struct Summary;
+}
+
 namespace supertwist::cli {
+
+/// Prints a flight's summary (phases, observer, timing) on stdout, as `supertwist run` does.
+void print_run_summary(const experiment::Summary& s);
 
 /// `supertwist observe-demo`: the observer alone on a synthetic thrust-loss signal.
 void register_observe_demo(CLI::App& app, int& exit_code);

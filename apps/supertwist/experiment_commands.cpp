@@ -28,6 +28,8 @@ struct RunOptions {
   bool no_timing = false;
 };
 
+}  // namespace
+
 void print_run_summary(const ex::Summary& s) {
   std::printf("%s: %zu rows, %s\n", s.scenario.c_str(), s.rows,
               s.crashed ? ("CRASHED at " + std::to_string(s.crash_time) + " s: " + s.crash_reason).c_str()
@@ -46,8 +48,6 @@ void print_run_summary(const ex::Summary& s) {
   }
   std::printf("  %.3f s wall time, %.0fx real time\n", s.wall_time_s, s.real_time_factor);
 }
-
-}  // namespace
 
 void register_run(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RunOptions>();

@@ -148,12 +148,16 @@ row sweep_runs_negative -     "runs: must be an integer in [1, 100000000]" -- sw
 row sweep_runs_text    -      "runs: must be a number" -- sweep "$W/c_runs_text.yaml" --out @OUT
 row sweep_bad_range    -      "parameters.vehicle.mass: uniform needs lo <= hi" -- sweep "$W/c_bad_range.yaml" --out @OUT
 row sweep_unknown_field -     "parameters.vehicle.colour: is not a scenario field" -- sweep "$W/c_unknown_field.yaml" --out @OUT
-row sweep_base_missing -      "does_not_exist.yaml: cannot open the scenario file" -- sweep "$W/c_base_missing.yaml" --out @OUT
+row sweep_base_missing -      "base: 'does_not_exist.yaml' not found (relative to the campaign file's folder $W)" -- sweep "$W/c_base_missing.yaml" --out @OUT
 row sweep_shard_text   -      "--shard: 'x' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard x
 row sweep_shard_range  -      "--shard: '3/2' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 3/2
 row sweep_shard_zero   -      "--shard: '0/0' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 0/0
 row sweep_jobs_huge    -      "--jobs" -- sweep "$W/c_ok.yaml" --out @OUT --jobs 99999
 row sweep_no_out       -      "--out is required" -- sweep "$W/c_ok.yaml"
+row sweep_run_range    -      "--run: 2 is not a run of $W/c_ok.yaml (it has runs 0-1)" -- sweep "$W/c_ok.yaml" --out @OUT --run 2
+row sweep_run_text     -      "--run" -- sweep "$W/c_ok.yaml" --out @OUT --run first
+row sweep_run_shard    -      "--shard excludes --run" -- sweep "$W/c_ok.yaml" --out @OUT --run 0 --shard 0/2
+row sweep_print_no_run -      "--print-scenario requires --run" -- sweep "$W/c_ok.yaml" --print-scenario
 row sweep_out_is_file  -      "a_file" -- sweep "$W/c_ok.yaml" --out "$W/a_file"
 before=$(cd "$W/taken" && find . -type f -exec md5sum {} + | sort)
 row sweep_other_campaign - "holds results of a different campaign" -- sweep "$W/c_ok.yaml" --out "$W/taken"
