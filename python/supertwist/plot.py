@@ -486,6 +486,9 @@ def plot_directory(directory: Union[str, "os.PathLike[str]"], out_dir: Optional[
     summary.json), or a folder of run directories. Figures go to DIR/figures unless out_dir is
     given. Returns the paths written; raises FileNotFoundError when DIR holds no results."""
     directory = os.fspath(directory)
+    if os.path.exists(os.path.join(directory, "runs.csv")) or os.path.exists(os.path.join(directory, "campaign.txt")):
+        from .campaign_plot import plot_campaign  # a `supertwist sweep` directory
+        return plot_campaign(directory, out_dir, dpi)
     if os.path.exists(os.path.join(directory, "table1.csv")):
         return plot_paper(directory, out_dir, dpi, include_noiseless)
     if os.path.exists(os.path.join(directory, "comparison.csv")):
