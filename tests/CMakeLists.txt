@@ -46,6 +46,11 @@ if(TARGET supertwist_cli)
   if(_mpirun)
     set_tests_properties(cli.sweep PROPERTIES PASS_REGULAR_EXPRESSION "mpi: identical")
   endif()
+  # campaigns/quick.yaml flies all its runs without a failure and leaves the documented files.
+  add_test(NAME cli.quick_campaign
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/quick_campaign.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/cli_quick_campaign)
+  set_tests_properties(cli.quick_campaign PROPERTIES LABELS integration TIMEOUT 120)
 endif()
 
 if(TARGET supertwist::bridge AND TARGET supertwist_cli)
