@@ -275,9 +275,9 @@ void register_sweep(CLI::App& app, int& exit_code) {
       "DIR/aggregate.{csv,md} (mean, p50, p95, max, failures per metric) and DIR/runs/ (one file\n"
       "per finished run: re-running the same command resumes; raising runs: in the campaign file\n"
       "flies only the new runs, lowering it keeps the other runs' files). Run i is the same\n"
-      "whatever the number of jobs, shards or MPI ranks: mpirun -n P supertwist sweep ... (as\n"
-      "root, mpirun needs --allow-run-as-root). `--run I --out RUNDIR` flies run I alone with\n"
-      "the full results of `supertwist run`. Figures: supertwist plot DIR.");
+      "whatever the number of jobs, shards or MPI ranks: mpirun -n P supertwist sweep ... (MPI\n"
+      "builds; as root, mpirun needs --allow-run-as-root). `--run I --out RUNDIR` flies run I\n"
+      "alone with the full results of `supertwist run`. Figures: supertwist plot DIR.");
   cmd->add_option("campaign", o->campaign, "Campaign file (YAML); base: is relative to its folder")
       ->required();
   cmd->add_option("--out,-o", o->out,

@@ -162,19 +162,23 @@ void register_plot(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<PlotOptions>();
   CLI::App* cmd = app.add_subcommand(
       "plot",
-      "Draw PNG figures (150 dpi) of a results directory from `run`, `paper`, `compare` or `sweep`,\n"
-      "into DIR/figures/:\n"
-      "  NAME_fig2.png  the paper's Fig. 2 layout: e_x, e_y, e_z; f_loss estimate over the true loss;\n"
-      "                 for effectiveness faults the estimated over the true delta-k; events marked\n"
+      "Draw PNG figures (150 dpi) of a results directory from `run`, `paper`, `compare` or\n"
+      "`sweep`, into DIR/figures/:\n"
+      "  NAME_fig2.png  the paper's Fig. 2 layout: e_x, e_y, e_z; f_loss estimate over the true\n"
+      "                 loss; for effectiveness faults the estimated over the true delta-k;\n"
+      "                 events marked\n"
       "  NAME_path.png  the flown path over the desired one: top view and altitude\n"
       "  paper_ez.png   (paper directories) the four flights' e_z, like Fig. 2 (a)-(d)\n"
-      "  compare_<scenario>.png   (compare directories) e_z and |e| of every controller\n"      "  campaign_metrics.png     (sweep directories) distributions over the runs of RMS e_z per\n"
-      "                 phase, max |e|, observer convergence time and error; failed runs counted\n"
+      "  compare_<scenario>.png   (compare directories) e_z and |e| of every controller\n"
+      "  campaign_metrics.png     (sweep directories) distributions over the runs of RMS e_z\n"
+      "                 per phase, max |e|, observer convergence time and error; failed runs\n"
+      "                 counted and marked\n"
       "  campaign_parameters.png  (sweep, 1-4 sampled numeric parameters) max |e| and RMS e_z\n"
       "                 against each parameter, failed runs marked\n"
       "Runs /usr/bin/python3 -m supertwist.plot (needs python3-matplotlib; $SUPERTWIST_PYTHON\n"
       "overrides the interpreter). The same results always give the same PNG bytes.");
-  cmd->add_option("dir", o->dir, "Results directory (from `supertwist run`, `paper`, `compare` or `sweep`)")
+  cmd->add_option("dir", o->dir,
+                  "Results directory (from `supertwist run`, `paper`, `compare` or `sweep`)")
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--out,-o", o->out, "Where to write the figures (default: DIR/figures)");
