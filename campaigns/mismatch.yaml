@@ -1,10 +1,13 @@
 # How much model mismatch, sensor latency and attitude gain does the paper's method tolerate?
-# 200 flights of the paper's abrupt-additive experiment, each with its own plant, model and fault.
+# 200 flights of the paper's abrupt-additive experiment with the compensation kept on, each with
+# its own plant, model and fault.
 #   build/apps/supertwist sweep campaigns/mismatch.yaml --out out/mismatch
 # Paths are relative to this file's folder; parameter names are those of the resolved scenario.yaml
 # (list elements as key[i]).
 name: mismatch
 base: ../scenarios/paper/abrupt_additive.yaml   # or   scenario: {fault: {type: additive}}
+overrides:                                      # merged into the base, key by key
+  compensation: {off: never}                    # the paper switches it off at 30 s
 runs: 200
 seed: 1                                         # the campaign's seed: run i depends on (campaign, i) only
 parameters:
