@@ -1,6 +1,7 @@
 #include "supertwist/sim/closed_loop.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "supertwist/control/inertial_sto_controller.hpp"
 #include "supertwist/control/params_check.hpp"
@@ -71,10 +72,14 @@ void ClosedLoop::reset() {
   last_f_loss_ = 0.0;
   log_.rows.clear();
   const std::int64_t n_ctrl = ctrl_div_.count(total_ticks_);
-  log_.rows.reserve(static_cast<std::size_t>(n_ctrl / cfg_.log_decimation + 1));
+  // + 1 for the rounding, + 1 for the row at a crash.
+  log_.rows.reserve(static_cast<std::size_t>(n_ctrl / cfg_.log_decimation + 2));
   log_.crashed = false;
   log_.crash_time_s = 0.0;
   log_.crash_reason = "";
+  log_.crash_z_m = 0.0;
+  log_.crash_vz_mps = 0.0;
+  last_throttle_ = ctrl_->command().thrust_norm;
 }
 
 bool ClosedLoop::step() noexcept {
@@ -101,6 +106,7 @@ bool ClosedLoop::step() noexcept {
       f_loss += (Vec4::Ones() - sim_.plant_input().motor_effectiveness).dot(sim_.motor_thrust());
     }
     last_f_loss_ = f_loss;
+    last_throttle_ = throttle;
     if (ctrl_steps_ % cfg_.log_decimation == 0) {
       const bool fault_active = cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t));
       log_row(t, ref, throttle, f_loss, fault_active, comp);
@@ -116,13 +122,26 @@ bool ClosedLoop::step() noexcept {
 bool ClosedLoop::check_crash() noexcept {
   const State& x = sim_.state();
   const char* reason = nullptr;
-  if (!std::isfinite(x.sum())) reason = "non-finite state";  // a NaN or inf anywhere poisons the sum
-  else if (x(kPos + 2) < -0.5) reason = "below ground";
-  else if (sim_.cos_tilt() < 0.0) reason = "tilt > 90 deg";
+  const bool finite = std::isfinite(x.sum());  // a NaN or inf anywhere poisons the sum
+  if (!finite)
+    reason = "non-finite state";
+  else if (x(kPos + 2) < 0.0)
+    reason = "hit the ground";  // the centre below the plane z = 0
+  else if (sim_.cos_tilt() < 0.0)
+    reason = "tipped over (tilt > 90 deg)";
   if (reason == nullptr) return false;
+  const Scalar t = sim_.time();
   log_.crashed = true;
-  log_.crash_time_s = sim_.time();
+  log_.crash_time_s = t;
   log_.crash_reason = reason;
+  log_.crash_z_m = finite ? x(kPos + 2) : std::numeric_limits<Scalar>::quiet_NaN();
+  log_.crash_vz_mps = finite ? x(kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
+  // The last row, at the crash instant (a non-finite state is not logged: the log stays finite).
+  if (finite && (log_.rows.empty() || log_.rows.back().t < t)) {
+    log_row(t, traj_->sample(t), last_throttle_, last_f_loss_,
+            cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t)),
+            cfg_.compensation.active(t));
+  }
   return true;
 }
 

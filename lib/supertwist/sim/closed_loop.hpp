@@ -1,6 +1,7 @@
-// The closed loop of docs/design.md's data flow: the paper's controller (control::FaultTolerantController,
-// observer (7)-(8) + STC (10)-(14), 200 Hz) flies the simulated vehicle (sim::Simulator: plant,
-// PX4-like inner loop, sensors), with the paper's fault injected at the command.
+// The closed loop of docs/design.md's data flow: the paper's controller
+// (control::FaultTolerantController, observer (7)-(8) + STC (10)-(14), 200 Hz) flies the simulated
+// vehicle (sim::Simulator: plant, PX4-like inner loop, sensors), with the paper's fault injected at
+// the command.
 //
 // Order inside one physics tick n (t_n = n / physics_hz):
 //   1. per-motor fault effectiveness e_i(t_n) -> plant (if any motor fault is configured);
@@ -10,6 +11,14 @@
 //      f_cmd = f_th - f_loss(t_n)      (fault injection, as in the paper)
 //      T = ctrl.normalizer().normalize(f_cmd);  sim.set_setpoint({T, omega_d});  log a row;
 //   4. sim.advance()  (rate loop, mixer, motors, RK4 to t_n+1); crash check.
+//
+// The ground is the plane z = 0 of the paper's frame (z up; the paper's flights circle at
+// z = 1.5 m). The run ends with a crash, at the first physics tick after which
+//   * the vehicle's centre is below the ground, z < 0 ("hit the ground"),
+//   * it is upside down, tilt > 90 deg ("tipped over (tilt > 90 deg)"), or
+//   * its state is not finite ("non-finite state");
+// the log then gets one last row at the crash instant (state after that tick, the command in
+// force), so that it shows where the flight ended; FlightLog keeps the time, reason, z and v_z.
 // The observer sees only the measurement and the thrust the controller computed, never f_loss.
 #pragma once
 
@@ -114,6 +123,7 @@ class ClosedLoop {
   bool motor_faults_ = false;
   bool finished_ = false;
   Scalar last_f_loss_ = 0.0;
+  Scalar last_throttle_ = 0.0;
   FlightLog log_;
 };
 

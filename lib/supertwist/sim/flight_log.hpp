@@ -67,7 +67,10 @@ struct FlightLog {
   std::vector<LogRow> rows;  ///< Reserved before the run; one per logged controller step.
   bool crashed = false;
   Scalar crash_time_s = 0.0;       ///< Time of the crash [s] when crashed.
-  const char* crash_reason = "";   ///< "below ground", "non-finite state", "tilt > 90 deg".
+  /// "hit the ground" (the centre below z = 0), "tipped over (tilt > 90 deg)", "non-finite state".
+  const char* crash_reason = "";
+  Scalar crash_z_m = 0.0;     ///< Position z at the crash [m] (NaN for a non-finite state).
+  Scalar crash_vz_mps = 0.0;  ///< Vertical velocity at the crash [m/s] (NaN likewise).
 };
 
 }  // namespace supertwist::sim

@@ -192,7 +192,7 @@ TEST(ClosedLoop, FullTickAllocatesNothing) {
   EXPECT_EQ(loop.log().rows.size(), 601u);
 }
 
-TEST(ClosedLoop, CrashIsDetectedAndStopsTheLog) {
+TEST(ClosedLoop, CrashIsTheCentreBelowTheGroundAndTheLogEndsThere) {
   const control::HoverTrajectory hover({0.0, 0.0, 1.5});
   ClosedLoopConfig c = paper_config(20.0);
   c.fault.type = fault::FaultType::kAdditive;
@@ -200,13 +200,24 @@ TEST(ClosedLoop, CrashIsDetectedAndStopsTheLog) {
   ClosedLoop loop(c, hover);
   const FlightLog log = loop.run();
   ASSERT_TRUE(log.crashed);
-  EXPECT_STREQ(log.crash_reason, "below ground");
-  // at min thrust (0.02 of 28 N) the vehicle falls 2 m, faster than g because the paper's lift term
-  // C_L |v|^2 is subtracted: 0.66 s at most after the fault at 1 s
+  EXPECT_STREQ(log.crash_reason, "hit the ground");
+  // At min thrust (0.02 of 28 N) the vehicle falls the 1.5 m to the ground (z = 0), faster than g
+  // because the paper's lift term C_L |v|^2 is subtracted: 0.55 s at most after the fault at 1 s.
   EXPECT_GT(log.crash_time_s, 1.2);
-  EXPECT_LT(log.crash_time_s, 1.8);
-  EXPECT_LE(log.rows.back().t, log.crash_time_s);
-  EXPECT_LT(log.rows.size(), 600u);
+  EXPECT_LT(log.crash_time_s, 1.6);
+  // The last row is at the crash instant, just below the ground (less than one physics tick of
+  // falling), falling.
+  ASSERT_FALSE(log.rows.empty());
+  EXPECT_EQ(log.rows.back().t, log.crash_time_s);
+  EXPECT_LT(log.rows.back().z, 0.0);
+  EXPECT_GT(log.rows.back().z, 1.05 * log.crash_vz_mps / c.sim.rates.physics_hz);
+  EXPECT_EQ(log.crash_z_m, log.rows.back().z);
+  EXPECT_EQ(log.crash_vz_mps, log.rows.back().vz);
+  EXPECT_LT(log.crash_vz_mps, -2.0);
+  // Every row before it was above the ground.
+  for (std::size_t i = 0; i + 1 < log.rows.size(); ++i)
+    EXPECT_GE(log.rows[i].z, 0.0) << log.rows[i].t;
+  EXPECT_LT(log.rows.size(), 400u);
 }
 
 TEST(ClosedLoop, PerMotorFaultLogsTheBodyZForceDeficit) {
