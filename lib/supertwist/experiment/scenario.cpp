@@ -51,6 +51,10 @@ Range positive(Scalar hi = kInf) { return {0.0, hi, true, false}; }
 Range non_negative(Scalar hi = kInf) { return {0.0, hi, false, false}; }
 const Range kAnyFinite{};
 
+/// A quoted ('20' or "20") or otherwise non-plain scalar: yaml-cpp tags it "!" (a plain one "?").
+/// Where a number, an integer or a boolean is read, such a scalar is a string, and an error.
+bool quoted(const YAML::Node& c) { return c.IsScalar() && c.Tag() == "!"; }
+
 /// A YAML node with its key path, the keys read from it, and the file for error messages.
 class Node {
  public:
@@ -97,6 +101,8 @@ class Node {
     YAML::Node c = take(key);
     if (!c.IsDefined() || c.IsNull()) return;
     if (!c.IsScalar()) fail_at(c, sub(key), "must be an integer");
+    if (quoted(c))
+      fail_at(c, sub(key), "must be an integer, not a string (write it without quotes)");
     const std::string& s = c.Scalar();
     long long v = 0;
     const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
@@ -165,6 +171,7 @@ class Node {
  private:
   Scalar parse_number(const YAML::Node& c, const std::string& path) const {
     if (!c.IsScalar()) fail_at(c, path, "must be a number");
+    if (quoted(c)) fail_at(c, path, "must be a number, not a string (write it without quotes)");
     const std::string& s = c.Scalar();
     const std::string low = [&] {
       std::string l = s;
@@ -370,6 +377,13 @@ void read_fault(Node n, Scenario& s) {
   if (f.type == fault::FaultType::kNone) f.profile.magnitude = 0.0;
 }
 
+// motor_faults: [{motor, dk, shape, start, end, ramp}], motor i delivering (1 - dk) of its thrust.
+// Motors are numbered as PX4's quad X (quadrotor_model.hpp), seen from above, x forward:
+//   motor 1 front-right, spins counter-clockwise;   motor 3 front-left, spins clockwise;
+//   motor 2 rear-left,   spins counter-clockwise;   motor 4 rear-right, spins clockwise.
+//        3 (CW)   front   1 (CCW)
+//                   ^ x
+//        2 (CCW)   rear   4 (CW)
 void read_motor_faults(Node& parent, Scenario& s, const std::string* file) {
   YAML::Node list = parent.take("motor_faults");
   if (!list.IsDefined() || list.IsNull()) return;
@@ -381,7 +395,10 @@ void read_motor_faults(Node& parent, Scenario& s, const std::string* file) {
     long long motor = 0;
     // A present but empty key (`motor:` or `motor: ~`) is missing too: integer() leaves `motor`
     // at 0 for a null, and dk[motor - 1] would then be written out of bounds.
-    if (!n.has("motor") || n.yaml()["motor"].IsNull()) n.fail("needs 'motor' (1 to 4, PX4 quad-X numbering)");
+    if (!n.has("motor") || n.yaml()["motor"].IsNull())
+      n.fail(
+          "needs 'motor' (1 to 4, PX4 quad-X numbering: 1 front-right, 2 rear-left, 3 front-left, "
+          "4 rear-right)");
     n.integer("motor", motor, 1, 4);
     if (!seen.insert(motor).second) n.fail_at(n.yaml()["motor"], n.sub("motor"), "motor " + std::to_string(motor) + " listed twice");
     FaultShape shape = FaultShape::kAbrupt;
@@ -428,6 +445,8 @@ void read_phases(Node& parent, Scenario& s) {
     if (!item.IsSequence() || item.size() != 2) parent.fail_at(item, path, "must be a pair [t0, t1] in seconds");
     Scalar t[2];
     for (std::size_t j = 0; j < 2; ++j) {
+      if (quoted(item[j]))
+        parent.fail_at(item[j], path, "must be a number, not a string (write it without quotes)");
       const std::string txt = item[j].IsScalar() ? item[j].Scalar() : std::string();
       Scalar v = 0.0;
       const auto res = std::from_chars(txt.data(), txt.data() + txt.size(), v);

@@ -108,37 +108,64 @@ struct BadCase {
 TEST(Scenario, RejectsBadInputNamingFileLineKeyAndRange) {
   const BadCase cases[] = {
       {"durration: 60\n", "test.yaml:1:1: durration: unknown key"},
-      {"vehicle:\n  mass: -0.8\n", "test.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed (0, 1000])"},
+      {"vehicle:\n  mass: -0.8\n",
+       "test.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed (0, 1000])"},
       {"vehicle: {mass: heavy}\n", "vehicle.mass: 'heavy' is not a number"},
       {"observer: {alpha: .nan}\n", "observer.alpha: '.nan' is not finite"},
       {"observer: {beta: .inf}\n", "observer.beta: '.inf' is not finite"},
-      {"rates: {physics: 1000, controller: 300}\n", "rates.controller: 300 Hz does not divide the physics rate 1000 Hz"},
+      {"rates: {physics: 1000, controller: 300}\n",
+       "rates.controller: 300 Hz does not divide the physics rate 1000 Hz"},
       {"rates: {controller: 0}\n", "rates.controller: 0 is out of range"},
       {"rates: {mocap: 120.5}\n", "rates.mocap: '120.5' is not an integer"},
-      {"duration: 20\nphases: [[0, 15], [15, 30]]\n", "phases[1]: [15, 30] must satisfy 0 <= t0 < t1 <= duration (20 s)"},
+      {"duration: 20\nphases: [[0, 15], [15, 30]]\n",
+       "phases[1]: [15, 30] must satisfy 0 <= t0 < t1 <= duration (20 s)"},
       {"phases: [[10, 5]]\n", "phases[0]"},
-      {"fault: {type: explosive}\n", "fault.type: 'explosive' is not one of: none, additive, effectiveness"},
-      {"fault: {type: effectiveness, magnitude: 1.5}\n", "fault.magnitude: 1.5 is out of range (allowed [0, 1])"},
+      {"fault: {type: explosive}\n",
+       "fault.type: 'explosive' is not one of: none, additive, effectiveness"},
+      {"fault: {type: effectiveness, magnitude: 1.5}\n",
+       "fault.magnitude: 1.5 is out of range (allowed [0, 1])"},
       {"fault: {type: additive, start: 30, end: 20}\n", "fault.end: 20 is before start 30"},
       {"stc: {d1: [0.1, 0.1, 0.05], k1: [1, 1, 1]}\n", "stc.d1: give either d1"},
-      {"controller: fuzzy\n", "controller: 'fuzzy' is not one of: stc-sto, stc-only, cascaded-pid, inertial-sto"},
+      {"controller: fuzzy\n",
+       "controller: 'fuzzy' is not one of: stc-sto, stc-only, cascaded-pid, inertial-sto"},
       {"controller: {lambda: 4}\n", "controller: must be one of stc-sto"},
       {"stc: {lambda: [4, 4]}\n", "stc.lambda: must be a list of 3 numbers"},
       {"observer: [1, 2]\n", "observer: must be a mapping"},
       {"trajectory: {type: circle, period: 10}\n", "trajectory.period: unknown key"},
-      {"motor_faults: [{motor: 5, dk: 0.2}]\n", "motor_faults[0].motor: 5 is out of range (allowed [1, 4])"},
+      {"motor_faults: [{motor: 5, dk: 0.2}]\n",
+       "motor_faults[0].motor: 5 is out of range (allowed [1, 4])"},
       {"vehicle: {mass: 3.0}\n", "vehicle: the four motors (28 N) cannot lift the weight"},
       {"- just\n- a list\n", "(top level): must be a mapping"},
       {"", "the scenario is empty"},
       {"fault: {type: additive\n", "not valid YAML"},
       {"compensation: {on: 10, off: 5}\n", "compensation: off (5) is before on (10)"},
       {"thrust: {hover: 1.2}\n", "thrust.hover: 1.2 is out of range (allowed (0, 1))"},
+      // A quoted scalar is a string, wherever it is written: not a number, not an integer.
+      {"duration: \"20\"\n", "test.yaml:1:11: duration: must be a number, not a string"},
+      {"duration: '20'\n", "test.yaml:1:11: duration: must be a number, not a string"},
+      {"vehicle: {inertia: [0.01, \"0.01\", 0.02]}\n",
+       "vehicle.inertia[1]: must be a number, not a string"},
+      {"seed: \"7\"\n", "seed: must be an integer, not a string"},
+      {"rates: {controller: '200'}\n", "rates.controller: must be an integer, not a string"},
+      {"duration: 20\nphases: [[0, \"10\"], [10, 20]]\n",
+       "phases[0]: must be a number, not a string"},
+      {"fault: {type: additive, magnitude: \"0.5\"}\n",
+       "fault.magnitude: must be a number, not a string"},
   };
   for (const BadCase& c : cases) {
     const std::string msg = error_of(c.yaml);
     EXPECT_NE(msg.find(c.expect), std::string::npos) << "input:\n" << c.yaml << "message: " << msg;
     EXPECT_EQ(msg.rfind("test.yaml", 0), 0u) << msg;  // always starts with the file name
   }
+}
+
+TEST(Scenario, QuotedWordsStillChooseTheirOption) {
+  // Quotes make a string: fine where a word is expected (a choice, a name).
+  const Scenario s =
+      parse_scenario("name: \"q\"\nfault: {type: \"additive\", shape: 'gradual'}\n", "test.yaml");
+  EXPECT_EQ(s.name, "q");
+  EXPECT_EQ(s.config.fault.type, fault::FaultType::kAdditive);
+  EXPECT_EQ(s.fault_shape, FaultShape::kGradual);
 }
 
 // Regression (found by fuzz/fuzz_scenario): a motor fault whose `motor` key is present
