@@ -18,7 +18,7 @@ Summary fly(const char* controller) {
 TEST(Baselines, EveryControllerFliesThePaperFlight) {
   const Summary sto = fly("stc-sto"), only = fly("stc-only"), pid = fly("cascaded-pid"), inertial = fly("inertial-sto");
   for (const Summary* s : {&sto, &only, &pid, &inertial}) {
-    ASSERT_FALSE(s->crashed) << s->scenario;
+    ASSERT_FALSE(s->crashed()) << s->scenario;
     ASSERT_EQ(s->phases.size(), 4u);
   }
   // Compensation is what makes the STC hold altitude through the fault (Remark 4).

@@ -1,12 +1,13 @@
-// Issue 4, "What the reproduction must show": the paper's four flights in simulation with the
-// default vehicle and sensor noise, no tuning beyond the paper's gains. Each bound that holds is
-// asserted as stated. The observer-accuracy bounds that do not hold in this simulator (see README,
-// "Reproducing the paper: where it differs") are asserted at what is measured, so that a
+// The reproduction checks (experiment/reproduction.hpp): the paper's four flights in simulation
+// with the default vehicle and sensor noise, no tuning beyond the paper's gains. Each bound that
+// holds is asserted as stated. The observer-accuracy bounds that do not hold in this simulator (see
+// README, "Reproducing the paper: where it differs") are asserted at what is measured, so that a
 // regression is caught, with the reason next to each.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,8 @@ const Summary& quiet(std::size_t i) { return flights().results[4 + i].summary; }
 TEST(PaperReproduction, CompensatedFaultPhaseIsAtOrBelowTableOne) {
   for (std::size_t i = 0; i < 4; ++i) {
     const Table1Row& row = paper_table1()[i];
-    ASSERT_FALSE(noisy(i).crashed) << row.scenario;
+    ASSERT_FALSE(noisy(i).crashed()) << row.scenario;
+    ASSERT_FALSE(quiet(i).crashed()) << row.scenario;
     EXPECT_LE(noisy(i).phases[1].rms_ez, row.paper[1]) << row.scenario;
   }
 }
@@ -57,6 +59,16 @@ TEST(PaperReproduction, FaultFreePhaseIsBelowTwoCentimetres) {
   for (std::size_t i = 0; i < 4; ++i) EXPECT_LT(noisy(i).phases[0].rms_ez, 0.02) << paper_table1()[i].scenario;
 }
 
+TEST(PaperReproduction, AbruptFaultsAreAbruptAndGradualFaultsGradual) {
+  // Onset faster than beta = 0.825 N/s: abrupt (0.8 N in 0.1 s); slower: gradual (0.8 N in 15 s).
+  for (std::size_t i = 0; i < 4; ++i) {
+    const OnsetKind want = i % 2 == 0 ? OnsetKind::kAbrupt : OnsetKind::kGradual;
+    ASSERT_EQ(noisy(i).observer.windows.size(), 1u);
+    EXPECT_EQ(noisy(i).observer.windows[0].onset_kind, want) << paper_table1()[i].scenario;
+    EXPECT_EQ(quiet(i).observer.windows[0].onset_kind, want) << paper_table1()[i].scenario;
+  }
+}
+
 TEST(PaperReproduction, ObserverErrorWithDefaultNoiseIsBelowTwentyPercent) {
   for (std::size_t i = 0; i < 4; ++i) {
     // With noise the strict convergence criterion is not met (below), so the RMS over the whole
@@ -64,23 +76,78 @@ TEST(PaperReproduction, ObserverErrorWithDefaultNoiseIsBelowTwentyPercent) {
     // Measured: 15.0 %, 13.4 %, 13.1 %, 11.7 %.
     const ObserverMetrics& o = noisy(i).observer;
     ASSERT_FALSE(o.windows.empty());
-    EXPECT_LE(o.rms_error_window_N / o.windows[0].size_N, 0.20) << paper_table1()[i].scenario;
+    ASSERT_TRUE(o.rms_error_window_N.has_value());
+    EXPECT_LE(*o.rms_error_window_N / o.windows[0].size_N, 0.20) << paper_table1()[i].scenario;
+  }
+}
+
+TEST(PaperReproduction, WithDefaultNoiseTheAbruptEstimateDoesNotConvergeInTime) {
+  // The ±5 % band must hold from t_c to the compensation switch at 30 s with at least 2 s left.
+  // Abrupt additive: it never does (the band is entered last at 29.42 s, 0.58 s before the switch):
+  // not converged, no error after convergence, the whole window's error still defined.
+  const ObserverMetrics& aa = noisy(0).observer;
+  EXPECT_EQ(aa.converged, std::optional<bool>(false));
+  EXPECT_FALSE(aa.convergence_time.has_value());
+  EXPECT_FALSE(aa.windows[0].convergence_time.has_value());
+  EXPECT_FALSE(aa.rms_error_N.has_value());
+  EXPECT_TRUE(aa.rms_error_window_N.has_value());
+  // Abrupt effectiveness: entered last at 27.8 s and held 2.2 s: converged, but 12.8 s after the
+  // onset, far from the paper's 1.5 s.
+  const ObserverMetrics& ae = noisy(2).observer;
+  EXPECT_EQ(ae.converged, std::optional<bool>(true));
+  ASSERT_TRUE(ae.convergence_time.has_value());
+  EXPECT_NEAR(*ae.convergence_time, 12.8, 0.05);
+  // Gradual faults: convergence is not defined; the error over the whole window is reported.
+  for (std::size_t i : {1u, 3u}) {
+    const ObserverMetrics& g = noisy(i).observer;
+    EXPECT_FALSE(g.converged.has_value()) << paper_table1()[i].scenario;
+    EXPECT_FALSE(g.convergence_time.has_value()) << paper_table1()[i].scenario;
+    ASSERT_TRUE(g.rms_error_ratio.has_value()) << paper_table1()[i].scenario;
+    EXPECT_LE(*g.rms_error_ratio, 0.20) << paper_table1()[i].scenario;
+  }
+}
+
+TEST(PaperReproduction, ConvergenceChecksFailWithWhatWasMeasured) {
+  const std::vector<ReproductionCheck> c =
+      check_reproduction(paper_table1()[0], noisy(0), quiet(0));
+  bool seen = false;
+  for (const ReproductionCheck& k : c) {
+    if (k.what == "observer convergence after the abrupt fault <= 1.5 s") {
+      seen = true;
+      EXPECT_FALSE(k.pass);
+      EXPECT_EQ(k.measured_text, "not converged");
+    }
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_NE(format_checks(c).find("not converged <= 1.5000"), std::string::npos)
+      << format_checks(c);
+  // A gradual flight has no convergence check at all.
+  for (const ReproductionCheck& k : check_reproduction(paper_table1()[1], noisy(1), quiet(1))) {
+    EXPECT_EQ(k.what.find("convergence"), std::string::npos) << k.what;
   }
 }
 
 TEST(PaperReproduction, ObserverWithNoiseOffConvergesAndStaysAccurate) {
   // Measured (noise off, latency and 120 Hz hold kept): convergence 1.51 s (abrupt additive) and
-  // 1.74 s (abrupt effectiveness) against the issue's 1.5 s; RMS error after convergence 3.1-4.1 %
-  // against 2 %. The floor is physical: v1 climbs at beta = 0.825 N/s towards ~0.8 N (>= 0.97 s),
-  // the 0.25 s mean adds its own lag, and the observer integrates the *commanded* thrust while the
-  // motors lag 25 ms and the velocity arrives 10 ms late at 120 Hz (with mocap at 1 kHz and no
-  // latency the error falls to 3.1 %, to 1.7 % over the compensated plateau).
+  // 1.74 s (abrupt effectiveness) against the paper's 1.5 s; RMS error after convergence (gradual:
+  // over the window) 3.1-4.1 % against 2 %. The floor is physical: v1 climbs at beta = 0.825 N/s
+  // towards ~0.8 N (>= 0.97 s), the 0.25 s mean adds its own lag, and the observer integrates the
+  // *commanded* thrust while the motors lag 25 ms and the velocity arrives 10 ms late at 120 Hz
+  // (with mocap at 1 kHz and no latency the error falls to 3.1 %, to 1.7 % over the compensated
+  // plateau).
   for (std::size_t i = 0; i < 4; ++i) {
     const std::string& name = paper_table1()[i].scenario;
     const ObserverMetrics& o = quiet(i).observer;
-    ASSERT_TRUE(o.converged) << name;
-    EXPECT_LE(o.convergence_time, 1.9) << name;
-    EXPECT_LE(o.rms_error_ratio, 0.05) << name;
+    if (i % 2 == 0) {  // abrupt
+      ASSERT_EQ(o.converged, std::optional<bool>(true)) << name;
+      ASSERT_TRUE(o.convergence_time.has_value()) << name;
+      EXPECT_LE(*o.convergence_time, 1.9) << name;
+    } else {  // gradual: tracked from the start, no convergence time
+      EXPECT_FALSE(o.converged.has_value()) << name;
+      EXPECT_FALSE(o.convergence_time.has_value()) << name;
+    }
+    ASSERT_TRUE(o.rms_error_ratio.has_value()) << name;
+    EXPECT_LE(*o.rms_error_ratio, 0.05) << name;
   }
 }
 

@@ -4,13 +4,14 @@
 
 #include <algorithm>
 #include <atomic>
-#include <mutex>
-#include <thread>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "supertwist/experiment/number_format.hpp"
 #include "supertwist/experiment/results_writer.hpp"
@@ -29,7 +30,11 @@ namespace {
   throw ScenarioError(where + ": " + path + ": " + msg);
 }
 
+/// A quoted scalar ('20', "20"): yaml-cpp tags it "!", a plain one "?".
+bool quoted(const YAML::Node& n) { return n.IsScalar() && n.Tag() == "!"; }
+
 double number(const std::string& source, const YAML::Node& n, const std::string& path) {
+  if (quoted(n)) fail(source, n, path, "must be a number, not a string (write it without quotes)");
   try {
     const double v = n.as<double>();
     if (!std::isfinite(v)) fail(source, n, path, "must be finite");
@@ -37,6 +42,44 @@ double number(const std::string& source, const YAML::Node& n, const std::string&
   } catch (const YAML::Exception&) {
     fail(source, n, path, "must be a number");
   }
+}
+
+/// The node as YAML text that keeps quoted scalars quoted (yaml-cpp's emitter writes the string
+/// "20" as the plain 20, which would then read back as a number).
+void emit_keeping_quotes(YAML::Emitter& em, const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map:
+      em << YAML::BeginMap;
+      for (const auto& kv : n) {
+        em << YAML::Key;
+        emit_keeping_quotes(em, kv.first);
+        em << YAML::Value;
+        emit_keeping_quotes(em, kv.second);
+      }
+      em << YAML::EndMap;
+      break;
+    case YAML::NodeType::Sequence:
+      em << YAML::BeginSeq;
+      for (const YAML::Node& c : n) emit_keeping_quotes(em, c);
+      em << YAML::EndSeq;
+      break;
+    case YAML::NodeType::Scalar:
+      if (quoted(n)) em << YAML::DoubleQuoted;
+      em << n.Scalar();
+      break;
+    default:
+      em << YAML::Null;
+      break;
+  }
+}
+
+/// A resolved scenario field that holds a number (written plain, and parses as one).
+bool numeric_field(const YAML::Node& target) {
+  if (!target.IsScalar() || quoted(target)) return false;
+  const std::string& v = target.Scalar();
+  char* end = nullptr;
+  std::strtod(v.c_str(), &end);
+  return !v.empty() && end == v.c_str() + v.size();
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -128,7 +171,7 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
     base = load_scenario(p.string());
   } else if (root["scenario"]) {
     YAML::Emitter em;
-    em << root["scenario"];
+    emit_keeping_quotes(em, root["scenario"]);
     base = parse_scenario(em.c_str(), source + " (scenario)");
   } else {
     base = parse_scenario("{}", source + " (default scenario)");
@@ -152,9 +195,11 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
       Distribution d;
       d.path = kv.first.as<std::string>();
       const std::string where = "parameters." + d.path;
+      bool number_field = d.path == "seed";
       if (d.path != "seed") {
         try {
           const YAML::Node target = node_at(YAML::Clone(resolved), d.path);
+          number_field = numeric_field(target);
           if (!target.IsDefined() || target.IsNull() || target.IsMap()) {
             fail(source, kv.first, where, "is not a scenario field (see the resolved scenario.yaml for the names)");
           }
@@ -181,6 +226,8 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
         d.kind = kind == "choice" ? Distribution::Kind::kChoice : Distribution::Kind::kGrid;
         for (const YAML::Node& v : args) {
           if (!v.IsScalar()) fail(source, v, where, "values must be scalars");
+          if (number_field && quoted(v))
+            fail(source, v, where, "must be a number, not a string (write it without quotes)");
           d.values.push_back(v.Scalar());
         }
       } else {
@@ -275,7 +322,7 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
     return row;
   }
   const RunResult r = run_scenario(s);
-  row.crashed = r.summary.crashed;
+  row.crashed = r.summary.crashed();
   for (const sim::LogRow& l : r.log.rows) {
     row.max_abs_e = std::max(row.max_abs_e, std::sqrt(l.ex * l.ex + l.ey * l.ey + l.ez * l.ez));
   }
@@ -317,6 +364,7 @@ std::vector<std::string> compute_metric_names(const Campaign& c) {
 
 const std::vector<std::string>& metric_names(const Campaign& c) { return c.metric_columns; }
 
+// -1: no value (an empty cell in runs.csv, a failure in the aggregate).
 std::vector<double> metric_values(const RunRow& r, std::size_t n_phases) {
   std::vector<double> v = {r.max_abs_e};
   for (std::size_t p = 0; p < n_phases; ++p) {
@@ -328,8 +376,8 @@ std::vector<double> metric_values(const RunRow& r, std::size_t n_phases) {
       v.insert(v.end(), 3, -1.0);
     }
   }
-  v.push_back(r.convergence_time);
-  v.push_back(r.rms_error_ratio);
+  v.push_back(r.convergence_time.value_or(-1.0));
+  v.push_back(r.rms_error_ratio.value_or(-1.0));
   return v;
 }
 
@@ -402,8 +450,11 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
       m.max_abs_ez = num(f[k++]);
       out.phases.push_back(m);
     }
-    out.convergence_time = num(f[k++]);
-    out.rms_error_ratio = num(f[k++]);
+    auto opt = [](const std::string& s) {
+      return s.empty() ? std::optional<double>() : std::optional<double>(std::stod(s));
+    };
+    out.convergence_time = opt(f[k++]);
+    out.rms_error_ratio = opt(f[k++]);
     out.error = f[k++];
   } catch (const std::exception&) {
     return false;
@@ -462,16 +513,27 @@ std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
   return out;
 }
 
-std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows) {
-  std::size_t crashed = 0, diverged = 0, invalid = 0;
+CampaignCounts count_outcomes(const std::vector<RunRow>& rows) {
+  CampaignCounts k;
   for (const RunRow& r : rows) {
-    crashed += r.crashed ? 1 : 0;
-    diverged += r.diverged ? 1 : 0;
-    invalid += r.valid ? 0 : 1;
+    k.crashed += r.crashed ? 1 : 0;
+    k.diverged_only += r.diverged_only() ? 1 : 0;
+    k.invalid += r.valid ? 0 : 1;
   }
-  std::string out = "Campaign " + c.name + ": " + std::to_string(rows.size()) + " runs, " + std::to_string(crashed) +
-                    " crashed, " + std::to_string(diverged) + " diverged (crashed or max |e| > 2 m), " +
-                    std::to_string(invalid) + " invalid samples\n\n| metric | mean | p50 | p95 | max | count | failures |\n"
+  return k;
+}
+
+std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows) {
+  const CampaignCounts k = count_outcomes(rows);
+  std::string out = "Campaign " + c.name + ": " + std::to_string(rows.size()) +
+                    " runs: " + std::to_string(k.crashed) + " crashed, " +
+                    std::to_string(k.diverged_only) +
+                    " diverged without crashing (max |e| > 2 m), " + std::to_string(k.invalid) +
+                    " invalid samples\n\n"
+                    "Metrics over the valid runs that neither crashed nor diverged; failures: the "
+                    "other runs and those\n"
+                    "without a value for the metric (e.g. an observer that did not converge).\n\n"
+                    "| metric | mean | p50 | p95 | max | count | failures |\n"
                     "| --- | --- | --- | --- | --- | --- | --- |\n";
   char buf[256];
   for (const auto& [name, s] : aggregate(c, rows)) {

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,8 +76,11 @@ struct RunRow {
   bool diverged = false;      ///< crashed, or max |e| above 2 m
   double max_abs_e = 0.0;     ///< max |x - x_d| over the flight [m]
   std::vector<PhaseMetrics> phases;
-  double convergence_time = -1.0;
-  double rms_error_ratio = -1.0;
+  std::optional<double>
+      convergence_time;                   ///< summary.hpp's observer.convergence_time (empty: null)
+  std::optional<double> rms_error_ratio;  ///< observer.rms_error_ratio (empty: null)
+  /// Diverged without crashing: max |e| above 2 m, the vehicle still flying.
+  [[nodiscard]] bool diverged_only() const noexcept { return diverged && !crashed; }
 };
 
 /// Flies run i: sample, scenario, flight, metrics. Never throws for a bad sample (valid = false).
@@ -112,5 +116,13 @@ std::size_t finalize_campaign(const std::string& dir, const Campaign& c);
 /// Aggregate table over rows (sorted by index): per metric mean, p50, p95, max, count, failures.
 std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows);
 std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows);
+
+/// How the runs ended: each run is counted once (a crashed run is not also counted as diverged).
+struct CampaignCounts {
+  std::size_t crashed = 0;        ///< The simulated vehicle crashed.
+  std::size_t diverged_only = 0;  ///< Did not crash, but max |e| went above 2 m.
+  std::size_t invalid = 0;        ///< The sample gave an invalid scenario.
+};
+CampaignCounts count_outcomes(const std::vector<RunRow>& rows);
 
 }  // namespace supertwist::experiment

@@ -3,9 +3,11 @@
 //   * 15-30 s (fault on, compensation on): RMS e_z <= the paper's Table I value;
 //   * 30-45 s (fault on, compensation off): RMS e_z >= 3x the 15-30 s value;
 //   * 0-15 s: RMS e_z < 0.02 m;
-//   * observer: convergence within 1.5 s of an abrupt fault; RMS estimation error after
-//     convergence <= 20 % of the fault's size with the default sensor noise and <= 2 % with all
-//     sensor noise off.
+//   * observer: convergence within 1.5 s of an abrupt fault (summary.hpp's definition: the band
+//     must hold up to the next event, with at least 2 s left; a window that does not converge
+//     fails with "not converged"); RMS estimation error after convergence (a gradual fault: over
+//     the whole window) <= 20 % of the fault's size with the default sensor noise and <= 2 % with
+//     all sensor noise off.
 #pragma once
 
 #include <string>
@@ -20,7 +22,10 @@ namespace supertwist::experiment {
 struct ReproductionCheck {
   std::string scenario;
   std::string what;      ///< e.g. "RMS e_z 15-30 s <= paper"
-  double measured = 0.0;
+  double measured = 0.0;  ///< Meaningful only when measured_text is empty
+  /// What was measured when it is not a number ("not converged", "crashed at 23.62 s"); such a
+  /// check fails.
+  std::string measured_text;
   double bound = 0.0;
   bool upper = true;     ///< measured <= bound (else measured >= bound)
   bool pass = false;
@@ -30,11 +35,14 @@ struct ReproductionCheck {
 Scenario noiseless_variant(const Scenario& s);
 
 /// Checks for one Table I row: `noisy` from the scenario as shipped, `noiseless` from its
-/// noiseless_variant(). `abrupt` enables the convergence-time check.
-std::vector<ReproductionCheck> check_reproduction(const Table1Row& row, bool abrupt, const Summary& noisy,
+/// noiseless_variant(). An abrupt fault (observer.converged defined) adds the convergence-time
+/// checks.
+std::vector<ReproductionCheck> check_reproduction(const Table1Row& row, const Summary& noisy,
                                                   const Summary& noiseless);
 
-/// One line per check: "PASS abrupt_additive: RMS e_z 15-30 s <= paper: 0.021 <= 0.032".
+/// One line per check: "PASS abrupt_additive  RMS e_z 15-30 s <= paper's Table I  0.0210 <=
+/// 0.0320"; a check measured as text prints it in place of the number ("FAIL ... not converged
+/// <= 1.5000").
 std::string format_checks(const std::vector<ReproductionCheck>& checks);
 
 }  // namespace supertwist::experiment

@@ -119,7 +119,18 @@ void write_files_atomically(const std::string& dir,
 }
 
 void write_run_results(const std::string& dir, const Scenario& s, const sim::FlightLog& log,
-                       const Summary& summary, bool with_timing) {
+                       const Summary& summary, bool with_timing, bool with_log) {
+  if (!with_log) {
+    ensure_directory(dir);
+    std::error_code ec;
+    std::filesystem::remove(std::filesystem::path(dir) / "log.csv",
+                            ec);  // never beside a new summary
+    if (ec)
+      throw OutputError(dir + "/log.csv: cannot remove the previous log (" + ec.message() + ")");
+    write_files_atomically(dir, {{"scenario.yaml", emit_scenario(s)},
+                                 {"summary.json", summary_json(summary, with_timing)}});
+    return;
+  }
   write_files_atomically(dir, {{"log.csv", log_csv(log)},
                                {"scenario.yaml", emit_scenario(s)},
                                {"summary.json", summary_json(summary, with_timing)}});

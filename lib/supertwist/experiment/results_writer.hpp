@@ -37,8 +37,9 @@ void ensure_directory(const std::string& dir);
 void write_files_atomically(const std::string& dir,
                             const std::vector<std::pair<std::string, std::string>>& files);
 
-/// The three files of one run; summary.json last.
+/// The three files of one run; summary.json last. with_log = false writes scenario.yaml and
+/// summary.json only, and removes a log.csv left there by an earlier run (it would not match).
 void write_run_results(const std::string& dir, const Scenario& s, const sim::FlightLog& log,
-                       const Summary& summary, bool with_timing = true);
+                       const Summary& summary, bool with_timing = true, bool with_log = true);
 
 }  // namespace supertwist::experiment

@@ -1,25 +1,50 @@
 // Metrics of one flight, as written to summary.json (docs/design.md contract):
-//   phases[]: t0, t1, rms_ez, rms_e, max_abs_ez over the samples with t0 <= t < t1;
-//   observer: convergence_time seconds from each fault onset until the 0.25 s trailing moving
-//                              average of f_loss - f̂_loss stays within ±5 % of the fault's size,
-//                              "stays" meaning up to the next event: the start of the fault's
-//                              removal (t_end - ramp; an abrupt removal is faster than any bounded
-//                              observer can follow) or a switch of the compensation (a thrust step
-//                              the motors lag behind). The fault's size is the median |f_loss| on the
-//                              profile's plateau. The worst onset is reported; null if one never
-//                              settled;
-//             rms_error       RMS of f_loss - f̂_loss from onset + convergence_time to the end of
-//                              the fault window [N] (null without convergence) -- an abrupt removal
-//                              (size / ramp > beta, so Assumption 1 does not hold) is left out: the
-//                              interval then ends where the removal begins; rms_error_ratio
-//                              = rms_error / size; rms_error_whole_window over the whole window;
+//   phases[]: t0, t1, rms_ez, rms_e, max_abs_ez over the samples with t0 <= t < t1 (null errors and
+//             samples = 0 for a phase that was not flown, e.g. after a crash);
+//   observer.faults[]: one window per fault onset (the uniform fault, then each per-motor fault):
+//     start, end, ramp the fault's window and onset ramp [s];
+//     fault_size      the median |f_loss| on the profile's plateau [N];
+//     onset           "abrupt" when the onset is faster than the observer's beta
+//                     (fault_size / ramp > beta [N/s]: Assumption 1 of the paper, |df_loss/dt| <=
+//                     f̄1 < beta, does not hold while the fault comes on, so the estimate must catch
+//                     up), otherwise "gradual" (the observer can follow the onset as it happens);
+//     horizon         the end of the interval over which an abrupt window's estimate must stay in
+//                     the band: the next event after the onset, the start of the fault's removal
+//                     (end - ramp) or a switch of the compensation (a thrust step the motors lag);
+//     convergence_time abrupt: t_c - onset [s], where t_c is the first instant from which the
+//                     0.25 s trailing mean of f_loss - f̂_loss stays within ±5 % of fault_size up to
+//                     the horizon, provided at least kMinHold = 2 s of holding remain before the
+//                     horizon (a band held for a moment just before the horizon is not
+//                     convergence); null when that never happens ("not converged"). gradual: null,
+//                     convergence is not defined (the estimate tracks the fault from the start; the
+//                     band around a loss of ~0 is held trivially);
+//     accuracy_end    end of the accuracy interval [s]: the window's end, or where an abrupt
+//                     removal (fault_size / ramp > beta) begins -- no observer of these gains can
+//                     follow that;
+//     rms_error       RMS of f_loss - f̂_loss [N]: abrupt, from onset + convergence_time to
+//                     accuracy_end (null when not converged); gradual, over the whole accuracy
+//                     interval (onset to accuracy_end);
+//   observer: convergence_time  the worst over the abrupt windows (null if one of them did not
+//                               converge, or there is no abrupt window);
+//             converged         every abrupt window converged (true/false); null when there are
+//                               only gradual windows (or no fault);
+//             rms_error         RMS over every window's rms_error interval (null if one is null);
+//             rms_error_ratio   rms_error / the largest fault_size;
+//             rms_error_whole_window  RMS over the whole fault windows (onset to end), defined
+//                               whether or not the estimate converged;
 //   status: "completed" (the whole mission was flown), "crashed" (the simulated vehicle hit the
 //           ground, tipped over or diverged: see crash), "not_flown" (a real vehicle never took
 //           off under our control: see failure) or "aborted" (the mission was cut short: a
-//           failsafe or an interrupt ended it early; see failure); complete = (status == completed);
+//           failsafe or an interrupt ended it early; see failure); complete = (status ==
+//           completed);
+//   crash: null, or {time [s], reason, z [m], vz [m/s]}: when and why the flight ended early and
+//          where the vehicle was (the last log row is at the crash instant). The ground is the
+//          plane z = 0 of the paper's frame (z up): "hit the ground" means the vehicle's centre
+//          went below z = 0;
 //   and the flight's rows and timing (wall time, real-time factor).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,22 +61,50 @@ struct PhaseMetrics {
   std::size_t samples = 0;    ///< Log rows in [t0, t1); 0: nothing was flown in the phase
 };
 
+/// How fast a fault came on, relative to what the observer can follow (see the top of the file).
+enum class OnsetKind { kAbrupt, kGradual };
+/// "abrupt", "gradual".
+const char* to_string(OnsetKind k) noexcept;
+
+/// An abrupt window converged only if the band holds for at least this long before the horizon [s].
+inline constexpr Scalar kMinHold = 2.0;
+
 struct FaultWindowMetrics {
   Scalar onset = 0.0, end = 0.0;   ///< Window [s]
+  Scalar ramp = 0.0;               ///< Onset ramp of the profile [s]
+  OnsetKind onset_kind = OnsetKind::kAbrupt;
+  Scalar horizon = 0.0;  ///< End of the convergence interval [s] (see the top of the file)
   Scalar rms_end = 0.0;            ///< End of the accuracy interval [s] (see rms_error)
-  Scalar size_N = 0.0;             ///< Median |f_loss| on the profile's plateau [N]
-  Scalar convergence_time = -1.0;  ///< [s] after onset; < 0 when it never converged
-  Scalar rms_error_N = -1.0;       ///< After convergence; < 0 when it never converged
+  Scalar size_N = 0.0;             ///< Median |f_loss| on the profile's plateau [N]; 0: not reached
+  /// [s] after onset; abrupt windows only, empty when the estimate did not converge (and always
+  /// empty for a gradual window: convergence is not defined there).
+  std::optional<Scalar> convergence_time;
+  /// [N] abrupt: after convergence (empty when not converged); gradual: the whole accuracy
+  /// interval.
+  std::optional<Scalar> rms_error_N;
 };
 
 struct ObserverMetrics {
   std::vector<FaultWindowMetrics> windows;  ///< One per fault onset (uniform + per motor).
-  /// Worst convergence time over the windows [s]; < 0 if there is no fault or one never converged.
-  Scalar convergence_time = -1.0;
-  Scalar rms_error_N = -1.0;     ///< RMS of f_loss - f̂_loss over all windows after convergence.
-  Scalar rms_error_ratio = -1.0; ///< rms_error / the largest window size.
-  Scalar rms_error_window_N = -1.0;  ///< RMS over the whole fault windows (converged or not).
-  bool converged = false;        ///< Every window converged.
+  /// Worst convergence time over the abrupt windows [s]; empty if one did not converge or none is
+  /// abrupt.
+  std::optional<Scalar> convergence_time;
+  std::optional<Scalar>
+      rms_error_N;  ///< RMS of f_loss - f̂_loss over every window's accuracy interval.
+  std::optional<Scalar> rms_error_ratio;  ///< rms_error / the largest window size.
+  std::optional<Scalar>
+      rms_error_window_N;  ///< RMS over the whole fault windows (converged or not).
+  /// Every abrupt window converged; empty when there is no abrupt window.
+  std::optional<bool> converged;
+  [[nodiscard]] bool has_abrupt() const noexcept { return converged.has_value(); }
+};
+
+/// Why and where a simulated flight ended early.
+struct CrashInfo {
+  Scalar time_s = 0.0;  ///< [s]
+  std::string reason;   ///< "hit the ground", "non-finite state", "tipped over (tilt > 90 deg)"
+  Scalar z_m = 0.0;     ///< Position z at the crash [m] (paper frame, z up; the ground is z = 0)
+  Scalar vz_mps = 0.0;  ///< Vertical speed at the crash [m/s] (negative: falling)
 };
 
 /// How a flight ended (summary.json "status").
@@ -65,13 +118,12 @@ struct Summary {
   std::size_t rows = 0;
   FlightStatus status = FlightStatus::kCompleted;
   std::string failure;  ///< Why the mission did not fly or was cut short (kNotFlown, kAborted).
-  bool crashed = false;  ///< status == kCrashed
-  Scalar crash_time = 0.0;
-  std::string crash_reason;
+  std::optional<CrashInfo> crash;  ///< Set exactly when status == kCrashed.
   std::vector<PhaseMetrics> phases;
   ObserverMetrics observer;
   Scalar wall_time_s = 0.0;
   Scalar real_time_factor = 0.0;
+  [[nodiscard]] bool crashed() const noexcept { return crash.has_value(); }
 };
 
 /// Computes the metrics from a flight's log (pure function of scenario and log).

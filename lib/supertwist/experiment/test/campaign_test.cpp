@@ -102,6 +102,28 @@ TEST(Campaign, RejectsBadCampaignsNamingTheProblem) {
   EXPECT_NE(error_of("base: /nonexistent.yaml\n").find("/nonexistent.yaml: cannot open"), std::string::npos);
 }
 
+TEST(Campaign, QuotedNumbersAreStringsAndRejected) {
+  EXPECT_NE(error_of("runs: \"3\"\n").find("c.yaml:1:7: runs: must be a number, not a string"),
+            std::string::npos)
+      << error_of("runs: \"3\"\n");
+  EXPECT_NE(error_of("seed: '3'\n").find("seed: must be a number, not a string"),
+            std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.mass: {uniform: [\"0.7\", 0.9]}}\n")
+                .find("parameters.vehicle.mass: must be a number, not a string"),
+            std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.mass: {choice: [0.7, \"0.9\"]}}\n")
+                .find("parameters.vehicle.mass: must be a number, not a string"),
+            std::string::npos);
+  // The inline scenario keeps its quotes through the campaign's re-emission.
+  const std::string inline_quoted = error_of("scenario: {duration: \"20\"}\n");
+  EXPECT_NE(inline_quoted.find("duration: must be a number, not a string"), std::string::npos)
+      << inline_quoted;
+  // A quoted word for a word field is fine.
+  EXPECT_NO_THROW(
+      parse_campaign("runs: 2\nparameters: {fault.type: {choice: [\"additive\", effectiveness]}}\n",
+                     "c.yaml", "."));
+}
+
 TEST(Campaign, ResumingRefusesADirectoryOfAnotherCampaign) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("supertwist_campaign_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);

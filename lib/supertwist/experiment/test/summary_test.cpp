@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <optional>
 
 namespace supertwist::experiment {
 namespace {
@@ -48,18 +49,29 @@ TEST(Summary, PhaseMetricsAreExactOnASyntheticLog) {
 TEST(Summary, ConvergenceIsWhenTheQuarterSecondMeanStaysWithinFivePercent) {
   const Summary s = summarize(synthetic_scenario(), synthetic_log());
   ASSERT_EQ(s.observer.windows.size(), 1u);
-  EXPECT_NEAR(s.observer.windows[0].size_N, 0.8, 1e-12);
+  const FaultWindowMetrics& w = s.observer.windows[0];
+  EXPECT_NEAR(w.size_N, 0.8, 1e-12);
+  // 0.8 N over the default 0.1 s ramp is 8 N/s, faster than beta = 0.825 N/s: abrupt.
+  EXPECT_EQ(w.onset_kind, OnsetKind::kAbrupt);
+  EXPECT_DOUBLE_EQ(w.horizon, 30.0);  // the compensation switch
   // The 0.25 s trailing mean of 0.8 exp(-tau/0.2) over [tau-0.25, tau] equals
   // 0.8 * 0.2/0.25 * exp(-tau/0.2) (e^{0.25/0.2} - 1); it falls below 0.04 N at
   // tau = 0.2 ln(0.8 * 0.8 * (e^1.25 - 1) / 0.04) = 0.8757 s (to the 5 ms grid: 0.880 s).
   const double tau = 0.2 * std::log(0.8 * 0.8 * (std::exp(1.25) - 1.0) / 0.04);
-  EXPECT_NEAR(s.observer.convergence_time, tau, 0.006);
-  EXPECT_TRUE(s.observer.converged);
+  ASSERT_TRUE(s.observer.convergence_time.has_value());
+  EXPECT_NEAR(*s.observer.convergence_time, tau, 0.006);
+  EXPECT_EQ(s.observer.converged, std::optional<bool>(true));
   // Error after convergence: RMS of 0.8 exp(-tau/0.2) from 0.88 s to the end of the window, over
   // the samples up to the start of the abrupt removal (44.9 s).
-  EXPECT_GT(s.observer.rms_error_N, 0.0);
-  EXPECT_LT(s.observer.rms_error_N, 0.003);
-  EXPECT_NEAR(s.observer.windows[0].rms_end, 44.9, 1e-12);
+  ASSERT_TRUE(s.observer.rms_error_N.has_value());
+  EXPECT_GT(*s.observer.rms_error_N, 0.0);
+  EXPECT_LT(*s.observer.rms_error_N, 0.003);
+  EXPECT_NEAR(w.rms_end, 44.9, 1e-12);
+  const nlohmann::json j = nlohmann::json::parse(summary_json(s, false));
+  EXPECT_EQ(j["observer"]["faults"][0]["onset"], "abrupt");
+  EXPECT_EQ(j["observer"]["faults"][0]["start"], 15.0);
+  EXPECT_EQ(j["observer"]["faults"][0]["horizon"], 30.0);
+  EXPECT_EQ(j["observer"]["converged"], true);
 }
 
 TEST(Summary, NoFaultMeansNullObserverFiguresInJson) {
@@ -67,6 +79,9 @@ TEST(Summary, NoFaultMeansNullObserverFiguresInJson) {
   const nlohmann::json j = nlohmann::json::parse(summary_json(summarize(s, synthetic_log()), false));
   EXPECT_TRUE(j["observer"]["rms_error"].is_null());
   EXPECT_TRUE(j["observer"]["convergence_time"].is_null());
+  EXPECT_TRUE(j["observer"]["converged"].is_null());
+  EXPECT_TRUE(j["crash"].is_null());
+  EXPECT_EQ(j["crashed"], false);
   EXPECT_FALSE(j.contains("timing"));
   EXPECT_EQ(j["phases"].size(), 4u);
   for (const char* key : {"t0", "t1", "rms_ez", "rms_e", "max_abs_ez"}) EXPECT_TRUE(j["phases"][0].contains(key));
@@ -80,10 +95,96 @@ TEST(Summary, EstimateThatNeverSettlesHasNoConvergenceTime) {
   }
   const Summary s = summarize(synthetic_scenario(), log);
   // Settles again only after 30 s, the compensation switch, which ends the horizon.
-  EXPECT_FALSE(s.observer.converged);
+  EXPECT_EQ(s.observer.converged, std::optional<bool>(false));
+  EXPECT_FALSE(s.observer.windows[0].convergence_time.has_value());
+  EXPECT_FALSE(s.observer.windows[0].rms_error_N.has_value());
+  EXPECT_TRUE(s.observer.rms_error_window_N.has_value());  // the whole window's error stays defined
   const nlohmann::json j = nlohmann::json::parse(summary_json(s));
   EXPECT_TRUE(j["observer"]["convergence_time"].is_null());
+  EXPECT_TRUE(j["observer"]["rms_error"].is_null());
+  EXPECT_TRUE(j["observer"]["faults"][0]["convergence_time"].is_null());
+  EXPECT_TRUE(j["observer"]["faults"][0]["rms_error"].is_null());
+  EXPECT_TRUE(j["observer"]["rms_error_whole_window"].is_number());
+  EXPECT_EQ(j["observer"]["converged"], false);
   EXPECT_TRUE(j["timing"].contains("wall_time_s"));
+}
+
+TEST(Summary, ABandHeldForLessThanTwoSecondsBeforeTheHorizonIsNotConvergence) {
+  // Wrong until 28.5 s, right from there: the band holds for 1.5 s before the compensation switch
+  // at 30 s, less than kMinHold = 2 s.
+  sim::FlightLog log = synthetic_log();
+  for (sim::LogRow& r : log.rows) {
+    if (r.t >= 15 && r.t < 28.5) r.f_loss_hat = 0.5;
+  }
+  Summary s = summarize(synthetic_scenario(), log);
+  EXPECT_FALSE(s.observer.windows[0].convergence_time.has_value());
+  EXPECT_EQ(s.observer.converged, std::optional<bool>(false));
+  // Right from 27.5 s: the 0.25 s mean (50 samples) is back in the band once at most 6 of its
+  // samples carry the 0.3 N error (6 x 0.3 / 50 = 0.036 <= 0.04 N), at 27.5 + 43 x 5 ms = 27.715 s,
+  // and held 2.285 s before 30 s.
+  log = synthetic_log();
+  for (sim::LogRow& r : log.rows) {
+    if (r.t >= 15 && r.t < 27.5) r.f_loss_hat = 0.5;
+  }
+  s = summarize(synthetic_scenario(), log);
+  ASSERT_TRUE(s.observer.windows[0].convergence_time.has_value());
+  EXPECT_NEAR(*s.observer.windows[0].convergence_time, 27.715 - 15.0, 1e-9);
+}
+
+TEST(Summary, GradualFaultHasNoConvergenceAndItsErrorOverTheWholeWindow) {
+  // 0.8 N over a 15 s ramp is 0.053 N/s, slower than beta: gradual. The estimate lags by 0.01 N.
+  const Scenario sc = parse_scenario(
+      "fault: {type: additive, shape: gradual, magnitude: 1.0, start: 15, end: 45, ramp: 15}\n",
+      "g.yaml");
+  sim::FlightLog log = synthetic_log();
+  for (sim::LogRow& r : log.rows) {
+    r.f_loss = sc.config.fault.profile.value(r.t) * 0.8;
+    r.f_loss_hat = r.t >= 15 && r.t < 45 ? r.f_loss - 0.01 : 0.0;
+  }
+  const Summary s = summarize(sc, log);
+  ASSERT_EQ(s.observer.windows.size(), 1u);
+  const FaultWindowMetrics& w = s.observer.windows[0];
+  EXPECT_EQ(w.onset_kind, OnsetKind::kGradual);
+  EXPECT_FALSE(w.convergence_time.has_value());
+  ASSERT_TRUE(w.rms_error_N.has_value());
+  EXPECT_NEAR(*w.rms_error_N, 0.01, 1e-9);
+  EXPECT_DOUBLE_EQ(w.rms_end, 45.0);  // a gradual removal is followed: the whole window counts
+  EXPECT_FALSE(s.observer.converged.has_value());
+  EXPECT_FALSE(s.observer.convergence_time.has_value());
+  EXPECT_NEAR(w.size_N, 0.8, 0.005);  // the median on the (short) plateau around 30 s
+  ASSERT_TRUE(s.observer.rms_error_ratio.has_value());
+  EXPECT_NEAR(*s.observer.rms_error_ratio, 0.01 / w.size_N, 1e-9);
+  const nlohmann::json j = nlohmann::json::parse(summary_json(s, false));
+  EXPECT_EQ(j["observer"]["faults"][0]["onset"], "gradual");
+  EXPECT_TRUE(j["observer"]["faults"][0]["convergence_time"].is_null());
+  EXPECT_TRUE(j["observer"]["converged"].is_null());
+  EXPECT_NEAR(j["observer"]["faults"][0]["rms_error"].get<double>(), 0.01, 1e-9);
+}
+
+TEST(Summary, CrashIsAnObjectWithTimeReasonAndWhereTheVehicleWas) {
+  sim::FlightLog log = synthetic_log();
+  log.rows.resize(4000);  // up to 20 s
+  log.crashed = true;
+  log.crash_time_s = 19.996;
+  log.crash_reason = "hit the ground";
+  log.crash_z_m = -0.004;
+  log.crash_vz_mps = -4.2;
+  const Summary s = summarize(synthetic_scenario(), log);
+  EXPECT_EQ(s.status, FlightStatus::kCrashed);
+  ASSERT_TRUE(s.crash.has_value());
+  const nlohmann::json j = nlohmann::json::parse(summary_json(s, false));
+  EXPECT_EQ(j["status"], "crashed");
+  EXPECT_EQ(j["complete"], false);
+  EXPECT_EQ(j["crashed"], true);
+  EXPECT_EQ(j["crash"]["time"], 19.996);
+  EXPECT_EQ(j["crash"]["reason"], "hit the ground");
+  EXPECT_EQ(j["crash"]["z"], -0.004);
+  EXPECT_EQ(j["crash"]["vz"], -4.2);
+  // Phases after the crash were not flown: no errors, 0 samples.
+  EXPECT_TRUE(j["phases"][2]["rms_ez"].is_null());
+  EXPECT_EQ(j["phases"][2]["samples"], 0);
+  // The estimate was in the band from 15.88 s, but the flight ended before the horizon (30 s).
+  EXPECT_TRUE(j["observer"]["faults"][0]["convergence_time"].is_null());
 }
 
 }  // namespace
