@@ -25,16 +25,21 @@ if(TARGET supertwist_cli)
   if(SUPERTWIST_MPIRUN AND SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)
     set(_mpirun ${SUPERTWIST_MPIRUN})
   endif()
-  # Issue 8: bad input to every subcommand (table-driven).
+  # Bad input to every subcommand (table-driven).
   add_test(NAME cli.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_bad_input)
   set_tests_properties(cli.bad_input PROPERTIES LABELS integration TIMEOUT 300)
-  # Issue 8: `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials).
+  # What a user reads: crashes, exit statuses, headings, --help types and defaults.
+  add_test(NAME cli.honest_output
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/honest_output.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_honest_output)
+  set_tests_properties(cli.honest_output PROPERTIES LABELS integration TIMEOUT 300)
+  # `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials).
   add_test(NAME cli.kill_safety
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_safety.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_kill_safety 30 15)
-  # Issue 8: run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards.
+  # run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards.
   add_test(NAME cli.determinism
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_determinism)
@@ -59,7 +64,7 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 120
                          RESOURCE_LOCK realtime_loopback)
   endforeach()
-  # Issue 8, the bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
+  # The bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
   # then cuts the stream (cut), or floods fly with garbage (garbage); tests/cli/fly_sitl_impaired.sh.
   foreach(case loss cut garbage)
     add_test(NAME cli.fly_sitl_impaired_${case}
@@ -68,7 +73,7 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_impaired_${case} PROPERTIES LABELS "integration;realtime"
                          TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
   endforeach()
-  # Issue 8: 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
+  # 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
   # Label soak only: not in `make test` (ctest -LE soak), run by .ci/run after it.
   # Not in sanitizer builds (`make sanitize` runs every label): its RSS and timing bounds are for
   # the real binary.

@@ -83,6 +83,7 @@ struct CompareOptions {
   bool quiet = false;
   bool no_timing = false;
   bool no_figures = false;
+  bool no_logs = false;
 };
 
 struct SweepOptions {
@@ -109,6 +110,11 @@ void register_compare(CLI::App& app, int& exit_code) {
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->add_flag("--no-timing", o->no_timing, "Leave wall-clock figures out of the summaries");
   cmd->add_flag("--no-figures", o->no_figures, "Do not draw DIR/figures/compare_<scenario>.png");
+  cmd->add_flag(
+      "--no-logs", o->no_logs,
+      "Do not write the flights' log.csv (about 6.6 MB per 60 s flight; the summaries and the\n"
+      "comparison tables are still written). The figures are drawn from the logs, so they are\n"
+      "skipped too");
   cmd->callback([o, &exit_code]() {
     std::vector<control::ControllerKind> kinds;
     for (const std::string& c : o->controllers) {
@@ -148,13 +154,27 @@ void register_compare(CLI::App& app, int& exit_code) {
     Progress bar(flights.size(), o->quiet, "flights");
     const std::vector<ex::RunResult> results =
         ex::run_scenarios(flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
-    std::string md = "Every controller on the same flights (RMS errors [m] per phase; observer RMS error / fault size)\n\n";
+    std::string names;
+    for (std::size_t k = 0; k < kinds.size(); ++k) {
+      names += (k == 0                  ? ""
+                : k + 1 == kinds.size() ? " and "
+                                        : ", ") +
+               std::string(control::controller_kind_name(kinds[k]));
+    }
+    std::string md =
+        (kinds.size() == 1 ? names + " alone on the flights" : names + " on the same flights") +
+        " (RMS errors [m] per phase; observer RMS error / fault size)\n\n";
+    std::vector<std::string> crashed;
     std::string csv = "scenario,controller,phase_t0,phase_t1,rms_ez,rms_e,max_abs_ez,observer_rms_error_ratio,crashed\n";
     for (std::size_t i = 0; i < flights.size(); ++i) {
       const ex::Scenario& s = flights[i];
       const char* kind = control::controller_kind_name(s.config.controller_kind);
-      ex::write_run_results(o->out + "/" + s.name + "/" + kind, s, results[i].log, results[i].summary, !o->no_timing);
+      ex::write_run_results(o->out + "/" + s.name + "/" + kind, s, results[i].log,
+                            results[i].summary, !o->no_timing, !o->no_logs);
       const ex::Summary& sum = results[i].summary;
+      if (sum.crash)
+        crashed.push_back(s.name + "/" + kind + " at " + fmt(sum.crash->time_s, "%.2f") + " s (" +
+                          sum.crash->reason + ")");
       if (i % kinds.size() == 0) {
         md += "### " + s.name + "\n\n| controller |";
         for (const ex::PhaseMetrics& p : sum.phases) md += " e_z " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
@@ -163,30 +183,56 @@ void register_compare(CLI::App& app, int& exit_code) {
         for (std::size_t k = 0; k < 2 * sum.phases.size() + 1; ++k) md += "---|";
         md += "\n";
       }
-      md += std::string("| ") + kind + (sum.crashed ? " (crashed)" : "") + " |";
-      for (const ex::PhaseMetrics& p : sum.phases) md += " " + fmt(p.rms_ez) + " |";
-      for (const ex::PhaseMetrics& p : sum.phases) md += " " + fmt(p.rms_e) + " |";
-      const double r = sum.observer.rms_error_ratio >= 0 ? sum.observer.rms_error_ratio
-                       : (!sum.observer.windows.empty() && sum.observer.rms_error_window_N >= 0 && sum.observer.windows[0].size_N > 0)
-                           ? sum.observer.rms_error_window_N / sum.observer.windows[0].size_N
+      md += std::string("| ") + kind +
+            (sum.crash ? " (CRASHED at " + fmt(sum.crash->time_s, "%.2f") + " s)" : "") + " |";
+      for (const ex::PhaseMetrics& p : sum.phases)
+        md += " " + (p.samples ? fmt(p.rms_ez) : std::string("not flown")) + " |";
+      for (const ex::PhaseMetrics& p : sum.phases)
+        md += " " + (p.samples ? fmt(p.rms_e) : std::string("not flown")) + " |";
+      const ex::ObserverMetrics& ob = sum.observer;
+      const double r = ob.rms_error_ratio ? *ob.rms_error_ratio
+                       : (!ob.windows.empty() && ob.rms_error_window_N && ob.windows[0].size_N > 0)
+                           ? *ob.rms_error_window_N / ob.windows[0].size_N
                            : -1.0;
       md += " " + (r < 0 ? std::string("n/a") : fmt(100.0 * r, "%.1f %%")) + " |\n";
       if ((i + 1) % kinds.size() == 0) md += "\n";
       for (const ex::PhaseMetrics& p : sum.phases) {
-        csv += s.name + "," + kind + "," + ex::format_number(p.t0) + "," + ex::format_number(p.t1) + "," +
-               ex::format_number(p.rms_ez) + "," + ex::format_number(p.rms_e) + "," + ex::format_number(p.max_abs_ez) + "," +
-               (r < 0 ? std::string() : ex::format_number(r)) + "," + (sum.crashed ? "1" : "0") + "\n";
+        csv += s.name + "," + kind + "," + ex::format_number(p.t0) + "," + ex::format_number(p.t1) +
+               "," + (p.samples ? ex::format_number(p.rms_ez) : std::string()) + "," +
+               (p.samples ? ex::format_number(p.rms_e) : std::string()) + "," +
+               (p.samples ? ex::format_number(p.max_abs_ez) : std::string()) + "," +
+               (r < 0 ? std::string() : ex::format_number(r)) + "," + (sum.crash ? "1" : "0") +
+               "\n";
       }
     }
-    md += "Observer error: after convergence where the ±5 % criterion is met, else over the whole fault window.\n";
+    md +=
+        "Observer error: after convergence for an abrupt fault whose estimate converged (the ±5 % "
+        "criterion), else\n"
+        "over the whole fault window. A crashed flight's phases after the crash are not flown.\n";
+    if (!crashed.empty()) {
+      md += "\n**" + std::to_string(crashed.size()) + " of " + std::to_string(flights.size()) +
+            " flights crashed:** ";
+      for (std::size_t k = 0; k < crashed.size(); ++k) md += (k ? "; " : "") + crashed[k];
+      md += ".\n";
+    }
     ex::write_files_atomically(o->out, {{"comparison.csv", csv}, {"comparison.md", md}});
     if (!o->quiet) std::printf("%s\n", md.c_str());
-    if (!o->no_figures) {  // a missing matplotlib is reported, not fatal: the tables are written
+    if (o->no_logs && !o->no_figures) {
+      if (!o->quiet)
+        std::printf(
+            "figures: not drawn (they are drawn from the logs, and --no-logs wrote none)\n");
+    } else if (!o->no_figures) {  // a missing matplotlib is reported, not fatal: the tables are
+                                  // written
       const PlotOutcome figures = draw_figures(o->out, "", o->quiet);
       if (!figures.ok) std::fprintf(stderr, "supertwist compare: figures skipped: %s\n", figures.message.c_str());
     }
     if (!o->quiet) std::printf("results in %s/\n", o->out.c_str());
-    exit_code = 0;
+    // Crashes are results here, not errors: they are counted in the table and the line below.
+    if (!crashed.empty()) {
+      std::fprintf(stderr, "supertwist compare: %zu of %zu flights crashed (see comparison.md)\n",
+                   crashed.size(), flights.size());
+    }
+    exit_code = kExitOk;
   });
 }
 
@@ -272,12 +318,20 @@ void register_sweep(CLI::App& app, int& exit_code) {
           std::printf("%s\nresults in %s/ (runs.csv, aggregate.csv, aggregate.md)\n",
                       std::string((std::istreambuf_iterator<char>(agg)), std::istreambuf_iterator<char>()).c_str(),
                       o->out.c_str());
+          const ex::CampaignCounts k = ex::count_outcomes(ex::read_completed_runs(o->out, c));
+          if (k.crashed + k.diverged_only > 0) {
+            std::printf(
+                "\n%zu of %zu runs CRASHED, %zu more diverged without crashing (max |e| > 2 m): "
+                "the runs.csv\n"
+                "columns crashed and diverged say which.\n",
+                k.crashed, c.runs, k.diverged_only);
+          }
         } else {
           std::printf("%zu of %zu runs still missing (other shards); run again without --shard to gather\n", missing, c.runs);
         }
       }
     }
-    exit_code = 0;
+    exit_code = kExitOk;  // crashed runs are results: counted above and in runs.csv
   });
 }
 

@@ -1,12 +1,34 @@
-// Subcommands of the `supertwist` tool. Each registers itself on the CLI11 app and returns
-// the process exit code when run: 0 success, 1 a run that failed, 2 bad input.
+// Subcommands of the `supertwist` tool. Each registers itself on the CLI11 app and sets the
+// process exit code when run (kExitStatusHelp below, shown by `supertwist --help`).
 #pragma once
 
+#include <cmath>
+#include <exception>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 namespace supertwist::cli {
+
+/// Exit statuses of `supertwist`.
+inline constexpr int kExitOk = 0;  ///< Done; every flight completed.
+inline constexpr int kExitFailed =
+    1;  ///< A runtime error, or fly: the flight did not go as planned.
+inline constexpr int kExitBadInput =
+    2;  ///< Bad input: scenario, option, output directory; nothing written.
+inline constexpr int kExitCrashed =
+    3;  ///< run / paper: a simulated flight crashed (results written).
+
+/// The exit status table, as printed at the end of `supertwist --help` and `supertwist run --help`.
+inline constexpr const char* kExitStatusHelp =
+    "Exit status:\n"
+    "  0  done (run, paper: every flight completed; compare, sweep: also when flights crashed,\n"
+    "     which they count and report)\n"
+    "  1  a runtime error (fly: the vehicle was not flown or the flight was cut short;\n"
+    "     observe-demo: the observer did not converge)\n"
+    "  2  bad input: a malformed scenario or campaign, a bad option, an output directory that\n"
+    "     cannot be written (nothing is written)\n"
+    "  3  run, paper: a simulated flight crashed (its results are still written)";
 
 /// `supertwist observe-demo`: the observer alone on a synthetic thrust-loss signal.
 void register_observe_demo(CLI::App& app, int& exit_code);
@@ -25,6 +47,22 @@ void register_sweep(CLI::App& app, int& exit_code);
 /// `supertwist plot DIR`: PNG figures of a `run` or `paper` directory (Python + matplotlib).
 void register_plot(CLI::App& app, int& exit_code);
 
+/// A validator whose description stays out of the option's type in --help (CLI11 appends it as
+/// "FLOAT:FLOAT in [5 - 3600]"); the option's help text states the range instead.
+inline CLI::Validator unlabelled(CLI::Validator v) { return v.description(""); }
+/// Refuses NaN and infinities (CLI::Range lets NaN through: every comparison with it is false).
+inline CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& v) {
+        try {
+          if (std::isfinite(std::stod(v))) return std::string();
+        } catch (const std::exception&) {
+        }
+        return "'" + v + "' is not a finite number";
+      },
+      "");
+}
+
 /// The outcome of drawing figures with `python3 -m supertwist.plot`.
 struct PlotOutcome {
   bool ok = false;
@@ -32,7 +70,9 @@ struct PlotOutcome {
 };
 /// Runs Debian's python3 (or $SUPERTWIST_PYTHON) on supertwist.plot for DIR, figures into
 /// FIGDIR (empty: DIR/figures), with the package found beside this executable (build or install
-/// tree). The script's output goes to this process's stdout/stderr.
-PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, bool quiet);
+/// tree). The script's output goes to this process's stdout/stderr; `header` (if any) is printed by
+/// the script above the list of figures it wrote, only when it wrote some.
+PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, bool quiet,
+                         const std::string& header = "");
 
 }  // namespace supertwist::cli

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,21 +29,70 @@ struct RunOptions {
   bool no_timing = false;
 };
 
+std::string fmtd(const char* f, double v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+/// "hit the ground (z = -0.004 m, vz = -4.21 m/s)"
+std::string crash_text(const ex::CrashInfo& c) {
+  std::string t = c.reason;
+  if (std::isfinite(c.z_m))
+    t += " (z = " + fmtd("%.3f", c.z_m) + " m, vz = " + fmtd("%.2f", c.vz_mps) + " m/s)";
+  return t;
+}
+
+/// One fault window's observer figures, for a person: abrupt "converged 1.510 s after onset" or
+/// "not converged", gradual "n/a (gradual onset: tracked from the start)", and the error.
+std::string window_text(const ex::FaultWindowMetrics& w,
+                        const std::optional<ex::CrashInfo>& crash) {
+  std::string t = std::string(ex::to_string(w.onset_kind)) + " onset";
+  if (w.onset_kind == ex::OnsetKind::kAbrupt) {
+    if (w.convergence_time) {
+      t += ": converged " + fmtd("%.3f", *w.convergence_time) + " s after onset";
+    } else if (crash && crash->time_s < w.horizon) {
+      t += ": not converged (the flight crashed before " + fmtd("%g", w.horizon) + " s)";
+    } else {
+      t += ": not converged (the 0.25 s mean error did not stay within 5 % of the fault for 2 s "
+           "before " +
+           fmtd("%g", w.horizon) + " s)";
+    }
+  } else {
+    t += ": convergence n/a (gradual onset: tracked from the start)";
+  }
+  if (w.rms_error_N && w.size_N > 0) {
+    t +=
+        std::string(w.onset_kind == ex::OnsetKind::kAbrupt ? ", then RMS error " : ", RMS error ") +
+        fmtd("%.4f", *w.rms_error_N) + " N (" + fmtd("%.1f", 100.0 * *w.rms_error_N / w.size_N) +
+        " % of the " + fmtd("%.3f", w.size_N) + " N fault)";
+  } else if (w.size_N <= 0) {
+    t += " (the fault never reached its plateau)";
+  }
+  return t;
+}
+
 void print_run_summary(const ex::Summary& s) {
-  std::printf("%s: %zu rows, %s\n", s.scenario.c_str(), s.rows,
-              s.crashed ? ("CRASHED at " + std::to_string(s.crash_time) + " s: " + s.crash_reason).c_str()
-                        : "flight completed");
+  std::printf(
+      "%s: %zu rows, %s\n", s.scenario.c_str(), s.rows,
+      s.crash
+          ? ("CRASHED at " + fmtd("%.2f", s.crash->time_s) + " s: " + crash_text(*s.crash)).c_str()
+          : "flight completed");
   std::printf("  %-12s %10s %10s %12s\n", "phase [s]", "rms_ez [m]", "rms_e [m]", "max|ez| [m]");
   for (const ex::PhaseMetrics& p : s.phases) {
-    std::printf("  %5.1f-%-6.1f %10.4f %10.4f %12.4f\n", p.t0, p.t1, p.rms_ez, p.rms_e, p.max_abs_ez);
-  }
-  if (!s.observer.windows.empty()) {
-    if (s.observer.converged) {
-      std::printf("  observer: converged %.3f s after onset, RMS error %.4f N (%.1f %% of the fault)\n",
-                  s.observer.convergence_time, s.observer.rms_error_N, 100.0 * s.observer.rms_error_ratio);
+    if (p.samples == 0) {
+      std::printf("  %5.1f-%-6.1f %10s\n", p.t0, p.t1, "not flown");
     } else {
-      std::printf("  observer: did not converge (0.25 s mean error never stayed within 5 %%)\n");
+      std::printf("  %5.1f-%-6.1f %10.4f %10.4f %12.4f\n", p.t0, p.t1, p.rms_ez, p.rms_e,
+                  p.max_abs_ez);
     }
+  }
+  for (const ex::FaultWindowMetrics& w : s.observer.windows) {
+    std::printf("  observer, fault %g-%g s, %s\n", w.onset, w.end, window_text(w, s.crash).c_str());
+  }
+  if (!s.observer.windows.empty() && s.observer.rms_error_window_N) {
+    std::printf("  observer RMS error over the whole fault window%s: %.4f N\n",
+                s.observer.windows.size() > 1 ? "s" : "", *s.observer.rms_error_window_N);
   }
   std::printf("  %.3f s wall time, %.0fx real time\n", s.wall_time_s, s.real_time_factor);
 }
@@ -51,10 +101,15 @@ void print_run_summary(const ex::Summary& s) {
 
 void register_run(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("run", "Fly one scenario in the simulator and write its results:\n"
-                                            "  DIR/log.csv       one row per controller step (docs/design.md columns)\n"
-                                            "  DIR/summary.json  per-phase RMS errors, observer convergence, timing\n"
-                                            "  DIR/scenario.yaml the fully resolved scenario (re-runnable, byte for byte)");
+  CLI::App* cmd = app.add_subcommand(
+      "run",
+      "Fly one scenario in the simulator and write its results:\n"
+      "  DIR/log.csv       one row per controller step (docs/design.md columns)\n"
+      "  DIR/summary.json  per-phase RMS errors, observer convergence, timing\n"
+      "  DIR/scenario.yaml the fully resolved scenario (re-runnable, byte for byte)\n"
+      "A crashed flight (the vehicle hit the ground z = 0, tipped over or diverged)\n"
+      "still writes its results, and exits 3.");
+  cmd->footer(kExitStatusHelp);
   cmd->add_option("scenario", o->scenario, "Scenario file (YAML); see README 'Writing a scenario'")->required();
   cmd->add_option("--out,-o", o->out, "Output directory (created if needed; only the three files are replaced)")
       ->required();
@@ -72,7 +127,11 @@ void register_run(CLI::App& app, int& exit_code) {
       print_run_summary(r.summary);
       std::printf("  results in %s/\n", o->out.c_str());
     }
-    exit_code = 0;
+    if (r.summary.crash) {
+      std::fprintf(stderr, "supertwist run: %s CRASHED at %.2f s: %s (exit 3)\n", s.name.c_str(),
+                   r.summary.crash->time_s, crash_text(*r.summary.crash).c_str());
+    }
+    exit_code = r.summary.crash ? kExitCrashed : kExitOk;
   });
 }
 
@@ -104,6 +163,26 @@ const char* fault_type_name(fault::FaultType t) {
   }
 }
 
+/// Convergence of a flight's observer, for a person: "1.510 s", "not converged", or for gradual
+/// faults "n/a (gradual onset: tracked from the start)".
+std::string conv_text(const ex::ObserverMetrics& m) {
+  if (!m.has_abrupt())
+    return m.windows.empty() ? "n/a (no fault)" : "n/a (gradual onset: tracked from the start)";
+  return m.convergence_time ? fmt("%.3f s", *m.convergence_time) : std::string("not converged");
+}
+std::string pct_text(const std::optional<double>& v) {
+  return v ? fmt("%.2f %%", 100.0 * *v) : std::string("n/a");
+}
+/// The estimation error / fault size: after convergence (abrupt) or over the window (gradual);
+/// where that is undefined (not converged), the whole window's, said so.
+std::string error_text(const ex::ObserverMetrics& m) {
+  if (m.rms_error_ratio) return pct_text(m.rms_error_ratio);
+  const double size = m.windows.empty() ? 0.0 : m.windows[0].size_N;
+  if (m.rms_error_window_N && size > 0)
+    return "n/a (over the whole window: " + pct_text(*m.rms_error_window_N / size) + ")";
+  return "n/a";
+}
+
 /// DIR/report.md: Table I measured vs paper, the reproduction checks, the observer figures, the
 /// figures (relative links; only those that exist) and the run's parameters, on one page.
 std::string paper_report(const std::string& out, const std::vector<ex::Table1Row>& rows,
@@ -126,21 +205,28 @@ std::string paper_report(const std::string& out, const std::vector<ex::Table1Row
   for (const ex::ReproductionCheck& c : checks) {
     passed += c.pass ? 1 : 0;
     r << "| " << (c.pass ? "PASS" : "**FAIL**") << " | " << c.scenario << " | " << c.what << " | "
-      << fmt("%.4f", c.measured) << " | " << (c.upper ? "<= " : ">= ") << fmt("%.4f", c.bound) << " |\n";
+      << (c.measured_text.empty() ? fmt("%.4f", c.measured) : c.measured_text) << " | "
+      << (c.upper ? "<= " : ">= ") << fmt("%.4f", c.bound) << " |\n";
   }
   r << "\n" << passed << " of " << checks.size() << " checks pass.\n\n";
 
-  r << "## Observer\n\nConvergence: time after the fault's onset until the 0.25 s mean estimation error stays "
-       "within 5 % of the fault; error: RMS of f_loss - f̂_loss after convergence over the fault's size.\n\n"
-       "| scenario | convergence, default noise [s] | error, default noise | convergence, noise off [s] | error, noise off |\n"
-       "| --- | ---: | ---: | ---: | ---: |\n";
-  auto conv = [](const ex::ObserverMetrics& m) { return m.convergence_time < 0 ? std::string("did not settle") : fmt("%.3f", m.convergence_time); };
-  auto pct = [](double v) { return v < 0 ? std::string("n/a") : fmt("%.2f %%", 100.0 * v); };
+  r << "## Observer\n\nAbrupt fault (onset faster than the observer's beta): convergence is the "
+       "time after the "
+       "onset from which the 0.25 s mean estimation error stays within 5 % of the fault up to the "
+       "next event "
+       "(the removal or a compensation switch), with at least 2 s of holding left; error: RMS of "
+       "f_loss - f̂_loss after convergence over the fault's size. Gradual fault: convergence is not "
+       "defined "
+       "(the estimate tracks the fault from the start); error: RMS over the whole fault window.\n\n"
+       "| scenario | onset | convergence, default noise | error, default noise | convergence, "
+       "noise off | error, noise off |\n"
+       "| --- | --- | ---: | ---: | ---: | ---: |\n";
   for (std::size_t i = 0; i < n; ++i) {
     const ex::ObserverMetrics& a = results[i].summary.observer;
     const ex::ObserverMetrics& b = results[n + i].summary.observer;
-    r << "| " << rows[i].scenario << " | " << conv(a) << " | " << pct(a.rms_error_ratio) << " | " << conv(b) << " | "
-      << pct(b.rms_error_ratio) << " |\n";
+    r << "| " << rows[i].scenario << " | " << (a.has_abrupt() ? "abrupt" : "gradual") << " | "
+      << conv_text(a) << " | " << error_text(a) << " | " << conv_text(b) << " | " << error_text(b)
+      << " |\n";
   }
   r << "\n## Figures\n\n";
   if (figures == nullptr) {
@@ -235,9 +321,8 @@ void register_paper(CLI::App& app, int& exit_code) {
     }
     for (std::size_t i = 0; i < n; ++i) {
       measured.push_back({&rows[i], &results[i].summary});
-      const bool abrupt = flights[i].fault_shape == ex::FaultShape::kAbrupt;
       const std::vector<ex::ReproductionCheck> c =
-          ex::check_reproduction(rows[i], abrupt, results[i].summary, results[n + i].summary);
+          ex::check_reproduction(rows[i], results[i].summary, results[n + i].summary);
       checks.insert(checks.end(), c.begin(), c.end());
     }
     const std::string md = ex::table1_markdown(measured);
@@ -246,8 +331,8 @@ void register_paper(CLI::App& app, int& exit_code) {
     // the tables are written; the report and the console say the figures were skipped.
     PlotOutcome figures;
     if (!o->no_figures) {
-      if (!o->quiet) std::printf("\nfigures:\n");
-      figures = draw_figures(o->out, "", o->quiet);
+      // The plot script lists the files it wrote (under "figures:"); it prints nothing if it fails.
+      figures = draw_figures(o->out, "", o->quiet, o->quiet ? "" : "\nfigures:");
       if (!figures.ok) std::fprintf(stderr, "supertwist: figures skipped: %s\n", figures.message.c_str());
     }
     ex::write_files_atomically(
@@ -255,36 +340,41 @@ void register_paper(CLI::App& app, int& exit_code) {
     if (!o->quiet) std::printf("\nreport in %s/report.md\nresults in %s/\n", o->out.c_str(), o->out.c_str());
     // The checks, then Table I last, so that `make run` ends with the table.
     if (!o->quiet) {
-      std::printf("\nObserver (convergence after onset; RMS estimation error after convergence / fault size):\n");
+      std::printf(
+          "\nObserver: an abrupt fault's convergence after onset (the 0.25 s mean error within 5 "
+          "%% of the fault\n"
+          "up to the next event, for at least 2 s) and RMS estimation error after it; a gradual "
+          "fault's RMS\n"
+          "error over the whole window (errors over the fault's size):\n");
       for (std::size_t i = 0; i < n; ++i) {
         const ex::ObserverMetrics& a = results[i].summary.observer;
         const ex::ObserverMetrics& b = results[n + i].summary.observer;
-        auto conv = [](const ex::ObserverMetrics& m) {
-          char buf[32];
-          if (m.convergence_time < 0) return std::string("did not settle");
-          std::snprintf(buf, sizeof buf, "%.3f s", m.convergence_time);
-          return std::string(buf);
-        };
-        auto pct = [](double r) {
-          char buf[32];
-          if (r < 0) return std::string("   n/a");
-          std::snprintf(buf, sizeof buf, "%5.2f %%", 100.0 * r);
-          return std::string(buf);
-        };
-        std::printf("  %-22s default noise: convergence %-14s error %s | noise off: convergence %-9s error %s\n",
-                    rows[i].scenario.c_str(), conv(a).c_str(), pct(a.rms_error_ratio).c_str(),
-                    conv(b).c_str(), pct(b.rms_error_ratio).c_str());
+        std::printf(
+            "  %s (%s onset)\n    default noise: convergence %s; error %s\n"
+            "    noise off:     convergence %s; error %s\n",
+            rows[i].scenario.c_str(), a.has_abrupt() ? "abrupt" : "gradual", conv_text(a).c_str(),
+            error_text(a).c_str(), conv_text(b).c_str(), error_text(b).c_str());
       }
-      std::printf("\nWhat the reproduction must show:\n%s", ex::format_checks(checks).c_str());
+      std::printf("\nReproduction checks (the paper's claims, measured):\n%s",
+                  ex::format_checks(checks).c_str());
       std::size_t failed = 0;
       for (const ex::ReproductionCheck& c : checks) failed += c.pass ? 0 : 1;
       if (failed > 0) {
-        std::printf("%zu of %zu checks not met; the reasons and the evidence are in README.md, section\n"
-                    "\"Reproducing the paper: where the simulation differs\".\n", failed, checks.size());
+        std::printf(
+            "%zu of %zu checks not met; why, with the evidence: README.md, section \"Reproducing "
+            "the paper\".\n",
+            failed, checks.size());
       }
       std::printf("\n%s", md.c_str());
     }
-    exit_code = 0;
+    std::size_t crashed = 0;
+    for (std::size_t i = 0; i < flights.size(); ++i) {
+      if (!results[i].summary.crash) continue;
+      ++crashed;
+      std::fprintf(stderr, "supertwist paper: %s CRASHED at %.2f s: %s\n", flights[i].name.c_str(),
+                   results[i].summary.crash->time_s, crash_text(*results[i].summary.crash).c_str());
+    }
+    exit_code = crashed > 0 ? kExitCrashed : kExitOk;
   });
 }
 

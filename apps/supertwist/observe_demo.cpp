@@ -4,15 +4,23 @@
 // simple vertical damper that knows nothing of the fault (so the vehicle sinks at f_loss / 2M
 // once the loss is on, and the loss shows up in the motion
 // exactly as in (4)). The observer runs at 200 Hz on the sampled velocity and the held thrust.
+//
+// The figures follow the experiment summary's definitions (experiment/summary.hpp): an onset
+// faster than the observer's beta (size / ramp > beta) is abrupt, and converged at t_c when the
+// 0.25 s trailing mean of f_loss - f̂_loss stays within ±5 % of the loss from t_c to the end of the
+// flight with at least 2 s left; a slower onset is gradual: convergence is not defined there (the
+// estimate tracks the loss from the start) and the tracking error from the onset is reported.
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "supertwist/commands.hpp"
 #include "supertwist/control/thrust_loss_observer.hpp"
+#include "supertwist/experiment/summary.hpp"
 #include "supertwist/math/aerodynamics.hpp"
 
 namespace supertwist::cli {
@@ -28,9 +36,10 @@ struct DemoOptions {
 };
 
 struct DemoResult {
-  double convergence_time = NAN;  // [s] after onset; NaN if it never converged
-  double rms_error = NAN;         // [N] after convergence
-  double max_error = NAN;         // [N] after convergence
+  bool abrupt = true;                      // size / ramp > beta
+  std::optional<double> convergence_time;  // [s] after onset; abrupt and converged only
+  std::optional<double> rms_error;         // [N] abrupt: after convergence; gradual: from the onset
+  std::optional<double> max_error;         // [N] over the same interval
 };
 
 DemoResult run_demo(const DemoOptions& o, double ramp) {
@@ -81,20 +90,33 @@ DemoResult run_demo(const DemoOptions& o, double ramp) {
     f_prev = f_th;
   }
   DemoResult r;
+  r.abrupt = size / ramp > obs.params().beta;
+  auto error_from = [&](std::size_t from) {
+    double sq = 0.0, mx = 0.0;
+    for (std::size_t i = from; i < t_s.size(); ++i) {
+      sq += err_s[i] * err_s[i];
+      mx = std::max(mx, std::abs(err_s[i]));
+    }
+    if (from < t_s.size()) {
+      r.rms_error = std::sqrt(sq / static_cast<double>(t_s.size() - from));
+      r.max_error = mx;
+    }
+  };
+  if (!r.abrupt) {
+    std::size_t from = 0;
+    while (from < t_s.size() && t_s[from] < o.onset) ++from;
+    error_from(from);
+    return r;
+  }
+  // The last sample outside the band decides; at least kMinHold of holding before the end.
   std::size_t conv = t_s.size();
   for (std::size_t i = t_s.size(); i-- > 0 && t_s[i] >= o.onset;) {
     if (std::abs(avg_s[i]) > 0.05 * size) break;
     conv = i;
   }
-  if (conv < t_s.size() && t_s[conv] < o.duration - 1.0) {
+  if (conv < t_s.size() && o.duration - t_s[conv] >= experiment::kMinHold) {
     r.convergence_time = t_s[conv] - o.onset;
-    double sq = 0.0, mx = 0.0;
-    for (std::size_t i = conv; i < t_s.size(); ++i) {
-      sq += err_s[i] * err_s[i];
-      mx = std::max(mx, std::abs(err_s[i]));
-    }
-    r.rms_error = std::sqrt(sq / static_cast<double>(t_s.size() - conv));
-    r.max_error = mx;
+    error_from(conv);
   }
   return r;
 }
@@ -106,53 +128,83 @@ void register_observe_demo(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "observe-demo",
       "Run the thrust-loss observer alone on a synthetic hover with an abrupt and a gradual loss,\n"
-      "and print its convergence time and accuracy (paper defaults: alpha 1.30, beta 0.825).");
-  // CLI::Range lets NaN through (every comparison with it is false); refuse non-finite numbers first.
-  const CLI::Validator finite(
-      [](std::string& v) {
-        try {
-          if (std::isfinite(std::stod(v))) return std::string();
-        } catch (const std::exception&) {
-        }
-        return "'" + v + "' is not a finite number";
-      },
-      "FINITE");
-  cmd->add_option("--duration", opts->duration, "Flight length [s]")->check(finite)->check(CLI::Range(5.0, 3600.0));
-  cmd->add_option("--onset", opts->onset, "Fault onset [s]")->check(finite)->check(CLI::Range(0.0, 3600.0));
-  cmd->add_option("--loss", opts->accel_loss, "Loss size as an acceleration [m/s^2] (f_loss = M a)")
-      ->check(finite)->check(CLI::Range(0.01, 9.0));
-  cmd->add_option("--ramp", opts->ramp, "Ramp time of the abrupt fault [s]")->check(finite)->check(CLI::Range(1e-3, 10.0));
-  cmd->add_option("--velocity-noise", opts->velocity_noise, "Sigma of the velocity measurement [m/s]")
-      ->check(finite)->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--seed", opts->seed, "Seed of the noise generator");
+      "and print its convergence time and accuracy (paper defaults: alpha 1.30, beta 0.825).\n"
+      "Abrupt (the loss comes on faster than beta N/s): converged when the 0.25 s mean error "
+      "stays\n"
+      "within 5 % of the loss until the end, with at least 2 s left. Gradual (ramp = loss / 0.5 "
+      "N/s):\n"
+      "tracked from the start, so no convergence time; the RMS and max error from the onset.\n"
+      "Exit status 1 when the abrupt case does not converge.");
+  const CLI::Validator finite = finite_number();
+  cmd->add_option("--duration", opts->duration, "Flight length [s]")
+      ->type_name("SECONDS")
+      ->capture_default_str()
+      ->check(finite)
+      ->check((CLI::Range(5.0, 3600.0)));
+  cmd->add_option("--onset", opts->onset, "Fault onset [s], at least 2 s before the end")
+      ->type_name("SECONDS")
+      ->capture_default_str()
+      ->check(finite)
+      ->check((CLI::Range(0.0, 3600.0)));
+  cmd->add_option("--loss", opts->accel_loss, "Loss size as an acceleration [m/s²] (f_loss = M a)")
+      ->type_name("ACCEL")
+      ->capture_default_str()
+      ->check(finite)
+      ->check((CLI::Range(0.01, 9.0)));
+  cmd->add_option("--ramp", opts->ramp, "Ramp time of the abrupt fault [s]")
+      ->type_name("SECONDS")
+      ->capture_default_str()
+      ->check(finite)
+      ->check((CLI::Range(1e-3, 10.0)));
+  cmd->add_option("--velocity-noise", opts->velocity_noise,
+                  "Sigma of the velocity measurement [m/s]")
+      ->type_name("M/S")
+      ->capture_default_str()
+      ->check(finite)
+      ->check((CLI::Range(0.0, 1.0)));
+  cmd->add_option("--seed", opts->seed, "Seed of the noise generator")
+      ->type_name("N")
+      ->capture_default_str();
   cmd->callback([opts, &exit_code]() {
     if (opts->onset >= opts->duration - 2.0) {
       throw CLI::ValidationError("--onset", "must be at least 2 s before the end of --duration");
     }
+    const control::ObserverParams params;
     const double size = 0.80 * opts->accel_loss;
-    std::printf("Thrust-loss observer on a synthetic hover (M = 0.80 kg, 200 Hz, alpha 1.30, beta 0.825)\n");
+    std::printf(
+        "Thrust-loss observer on a synthetic hover (M = 0.80 kg, 200 Hz, alpha %.2f, beta %.3f "
+        "N/s)\n",
+        params.alpha, params.beta);
     std::printf("loss %.3f N from t = %.1f s, velocity noise %.3f m/s\n\n", size, opts->onset,
                 opts->velocity_noise);
-    struct Case {
-      const char* name;
-      double ramp;
-    };
     const double gradual = std::max(opts->ramp, size / 0.5);  // 0.5 N/s < f̄1 = 0.75 N/s
-    const Case cases[] = {{"abrupt", opts->ramp}, {"gradual", gradual}};
-    bool all = true;
-    for (const Case& c : cases) {
-      const DemoResult r = run_demo(*opts, c.ramp);
-      if (std::isnan(r.convergence_time)) {
-        std::printf("%-8s (ramp %5.2f s): did not converge within the flight\n", c.name, c.ramp);
-        all = false;
-        continue;
+    bool ok = true;
+    for (const double ramp : {opts->ramp, gradual}) {
+      const DemoResult r = run_demo(*opts, ramp);
+      std::printf("%-7s (ramp %5.2f s, %.2f N/s %s beta): ", r.abrupt ? "abrupt" : "gradual", ramp,
+                  size / ramp, r.abrupt ? ">" : "<=");
+      if (r.abrupt) {
+        if (!r.convergence_time) {
+          std::printf(
+              "not converged (the 0.25 s mean error did not stay within 5 %% for the last 2 s)\n");
+          ok = false;
+          continue;
+        }
+        std::printf(
+            "converged in %.3f s (0.25 s mean error within 5 %% to the end), then RMS error %.4f N "
+            "(%.2f %%), "
+            "max %.4f N\n",
+            *r.convergence_time, *r.rms_error, 100.0 * *r.rms_error / size, *r.max_error);
+      } else {
+        std::printf(
+            "convergence n/a (gradual onset: tracked from the start); error from the onset: RMS "
+            "%.4f N "
+            "(%.2f %%), max %.4f N\n",
+            r.rms_error.value_or(0.0), 100.0 * r.rms_error.value_or(0.0) / size,
+            r.max_error.value_or(0.0));
       }
-      std::printf("%-8s (ramp %5.2f s): converged in %.3f s (0.25 s mean error within 5 %%), "
-                  "then RMS error %.4f N (%.2f %%), max %.4f N\n",
-                  c.name, c.ramp, r.convergence_time, r.rms_error, 100.0 * r.rms_error / size,
-                  r.max_error);
     }
-    exit_code = all ? 0 : 1;
+    exit_code = ok ? kExitOk : kExitFailed;
   });
 }
 

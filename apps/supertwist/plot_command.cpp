@@ -43,8 +43,9 @@ namespace {
 // draw_figures()'s message when supertwist.plot refused the directory and printed the reason
 // (one line on stderr): `plot` then adds nothing, so the error stays one line.
 constexpr const char* kPlotRejectedInput = "supertwist.plot rejected the directory (reason above)";
-constexpr int kExitBadInput = 2;       // supertwist.plot's status for a bad directory (it said why)
-constexpr int kExitNoMatplotlib = 3;  // supertwist.plot's status when matplotlib cannot be imported
+constexpr int kPlotExitBadInput = 2;  // supertwist.plot's status for a bad directory (it said why)
+constexpr int kPlotExitNoMatplotlib =
+    3;  // supertwist.plot's status when matplotlib cannot be imported
 constexpr int kExitExecFailed = 127;
 
 std::string interpreter() {
@@ -92,7 +93,8 @@ void add_sanitizer_environment(std::vector<std::string>& env) {
 
 }  // namespace
 
-PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, bool quiet) {
+PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, bool quiet,
+                         const std::string& header) {
   const std::string python = interpreter();
   if (access(python.c_str(), X_OK) != 0) {
     return {false, "Python 3 was not found at " + python +
@@ -105,6 +107,7 @@ PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, boo
   std::vector<std::string> args = {python, "-m", "supertwist.plot", dir};
   if (!fig_dir.empty()) args.insert(args.end(), {"--out", fig_dir});
   if (quiet) args.emplace_back("--quiet");
+  if (!header.empty()) args.insert(args.end(), {"--header", header});
 
   // Environment: ours, with PYTHONPATH led by the package and a display-free matplotlib backend.
   const char* old_path = std::getenv("PYTHONPATH");
@@ -138,11 +141,11 @@ PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, boo
   if (WIFEXITED(status)) {
     const int rc = WEXITSTATUS(status);
     if (rc == 0) return {true, {}};
-    if (rc == kExitNoMatplotlib) {
+    if (rc == kPlotExitNoMatplotlib) {
       return {false, "matplotlib is not available for " + python + " (Debian: apt-get install python3-matplotlib)"};
     }
     if (rc == kExitExecFailed) return {false, "Python could not be started (" + python + ")"};
-    if (rc == kExitBadInput) return {false, kPlotRejectedInput};
+    if (rc == kPlotExitBadInput) return {false, kPlotRejectedInput};
     return {false, "supertwist.plot failed (exit status " + std::to_string(rc) + ")"};
   }
   return {false, "supertwist.plot was killed by signal " + std::to_string(WTERMSIG(status))};
@@ -180,7 +183,7 @@ void register_plot(CLI::App& app, int& exit_code) {
       if (r.message != kPlotRejectedInput) {
         std::fprintf(stderr, "supertwist: error: cannot draw figures: %s\n", r.message.c_str());
       }
-      exit_code = 2;
+      exit_code = kExitBadInput;
       return;
     }
     exit_code = 0;

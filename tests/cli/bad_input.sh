@@ -22,6 +22,8 @@ printf 'duration: 2\nphases: [[0, 1], [1, 2]]\nfault: {start: 0.5, end: 1.5}\nco
 printf 'vehicle: {mass: heavy}\n' > "$W/wrong_type.yaml"
 printf 'vehicle: {mass: -0.8}\n' > "$W/out_of_range.yaml"
 printf 'duration: .nan\n' > "$W/nan.yaml"
+printf 'duration: "20"\n' > "$W/quoted_number.yaml"
+printf 'log: {decimation: '"'2'"'}\n' > "$W/quoted_integer.yaml"
 printf 'name: twin\nduration: 2\nphases: [[0, 2]]\n' > "$W/twin_a.yaml"
 cp "$W/twin_a.yaml" "$W/twin_b.yaml"
 echo "duration: 10" > "$W/unreadable.yaml"; chmod 000 "$W/unreadable.yaml"
@@ -34,6 +36,7 @@ campaign() {  # name, body -> $W/NAME.yaml (a campaign over ok.yaml)
 campaign c_ok $'runs: 2\nparameters:\n  vehicle.mass: {uniform: [0.78, 0.82]}\n'
 campaign c_runs_negative $'runs: -3\n'
 campaign c_runs_text $'runs: many\n'
+campaign c_runs_quoted $'runs: "2"\n'
 campaign c_bad_range $'runs: 2\nparameters:\n  vehicle.mass: {uniform: [0.9, 0.7]}\n'
 campaign c_unknown_field $'runs: 2\nparameters:\n  vehicle.colour: {choice: [red]}\n'
 printf 'name: c_base_missing\nbase: does_not_exist.yaml\nruns: 2\n' > "$W/c_base_missing.yaml"
@@ -97,6 +100,8 @@ row run_directory      -      "dir.yaml: is a directory" -- run "$W/dir.yaml" --
 row run_wrong_type     -      "vehicle.mass: 'heavy' is not a number" -- run "$W/wrong_type.yaml" --out @OUT
 row run_out_of_range   -      "vehicle.mass: -0.8 is out of range" -- run "$W/out_of_range.yaml" --out @OUT
 row run_non_finite     -      "duration: '.nan' is not finite" -- run "$W/nan.yaml" --out @OUT
+row run_quoted_number  -      "quoted_number.yaml:1:11: duration: must be a number, not a string" -- run "$W/quoted_number.yaml" --out @OUT
+row run_quoted_integer -      "log.decimation: must be an integer, not a string" -- run "$W/quoted_integer.yaml" --out @OUT
 row run_no_scenario    -      "scenario is required" -- run
 row run_no_out         -      "--out is required" -- run "$W/ok.yaml"
 row run_out_is_file    -      "a_file: cannot create the output directory" -- run "$W/ok.yaml" --out "$W/a_file"
@@ -146,6 +151,7 @@ row sweep_binary       -      "binary.yaml" -- sweep "$W/binary.yaml" --out @OUT
 row sweep_directory    -      "dir.yaml" -- sweep "$W/dir.yaml" --out @OUT
 row sweep_runs_negative -     "runs: must be an integer in [1, 100000000]" -- sweep "$W/c_runs_negative.yaml" --out @OUT
 row sweep_runs_text    -      "runs: must be a number" -- sweep "$W/c_runs_text.yaml" --out @OUT
+row sweep_runs_quoted  -      "runs: must be a number, not a string" -- sweep "$W/c_runs_quoted.yaml" --out @OUT
 row sweep_bad_range    -      "parameters.vehicle.mass: uniform needs lo <= hi" -- sweep "$W/c_bad_range.yaml" --out @OUT
 row sweep_unknown_field -     "parameters.vehicle.colour: is not a scenario field" -- sweep "$W/c_unknown_field.yaml" --out @OUT
 row sweep_base_missing -      "does_not_exist.yaml: cannot open the scenario file" -- sweep "$W/c_base_missing.yaml" --out @OUT
