@@ -27,18 +27,22 @@ scenario's YAML before it is validated, so a bad override raises :class:`Scenari
 
 from __future__ import annotations
 
-import json
-import os
-from collections.abc import Mapping
-from typing import Any, Union
+# Standard-library names are imported privately: the package's namespace is its documented API
+# (__all__ below, plus the submodules plot and results).
+import json as _json
+import os as _os
+from collections.abc import Mapping as _Mapping
+from typing import Any as _Any, Union as _Union
 
 from .results import LOG_COLUMNS, Log, Results, load_results, read_log_csv
+
+del annotations  # the __future__ import's name; the future behaviour stays (it is a compile-time flag)
 
 __all__ = [
     "run", "load_scenario", "parse_scenario", "resolve_scenario", "paper_scenario",
     "paper_scenario_names", "scenario_to_yaml", "Scenario", "ScenarioError", "OutputError",
     "ThrustLossObserver", "PositionController", "FaultTolerantController", "controller_for",
-    "Results", "Log", "LOG_COLUMNS", "load_results", "read_log_csv", "HAVE_EXTENSION",
+    "Results", "Log", "LOG_COLUMNS", "load_results", "read_log_csv", "HAVE_EXTENSION", "__version__",
 ]
 
 try:
@@ -61,7 +65,7 @@ except ImportError as _error:  # plotting and results reading still work
     class OutputError(OSError):  # type: ignore[no-redef]
         """Results could not be written (the compiled extension is not available)."""
 
-    def _missing(*_args: Any, **_kwargs: Any) -> Any:
+    def _missing(*_args: _Any, **_kwargs: _Any) -> _Any:
         raise ImportError("supertwist: the compiled extension _supertwist is not available "
                           f"({_EXTENSION_ERROR}); build it (SUPERTWIST_BUILD_PYTHON=ON) for "
                           "/usr/bin/python3") from _EXTENSION_ERROR
@@ -70,7 +74,7 @@ except ImportError as _error:  # plotting and results reading still work
     Scenario = ThrustLossObserver = PositionController = FaultTolerantController = None  # type: ignore
 
 
-ScenarioLike = Union[str, "os.PathLike[str]", Mapping, "Scenario"]
+_ScenarioLike = _Union[str, "_os.PathLike[str]", _Mapping, "Scenario"]
 
 
 def _require_extension() -> None:
@@ -78,7 +82,7 @@ def _require_extension() -> None:
         _missing()
 
 
-def load_scenario(path: Union[str, "os.PathLike[str]"]) -> "Scenario":
+def load_scenario(path: _Union[str, "_os.PathLike[str]"]) -> "Scenario":
     """Reads and validates a scenario file exactly as ``supertwist run`` does.
 
     Args:
@@ -91,22 +95,22 @@ def load_scenario(path: Union[str, "os.PathLike[str]"]) -> "Scenario":
             ``"bad.yaml:7:14: fault.magnitude: must be in [0, 1] (got 2)"``.
     """
     _require_extension()
-    return _ext.load_scenario(os.fspath(path))
+    return _ext.load_scenario(_os.fspath(path))
 
 
 # ---- dicts -> YAML -------------------------------------------------------------------------------
 
-def _yaml_key(k: Any) -> str:
+def _yaml_key(k: _Any) -> str:
     k = str(k)
-    return k if k.replace("_", "a").isalnum() and not k[0].isdigit() else json.dumps(k)
+    return k if k.replace("_", "a").isalnum() and not k[0].isdigit() else _json.dumps(k)
 
 
-def _is_scalar(v: Any) -> bool:
-    return not isinstance(v, (Mapping, list, tuple)) and not hasattr(v, "tolist") or \
+def _is_scalar(v: _Any) -> bool:
+    return not isinstance(v, (_Mapping, list, tuple)) and not hasattr(v, "tolist") or \
         (hasattr(v, "ndim") and getattr(v, "ndim") == 0)
 
 
-def _yaml_scalar(v: Any) -> str:
+def _yaml_scalar(v: _Any) -> str:
     if hasattr(v, "item") and getattr(v, "ndim", 1) == 0:
         v = v.item()  # numpy scalar
     if v is None:
@@ -121,22 +125,22 @@ def _yaml_scalar(v: Any) -> str:
         if v in (float("inf"), float("-inf")):
             return ".inf" if v > 0 else "-.inf"
         return repr(v)
-    if isinstance(v, os.PathLike):
-        v = os.fspath(v)
-    return json.dumps(str(v))  # a JSON string is a valid YAML double-quoted scalar
+    if isinstance(v, _os.PathLike):
+        v = _os.fspath(v)
+    return _json.dumps(str(v))  # a JSON string is a valid YAML double-quoted scalar
 
 
-def _yaml_lines(obj: Any, indent: int) -> list[str]:
+def _yaml_lines(obj: _Any, indent: int) -> list[str]:
     pad = " " * indent
     out: list[str] = []
-    if isinstance(obj, Mapping):
+    if isinstance(obj, _Mapping):
         for k, v in obj.items():
             if hasattr(v, "tolist") and getattr(v, "ndim", 0) > 0:
                 v = v.tolist()
-            if isinstance(v, Mapping) and v:
+            if isinstance(v, _Mapping) and v:
                 out.append(f"{pad}{_yaml_key(k)}:")
                 out += _yaml_lines(v, indent + 2)
-            elif isinstance(v, Mapping):
+            elif isinstance(v, _Mapping):
                 out.append(f"{pad}{_yaml_key(k)}: {{}}")
             elif isinstance(v, (list, tuple)):
                 if all(_is_scalar(x) for x in v):
@@ -149,13 +153,13 @@ def _yaml_lines(obj: Any, indent: int) -> list[str]:
     return out
 
 
-def _yaml_list(items: Any, indent: int) -> list[str]:
+def _yaml_list(items: _Any, indent: int) -> list[str]:
     pad = " " * indent
     out: list[str] = []
     for x in items:
         if hasattr(x, "tolist") and getattr(x, "ndim", 0) > 0:
             x = x.tolist()
-        if isinstance(x, Mapping):
+        if isinstance(x, _Mapping):
             sub = _yaml_lines(x, indent + 2)
             out.append(pad + "- " + sub[0].lstrip() if sub else pad + "- {}")
             out += sub[1:]
@@ -166,17 +170,17 @@ def _yaml_list(items: Any, indent: int) -> list[str]:
     return out
 
 
-def scenario_to_yaml(scenario: Mapping) -> str:
+def scenario_to_yaml(scenario: _Mapping) -> str:
     """A scenario given as nested dicts/lists/numbers (numpy arrays allowed) as block YAML text.
 
     Strings are written double-quoted, so they never change type; numbers in round-trip form.
     """
-    if not isinstance(scenario, Mapping):
+    if not isinstance(scenario, _Mapping):
         raise TypeError(f"a scenario must be a mapping, not {type(scenario).__name__}")
     return "\n".join(_yaml_lines(scenario, 0)) + "\n"
 
 
-def _overrides_tree(overrides: Mapping) -> dict:
+def _overrides_tree(overrides: _Mapping) -> dict:
     """``{"fault__magnitude": 0.5}`` -> ``{"fault": {"magnitude": 0.5}}`` (deep, merged)."""
     tree: dict = {}
     for key, value in overrides.items():
@@ -193,16 +197,16 @@ def _overrides_tree(overrides: Mapping) -> dict:
     return tree
 
 
-def _merge_dict(base: dict, over: Mapping) -> dict:
+def _merge_dict(base: dict, over: _Mapping) -> dict:
     for k, v in over.items():
-        if isinstance(v, Mapping) and isinstance(base.get(k), Mapping):
+        if isinstance(v, _Mapping) and isinstance(base.get(k), _Mapping):
             base[k] = _merge_dict(dict(base[k]), v)
         else:
-            base[k] = dict(v) if isinstance(v, Mapping) else v
+            base[k] = dict(v) if isinstance(v, _Mapping) else v
     return base
 
 
-def resolve_scenario(scenario: ScenarioLike, **overrides: Any) -> "Scenario":
+def resolve_scenario(scenario: _ScenarioLike, **overrides: _Any) -> "Scenario":
     """Turns a path, a dict or a :class:`Scenario`, plus overrides, into a validated Scenario.
 
     Args:
@@ -221,11 +225,11 @@ def resolve_scenario(scenario: ScenarioLike, **overrides: Any) -> "Scenario":
             return scenario
         return _ext.parse_scenario(_ext._merge_yaml(scenario.yaml, scenario_to_yaml(tree)),
                                    f"{scenario.source} (with overrides)")
-    if isinstance(scenario, Mapping):
-        merged = _merge_dict(json.loads(json.dumps(scenario, default=_json_default)), tree)
+    if isinstance(scenario, _Mapping):
+        merged = _merge_dict(_json.loads(_json.dumps(scenario, default=_json_default)), tree)
         return _ext.parse_scenario(scenario_to_yaml(merged), "<dict>")
-    if isinstance(scenario, (str, os.PathLike)):
-        path = os.fspath(scenario)
+    if isinstance(scenario, (str, _os.PathLike)):
+        path = _os.fspath(scenario)
         base = _ext.load_scenario(path)  # the CLI's checks and messages for the file itself
         if not tree:
             return base
@@ -235,15 +239,15 @@ def resolve_scenario(scenario: ScenarioLike, **overrides: Any) -> "Scenario":
     raise TypeError(f"scenario must be a path, a mapping or a Scenario, not {type(scenario).__name__}")
 
 
-def _json_default(v: Any) -> Any:
+def _json_default(v: _Any) -> _Any:
     if hasattr(v, "tolist"):
         return v.tolist()
-    if isinstance(v, os.PathLike):
-        return os.fspath(v)
+    if isinstance(v, _os.PathLike):
+        return _os.fspath(v)
     raise TypeError(f"cannot put {type(v).__name__} into a scenario")
 
 
-def run(scenario: ScenarioLike, **overrides: Any) -> Results:
+def run(scenario: _ScenarioLike, **overrides: _Any) -> Results:
     """Flies one scenario in the simulator, as ``supertwist run`` does, and returns its results.
 
     Args:
@@ -262,10 +266,10 @@ def run(scenario: ScenarioLike, **overrides: Any) -> Results:
     r = _ext._run(s)
     log = Log(r.log, LOG_COLUMNS)
     summary_text = r.summary_json(True)
-    return Results(log, json.loads(summary_text), s.yaml, s.as_dict(), run=r)
+    return Results(log, _json.loads(summary_text), s.yaml, s.as_dict(), run=r)
 
 
-def controller_for(scenario: ScenarioLike, **overrides: Any) -> "FaultTolerantController":
+def controller_for(scenario: _ScenarioLike, **overrides: _Any) -> "FaultTolerantController":
     """The :class:`FaultTolerantController` a scenario flies with (its model, observer,
     controller and thrust parameters), for driving your own simulator or logs with them."""
     s = resolve_scenario(scenario, **overrides)

@@ -42,7 +42,7 @@ from .results import Results, load_results
 
 __all__ = [
     "figure_fig2", "figure_path", "figure_overview", "save_figure", "plot_run", "plot_paper",
-    "plot_directory", "events", "main", "DPI",
+    "plot_directory", "events", "crash", "main", "DPI",
 ]
 
 #: Default resolution of the PNG files [dots per inch].
@@ -166,12 +166,106 @@ def _grouped_events(evs: Sequence[tuple[float, str]]) -> list[tuple[float, str]]
 
 
 def _initial_state(r: Results) -> str:
+    """How the flight starts, e.g. "starts without fault, compensation on from 0 s"."""
     v = r.log
     if not v.rows:
         return ""
-    fault = "fault on" if v["fault_active"][0] > 0.5 else "no fault"
-    comp = "compensation on" if v["comp_active"][0] > 0.5 else "compensation off"
-    return f"at {v['t'][0]:g} s: {fault}, {comp}"
+    fault = "with the fault on" if v["fault_active"][0] > 0.5 else "without fault"
+    comp = "on" if v["comp_active"][0] > 0.5 else "off"
+    return f"starts {fault}, compensation {comp} from {v['t'][0]:g} s"
+
+
+def crash(r: ResultsLike) -> Optional[tuple[float, str]]:
+    """(time [s], reason) of a crashed flight, from summary.json's ``crash`` object; None if the
+    flight did not crash."""
+    r = _results(r)
+    c = r.summary.get("crash")
+    if isinstance(c, dict) and isinstance(c.get("time"), (int, float)):
+        return float(c["time"]), str(c.get("reason") or "crashed")
+    return None
+
+
+def _crash_text(r: Results) -> str:
+    c = crash(r)
+    if c is None:
+        return ""
+    info = r.summary.get("crash") or {}
+    where = ""
+    if isinstance(info.get("z"), (int, float)) and isinstance(info.get("vz"), (int, float)):
+        where = f" (z = {info['z']:.3f} m, $v_z$ = {info['vz']:.2f} m/s)"
+    return f"CRASHED at {c[0]:.2f} s: {c[1]}{where}"
+
+
+def _mark_crash(axes: Sequence[Any], r: Results, label: bool = True) -> None:
+    """A red line at the crash time on every axis, labelled on the first."""
+    c = crash(r)
+    if c is None:
+        return
+    for k, ax in enumerate(axes):
+        ax.axvline(c[0], color="red", lw=1.6, zorder=4, label=f"crash ({c[0]:.2f} s)" if (label and k == 0) else None)
+
+
+def _number(v: Any, unit: str = "") -> str:
+    return f"{v:g}{unit}" if isinstance(v, (int, float)) else "?"
+
+
+def _fault_text(r: Results) -> str:
+    """The fault as flown, from the resolved scenario (not its free-text description): e.g.
+    "abrupt additive loss 1 m/s², 15-45 s" or "gradual effectiveness loss 10 %, 15-45 s"."""
+    sc = r.scenario or {}
+    parts: list[str] = []
+    f = _fault_section(r)
+    kind = f.get("type", "none")
+    mag = f.get("magnitude", 0)
+    if kind not in (None, "none") and mag not in (0, 0.0):
+        shape = f.get("shape", "")
+        size = (f"{100.0 * mag:g} %" if kind == "effectiveness" and isinstance(mag, (int, float))
+                else _number(mag, " m/s²"))
+        parts.append(f"{shape + ' ' if shape else ''}{kind} loss {size}, "
+                     f"{_number(f.get('start'))}-{_number(f.get('end'))} s")
+    for mf in sc.get("motor_faults") or []:
+        if not isinstance(mf, dict):
+            continue
+        dk = mf.get("dk")
+        size = f"{100.0 * dk:g} %" if isinstance(dk, (int, float)) else "?"
+        parts.append(f"motor {mf.get('motor', '?')} loses {size}, {_number(mf.get('start'))}-{_number(mf.get('end'))} s")
+    if not parts:
+        return "no fault"
+    text = "; ".join(parts)
+    c = sc.get("compensation") or {}
+    on, off = c.get("on"), c.get("off")
+    if isinstance(on, (int, float)):
+        text += (f"; compensation on {on:g}-{off:g} s" if isinstance(off, (int, float))
+                 else f"; compensation on from {on:g} s")
+    return text
+
+
+def _no_data_reason(r: Results) -> str:
+    """Why a results directory has no log rows: summary.json's failure, else the last failsafe
+    of a `fly` flight, else its final phase."""
+    s = r.summary
+    if s.get("failure"):
+        return str(s["failure"])
+    fly = s.get("fly") or {}
+    for fs in reversed(fly.get("failsafes") or []):
+        if isinstance(fs, dict) and fs.get("text"):
+            return str(fs["text"])
+    if fly.get("final_phase"):
+        return f"it ended in phase {fly['final_phase']}"
+    return "log.csv has no rows"
+
+
+def _no_data_figure(r: Results, size_in: tuple[float, float], what: str):
+    """A figure saying that there is nothing to draw, and why."""
+    matplotlib, _, _ = _mpl()
+    with matplotlib.rc_context(_STYLE):
+        fig = _new_figure(size_in)
+        ax = fig.add_subplot(1, 1, 1)
+        ax.set_axis_off()
+        ax.text(0.5, 0.5, f"no data: the flight did not fly ({_no_data_reason(r)})", ha="center", va="center",
+                fontsize=12, wrap=True, transform=ax.transAxes)
+        fig.suptitle(f"{r.name or 'flight'}: {what}", fontsize=11)
+    return fig
 
 
 def _fault_windows(r: Results) -> list[tuple[float, float]]:
@@ -228,8 +322,11 @@ def _t_range(r: Results) -> tuple[float, float]:
 
 
 def _title(r: Results) -> str:
-    desc = (r.scenario or {}).get("description") or ""
-    return f"{r.name}: {desc}" if desc else r.name
+    """"NAME: <the fault as flown>" with "CRASHED at t s: reason" when it crashed, built from the
+    resolved scenario and the summary, so that overrides (a shorter flight, another magnitude) show."""
+    title = f"{r.name}: {_fault_text(r)}" if r.scenario else r.name
+    c = _crash_text(r)
+    return f"{title}\n{c}" if c else title
 
 
 # ---- figures --------------------------------------------------------------------------------------
@@ -246,6 +343,8 @@ def figure_fig2(source: ResultsLike):
     r = _results(source)
     eff = fault_type(r) == "effectiveness"
     n = 3 if eff else 2
+    if not r.log.rows:
+        return _no_data_figure(r, (FIG2_WIDTH_IN, FIG2_EXTRA_IN + FIG2_PANEL_IN * n), "tracking errors and thrust loss")
     with matplotlib.rc_context(_STYLE):
         fig = _new_figure((FIG2_WIDTH_IN, FIG2_EXTRA_IN + FIG2_PANEL_IN * n))
         axes = fig.subplots(n, 1, sharex=True)
@@ -272,11 +371,12 @@ def figure_fig2(source: ResultsLike):
             pad = 0.1 * max(hi - lo, 1.0)
             ax.set_ylim(lo - pad, hi + pad)
         _mark_events(list(axes), r, axes[0])
+        _mark_crash(list(axes), r)
         for ax in axes:
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, frameon=False)
         axes[-1].set_xlabel("time t [s]")
         axes[-1].set_xlim(*_t_range(r))
-        fig.suptitle(f"{_title(r)}\n{_initial_state(r)}", fontsize=11)
+        fig.suptitle(f"{_title(r)}\n{_initial_state(r)}", fontsize=11, color="red" if crash(r) else "black")
     return fig
 
 
@@ -285,6 +385,8 @@ def figure_path(source: ResultsLike):
     phase, desired dashed) and altitude z, z_d [m] against time [s] with the events marked."""
     matplotlib, _, _ = _mpl()
     r = _results(source)
+    if not r.log.rows:
+        return _no_data_figure(r, PATH_SIZE_IN, "flown path")
     L, t = r.log, r.log["t"]
     phases = r.summary.get("phases") or [{"t0": float(t[0]) if len(t) else 0.0, "t1": np.inf}]
     with matplotlib.rc_context(_STYLE):
@@ -296,6 +398,10 @@ def figure_path(source: ResultsLike):
             m = (t >= ph["t0"]) & (t < ph["t1"]) if k < len(phases) - 1 else (t >= ph["t0"]) & (t <= ph["t1"])
             if np.any(m):
                 ax.plot(L["x"][m], L["y"][m], color=c, lw=0.9, label=f"flown {ph['t0']:g}-{ph['t1']:g} s")
+        c = crash(r)
+        if c is not None:  # where it came down
+            ax.plot([L["x"][-1]], [L["y"][-1]], marker="X", color="red", ms=10, ls="none", zorder=5,
+                    label=f"crash ({c[0]:.2f} s)")
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
@@ -305,11 +411,13 @@ def figure_path(source: ResultsLike):
         az.plot(t, L["zd"], color="black", ls="--", lw=1.2, label="$z_d$ (desired)", zorder=3)
         az.plot(t, L["z"], color="tab:green", lw=1.0, label="$z$ (flown)")
         _mark_events([az], r, az)
+        _mark_crash([az], r)
+        az.axhline(0.0, color="0.3", lw=1.0, zorder=1)  # the ground, z = 0
         az.set_xlabel("time t [s]")
         az.set_ylabel("altitude [m]")
         az.set_xlim(*_t_range(r))
-        az.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
-        fig.suptitle(f"{_title(r)}: flown path", fontsize=11)
+        az.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4, frameon=False)
+        fig.suptitle(f"{_title(r)}\nflown path (ground: z = 0)", fontsize=11, color="red" if crash(r) else "black")
     return fig
 
 
@@ -333,9 +441,14 @@ def figure_overview(sources: Iterable[ResultsLike], labels: Optional[Sequence[st
                 ax.axvline(te, color="0.35", ls="--", lw=0.8)
             for a, b in _fault_windows(r):
                 ax.axvspan(a, b, color="tab:red", alpha=0.07, lw=0)
+            _mark_crash([ax], r, label=False)
             label = labels[k] if labels else _PAPER_LABELS.get(r.name, r.name)
-            rms = " / ".join(f"{p['rms_ez']:.3f}" for p in r.summary.get("phases", []))
-            ax.set_title(f"{label}\nRMS $e_z$ per phase: {rms} m", fontsize=10)
+            rms = " / ".join(f"{p['rms_ez']:.3f}" if isinstance(p.get("rms_ez"), (int, float)) else "not flown"
+                             for p in r.summary.get("phases", []))
+            c = crash(r)
+            crashed = f"\nCRASHED at {c[0]:.2f} s: {c[1]}" if c else ""
+            ax.set_title(f"{label}\nRMS $e_z$ per phase: {rms} m{crashed}", fontsize=10,
+                         color="red" if c else "black")
             if k % cols == 0:
                 ax.set_ylabel("$e_z$ [m]")
             if k >= len(rs) - cols:
@@ -377,14 +490,21 @@ def figure_compare(scenario_dir: Union[str, "os.PathLike[str]"]):
             L = rs[k].log
             az.plot(L["t"], L["ez"], color=color, ls=ls, lw=1.0, label=label)
             ae.plot(L["t"], np.sqrt(L["ex"] ** 2 + L["ey"] ** 2 + L["ez"] ** 2), color=color, ls=ls, lw=1.0, label=label)
+            c = crash(rs[k])
+            if c is not None and L.rows:  # a red cross where this controller's flight ended
+                az.plot([c[0]], [L["ez"][-1]], marker="X", color="red", ms=9, ls="none", zorder=5)
+                ae.plot([c[0]], [float(np.sqrt(L["ex"][-1] ** 2 + L["ey"][-1] ** 2 + L["ez"][-1] ** 2))],
+                        marker="X", color="red", ms=9, ls="none", zorder=5)
         _mark_events([az, ae], first, az)
         az.set_ylabel("$e_z$ [m]")
         ae.set_ylabel("$|e|$ [m]")
         ae.set_xlabel("time t [s]")
         ae.set_xlim(*_t_range(first))
         az.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
-        fig.suptitle(f"{os.path.basename(os.path.normpath(scenario_dir))}: every controller on the same flight",
-                     fontsize=11)
+        crashed = [k for k in kinds if crash(rs[k])]
+        note = ("\nCRASHED (red cross): " + ", ".join(f"{k} at {crash(rs[k])[0]:.2f} s" for k in crashed)) if crashed else ""
+        fig.suptitle(f"{first.name}: {_fault_text(first)}\n" + ", ".join(kinds) + " on the same flight" + note,
+                     fontsize=11, color="red" if crashed else "black")
     return fig
 
 
@@ -520,6 +640,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--dpi", type=int, default=DPI, help=f"resolution (default {DPI})")
     p.add_argument("--all", action="store_true", help="paper: also plot the *_noiseless flights")
     p.add_argument("--quiet", "-q", action="store_true", help="print nothing but errors")
+    p.add_argument("--header", default=None, help="a line printed above the list of figures, when some were drawn")
     a = p.parse_args(argv)
     try:
         _mpl()
@@ -549,6 +670,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"supertwist.plot: {what}", file=sys.stderr)
         return 2
     if not a.quiet:
+        if a.header and written:
+            print(a.header)
         for w in written:
             wpx, hpx = _png_size(w) if w.endswith(".png") else (0, 0)
             print(f"  {w} ({wpx}x{hpx} px)")

@@ -114,8 +114,14 @@ class Results:
 
     @property
     def crashed(self) -> bool:
-        """Whether the vehicle crashed."""
-        return bool(self.summary.get("crashed", False))
+        """Whether the vehicle crashed (summary.json status "crashed")."""
+        return self.summary.get("status") == "crashed" or bool(self.summary.get("crashed", False))
+
+    @property
+    def crash(self) -> Optional[dict]:
+        """summary.json's crash object, {"time" [s], "reason", "z" [m], "vz" [m/s]}, or None."""
+        c = self.summary.get("crash")
+        return c if isinstance(c, dict) else None
 
     def summary_json(self, with_timing: bool = True) -> str:
         """summary.json text, byte for byte as the CLI writes it (with_timing=False: as
@@ -160,9 +166,10 @@ def read_log_csv(path: str | os.PathLike) -> Log:
     """Reads a log.csv (header line + numbers) into a :class:`Log`, keeping every column."""
     with open(path, "r", encoding="utf-8") as f:
         header = f.readline().strip().split(",")
-        data = np.loadtxt(f, delimiter=",", dtype=np.float64, ndmin=2)
-    if data.size == 0:
-        data = np.zeros((0, len(header)))
+        body = f.read()
+    if not body.strip():  # a header alone (a flight that never flew): no rows, and no numpy warning
+        return Log(np.zeros((0, len(header))), header)
+    data = np.loadtxt(body.splitlines(), delimiter=",", dtype=np.float64, ndmin=2)
     return Log(data, header)
 
 
