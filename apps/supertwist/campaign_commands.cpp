@@ -112,7 +112,7 @@ void register_compare(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-figures", o->no_figures, "Do not draw DIR/figures/compare_<scenario>.png");
   cmd->add_flag(
       "--no-logs", o->no_logs,
-      "Do not write the flights' log.csv (about 6.6 MB per 60 s flight; the summaries and the\n"
+      "Do not write the flights' log.csv (about 7 MB per 60 s flight; the summaries and the\n"
       "comparison tables are still written). The figures are drawn from the logs, so they are\n"
       "skipped too");
   cmd->callback([o, &exit_code]() {
@@ -207,9 +207,9 @@ void register_compare(CLI::App& app, int& exit_code) {
     }
     md +=
         "Observer error: after convergence for an abrupt fault whose estimate converged (the ±5 % "
-        "criterion), else\n"
-        "over the whole fault window. A crashed flight's phases after the crash are not flown.\n";
+        "criterion),\nelse over the whole fault window.\n";
     if (!crashed.empty()) {
+      md += "A crashed flight's phases after the crash are not flown.\n";
       md += "\n**" + std::to_string(crashed.size()) + " of " + std::to_string(flights.size()) +
             " flights crashed:** ";
       for (std::size_t k = 0; k < crashed.size(); ++k) md += (k ? "; " : "") + crashed[k];

@@ -221,7 +221,8 @@ def _fault_text(r: Results) -> str:
         shape = f.get("shape", "")
         size = (f"{100.0 * mag:g} %" if kind == "effectiveness" and isinstance(mag, (int, float))
                 else _number(mag, " m/s²"))
-        parts.append(f"{shape + ' ' if shape else ''}{kind} loss {size}, "
+        ramp = f" (ramps over {f['ramp']:g} s)" if shape == "gradual" and isinstance(f.get("ramp"), (int, float)) else ""
+        parts.append(f"{shape + ' ' if shape else ''}{kind} loss {size}{ramp}, "
                      f"{_number(f.get('start'))}-{_number(f.get('end'))} s")
     for mf in sc.get("motor_faults") or []:
         if not isinstance(mf, dict):
@@ -480,6 +481,10 @@ def figure_compare(scenario_dir: Union[str, "os.PathLike[str]"]):
     kinds = [k for k in _CONTROLLER_STYLE if os.path.exists(os.path.join(scenario_dir, k, "summary.json"))]
     if not kinds:
         raise FileNotFoundError(f"{scenario_dir}: no controller results (expected <controller>/summary.json)")
+    no_log = [k for k in kinds if not os.path.exists(os.path.join(scenario_dir, k, "log.csv"))]
+    if no_log:
+        raise FileNotFoundError(f"{scenario_dir}: no log.csv for {', '.join(no_log)} (written with `compare --no-logs`?); "
+                                "the figures are drawn from the logs")
     rs = {k: load_results(os.path.join(scenario_dir, k)) for k in kinds}
     first = rs[kinds[0]]
     with matplotlib.rc_context(_STYLE):
