@@ -350,8 +350,8 @@ void register_paper(CLI::App& app, int& exit_code) {
         const ex::ObserverMetrics& a = results[i].summary.observer;
         const ex::ObserverMetrics& b = results[n + i].summary.observer;
         std::printf(
-            "  %s (%s onset)\n    default noise: convergence %s; error %s\n"
-            "    noise off:     convergence %s; error %s\n",
+            "  %s (%s onset)\n    default noise: convergence: %s; error: %s\n"
+            "    noise off:     convergence: %s; error: %s\n",
             rows[i].scenario.c_str(), a.has_abrupt() ? "abrupt" : "gradual", conv_text(a).c_str(),
             error_text(a).c_str(), conv_text(b).c_str(), error_text(b).c_str());
       }

@@ -103,7 +103,7 @@ check "paper: no empty 'figures:' header with --no-figures" bash -c "! grep -q '
 check "paper: says what is checked" grep -q "^Reproduction checks (the paper's claims, measured):" "$W/paper.out"
 check "paper: a convergence check that fails says 'not converged'" \
   grep -qE '^FAIL abrupt_additive +observer convergence after the abrupt fault <= 1.5 s +not converged <= 1.5000$' "$W/paper.out"
-check "paper: gradual convergence is n/a" grep -q 'convergence n/a (gradual onset: tracked from the start)' "$W/paper.out"
+check "paper: gradual convergence is n/a" grep -q 'convergence: n/a (gradual onset: tracked from the start)' "$W/paper.out"
 check "paper: no 'convergence 0.000 s'" bash -c "! grep -q 'convergence 0.000' '$W/paper.out' '$W/paper/report.md'"
 
 # ---- observe-demo: abrupt converges, gradual has no convergence time ----
