@@ -482,6 +482,11 @@ std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c, const std
     std::vector<double> v;
     Stat s;
     for (const RunRow& r : rows) {
+      // A gradual fault has no convergence time (not a failure): its error is defined without one.
+      if (names[m] == "convergence_time" && r.valid && !r.diverged && !r.convergence_time &&
+          r.rms_error_ratio) {
+        continue;
+      }
       const double x = r.valid ? metric_values(r, n_phases)[m] : -1.0;
       if (!r.valid || r.diverged || x < 0 || !std::isfinite(x)) {
         ++s.failures;
@@ -532,7 +537,9 @@ std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& row
                     " invalid samples\n\n"
                     "Metrics over the valid runs that neither crashed nor diverged; failures: the "
                     "other runs and those\n"
-                    "without a value for the metric (e.g. an observer that did not converge).\n\n"
+                    "without a value for the metric (e.g. an observer that did not converge; a "
+                    "gradual fault has no\n"
+                    "convergence time and is left out of that row).\n\n"
                     "| metric | mean | p50 | p95 | max | count | failures |\n"
                     "| --- | --- | --- | --- | --- | --- | --- |\n";
   char buf[256];

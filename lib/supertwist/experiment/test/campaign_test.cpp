@@ -102,6 +102,27 @@ TEST(Campaign, RejectsBadCampaignsNamingTheProblem) {
   EXPECT_NE(error_of("base: /nonexistent.yaml\n").find("/nonexistent.yaml: cannot open"), std::string::npos);
 }
 
+TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
+  const Campaign c =
+      parse_campaign("runs: 3\nscenario: {duration: 1, phases: [[0, 1]]}\n", "c.yaml", ".");
+  std::vector<RunRow> rows(3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    rows[i].sample.index = i;
+    rows[i].phases.resize(1);
+  }
+  rows[0].convergence_time = 1.5;  // abrupt, converged
+  rows[0].rms_error_ratio = 0.04;
+  rows[1].rms_error_ratio = 0.05;  // gradual: no convergence time, an error
+  // rows[2]: abrupt, not converged: neither
+  const std::string csv = aggregate_csv(c, rows);
+  EXPECT_NE(csv.find("\nconvergence_time,1.5,1.5,1.5,1.5,1,1\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nobserver_rms_error_ratio,0.045,0.04,0.05,0.05,2,1\n"), std::string::npos)
+      << csv;
+  // runs.csv: an empty cell for every null.
+  const std::string line = runs_csv_row(c, rows[2]);
+  EXPECT_EQ(line.substr(line.size() - 4), ",,,\n") << line;
+}
+
 TEST(Campaign, QuotedNumbersAreStringsAndRejected) {
   EXPECT_NE(error_of("runs: \"3\"\n").find("c.yaml:1:7: runs: must be a number, not a string"),
             std::string::npos)
