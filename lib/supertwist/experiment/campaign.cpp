@@ -328,6 +328,10 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
   }
   row.diverged = row.crashed || row.max_abs_e > 2.0;
   row.phases = r.summary.phases;
+  for (PhaseMetrics& p :
+       row.phases) {  // a phase not flown (after a crash) has no errors: empty cells
+    if (p.samples == 0) p.rms_ez = p.rms_e = p.max_abs_ez = -1.0;
+  }
   row.convergence_time = r.summary.observer.convergence_time;
   row.rms_error_ratio = r.summary.observer.rms_error_ratio;
   return row;
@@ -512,8 +516,10 @@ std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c, const std
 std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
   std::string out = "metric,mean,p50,p95,max,count,failures\n";
   for (const auto& [name, s] : aggregate(c, rows)) {
-    out += name + "," + format_number(s.mean) + "," + format_number(s.p50) + "," + format_number(s.p95) + "," +
-           format_number(s.max) + "," + std::to_string(s.count) + "," + std::to_string(s.failures) + "\n";
+    // No value at all: empty cells, not a mean of 0.
+    auto v = [&](double x) { return s.count > 0 ? format_number(x) : std::string(); };
+    out += name + "," + v(s.mean) + "," + v(s.p50) + "," + v(s.p95) + "," + v(s.max) + "," +
+           std::to_string(s.count) + "," + std::to_string(s.failures) + "\n";
   }
   return out;
 }
@@ -544,8 +550,13 @@ std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& row
                     "| --- | --- | --- | --- | --- | --- | --- |\n";
   char buf[256];
   for (const auto& [name, s] : aggregate(c, rows)) {
-    std::snprintf(buf, sizeof buf, "| %s | %.4g | %.4g | %.4g | %.4g | %zu | %zu |\n", name.c_str(), s.mean, s.p50, s.p95,
-                  s.max, s.count, s.failures);
+    if (s.count == 0) {
+      std::snprintf(buf, sizeof buf, "| %s | n/a | n/a | n/a | n/a | 0 | %zu |\n", name.c_str(),
+                    s.failures);
+    } else {
+      std::snprintf(buf, sizeof buf, "| %s | %.4g | %.4g | %.4g | %.4g | %zu | %zu |\n",
+                    name.c_str(), s.mean, s.p50, s.p95, s.max, s.count, s.failures);
+    }
     out += buf;
   }
   return out;

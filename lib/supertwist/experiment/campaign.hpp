@@ -16,6 +16,13 @@
 //     fault.magnitude: {grid: [0.5, 1.0, 1.5]}
 //     sensors.latency: {uniform: [0.0, 0.03]}
 // Unless `seed` is a parameter, each run's scenario seed is derived from (campaign seed, i).
+// Numbers are plain YAML scalars: a quoted one ("20") is a string, an error where a number is read.
+//
+// runs.csv: a metric without a value is an empty cell (a phase not flown after a crash, an observer
+// that did not converge, a gradual fault's convergence time: summary.hpp's nulls); the aggregate
+// leaves such runs out of the statistics and counts them as failures, except a gradual fault's
+// missing convergence time, which is not one. A run counts once: crashed, or diverged without
+// crashing (max |e| > 2 m).
 #pragma once
 
 #include <cstdint>
