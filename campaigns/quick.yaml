@@ -12,11 +12,11 @@
 name: quick                                      # runs are named quick_0, quick_1, ...
 base: ../scenarios/paper/abrupt_additive.yaml    # the paper's Fig. 2(a) flight (relative to this file's folder)
 overrides:                                       # merged into the base key by key, before sampling:
-  description: "Quick campaign: abrupt additive loss 5-20 s, compensation on until 15 s (25 s flight)"
+  description: "Quick campaign: abrupt additive loss 5-20 s, compensation on until 17 s (25 s flight)"
   duration: 25                                   # [s], not the paper's 60; the circle takes 12.6 s a lap
   fault: {start: 5, end: 20}                     # the loss acts 5-20 s; type and shape stay the base's
-  compensation: {on: 0, off: 15}                 # the estimate is fed back until 15 s, then not
-  phases: [[0, 5], [5, 15], [15, 20], [20, 25]]  # reporting [s]: no fault, compensated, not, fault removed
+  compensation: {on: 0, off: 17}                 # the estimate is fed back until 17 s, then not
+  phases: [[0, 5], [5, 17], [17, 20], [20, 25]]  # reporting [s]: no fault, compensated, not, fault removed
 runs: 24                                         # 8 per grid cell; raise it and re-run to fly only the new ones
 seed: 1                                          # the campaign's seed: run i's draws depend on (seed, i) alone
 parameters:

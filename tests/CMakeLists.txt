@@ -25,11 +25,16 @@ if(TARGET supertwist_cli)
   if(SUPERTWIST_MPIRUN AND SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)
     set(_mpirun ${SUPERTWIST_MPIRUN})
   endif()
-  # bad input to every subcommand (table-driven).
+  # Bad input to every subcommand (table-driven).
   add_test(NAME cli.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_bad_input)
   set_tests_properties(cli.bad_input PROPERTIES LABELS integration TIMEOUT 300)
+  # What a user reads: crashes, exit statuses, headings, --help types and defaults.
+  add_test(NAME cli.honest_output
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/honest_output.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_honest_output)
+  set_tests_properties(cli.honest_output PROPERTIES LABELS integration TIMEOUT 300)
   # `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials).
   add_test(NAME cli.kill_safety
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_safety.sh $<TARGET_FILE:supertwist_cli>

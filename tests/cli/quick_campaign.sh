@@ -13,7 +13,7 @@ start=$(date +%s%N)
 "$cli" sweep "$src/campaigns/quick.yaml" --out "$work/quick" --jobs 2 > "$work/out.txt" 2> "$work/err.txt"
 ms=$((($(date +%s%N) - start) / 1000000))
 head -n 1 "$work/quick/aggregate.md" | grep -qxF \
-  "Campaign quick: 24 runs, 0 crashed, 0 diverged (crashed or max |e| > 2 m), 0 invalid samples" ||
+  "Campaign quick: 24 runs: 0 crashed, 0 diverged without crashing (max |e| > 2 m), 0 invalid samples" ||
   { echo "FAIL: $(head -n 1 "$work/quick/aggregate.md")"; exit 1; }
 [ "$(cd "$work/quick" && ls | tr '\n' ' ')" = "aggregate.csv aggregate.md campaign.txt runs runs.csv " ] ||
   { echo "FAIL: files $(cd "$work/quick" && ls | tr '\n' ' ')"; exit 1; }
@@ -28,7 +28,7 @@ for r in rows:
     assert 0 < float(r["max_abs_e"]) < 2.0, r
     assert r["fault.magnitude"] == ["0.5", "1.0", "1.5"][int(r["run"]) % 3], r  # the grid, cell i mod 3
     assert 0.72 <= float(r["vehicle.mass"]) <= 0.88, r
-    for phase in ("0_5", "5_15", "15_20", "20_25"):
+    for phase in ("0_5", "5_17", "17_20", "20_25"):
         assert float(r["rms_ez_" + phase]) > 0, (phase, r)
 print(f"quick: 24 runs, none failed; max |e| {max(float(r['max_abs_e']) for r in rows):.3f} m at most")
 PY

@@ -90,7 +90,9 @@ refused "$work/tree/campaigns/nobase.yaml" "base: 'b.yaml' not found (relative t
 # --run I: run I alone, exactly as in the campaign: its summary's metrics are run I's row of
 # runs.csv, and `supertwist run` of its scenario.yaml reproduces its log byte for byte.
 for i in 1 5; do
-  "$cli" sweep "$work/c6.yaml" --run $i --out "$work/run$i" --no-timing -q
+  # exit 3 when run i crashed, as `supertwist run` gives it
+  rc=0; "$cli" sweep "$work/c6.yaml" --run $i --out "$work/run$i" --no-timing -q || rc=$?
+  [ $rc -eq 0 ] || [ $rc -eq 3 ] || { echo "--run $i: exit $rc"; exit 1; }
   [ -s "$work/run$i/log.csv" ] && [ -s "$work/run$i/summary.json" ] && [ -s "$work/run$i/scenario.yaml" ] ||
     { echo "--run $i: missing results"; exit 1; }
   /usr/bin/python3 - "$work/fresh6/runs.csv" "$work/run$i" $i <<'PY'
@@ -113,7 +115,8 @@ assert head[k] == "max_abs_e" and head[k + len(want) - 1] == "observer_rms_error
 assert have == want, (have, want)
 print(f"run {sys.argv[3]}: {len(want)} metrics equal runs.csv ({sum(w is None for w in want)} n/a)")
 PY
-  "$cli" run "$work/run$i/scenario.yaml" --out "$work/rerun$i" --no-timing -q
+  rc2=0; "$cli" run "$work/run$i/scenario.yaml" --out "$work/rerun$i" --no-timing -q || rc2=$?
+  [ $rc2 -eq $rc ] || { echo "run of run $i's scenario: exit $rc2, sweep --run gave $rc"; exit 1; }
   cmp "$work/run$i/log.csv" "$work/rerun$i/log.csv"
   cmp "$work/run$i/summary.json" "$work/rerun$i/summary.json"
   "$cli" sweep "$work/c6.yaml" --run $i --print-scenario | cmp - "$work/run$i/scenario.yaml"

@@ -26,10 +26,18 @@
 // and the resolved base scenario, everything that decides what run i is) and refuses any other.
 // `runs` is not part of it: raising it flies only the new runs; lowering it writes runs.csv and
 // the aggregate over the first `runs` runs and leaves the other per-run files where they are.
+// Numbers are plain YAML scalars: a quoted one ("20") is a string, an error where a number is read.
+//
+// runs.csv: a metric without a value is an empty cell (a phase not flown after a crash, an observer
+// that did not converge, a gradual fault's convergence time: summary.hpp's nulls); the aggregate
+// leaves such runs out of the statistics and counts them as failures, except a gradual fault's
+// missing convergence time, which is not one. A run counts once: crashed, or diverged without
+// crashing (max |e| > 2 m).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,11 +93,14 @@ struct RunRow {
   bool valid = true;  ///< false: the sample gave an invalid scenario (error kept)
   std::string error;
   bool crashed = false;
-  bool diverged = false;   ///< crashed, or max |e| above 2 m
-  double max_abs_e = 0.0;  ///< max |x - x_d| over the flight [m]
-  std::vector<PhaseMetrics> phases;  ///< errors < 0 (empty in runs.csv) for a phase not flown
-  double convergence_time = -1.0;
-  double rms_error_ratio = -1.0;
+  bool diverged = false;      ///< crashed, or max |e| above 2 m
+  double max_abs_e = 0.0;     ///< max |x - x_d| over the flight [m]
+  std::vector<PhaseMetrics> phases;
+  std::optional<double>
+      convergence_time;                   ///< summary.hpp's observer.convergence_time (empty: null)
+  std::optional<double> rms_error_ratio;  ///< observer.rms_error_ratio (empty: null)
+  /// Diverged without crashing: max |e| above 2 m, the vehicle still flying.
+  [[nodiscard]] bool diverged_only() const noexcept { return diverged && !crashed; }
 };
 
 /// Flies run i: sample, scenario, flight, metrics. Never throws for a bad sample (valid = false).
@@ -132,5 +143,13 @@ std::size_t finalize_campaign(const std::string& dir, const Campaign& c);
 /// Aggregate table over rows (sorted by index): per metric mean, p50, p95, max, count, failures.
 std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows);
 std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows);
+
+/// How the runs ended: each run is counted once (a crashed run is not also counted as diverged).
+struct CampaignCounts {
+  std::size_t crashed = 0;        ///< The simulated vehicle crashed.
+  std::size_t diverged_only = 0;  ///< Did not crash, but max |e| went above 2 m.
+  std::size_t invalid = 0;        ///< The sample gave an invalid scenario.
+};
+CampaignCounts count_outcomes(const std::vector<RunRow>& rows);
 
 }  // namespace supertwist::experiment

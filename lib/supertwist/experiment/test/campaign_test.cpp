@@ -118,6 +118,49 @@ TEST(Campaign, RejectsBadCampaignsNamingTheProblem) {
       std::string::npos);
 }
 
+TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
+  const Campaign c =
+      parse_campaign("runs: 3\nscenario: {duration: 1, phases: [[0, 1]]}\n", "c.yaml", ".");
+  std::vector<RunRow> rows(3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    rows[i].sample.index = i;
+    rows[i].phases.resize(1);
+  }
+  rows[0].convergence_time = 1.5;  // abrupt, converged
+  rows[0].rms_error_ratio = 0.04;
+  rows[1].rms_error_ratio = 0.05;  // gradual: no convergence time, an error
+  // rows[2]: abrupt, not converged: neither
+  const std::string csv = aggregate_csv(c, rows);
+  EXPECT_NE(csv.find("\nconvergence_time,1.5,1.5,1.5,1.5,1,1\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nobserver_rms_error_ratio,0.045,0.04,0.05,0.05,2,1\n"), std::string::npos)
+      << csv;
+  // runs.csv: an empty cell for every null.
+  const std::string line = runs_csv_row(c, rows[2]);
+  EXPECT_EQ(line.substr(line.size() - 4), ",,,\n") << line;
+}
+
+TEST(Campaign, QuotedNumbersAreStringsAndRejected) {
+  EXPECT_NE(error_of("runs: \"3\"\n").find("c.yaml:1:7: runs: must be a number, not a string"),
+            std::string::npos)
+      << error_of("runs: \"3\"\n");
+  EXPECT_NE(error_of("seed: '3'\n").find("seed: must be a number, not a string"),
+            std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.mass: {uniform: [\"0.7\", 0.9]}}\n")
+                .find("parameters.vehicle.mass: must be a number, not a string"),
+            std::string::npos);
+  EXPECT_NE(error_of("parameters: {vehicle.mass: {choice: [0.7, \"0.9\"]}}\n")
+                .find("parameters.vehicle.mass: must be a number, not a string"),
+            std::string::npos);
+  // The inline scenario keeps its quotes through the campaign's re-emission.
+  const std::string inline_quoted = error_of("scenario: {duration: \"20\"}\n");
+  EXPECT_NE(inline_quoted.find("duration: must be a number, not a string"), std::string::npos)
+      << inline_quoted;
+  // A quoted word for a word field is fine.
+  EXPECT_NO_THROW(
+      parse_campaign("runs: 2\nparameters: {fault.type: {choice: [\"additive\", effectiveness]}}\n",
+                     "c.yaml", "."));
+}
+
 TEST(Campaign, ResumingRefusesADirectoryOfAnotherCampaign) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("supertwist_campaign_" + std::to_string(::getpid()));
@@ -294,7 +337,7 @@ TEST(Campaign, ARunFlownAloneHasTheMetricsOfItsCampaignRow) {
       EXPECT_EQ(alone.summary.phases[p].max_abs_ez, row.phases[p].max_abs_ez);
     }
     EXPECT_EQ(alone.summary.observer.convergence_time, row.convergence_time);
-    EXPECT_EQ(alone.summary.crashed, row.crashed);
+    EXPECT_EQ(alone.summary.crashed(), row.crashed);
   }
 }
 
