@@ -54,8 +54,8 @@ std::string window_text(const ex::FaultWindowMetrics& w,
     } else if (crash && crash->time_s < w.horizon) {
       t += ": not converged (the flight crashed before " + fmtd("%g", w.horizon) + " s)";
     } else {
-      t += ": not converged (the 0.25 s mean error did not stay within 5 % of the fault for 2 s "
-           "before " +
+      t += ": not converged (the 0.25 s mean error did not stay within 5 % of the fault, for at "
+           "least 2 s and as long as it took to get there, before " +
            fmtd("%g", w.horizon) + " s)";
     }
   } else {
@@ -213,7 +213,8 @@ std::string paper_report(const std::string& out, const std::vector<ex::Table1Row
        "time after the "
        "onset from which the 0.25 s mean estimation error stays within 5 % of the fault up to the "
        "next event "
-       "(the removal or a compensation switch), with at least 2 s of holding left; error: RMS of "
+       "(the removal or a compensation switch), held for at least 2 s and for at least as long as it "
+       "took to converge; error: RMS of "
        "f_loss - f̂_loss after convergence over the fault's size. Gradual fault: convergence is not "
        "defined "
        "(the estimate tracks the fault from the start); error: RMS over the whole fault window.\n\n"
@@ -342,7 +343,8 @@ void register_paper(CLI::App& app, int& exit_code) {
       std::printf(
           "\nObserver: an abrupt fault's convergence after onset (the 0.25 s mean error within 5 "
           "%% of the fault\n"
-          "up to the next event, for at least 2 s) and RMS estimation error after it; a gradual "
+          "up to the next event, for at least 2 s and as long as it took) and RMS estimation error "
+          "after it; a gradual "
           "fault's RMS\n"
           "error over the whole window (errors over the fault's size):\n");
       for (std::size_t i = 0; i < n; ++i) {

@@ -8,7 +8,7 @@
 // The figures follow the experiment summary's definitions (experiment/summary.hpp): an onset
 // faster than the observer's beta (size / ramp > beta) is abrupt, and converged at t_c when the
 // 0.25 s trailing mean of f_loss - f̂_loss stays within ±5 % of the loss from t_c to the end of the
-// flight with at least 2 s left; a slower onset is gradual: convergence is not defined there (the
+// flight, for at least 2 s and at least as long as it took to get there; a slower onset is gradual: convergence is not defined there (the
 // estimate tracks the loss from the start) and the tracking error from the onset is reported.
 #include <cmath>
 #include <cstdio>
@@ -108,13 +108,14 @@ DemoResult run_demo(const DemoOptions& o, double ramp) {
     error_from(from);
     return r;
   }
-  // The last sample outside the band decides; at least kMinHold of holding before the end.
+  // The last sample outside the band decides; then held long enough before the end.
   std::size_t conv = t_s.size();
   for (std::size_t i = t_s.size(); i-- > 0 && t_s[i] >= o.onset;) {
     if (std::abs(avg_s[i]) > 0.05 * size) break;
     conv = i;
   }
-  if (conv < t_s.size() && o.duration - t_s[conv] >= experiment::kMinHold) {
+  if (conv < t_s.size() &&
+      experiment::held_long_enough(t_s[conv] - o.onset, o.duration - t_s[conv])) {
     r.convergence_time = t_s[conv] - o.onset;
     error_from(conv);
   }
@@ -131,7 +132,8 @@ void register_observe_demo(CLI::App& app, int& exit_code) {
       "and print its convergence time and accuracy (paper defaults: alpha 1.30, beta 0.825).\n"
       "Abrupt (the loss comes on faster than beta N/s): converged when the 0.25 s mean error "
       "stays\n"
-      "within 5 % of the loss until the end, with at least 2 s left. Gradual (ramp = loss / 0.5 "
+      "within 5 % of the loss until the end, for at least 2 s and as long as it took to get there.\n"
+      "Gradual (ramp = loss / 0.5 "
       "N/s):\n"
       "tracked from the start, so no convergence time; the RMS and max error from the onset.\n"
       "Exit status 1 when the abrupt case does not converge.");
@@ -186,7 +188,7 @@ void register_observe_demo(CLI::App& app, int& exit_code) {
       if (r.abrupt) {
         if (!r.convergence_time) {
           std::printf(
-              "not converged (the 0.25 s mean error did not stay within 5 %% for the last 2 s)\n");
+              "not converged (the 0.25 s mean error did not stay within 5 %% long enough)\n");
           ok = false;
           continue;
         }

@@ -82,21 +82,19 @@ TEST(PaperReproduction, ObserverErrorWithDefaultNoiseIsBelowTwentyPercent) {
 }
 
 TEST(PaperReproduction, WithDefaultNoiseTheAbruptEstimateDoesNotConvergeInTime) {
-  // The ±5 % band must hold from t_c to the compensation switch at 30 s with at least 2 s left.
-  // Abrupt additive: it never does (the band is entered last at 29.42 s, 0.58 s before the switch):
-  // not converged, no error after convergence, the whole window's error still defined.
-  const ObserverMetrics& aa = noisy(0).observer;
-  EXPECT_EQ(aa.converged, std::optional<bool>(false));
-  EXPECT_FALSE(aa.convergence_time.has_value());
-  EXPECT_FALSE(aa.windows[0].convergence_time.has_value());
-  EXPECT_FALSE(aa.rms_error_N.has_value());
-  EXPECT_TRUE(aa.rms_error_window_N.has_value());
-  // Abrupt effectiveness: entered last at 27.8 s and held 2.2 s: converged, but 12.8 s after the
-  // onset, far from the paper's 1.5 s.
-  const ObserverMetrics& ae = noisy(2).observer;
-  EXPECT_EQ(ae.converged, std::optional<bool>(true));
-  ASSERT_TRUE(ae.convergence_time.has_value());
-  EXPECT_NEAR(*ae.convergence_time, 12.8, 0.05);
+  // The ±5 % band must hold from t_c to the compensation switch at 30 s, for at least 2 s and at
+  // least as long as it took to get there. With default noise neither abrupt flight does: abrupt
+  // additive enters the band last at 29.42 s (0.58 s before the switch), abrupt effectiveness at
+  // 27.8 s (12.8 s after the onset, held 2.2 s). Not converged; no error after convergence; the
+  // whole window's error still defined.
+  for (std::size_t i : {0u, 2u}) {
+    const ObserverMetrics& m = noisy(i).observer;
+    EXPECT_EQ(m.converged, std::optional<bool>(false)) << paper_table1()[i].scenario;
+    EXPECT_FALSE(m.convergence_time.has_value()) << paper_table1()[i].scenario;
+    EXPECT_FALSE(m.windows[0].convergence_time.has_value()) << paper_table1()[i].scenario;
+    EXPECT_FALSE(m.rms_error_N.has_value()) << paper_table1()[i].scenario;
+    ASSERT_TRUE(m.rms_error_window_N.has_value()) << paper_table1()[i].scenario;
+  }
   // Gradual faults: convergence is not defined; the error over the whole window is reported.
   for (std::size_t i : {1u, 3u}) {
     const ObserverMetrics& g = noisy(i).observer;

@@ -101,7 +101,7 @@ FaultWindowMetrics window_metrics(const std::vector<sim::LogRow>& rows, const fa
   }
   if (from >= idx.size()) return w;  // never settled before the horizon
   const Scalar t_c = rows[idx[from]].t;
-  if (horizon - t_c < kMinHold) return w;  // held only for a moment before the horizon
+  if (!held_long_enough(t_c - w.onset, horizon - t_c)) return w;  // held only for a moment
   // A flight that ended (crashed) before the horizon has not shown that the band holds up to it.
   if (rows.back().t < horizon - dt_log * 1.5) return w;
   w.convergence_time = t_c - w.onset;

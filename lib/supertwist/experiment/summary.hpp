@@ -13,9 +13,11 @@
 //                     (end - ramp) or a switch of the compensation (a thrust step the motors lag);
 //     convergence_time abrupt: t_c - onset [s], where t_c is the first instant from which the
 //                     0.25 s trailing mean of f_loss - f̂_loss stays within ±5 % of fault_size up to
-//                     the horizon, provided at least kMinHold = 2 s of holding remain before the
-//                     horizon (a band held for a moment just before the horizon is not
-//                     convergence); null when that never happens ("not converged"). gradual: null,
+//                     the horizon, provided the band is then held for at least as long as it took
+//                     to get there, and for at least kMinHold = 2 s (held_long_enough(): a band
+//                     entered 12.8 s after onset and held 2.2 s up to the horizon, as the noisy
+//                     0.25 s mean does by chance, is not convergence); null when that never
+//                     happens ("not converged"). gradual: null,
 //                     convergence is not defined (the estimate tracks the fault from the start; the
 //                     band around a loss of ~0 is held trivially);
 //     accuracy_end    end of the accuracy interval [s]: the window's end, or where an abrupt
@@ -68,6 +70,11 @@ const char* to_string(OnsetKind k) noexcept;
 
 /// An abrupt window converged only if the band holds for at least this long before the horizon [s].
 inline constexpr Scalar kMinHold = 2.0;
+/// Convergence after `to_converge` seconds counts when the band is then held for `held` seconds:
+/// at least kMinHold, and at least as long as it took to converge.
+[[nodiscard]] inline bool held_long_enough(Scalar to_converge, Scalar held) noexcept {
+  return held >= kMinHold && held >= to_converge;
+}
 
 struct FaultWindowMetrics {
   Scalar onset = 0.0, end = 0.0;   ///< Window [s]

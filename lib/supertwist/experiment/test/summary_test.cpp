@@ -119,16 +119,32 @@ TEST(Summary, ABandHeldForLessThanTwoSecondsBeforeTheHorizonIsNotConvergence) {
   Summary s = summarize(synthetic_scenario(), log);
   EXPECT_FALSE(s.observer.windows[0].convergence_time.has_value());
   EXPECT_EQ(s.observer.converged, std::optional<bool>(false));
-  // Right from 27.5 s: the 0.25 s mean (50 samples) is back in the band once at most 6 of its
-  // samples carry the 0.3 N error (6 x 0.3 / 50 = 0.036 <= 0.04 N), at 27.5 + 43 x 5 ms = 27.715 s,
-  // and held 2.285 s before 30 s.
+}
+
+TEST(Summary, ABandHeldShorterThanItTookToEnterIsNotConvergence) {
+  // Right from 22 s: the 0.25 s mean is back in the band at 22 + 43 x 5 ms = 22.215 s (at most 6
+  // of its 50 samples carry the 0.3 N error: 6 x 0.3 / 50 = 0.036 <= 0.04 N), 7.215 s after the
+  // onset, and held 7.785 s up to the switch at 30 s: long enough.
+  sim::FlightLog log = synthetic_log();
+  for (sim::LogRow& r : log.rows) {
+    if (r.t >= 15 && r.t < 22.0) r.f_loss_hat = 0.5;
+  }
+  Summary s = summarize(synthetic_scenario(), log);
+  ASSERT_TRUE(s.observer.windows[0].convergence_time.has_value());
+  EXPECT_NEAR(*s.observer.windows[0].convergence_time, 22.215 - 15.0, 1e-9);
+  // Right from 23 s: entered 8.215 s after the onset but held only 6.785 s: a band that holds for
+  // less time than it took to reach is not convergence (the noisy 0.25 s mean enters and leaves
+  // the band by chance).
   log = synthetic_log();
   for (sim::LogRow& r : log.rows) {
-    if (r.t >= 15 && r.t < 27.5) r.f_loss_hat = 0.5;
+    if (r.t >= 15 && r.t < 23.0) r.f_loss_hat = 0.5;
   }
   s = summarize(synthetic_scenario(), log);
-  ASSERT_TRUE(s.observer.windows[0].convergence_time.has_value());
-  EXPECT_NEAR(*s.observer.windows[0].convergence_time, 27.715 - 15.0, 1e-9);
+  EXPECT_FALSE(s.observer.windows[0].convergence_time.has_value());
+  EXPECT_EQ(s.observer.converged, std::optional<bool>(false));
+  EXPECT_TRUE(held_long_enough(2.0, 2.0));
+  EXPECT_FALSE(held_long_enough(2.5, 2.4));
+  EXPECT_FALSE(held_long_enough(0.5, 1.9));
 }
 
 TEST(Summary, GradualFaultHasNoConvergenceAndItsErrorOverTheWholeWindow) {
