@@ -25,7 +25,7 @@ extern "C" void on_sitl_pause(int) { g_sitl_pause = 1; }
 extern "C" void on_sitl_resume(int) { g_sitl_pause = 0; }
 
 struct SitlOptions {
-  std::string listen = "udp://127.0.0.1:14540";
+  std::string listen = "udp://127.0.0.1:14580";
   std::string scenario;
   std::string events;
   std::string odometry_frame = "body";
@@ -33,6 +33,7 @@ struct SitlOptions {
   mavlink::ImpairmentParams impair;
   bool impair_incoming = false;
   double max_time = 0.0;
+  bool once = false;
   bool quiet = false;
 };
 
@@ -45,9 +46,14 @@ void register_sitl(CLI::App& app, int& exit_code) {
       "Run the simulator as a PX4-like MAVLink vehicle for `supertwist fly` (or any offboard\n"
       "client): HEARTBEAT, COMMAND_LONG mode/arm with COMMAND_ACK, OFFBOARD after > 1 s of\n"
       "setpoints, offboard-loss failsafe -> land, ODOMETRY at the mocap rate, the rate loop on\n"
-      "SET_ATTITUDE_TARGET. SIGUSR1 pauses the ODOMETRY stream, SIGUSR2 resumes it.");
-  cmd->add_option("--listen,-l", o->listen, "Where to listen, udp://HOST:PORT")
-      ->default_val("udp://127.0.0.1:14540");
+      "SET_ATTITUDE_TARGET. SIGUSR1 pauses the ODOMETRY stream, SIGUSR2 resumes it.\n"
+      "It answers whoever sends to it. After a flight (touched down and disarmed, then 0.5 s on\n"
+      "the ground) the vehicle is put back at the scenario's start for the next client; --once\n"
+      "exits instead.");
+  cmd->add_option("--listen,-l", o->listen,
+                  "Where to listen, udp://HOST:PORT (PX4 SITL's offboard port; `supertwist fly`'s "
+                  "default --connect)")
+      ->default_val("udp://127.0.0.1:14580");
   cmd->add_option("--scenario,-s", o->scenario,
                   "Scenario file (YAML): vehicle, sensors, rates, motor_faults, start")
       ->required();
@@ -84,6 +90,9 @@ void register_sitl(CLI::App& app, int& exit_code) {
                   "Exit after this many wall seconds (0: until SIGINT/SIGTERM)")
       ->default_val(0.0)
       ->check(CLI::Range(0.0, 1e7));
+  cmd->add_flag("--once", o->once,
+                "Exit (status 0) when the first flight has ended (touched down and disarmed, then "
+                "0.5 s on the ground) instead of serving the next one");
   // Link impairment: what the vehicle sends (and with --impair-incoming what it
   // receives) goes through a lossy, slow, reordering network; --garbage-rate floods the peer.
   cmd->add_option("--drop", o->impair.drop, "Link impairment: probability a datagram is dropped")
@@ -127,6 +136,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code]() {
     const experiment::Scenario s = experiment::load_scenario(o->scenario);
     mavlink::SitlParams p = o->p;
+    p.serve_next_flight = !o->once;
     p.odometry_child_frame =
         o->odometry_frame == "local" ? mavlink::kMavFrameLocalNed : mavlink::kMavFrameBodyFrd;
     mavlink::UdpPacketIo io(mavlink::UdpLink::listen(o->listen));
@@ -162,6 +172,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
     ro.events_path = o->events;
     ro.quiet = o->quiet;
     ro.max_wall_s = o->max_time;
+    ro.once = o->once;
     ro.stop = &g_sitl_stop;
     ro.pause = &g_sitl_pause;
     ro.impairment = impaired_io.get();

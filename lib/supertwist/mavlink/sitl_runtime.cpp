@@ -80,6 +80,10 @@ int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt) {
         std::fflush(events);
       }
     }
+    if (opt.once && vehicle.flights_ended() >= 1) {
+      if (!opt.quiet) std::fprintf(stderr, "[sitl] --once: the flight has ended, exiting\n");
+      break;
+    }
     if (opt.max_wall_s > 0 &&
         static_cast<double>(monotonic_now_ns() - start) * 1e-9 > opt.max_wall_s)
       break;

@@ -15,16 +15,19 @@
 namespace supertwist::mavlink {
 
 struct SitlRunOptions {
-  std::string events_path;                            ///< Empty: no events file.
-  bool quiet = false;                                 ///< No event lines on stderr.
-  Scalar max_wall_s = 0.0;                            ///< Stop after this long (0: until stopped).
+  std::string events_path;  ///< Empty: no events file.
+  bool quiet = false;       ///< No event lines on stderr.
+  Scalar max_wall_s = 0.0;  ///< Stop after this long (0: until stopped).
+  /// Stop when the first flight has ended (SitlVehicle::flights_ended()).
+  bool once = false;
   const volatile std::sig_atomic_t* stop = nullptr;   ///< Non-zero: exit.
   const volatile std::sig_atomic_t* pause = nullptr;  ///< Non-zero: ODOMETRY paused.
   /// The vehicle's PacketIo when it is impaired: serviced every cycle, counters written at exit.
   ImpairedPacketIo* impairment = nullptr;
 };
 
-/// Runs until *stop or max_wall_s. Returns 0, or 1 if the events file cannot be written.
+/// Runs until *stop, max_wall_s or (with once) the end of the first flight. Returns 0, or 1 if the
+/// events file cannot be written.
 int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt);
 
 /// One JSON line for an event (no trailing newline).

@@ -48,6 +48,7 @@ void SitlParams::validate() const {
       uniform_motor_loss_end_s, ">= motor_loss_start");
   req(motor_fault_period_s >= 0 && motor_fault_period_s <= 1e6, "motor_fault_period",
       motor_fault_period_s, "[0, 1e6] s");
+  req(ground_time_s > 0 && ground_time_s < 1, "ground_time", ground_time_s, "(0, 1) s");
 }
 
 SitlVehicle::SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params,
@@ -255,6 +256,7 @@ void SitlVehicle::physics_tick(std::int64_t now) {
   sim_.advance();
   if (sim_.position().z() <= p_.ground_z_m) {
     touched_down_ = true;
+    touchdown_ns_ = now;
     physics_running_ = false;
     event(now, "touchdown",
           fmt("touched down at t = %.3f s, vz = %.2f m/s", sim_.time(), sim_.velocity().z()));
@@ -264,6 +266,33 @@ void SitlVehicle::physics_tick(std::int64_t now) {
     }
     send_heartbeat(now);
   }
+}
+
+void SitlVehicle::end_flight(std::int64_t now) {
+  flight_ended_ = true;
+  ++flights_ended_;
+  event(now, "flight_ended",
+        "flight " + std::to_string(flights_ended_) +
+            fmt(" ended: landed and disarmed, %.1f s on the ground", p_.ground_time_s));
+  if (!p_.serve_next_flight) return;
+  // As at start-up: held at the scenario's start, disarmed, POSCTL; a new client must stream
+  // setpoints for more than offboard_min_stream_s again before OFFBOARD.
+  sim_.reset(x0_, scenario_.config.seed);
+  autopilot_->reset();
+  touched_down_ = false;
+  physics_running_ = false;
+  flight_ended_ = false;
+  main_mode_ = kPx4MainModePosctl;
+  sub_mode_ = 0;
+  hold_position_ = x0_.segment<3>(sim::kPos);
+  next_held_odom_ns_ = now;
+  const Vec3 x = position();
+  char where[96];
+  std::snprintf(where, sizeof where, "[%.2f, %.2f, %.2f] m", x.x(), x.y(), x.z());
+  event(now, "ready",
+        std::string("ready for the next flight: held at the scenario's start ") + where +
+            ", POSCTL, disarmed");
+  send_heartbeat(now);
 }
 
 void SitlVehicle::step() {
@@ -308,6 +337,10 @@ void SitlVehicle::step() {
                                     x0_(sim::kQuat + 3));
       send_odometry(s, now);
     }
+  }
+  if (touched_down_ && !armed_ && !flight_ended_ &&
+      seconds(now - touchdown_ns_) >= p_.ground_time_s) {
+    end_flight(now);
   }
   if (seconds(now - last_hb_ns_) >= p_.heartbeat_period_s) send_heartbeat(now);
 }

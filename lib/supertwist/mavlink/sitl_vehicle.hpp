@@ -20,6 +20,14 @@
 // faults: the scenario's motor_faults (times from the physics start) or a uniform per-motor loss
 // set here, so the bridge meets a fault it did not cause. The scenario's command fault
 // (`fault:`) is the bridge's business and is ignored here.
+// One flight after another: once the vehicle has touched down and disarmed (its client landed it,
+// or went silent and AUTO.LAND brought it down) and has stood on the ground for ground_time_s (so
+// that the client sees the disarm before anything moves), the flight has ended (event
+// "flight_ended"); with serve_next_flight the vehicle is then put back as at start-up (held at the
+// scenario's start, POSCTL, disarmed, physics and sensors reset to t = 0, so the motor-fault
+// schedule starts again; event "ready") and the next client is served. ground_time_s is shorter
+// than the bridge's setpoint warm-up, so a client that starts at once finds the vehicle reset when
+// it checks the distance to trajectory(0).
 #pragma once
 
 #include <cstdint>
@@ -59,6 +67,10 @@ struct SitlParams {
   /// > 0: the whole motor-fault schedule (motor_faults and the uniform loss) repeats with this
   /// period [s, physics time]: effectiveness(t mod period). 0: once (long runs, the soak test).
   Scalar motor_fault_period_s = 0.0;
+  /// Disarmed on the ground this long after a touchdown ends the flight [s], in (0, 1).
+  Scalar ground_time_s = 0.5;
+  /// After a flight has ended, reset to the start for the next one (false: stay landed).
+  bool serve_next_flight = true;
   void validate() const;
 };
 
@@ -84,6 +96,9 @@ class SitlVehicle {
   [[nodiscard]] bool armed() const noexcept { return armed_; }
   [[nodiscard]] bool flying() const noexcept { return physics_running_; }
   [[nodiscard]] bool touched_down() const noexcept { return touched_down_; }
+  /// Flights that have ended (touched down, disarmed, ground_time_s on the ground); see the top of
+  /// this file.
+  [[nodiscard]] int flights_ended() const noexcept { return flights_ended_; }
   [[nodiscard]] const sim::Simulator& simulator() const noexcept { return sim_; }
   [[nodiscard]] const std::vector<SitlEvent>& events() const noexcept { return events_; }
   [[nodiscard]] std::uint64_t setpoints_received() const noexcept { return setpoints_; }
@@ -97,6 +112,8 @@ class SitlVehicle {
   void on_command(const CommandLong& c, std::int64_t now);
   void set_mode(std::uint8_t main, std::uint8_t sub, std::int64_t now, const std::string& why);
   void physics_tick(std::int64_t now);
+  /// The flight has ended: count it and, with serve_next_flight, reset to the start.
+  void end_flight(std::int64_t now);
   void send_odometry(const VehicleState& s, std::int64_t now);
   void send_heartbeat(std::int64_t now);
   void event(std::int64_t now, std::string name, std::string text);
@@ -123,6 +140,9 @@ class SitlVehicle {
   bool physics_running_ = false;
   bool touched_down_ = false;
   bool paused_ = false;
+  bool flight_ended_ = false;  ///< This touchdown has been counted as the end of a flight.
+  int flights_ended_ = 0;
+  std::int64_t touchdown_ns_ = 0;
   std::int64_t physics_t0_ns_ = 0;
   std::int64_t last_hb_ns_ = -(std::int64_t{1} << 60);
   std::int64_t next_held_odom_ns_ = 0;

@@ -19,7 +19,7 @@ namespace {
 
 [[noreturn]] void bad_url(std::string_view url, const std::string& why) {
   throw std::invalid_argument("bad UDP address '" + std::string(url) + "': " + why +
-                              " (expected udp://HOST:PORT, e.g. udp://127.0.0.1:14540)");
+                              " (expected udp://HOST:PORT, e.g. udp://127.0.0.1:14580)");
 }
 
 sockaddr_in to_sockaddr(const UdpAddress& a) noexcept {

@@ -1,7 +1,7 @@
 // UDP transport for MAVLink, addressed as udp://HOST:PORT like PX4 and MAVSDK.
 //
 // Two roles:
-//  - listener (the vehicle side, like PX4 SITL's offboard port 14540): bound to HOST:PORT, it
+//  - listener (the vehicle side, like PX4 SITL's offboard port 14580): bound to HOST:PORT, it
 //    answers the latest peer it has heard from; before that, send() has nowhere to go.
 //  - client (the bridge): sends to the remote HOST:PORT from an ephemeral (or given) local port,
 //    and remembers who it receives from, so that the caller can accept only its vehicle.

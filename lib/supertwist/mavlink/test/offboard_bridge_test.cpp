@@ -114,7 +114,9 @@ TEST(OffboardBridge, RefusesToStartFarFromTheTrajectory) {
 }
 
 TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
-  Rig r(short_scenario(), armed_params());
+  SitlParams vp;
+  vp.serve_next_flight = false;  // stay where it came down
+  Rig r(short_scenario(), armed_params(), vp);
   ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
   r.run_for(3.0);
   r.vehicle.set_stream_paused(true);

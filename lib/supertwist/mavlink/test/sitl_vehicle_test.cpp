@@ -117,7 +117,9 @@ TEST(SitlVehicle, AcceptsOffboardOnlyAfterMoreThanOneSecondOfSetpoints) {
 }
 
 TEST(SitlVehicle, OffboardLossLandsAfterComOfLossTAndDisarmsOnTheGround) {
-  Client c;
+  SitlParams p;
+  p.serve_next_flight = false;  // stay on the ground to be looked at
+  Client c(p);
   c.run(1.2, 5);
   c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
   c.command(kMavCmdComponentArmDisarm, 1, 0);
@@ -171,6 +173,83 @@ TEST(SitlVehicle, MotorFaultPeriodRepeatsTheSchedule) {
   EXPECT_NEAR(sum(), 4 * 0.9, 1e-12);
   p.motor_fault_period_s = -1;
   EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+/// Streams setpoints, asks for OFFBOARD and arms: the physics starts.
+void take_off(Client& c) {
+  c.run(1.2, 5);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.command(kMavCmdComponentArmDisarm, 1, 0);
+  c.run(0.01, 5);
+  ASSERT_TRUE(c.vehicle.flying());
+}
+
+TEST(SitlVehicle, AfterALandingItIsResetForTheNextFlight) {
+  SitlParams p;
+  p.uniform_motor_loss = 0.02;  // from physics t = 0.3 s: must start again with the next flight
+  p.uniform_motor_loss_start_s = 0.3;
+  Client c(p);
+  const Vec3 start = c.vehicle.position();
+  take_off(c);
+  c.run(0.5, 5);
+  EXPECT_NEAR(c.vehicle.simulator().plant_input().motor_effectiveness.sum(), 4 * 0.98, 1e-12);
+  c.run(8.0, 0);  // the client goes silent: offboard loss, AUTO.LAND, touchdown
+  const SitlEvent* land = c.find("mode_land");
+  const SitlEvent* down = c.find("touchdown");
+  const SitlEvent* ended = c.find("flight_ended");
+  ASSERT_NE(land, nullptr);
+  ASSERT_NE(down, nullptr);
+  ASSERT_NE(ended, nullptr);
+  // Disarmed at the touchdown; the flight ends ground_time_s (0.5 s) later.
+  EXPECT_NEAR(static_cast<double>(ended->mono_ns - down->mono_ns) * 1e-9, 0.5, 0.0011);
+  EXPECT_GT(down->mono_ns, land->mono_ns);
+  const SitlEvent* ready = c.find("ready");
+  ASSERT_NE(ready, nullptr);
+  EXPECT_NE(ready->text.find("ready for the next flight"), std::string::npos) << ready->text;
+  EXPECT_EQ(c.vehicle.flights_ended(), 1);
+  EXPECT_FALSE(c.vehicle.touched_down());
+  EXPECT_FALSE(c.vehicle.flying());
+  EXPECT_FALSE(c.vehicle.armed());
+  EXPECT_EQ(c.vehicle.main_mode(), kPx4MainModePosctl);
+  EXPECT_EQ(px4_main_mode(c.last_hb), kPx4MainModePosctl) << "announced at once";
+  EXPECT_EQ(c.vehicle.position(), start);
+  EXPECT_DOUBLE_EQ(c.vehicle.simulator().time(), 0.0);
+  // A new client: OFFBOARD only after a new stream of more than 1 s.
+  c.acks.clear();
+  c.run(0.3, 5);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.run(0.01, 5);
+  ASSERT_EQ(c.acks.size(), 1U);
+  EXPECT_EQ(c.acks[0].result, kMavResultDenied);
+  take_off(c);
+  EXPECT_NEAR(c.vehicle.simulator().plant_input().motor_effectiveness.sum(), 4.0, 1e-12)
+      << "the motor-fault schedule starts again with the flight";
+  c.run(0.5, 5);
+  EXPECT_NEAR(c.vehicle.simulator().plant_input().motor_effectiveness.sum(), 4 * 0.98, 1e-12);
+  EXPECT_NEAR((c.vehicle.position() - start).norm(), 0.0, 0.3);
+}
+
+TEST(SitlVehicle, WithoutServeNextFlightItStaysWhereItLanded) {
+  SitlParams p;
+  p.serve_next_flight = false;
+  Client c(p);
+  take_off(c);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeAuto, kPx4AutoSubModeLand);
+  ASSERT_TRUE([&] {
+    for (int k = 0; k < 8000; ++k) {
+      if (c.vehicle.touched_down()) return true;
+      c.run(0.001, 5);  // the client keeps streaming while it lands
+    }
+    return false;
+  }());
+  c.run(0.45, 5);
+  EXPECT_EQ(c.vehicle.flights_ended(), 0) << "not before 0.5 s on the ground";
+  c.run(0.1, 5);
+  EXPECT_EQ(c.vehicle.flights_ended(), 1);
+  EXPECT_TRUE(c.vehicle.touched_down()) << "serve_next_flight = false: stays where it landed";
+  EXPECT_EQ(c.find("ready"), nullptr);
+  c.run(2.0, 0);
+  EXPECT_EQ(c.vehicle.flights_ended(), 1) << "a flight ends once";
 }
 
 TEST(SitlVehicle, PausedStreamSendsNoOdometry) {
