@@ -22,12 +22,14 @@ namespace supertwist::cli {
 namespace {
 
 volatile std::sig_atomic_t g_fly_signals = 0;
-extern "C" void on_fly_signal(int) {
+volatile std::sig_atomic_t g_fly_signal_number = 0;
+extern "C" void on_fly_signal(int sig) {
+  g_fly_signal_number = sig;
   g_fly_signals = static_cast<std::sig_atomic_t>(g_fly_signals + 1);
 }
 
 struct FlyOptions {
-  std::string connect;
+  std::string connect = "udp://127.0.0.1:14580";
   std::string scenario;
   std::string out;
   std::string geofence;
@@ -70,10 +72,20 @@ void register_fly(CLI::App& app, int& exit_code) {
       "Fly a scenario on a PX4 vehicle in OFFBOARD body-rate mode over MAVLink (see README\n"
       "'Flying a PX4 vehicle'). Streams setpoints, asks for OFFBOARD, arms only with --arm,\n"
       "flies the trajectory and the fault schedule, lands at the end, on Ctrl-C and on failsafes.\n"
-      "Writes DIR/log.csv (flushed every second), DIR/scenario.yaml and DIR/summary.json.");
+      "Writes DIR/log.csv (flushed every second), DIR/scenario.yaml and DIR/summary.json\n"
+      "(status: completed, not_flown or aborted, and why).\n"
+      "PX4 SITL: --connect udp://127.0.0.1:14580 --local-port 14540; `supertwist sitl`: the\n"
+      "defaults.\n"
+      "Exit status: 0 the mission ran to its end (status completed), or Ctrl-C/SIGTERM stopped\n"
+      "it and fly landed the vehicle (status aborted); 1 it was not flown (no vehicle, start-up\n"
+      "refused or timed out, Ctrl-C before the start: status not_flown) or a failsafe cut it\n"
+      "short (state lost, geofence, vehicle disarmed, the pilot still had the vehicle at the\n"
+      "end: status aborted), or a second Ctrl-C stopped fly at once without landing; 2 bad\n"
+      "input (options, scenario file).");
   cmd->add_option("--connect,-c", o->connect,
-                  "The vehicle, udp://HOST:PORT (PX4 SITL offboard: udp://127.0.0.1:14540)")
-      ->required();
+                  "The vehicle's MAVLink address, udp://HOST:PORT (PX4 SITL's offboard link and "
+                  "`supertwist sitl` listen on 14580)")
+      ->default_val("udp://127.0.0.1:14580");
   cmd->add_option("--scenario,-s", o->scenario,
                   "Scenario file (YAML): trajectory, controller, faults, rates")
       ->required();
@@ -119,7 +131,8 @@ void register_fly(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 255));
   cmd->add_option(
          "--local-port", o->local_port,
-         "Our UDP port (0: ephemeral). PX4 SITL's offboard link sends to 14540: --local-port 14540")
+         "Our UDP port (0: ephemeral). PX4 SITL's offboard link sends to 14540: --local-port "
+         "14540; `supertwist sitl` answers any port")
       ->default_val(0)
       ->check(CLI::Range(0, 65535));
   cmd->add_option("--rt-priority", o->rt_priority,
@@ -171,14 +184,18 @@ void register_fly(CLI::App& app, int& exit_code) {
     ro.connect = o->connect;
     ro.quiet = o->quiet;
     ro.signals = &g_fly_signals;
+    ro.signal_number = &g_fly_signal_number;
     const mavlink::FlyRunResult r = mavlink::run_offboard_realtime(bridge, s, ro);
+    const std::string status = experiment::to_string(r.outcome.status);
+    std::fprintf(stderr, "[fly] %s%s%s; exit %d\n", status.c_str(),
+                 r.outcome.failure.empty() ? "" : ": ", r.outcome.failure.c_str(), r.exit_status);
     std::fprintf(stderr,
-                 "[fly] %s; loop %.0f Hz: jitter p50 %.1f us, p99 %.1f us, max %.1f us, %llu "
+                 "[fly] loop %.0f Hz: jitter p50 %.1f us, p99 %.1f us, max %.1f us, %llu "
                  "deadline misses; results in %s/\n",
-                 r.ok ? "done" : "FAILED", 1.0 / r.timing.period_s, r.timing.jitter_p50_us,
-                 r.timing.jitter_p99_us, r.timing.jitter_max_us,
-                 static_cast<unsigned long long>(r.timing.deadline_misses), o->out.c_str());
-    exit_code = r.ok ? 0 : 1;
+                 1.0 / r.timing.period_s, r.timing.jitter_p50_us, r.timing.jitter_p99_us,
+                 r.timing.jitter_max_us, static_cast<unsigned long long>(r.timing.deadline_misses),
+                 o->out.c_str());
+    exit_code = r.exit_status;
   });
 }
 

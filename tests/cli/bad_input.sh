@@ -168,7 +168,7 @@ row demo_conflict      -      "--onset: must be at least 2 s before the end of -
 row demo_unknown_option -     "--bogus" -- observe-demo --bogus
 # ---- fly / sitl: option errors only (no vehicle, no network) ----
 if "$cli" fly --help > /dev/null 2>&1; then
-  row fly_no_connect   -      "--connect is required" -- fly --scenario "$W/ok.yaml" --out @OUT
+  row fly_no_scenario  -      "--scenario is required" -- fly --out @OUT
   row fly_bad_sysid    -      "--sysid" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --sysid 300
   row fly_bad_number   -      "--land-speed" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --land-speed fast
   row fly_unknown_option -    "--bogus" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --bogus

@@ -34,6 +34,29 @@ std::string fmt(const char* f, Args... args) {  // event text only: never on the
   std::snprintf(buf, sizeof buf, f, static_cast<double>(args)...);
   return buf;
 }
+
+const char* command_name(std::uint16_t c) {
+  return c == kMavCmdDoSetMode            ? "DO_SET_MODE"
+         : c == kMavCmdComponentArmDisarm ? "ARM_DISARM"
+                                          : "command";
+}
+
+const char* result_name(std::uint8_t r) {
+  switch (r) {
+    case kMavResultAccepted:
+      return "ACCEPTED";
+    case kMavResultTemporarilyRejected:
+      return "TEMPORARILY_REJECTED";
+    case kMavResultDenied:
+      return "DENIED";
+    case kMavResultUnsupported:
+      return "UNSUPPORTED";
+    case kMavResultFailed:
+      return "FAILED";
+    default:
+      return "other";
+  }
+}
 }  // namespace
 
 void OffboardBridgeParams::validate() const {
@@ -127,6 +150,8 @@ const char* to_string(BridgeEventKind k) noexcept {
       return "landed";
     case BridgeEventKind::kStartupFailed:
       return "startup_failed";
+    case BridgeEventKind::kVehicleDisarmed:
+      return "vehicle_disarmed";
   }
   return "?";
 }
@@ -140,6 +165,7 @@ bool is_failsafe(BridgeEventKind k) noexcept {
     case BridgeEventKind::kOffboardLost:
     case BridgeEventKind::kGeofence:
     case BridgeEventKind::kInterrupt:
+    case BridgeEventKind::kVehicleDisarmed:
       return true;
     default:
       return false;
@@ -259,9 +285,10 @@ void OffboardBridge::on_frame(const Frame& f, std::int64_t now) {
       decode(f, ack);
       if (ack.command == pending_cmd_ && ack.result == kMavResultAccepted) cmd_acked_ = true;
       if (ack.command == pending_cmd_ && ack.result != kMavResultAccepted) {
-        event(BridgeEventKind::kInfo, now,
-              "command " + std::to_string(ack.command) + " refused (result " +
-                  std::to_string(ack.result) + ")");
+        last_refusal_ = std::string(command_name(ack.command)) + " " + std::to_string(ack.command) +
+                        " refused: " + result_name(ack.result) + " (" + std::to_string(ack.result) +
+                        ")";
+        event(BridgeEventKind::kInfo, now, "command " + last_refusal_);
       }
       break;
     }
@@ -380,22 +407,71 @@ void OffboardBridge::send_setpoint(const Vec3& omega_B, Scalar throttle, std::in
 
 void OffboardBridge::request_land(const std::string& why) {
   const std::int64_t now = clock_->now_ns();
+  if (finished()) return;
   if (phase_ < BridgePhase::kMission) {
     event(BridgeEventKind::kInterrupt, now,
           why + " before the mission: stopping (nothing to land)");
+    not_flown_reason_ = "interrupted by the user (" + why + ") before the mission started";
     phase_ = BridgePhase::kFailed;
     return;
   }
+  const Scalar t = flight_time(now);
   if (pilot_ && phase_ == BridgePhase::kMission) {
     event(BridgeEventKind::kInterrupt, now,
           why + ": the pilot has the vehicle, stopping (nothing to land)");
+    cut_short("interrupted by the user (" + why + ")" +
+                  fmt(" at t = %.1f s of %.1f s, while the pilot had the vehicle", t, duration_s_),
+              true);
     phase_ = BridgePhase::kDone;
     return;
   }
   if (phase_ == BridgePhase::kMission || phase_ == BridgePhase::kBlindLanding) {
     event(BridgeEventKind::kInterrupt, now, why + ": land");
+    cut_short(
+        "interrupted by the user (" + why + ")" + fmt(" at t = %.1f s of %.1f s", t, duration_s_),
+        true);
     if (phase_ == BridgePhase::kMission) start_land(now, "interrupt");
   }
+}
+
+void OffboardBridge::stop_now(const std::string& why) {
+  const std::int64_t now = clock_->now_ns();
+  stopped_at_once_ = true;
+  event(BridgeEventKind::kInterrupt, now,
+        why + ": stopping at once, not landing (PX4's offboard-loss failsafe takes over)");
+  if (phase_ >= BridgePhase::kMission) {
+    cut_short("stopped at once by a second " + why +
+                  fmt(" at t = %.1f s of %.1f s, not landed", flight_time(now), duration_s_),
+              false);
+  } else if (not_flown_reason_.empty()) {
+    not_flown_reason_ = "stopped by " + why + " before the mission started";
+  }
+}
+
+void OffboardBridge::cut_short(std::string why, bool by_user) {
+  if (!mission_started_ || mission_completed_ || !cut_reason_.empty()) return;
+  cut_reason_ = std::move(why);
+  cut_by_user_ = by_user;
+}
+
+BridgeOutcome OffboardBridge::outcome() const {
+  using experiment::FlightStatus;
+  BridgeOutcome o;
+  o.stopped_at_once = stopped_at_once_;
+  if (!mission_started_) {
+    o.status = FlightStatus::kNotFlown;
+    o.failure = not_flown_reason_.empty() ? "the mission never started" : not_flown_reason_;
+  } else if (!cut_reason_.empty()) {
+    o.status = FlightStatus::kAborted;
+    o.failure = cut_reason_;
+    o.stopped_by_user = cut_by_user_;
+  } else if (mission_completed_) {
+    o.status = FlightStatus::kCompleted;
+  } else {
+    o.status = FlightStatus::kAborted;
+    o.failure = fmt("the mission did not reach its end (%.1f s)", duration_s_);
+  }
+  return o;
 }
 
 void OffboardBridge::start_land(std::int64_t now, const char* why) {
@@ -427,8 +503,12 @@ void OffboardBridge::startup(std::int64_t now) {
     const char* what = phase_ == BridgePhase::kConnecting ? "no vehicle (HEARTBEAT + state)"
                        : phase_ == BridgePhase::kArming   ? "vehicle not armed"
                                                           : "OFFBOARD not confirmed";
-    event(BridgeEventKind::kStartupFailed, now,
-          std::string("start-up failed: ") + what + fmt(" within %.1f s", p_.startup_timeout_s));
+    std::string text =
+        std::string("start-up failed: ") + what + fmt(" within %.1f s", p_.startup_timeout_s);
+    if (phase_ != BridgePhase::kConnecting && !last_refusal_.empty())
+      text += " (the vehicle answered: " + last_refusal_ + ")";
+    not_flown_reason_ = text;
+    event(BridgeEventKind::kStartupFailed, now, std::move(text));
     phase_ = BridgePhase::kFailed;
     return;
   }
@@ -444,10 +524,11 @@ void OffboardBridge::startup(std::int64_t now) {
       if (in_phase > p_.setpoint_warmup_s) {
         const Scalar d = (state_.x_W - ref0.position).norm();
         if (d > p_.max_start_distance_m) {
-          event(BridgeEventKind::kStartupFailed, now,
-                fmt("start-up refused: vehicle %.2f m from trajectory(0) (max %.2f m); bring it "
-                    "closer first",
-                    d, p_.max_start_distance_m));
+          not_flown_reason_ =
+              fmt("start-up refused: vehicle %.2f m from trajectory(0) (max %.2f m); bring it "
+                  "closer first",
+                  d, p_.max_start_distance_m);
+          event(BridgeEventKind::kStartupFailed, now, not_flown_reason_);
           phase_ = BridgePhase::kFailed;
           return;
         }
@@ -477,7 +558,8 @@ void OffboardBridge::startup(std::int64_t now) {
     case BridgePhase::kArming:
       if (!offboard_) {
         // The pilot (or PX4) left OFFBOARD before the mission started: do not fight it.
-        event(BridgeEventKind::kStartupFailed, now, "vehicle left OFFBOARD during start-up");
+        not_flown_reason_ = "vehicle left OFFBOARD during start-up";
+        event(BridgeEventKind::kStartupFailed, now, not_flown_reason_);
         phase_ = BridgePhase::kFailed;
         return;
       }
@@ -487,6 +569,7 @@ void OffboardBridge::startup(std::int64_t now) {
         mission_t0_ns_ = now;
         phase_since_ns_ = now;
         offboard_seen_in_mission_ = true;
+        mission_started_ = true;
         ctrl_->reset();
         event(BridgeEventKind::kMissionStart, now,
               fmt("mission started: %.1f s of ", duration_s_) + scenario_.name);
@@ -511,6 +594,7 @@ void OffboardBridge::fly(std::int64_t now) {
   // Pilot: leaving OFFBOARD freezes us; we never ask for the mode again.
   if (!offboard_ && !pilot_) {
     pilot_ = true;
+    pilot_since_t_ = t;
     event(BridgeEventKind::kOffboardLost, now,
           "vehicle left OFFBOARD: controller frozen (integrators, observer), streaming continues, "
           "pilot has control");
@@ -519,8 +603,10 @@ void OffboardBridge::fly(std::int64_t now) {
     event(BridgeEventKind::kOffboardRegained, now, "back in OFFBOARD: controller resumes");
   }
 
-  // Stale state.
-  if (age > p_.state_timeout_s && !stale_) {
+  // Stale state. Not once the touchdown ramp runs: a vehicle on the ground that stops sending
+  // (powered off, link gone) must not be given hover thrust again.
+  const bool ramping = phase_ == BridgePhase::kLanding && land_ramp_;
+  if (age > p_.state_timeout_s && !stale_ && !ramping) {
     stale_ = true;
     stale_since_ns_ = now;
     hold_position_ = have_state_ ? state_.x_W : hold_position_;
@@ -542,6 +628,9 @@ void OffboardBridge::fly(std::int64_t now) {
     event(BridgeEventKind::kBlindLand, now,
           fmt("no state for %.2f s: blind land (open loop, about %.1f s)", seconds(now - state_ns_),
               blind_descent_s_ + 2.0));
+    cut_short(fmt("state lost at t = %.1f s of %.1f s (no state for %.2f s): blind land", t,
+                  duration_s_, seconds(now - state_ns_)),
+              false);
   }
 
   // Geofence.
@@ -551,15 +640,37 @@ void OffboardBridge::fly(std::int64_t now) {
     event(BridgeEventKind::kGeofence, now,
           fmt("outside the geofence at [%.2f, %.2f, %.2f] m: land", state_.x_W.x(), state_.x_W.y(),
               state_.x_W.z()));
+    cut_short(fmt("outside the geofence at [%.2f, %.2f, %.2f] m", state_.x_W.x(), state_.x_W.y(),
+                  state_.x_W.z()) +
+                  fmt(" at t = %.1f s of %.1f s: landed", t, duration_s_),
+              false);
     start_land(now, "geofence");
   }
 
+  // Disarmed in the air or on the ground (kill switch, PX4's land detector, a crash): there is
+  // nothing left to fly, and nothing to land.
+  if (phase_ == BridgePhase::kMission && !armed_) {
+    event(BridgeEventKind::kVehicleDisarmed, now, "vehicle disarmed during the mission: stopping");
+    cut_short(fmt("vehicle disarmed at t = %.1f s of %.1f s (kill switch, landed or crashed)", t,
+                  duration_s_),
+              false);
+    phase_ = BridgePhase::kDone;
+    return;
+  }
+
   if (phase_ == BridgePhase::kMission && t >= duration_s_) {
-    event(BridgeEventKind::kMissionComplete, now, fmt("mission complete (%.1f s)", duration_s_));
     if (pilot_) {
+      event(BridgeEventKind::kMissionComplete, now,
+            fmt("mission over (%.1f s) while the pilot has the vehicle: not landing", duration_s_));
+      cut_short(fmt("the pilot had the vehicle (not in OFFBOARD) from t = %.1f s to the end of the "
+                    "mission (%.1f s): not flown by the controller, not landed by fly",
+                    pilot_since_t_, duration_s_),
+                false);
       phase_ = BridgePhase::kDone;  // the pilot has the vehicle: nothing for us to land
       return;
     }
+    event(BridgeEventKind::kMissionComplete, now, fmt("mission complete (%.1f s)", duration_s_));
+    mission_completed_ = true;
     start_land(now, "end of mission");
   }
 

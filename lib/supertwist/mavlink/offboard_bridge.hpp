@@ -39,11 +39,24 @@
 //   thrust, tilt and body-rate limits  -> in the controller; every setpoint is checked finite and
 //        thrust clamped to [0, 1] before it goes on the wire.
 //   outside the geofence box           -> controlled land.
+//   vehicle disarmed during the mission (kill switch, PX4 landed or crashed) -> done: nothing to
+//        fly or land any more.
 //   request_land() (SIGINT/SIGTERM)    -> controlled land.
 // Controlled land: x, y held where it started, z_d descends at land_speed_mps to ground_z_m - 0.3
 // m, compensation on, the scenario's artificial fault no longer injected; below ground_z_m + 0.15 m
-// (or when the vehicle disarms, or after land_timeout_s) thrust ramps to 0 over 1 s, then a disarm
-// is sent (with params.arm) and the bridge is done.
+// (or when the vehicle disarms, or after land_timeout_s) thrust ramps to 0 over 1 s (a state
+// going stale during the ramp no longer triggers the hover), then a disarm is sent (with
+// params.arm) and the bridge is done.
+//
+// How the flight ended (outcome(), summary.json "status" and "failure"):
+//   not_flown  the mission never started: start-up failed (no vehicle, OFFBOARD not confirmed or
+//              refused, not armed within startup_timeout_s), the vehicle was too far from
+//              trajectory(0) or left OFFBOARD during start-up, or request_land() came first;
+//   aborted    the mission started but did not run to its end: request_land() (by the user),
+//              state lost (blind land), geofence, the vehicle disarmed, the pilot still had the
+//              vehicle when the mission ended, or stop_now(); the first such cause is the failure;
+//   completed  the mission ran to its end in OFFBOARD (what happens while landing after it does
+//              not change this: see the events and failsafes).
 #pragma once
 
 #include <cstdint>
@@ -54,6 +67,7 @@
 
 #include "supertwist/control/outer_loop_controller.hpp"
 #include "supertwist/experiment/scenario.hpp"
+#include "supertwist/experiment/summary.hpp"
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_io.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
@@ -136,6 +150,7 @@ enum class BridgeEventKind : std::uint8_t {
   kLanding,
   kLanded,
   kStartupFailed,
+  kVehicleDisarmed,  ///< failsafe: the vehicle disarmed during the mission
 };
 const char* to_string(BridgeEventKind k) noexcept;
 /// True for the kinds that are failsafes (counted in summary.json's "failsafes").
@@ -147,6 +162,14 @@ struct BridgeEvent {
   Scalar since_start_s = 0.0;  ///< Time since the bridge was created [s].
   BridgeEventKind kind = BridgeEventKind::kInfo;
   std::string text;
+};
+
+/// How the flight ended (see the top of this file).
+struct BridgeOutcome {
+  experiment::FlightStatus status = experiment::FlightStatus::kNotFlown;
+  std::string failure;           ///< Why it was not flown or was cut short; empty when completed.
+  bool stopped_by_user = false;  ///< Cut short by request_land() (an interrupt), not a failsafe.
+  bool stopped_at_once = false;  ///< stop_now(): the bridge quit without landing.
 };
 
 /// What the bridge counted on the link.
@@ -184,8 +207,14 @@ class OffboardBridge {
 
   /// One controller period at clock.now_ns() (see the order above).
   void step();
-  /// Asks for a controlled land (SIGINT/SIGTERM); `why` goes into the event.
+  /// Asks for a controlled land (SIGINT/SIGTERM); `why` ("SIGINT") goes into the event and the
+  /// failure. Before the mission it stops the start-up (nothing was armed by a mission).
   void request_land(const std::string& why);
+  /// Gives up at once, without landing (a second signal); `why` goes into the event. The caller
+  /// stops stepping the bridge; PX4's offboard-loss failsafe then has the vehicle.
+  void stop_now(const std::string& why);
+  /// How the flight ended so far (final once finished() or after stop_now()).
+  [[nodiscard]] BridgeOutcome outcome() const;
 
   [[nodiscard]] BridgePhase phase() const noexcept { return phase_; }
   [[nodiscard]] bool finished() const noexcept {
@@ -215,6 +244,9 @@ class OffboardBridge {
   void startup(std::int64_t now);
   void fly(std::int64_t now);
   void start_land(std::int64_t now, const char* why);
+  /// Records the first reason the mission was cut short (ignored before it starts, after it
+  /// completed, or when a reason is already known).
+  void cut_short(std::string why, bool by_user);
   void send_command(std::uint16_t command, float p1, float p2, std::int64_t now);
   void send_setpoint(const Vec3& omega_B, Scalar throttle, std::int64_t now);
   void send_heartbeat(std::int64_t now);
@@ -277,6 +309,16 @@ class OffboardBridge {
   Scalar land_yaw_ = 0.0;
   std::int64_t land_start_ns_ = 0;
   bool pilot_ = false;
+  Scalar pilot_since_t_ = 0.0;
+
+  // Outcome.
+  bool mission_started_ = false;
+  bool mission_completed_ = false;
+  bool stopped_at_once_ = false;
+  bool cut_by_user_ = false;
+  std::string cut_reason_;
+  std::string not_flown_reason_;
+  std::string last_refusal_;  ///< The vehicle's latest refusal of a command (start-up failure text)
 
   SetAttitudeTarget last_sp_{};
   Scalar last_throttle_ = 0.0;

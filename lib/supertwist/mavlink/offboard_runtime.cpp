@@ -70,6 +70,29 @@ void FlightRecorder::append(const sim::FlightLog& log, const std::vector<BridgeR
   if (sync) ::fsync(fd_);
 }
 
+int fly_exit_status(const BridgeOutcome& o) noexcept {
+  if (o.stopped_at_once) return 1;
+  if (o.status == ex::FlightStatus::kCompleted) return 0;
+  if (o.status == ex::FlightStatus::kAborted && o.stopped_by_user) return 0;
+  return 1;
+}
+
+namespace {
+std::string signal_name(const volatile std::sig_atomic_t* number) {
+  if (number == nullptr) return "signal";
+  switch (static_cast<int>(*number)) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    default:
+      return "signal " + std::to_string(static_cast<int>(*number));
+  }
+}
+}  // namespace
+
 std::string format_event(const BridgeEvent& e) {
   char head[64];
   if (std::isnan(e.t)) {
@@ -89,6 +112,9 @@ std::string fly_summary_json(const ex::Scenario& s_in, const OffboardBridge& bri
   ex::Scenario s = s_in;
   s.config.duration_s = bridge.duration_s();
   ex::Summary sum = ex::summarize(s, bridge.log());
+  const BridgeOutcome outcome = bridge.outcome();
+  sum.status = outcome.status;
+  sum.failure = outcome.failure;
   sum.wall_time_s = wall_time_s;
   sum.real_time_factor =
       wall_time_s > 0 && !bridge.log().rows.empty()
@@ -161,7 +187,6 @@ FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const ex::Scenario& s
   std::int64_t last_sync = start;
   std::size_t events_printed = 0;
   int signals_seen = 0;
-  bool aborted = false;
   std::int64_t last_progress = start;
   while (!bridge.finished()) {
     sleep_until_monotonic_ns(deadline);
@@ -170,11 +195,13 @@ FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const ex::Scenario& s
     if (sig > signals_seen) {
       signals_seen = sig;
       if (sig >= 2) {
-        aborted = true;
-        std::fprintf(stderr, "[fly] second signal: stopping now (log kept)\n");
+        bridge.stop_now(signal_name(opt.signal_number));
+        for (; events_printed < bridge.events().size(); ++events_printed) {
+          std::fprintf(stderr, "%s\n", format_event(bridge.events()[events_printed]).c_str());
+        }
         break;
       }
-      bridge.request_land("signal");
+      bridge.request_land(signal_name(opt.signal_number));
     }
     bridge.step();
     for (; events_printed < bridge.events().size(); ++events_printed) {
@@ -201,7 +228,8 @@ FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const ex::Scenario& s
   rec.append(bridge.log(), bridge.log_extra(), true);
   FlyRunResult res;
   res.timing = timer.stats();
-  res.ok = !bridge.failed() && !aborted;
+  res.outcome = bridge.outcome();
+  res.exit_status = fly_exit_status(res.outcome);
   const Scalar wall = static_cast<Scalar>(monotonic_now_ns() - start) * 1e-9;
   ex::Scenario s = scenario;
   s.config.duration_s = bridge.duration_s();

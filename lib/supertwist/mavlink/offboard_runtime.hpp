@@ -1,9 +1,14 @@
 // `supertwist fly` without the command line: the real-time loop that drives an OffboardBridge on
 // absolute CLOCK_MONOTONIC deadlines (clock_nanosleep TIMER_ABSTIME) at the scenario's controller
 // rate, the flight recorder (DIR/log.csv appended and fsync'ed at least once a second, so a crash
-// leaves a valid partial CSV; DIR/scenario.yaml and DIR/summary.json written atomically at the end,
-// summary.json with "complete": true), the events on stderr as STATUSTEXT-style lines, and the
-// summary: `run`'s fields plus "fly": events, failsafes, link counters and loop timing.
+// leaves a valid partial CSV, and a flight that never started leaves the header only);
+// DIR/scenario.yaml and DIR/summary.json written atomically at the end; the events on stderr as
+// STATUSTEXT-style lines, and the summary: `run`'s fields with "status" ("completed", "not_flown",
+// "aborted"), "complete" (status == completed) and "failure" (why not, or null) from the bridge's
+// outcome(), plus "fly": events, failsafes, link counters and loop timing.
+// Exit status (fly_exit_status): 0 the mission was completed, or cut short by the user's first
+// SIGINT/SIGTERM and landed by fly (status "aborted"); 1 not flown, cut short by a failsafe, or
+// stopped at once by a second signal (not landed by fly).
 // If a deadline is missed by more than a period, the missed deadlines are skipped (counted), never
 // caught up in a burst.
 #pragma once
@@ -51,10 +56,16 @@ struct FlyRunOptions {
   bool quiet = false;   ///< Events still go to stderr; the progress line does not.
   /// Incremented by the signal handler: 1 -> land, 2 -> stop at once (the log is still written).
   const volatile std::sig_atomic_t* signals = nullptr;
+  /// The latest signal's number (SIGINT, SIGTERM), for the event and failure texts; may be null.
+  const volatile std::sig_atomic_t* signal_number = nullptr;
 };
 
+/// 0 completed, or stopped by the user and landed; 1 otherwise (see the top of this file).
+int fly_exit_status(const BridgeOutcome& o) noexcept;
+
 struct FlyRunResult {
-  bool ok = false;  ///< The bridge did not fail (start-up) and was not stopped by a second signal.
+  BridgeOutcome outcome;  ///< How the flight ended (summary.json status and failure).
+  int exit_status = 1;    ///< fly_exit_status(outcome).
   LoopTimingStats timing;
 };
 

@@ -8,6 +8,7 @@
 #include "bridge_rig.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/summary.hpp"
+#include "supertwist/mavlink/offboard_runtime.hpp"
 
 namespace supertwist::mavlink {
 namespace {
@@ -24,6 +25,21 @@ OffboardBridgeParams armed_params() {
 }
 
 bool in_mission(const Rig& r) { return r.bridge.phase() == BridgePhase::kMission; }
+
+using experiment::FlightStatus;
+
+/// The outcome has `status`, its failure text contains `needle`, and `fly` would exit `exit`.
+void expect_outcome(const OffboardBridge& b, FlightStatus status, const std::string& needle,
+                    int exit) {
+  const BridgeOutcome o = b.outcome();
+  EXPECT_STREQ(experiment::to_string(o.status), experiment::to_string(status)) << o.failure;
+  if (needle.empty()) {
+    EXPECT_EQ(o.failure, "");
+  } else {
+    EXPECT_NE(o.failure.find(needle), std::string::npos) << o.failure;
+  }
+  EXPECT_EQ(fly_exit_status(o), exit) << o.failure;
+}
 
 TEST(OffboardBridge, StartsUpInPx4Order) {
   Rig r(short_scenario(), armed_params());
@@ -89,6 +105,8 @@ TEST(OffboardBridge, NeverArmsWithoutTheArmOption) {
   EXPECT_EQ(r.vehicle.main_mode(), kPx4MainModeOffboard);  // OFFBOARD is requested, arming is not
   EXPECT_EQ(r.bridge.phase(), BridgePhase::kFailed);
   EXPECT_NE(r.find(BridgeEventKind::kStartupFailed), nullptr);
+  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+                 "start-up failed: vehicle not armed within 4.0 s", 1);
 }
 
 TEST(OffboardBridge, StartsWhenThePilotArms) {
@@ -111,6 +129,57 @@ TEST(OffboardBridge, RefusesToStartFarFromTheTrajectory) {
   r.run_for(3.0);
   EXPECT_EQ(r.bridge.phase(), BridgePhase::kFailed);
   EXPECT_NE(r.vehicle.main_mode(), kPx4MainModeOffboard);
+  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+                 "start-up refused: vehicle 1.00 m from trajectory(0) (max 0.50 m)", 1);
+}
+
+TEST(OffboardBridge, NoVehicleIsNotFlownAndWritesAWellFormedSummary) {
+  MemoryPacketIo io(testing::kBridgeAddr);  // nobody at the other end
+  ManualClock clock;
+  OffboardBridgeParams p = armed_params();
+  p.startup_timeout_s = 1.0;
+  const experiment::Scenario s = short_scenario();
+  OffboardBridge b(s, p, io, clock);
+  for (int k = 0; k < 400 && !b.finished(); ++k) {
+    clock.advance(b.period_ns());
+    b.step();
+  }
+  ASSERT_TRUE(b.failed());
+  expect_outcome(b, FlightStatus::kNotFlown,
+                 "start-up failed: no vehicle (HEARTBEAT + state) within 1.0 s", 1);
+  EXPECT_TRUE(b.log().rows.empty());
+  const std::string j = fly_summary_json(s, b, LoopTimingStats{}, "udp://127.0.0.1:14580", 1.0);
+  EXPECT_NE(j.find("\"status\": \"not_flown\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"complete\": false"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"failure\": \"start-up failed: no vehicle"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"rows\": 0"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"rms_ez\": null"), std::string::npos) << j;
+  EXPECT_EQ(j.find("\"rms_ez\": 0"), std::string::npos) << "no data is not a perfect score";
+  EXPECT_NE(j.find("\"real_time_factor\": 0"), std::string::npos) << j;
+}
+
+TEST(OffboardBridge, OffboardRefusedIsNotFlownAndSaysWhatTheVehicleAnswered) {
+  OffboardBridgeParams p = armed_params();
+  p.startup_timeout_s = 4.0;
+  SitlParams sp;
+  sp.offboard_min_stream_s = 30.0;  // this vehicle never grants OFFBOARD within the start-up
+  Rig r(short_scenario(), p, sp);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 6.0));
+  EXPECT_FALSE(r.vehicle.armed());
+  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+                 "OFFBOARD not confirmed within 4.0 s (the vehicle answered: DO_SET_MODE 176 "
+                 "refused: DENIED (2))",
+                 1);
+}
+
+TEST(OffboardBridge, InterruptBeforeTheMissionIsNotFlown) {
+  Rig r(short_scenario(), armed_params());
+  r.run_for(0.5);
+  r.bridge.request_land("SIGINT");
+  EXPECT_TRUE(r.bridge.failed());
+  EXPECT_FALSE(r.vehicle.armed());
+  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+                 "interrupted by the user (SIGINT) before the mission started", 1);
 }
 
 TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
@@ -143,6 +212,7 @@ TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
   EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
   EXPECT_LT(r.vehicle.position().z(), 0.6);
+  expect_outcome(r.bridge, FlightStatus::kAborted, "state lost at t = 4.1 s of 20.0 s", 1);
 }
 
 TEST(OffboardBridge, StateBackBeforeLandAfterResumesTheMission) {
@@ -229,6 +299,26 @@ TEST(OffboardBridge, LeavingOffboardFreezesTheControllerAndNeverFightsThePilot) 
   EXPECT_NE(r.bridge.controller().command().f_th_N, later.f_th_N);
 }
 
+TEST(OffboardBridge, PilotHoldingTheVehicleAtTheEndAbortsTheMission) {
+  OffboardBridgeParams p = armed_params();
+  p.duration_s = 4.0;
+  Rig r(short_scenario(), p);
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(2.0);
+  CommandLong posctl;
+  posctl.command = kMavCmdDoSetMode;
+  posctl.param1 = 1;
+  posctl.param2 = kPx4MainModePosctl;
+  posctl.target_system = 1;
+  r.inject_to_vehicle(posctl, 255, 190, kStrangerAddr);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 3.0));
+  EXPECT_EQ(r.find(BridgeEventKind::kLanding), nullptr) << "the pilot has it: fly does not land";
+  expect_outcome(r.bridge, FlightStatus::kAborted,
+                 "the pilot had the vehicle (not in OFFBOARD) from t = 2.0 s to the end of the "
+                 "mission (4.0 s)",
+                 1);
+}
+
 TEST(OffboardBridge, GeofenceBreachLands) {
   OffboardBridgeParams p = armed_params();
   p.geofence.min_W = Vec3(-0.5, -2, 0.2);  // the unit circle leaves it at x < -0.5
@@ -241,6 +331,7 @@ TEST(OffboardBridge, GeofenceBreachLands) {
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
   EXPECT_TRUE(r.vehicle.touched_down());
   EXPECT_FALSE(r.vehicle.armed());
+  expect_outcome(r.bridge, FlightStatus::kAborted, "outside the geofence at [-0.5", 1);
 }
 
 TEST(OffboardBridge, InterruptLandsAndFinishes) {
@@ -255,6 +346,63 @@ TEST(OffboardBridge, InterruptLandsAndFinishes) {
   EXPECT_NE(r.find(BridgeEventKind::kLanded), nullptr);
   EXPECT_TRUE(r.vehicle.touched_down());
   EXPECT_LT(std::abs(r.vehicle.simulator().velocity().z()), 2.0) << "a landing, not a fall";
+  // Stopped by the user and landed: aborted, but fly exits 0.
+  expect_outcome(r.bridge, FlightStatus::kAborted, "interrupted by the user (SIGINT) at t = 2.0 s",
+                 0);
+  EXPECT_TRUE(r.bridge.outcome().stopped_by_user);
+}
+
+TEST(OffboardBridge, StateLostDuringTheTouchdownRampDoesNotHoverAgain) {
+  OffboardBridgeParams p = armed_params();
+  p.duration_s = 2.0;
+  Rig r(short_scenario(), p);
+  auto ramping = [&] {
+    for (const BridgeEvent& e : r.bridge.events()) {
+      if (e.text == "touchdown: thrust ramp to 0") return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(r.run_until(ramping, 15.0));
+  r.vehicle_end.mute = true;  // the vehicle goes silent on the ground: no state, no disarm seen
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 1.1));
+  EXPECT_EQ(r.find(BridgeEventKind::kStateTimeout), nullptr);
+  EXPECT_EQ(r.find(BridgeEventKind::kBlindLand), nullptr);
+  EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
+  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
+}
+
+TEST(OffboardBridge, SecondSignalStopsAtOnceWithoutLanding) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(2.0);
+  r.bridge.request_land("SIGINT");
+  r.run_for(0.2);
+  r.bridge.stop_now("SIGINT");
+  EXPECT_TRUE(r.bridge.outcome().stopped_at_once);
+  // The first cause stays the failure; the exit status says fly did not land the vehicle.
+  expect_outcome(r.bridge, FlightStatus::kAborted, "interrupted by the user (SIGINT)", 1);
+  Rig q(short_scenario(), armed_params());
+  ASSERT_TRUE(q.run_until([&] { return in_mission(q); }, 5.0));
+  q.run_for(1.0);
+  q.bridge.stop_now("SIGTERM");
+  expect_outcome(q.bridge, FlightStatus::kAborted,
+                 "stopped at once by a second SIGTERM at t = 1.0 s", 1);
+}
+
+TEST(OffboardBridge, VehicleDisarmedDuringTheMissionEndsIt) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(3.0);
+  CommandLong kill;  // the pilot's kill switch: a forced disarm in the air
+  kill.command = kMavCmdComponentArmDisarm;
+  kill.param1 = 0;
+  kill.param2 = 21196;
+  kill.target_system = 1;
+  r.inject_to_vehicle(kill, 255, 190, kStrangerAddr);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 0.1));
+  EXPECT_NE(r.find(BridgeEventKind::kVehicleDisarmed), nullptr);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kDone);
+  expect_outcome(r.bridge, FlightStatus::kAborted, "vehicle disarmed at t = 3.0 s of 20.0 s", 1);
 }
 
 TEST(OffboardBridge, AcceptsOnlyItsVehicle) {
@@ -340,6 +488,40 @@ TEST(OffboardBridge, LockStepFlightMatchesTheInProcessRun) {
   EXPECT_LT(ratio, 1.5);
   EXPECT_GT(fly.phases[2].rms_ez, 3 * fly.phases[1].rms_ez);  // compensation off: visibly worse
   EXPECT_EQ(r.bridge.events().front().kind, BridgeEventKind::kVehicleFound);
+  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
+  const std::string j =
+      fly_summary_json(s, r.bridge, LoopTimingStats{}, "udp://127.0.0.1:14580", 25.0);
+  EXPECT_NE(j.find("\"status\": \"completed\",\n  \"complete\": true,\n  \"failure\": null"),
+            std::string::npos)
+      << j;
+}
+
+TEST(OffboardBridge, TwoFlightsInARowAgainstOneVehicle) {
+  // The first flight lands; the vehicle, once its client is silent, is reset to the start and a
+  // second bridge (a new `fly`) flies the same mission, as well as the first.
+  const experiment::Scenario s = short_scenario();
+  Rig r(s, armed_params());
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 40.0));
+  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
+  r.bridge_alive = false;  // this `fly` has exited
+  r.run_for(1.5);
+  ASSERT_EQ(r.vehicle.flights_ended(), 1);
+  EXPECT_FALSE(r.vehicle.touched_down());
+  r.bridge_end.inbox().clear();  // a new process: a new socket
+  OffboardBridge second(s, armed_params(), r.bridge_end, r.clock);
+  for (long k = 0; k < 40'000 && !second.finished(); ++k) {
+    r.clock.advance(1'000'000);
+    ++r.ms;
+    r.vehicle.step();
+    if (r.ms % r.period_ms == 0) second.step();
+  }
+  ASSERT_TRUE(second.finished());
+  expect_outcome(second, FlightStatus::kCompleted, "", 0);
+  const experiment::Summary a = experiment::summarize(s, r.bridge.log());
+  const experiment::Summary b = experiment::summarize(s, second.log());
+  std::printf("two flights: rms_ez 5-12 s %.4f m then %.4f m\n", a.phases[1].rms_ez,
+              b.phases[1].rms_ez);
+  EXPECT_NEAR(b.phases[1].rms_ez, a.phases[1].rms_ez, 0.2 * a.phases[1].rms_ez);
 }
 
 }  // namespace
