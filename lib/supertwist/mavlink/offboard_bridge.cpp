@@ -591,6 +591,17 @@ void OffboardBridge::fly(std::int64_t now) {
   const Scalar t = flight_time(now);
   const Scalar age = have_state_ ? seconds(now - state_ns_) : 1e9;
 
+  // Coming down without a fresh state (blind land, or a controlled land on a stale state) and the
+  // vehicle disarms (PX4's land detector, a kill switch): it is down, there is nothing left to do.
+  // With a fresh state the controlled land's touchdown ramp below sees the disarm itself.
+  if ((phase_ == BridgePhase::kBlindLanding || (phase_ == BridgePhase::kLanding && stale_)) &&
+      !armed_) {
+    event(BridgeEventKind::kLanded, now, "vehicle disarmed: landed");
+    phase_ = BridgePhase::kDone;
+    send_setpoint(Vec3::Zero(), 0.0, now);  // the last word on the wire is zero thrust
+    return;
+  }
+
   // Pilot: leaving OFFBOARD freezes us; we never ask for the mode again.
   if (!offboard_ && !pilot_) {
     pilot_ = true;

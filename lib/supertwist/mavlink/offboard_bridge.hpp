@@ -30,7 +30,8 @@
 //        reference becomes the last good position; state back within land_after_s -> mission
 //        resumes; stale longer -> blind land: open loop, 0.9 x the hover throttle for 1 s, then the
 //        hover throttle (about 1 m/s down) for the time the last height needs, then a 1 s ramp to
-//        0; a state arriving meanwhile switches to the controlled land.
+//        0; a state arriving meanwhile switches to the controlled land; the vehicle disarming
+//        (landed) ends it.
 //   non-finite state                   -> sample dropped, controller reset (observer +
 //   integrators). ODOMETRY reset_counter change      -> controller reset, sample used. vehicle
 //   leaves OFFBOARD            -> controller not stepped (integrators and observer frozen),

@@ -213,6 +213,13 @@ TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
   EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
   EXPECT_LT(r.vehicle.position().z(), 0.6);
   expect_outcome(r.bridge, FlightStatus::kAborted, "state lost at t = 4.1 s of 20.0 s", 1);
+  // The open-loop descent is planned for the worst case; the vehicle's disarm on touchdown ends it
+  // at once (no "left OFFBOARD" once the vehicle is reset for the next flight).
+  const BridgeEvent* landed = r.find(BridgeEventKind::kLanded);
+  ASSERT_NE(landed, nullptr);
+  EXPECT_EQ(landed->text, "vehicle disarmed: landed");
+  EXPECT_TRUE(r.vehicle.touched_down());
+  EXPECT_EQ(r.find(BridgeEventKind::kOffboardLost), nullptr);
 }
 
 TEST(OffboardBridge, StateBackBeforeLandAfterResumesTheMission) {
