@@ -49,17 +49,18 @@ if(TARGET supertwist_cli)
 endif()
 
 if(TARGET supertwist::bridge AND TARGET supertwist_cli)
-  # `sitl` + `fly` on loopback in real time: a shortened flight compared with `run`, fly
-  # killed mid-flight, the vehicle's ODOMETRY stream stopped, Ctrl-C, no vehicle. One at a time
-  # (RESOURCE_LOCK): each runs two real-time processes whose timing it checks.
-  foreach(case flight kill pause sigint novehicle)
+  # `sitl` + `fly` on loopback in real time (examples/fly_short.yaml): a flight compared with `run`
+  # against `sitl --once`, two flights in a row against one sitl, fly killed mid-flight, the
+  # vehicle's ODOMETRY stream stopped, Ctrl-C, no vehicle. One at a time (RESOURCE_LOCK): each runs
+  # two real-time processes whose timing it checks.
+  foreach(case flight twoflights kill pause sigint novehicle)
     add_test(NAME cli.fly_sitl_${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_end_to_end.sh $<TARGET_FILE:supertwist_cli>
                      ${PROJECT_BINARY_DIR}/cli_fly_sitl_${case} ${case})
-    set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 120
+    set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 150
                          RESOURCE_LOCK realtime_loopback)
   endforeach()
-  # Issue 8, the bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
+  # The bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
   # then cuts the stream (cut), or floods fly with garbage (garbage); tests/cli/fly_sitl_impaired.sh.
   foreach(case loss cut garbage)
     add_test(NAME cli.fly_sitl_impaired_${case}
@@ -68,7 +69,7 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_impaired_${case} PROPERTIES LABELS "integration;realtime"
                          TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
   endforeach()
-  # Issue 8: 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
+  # 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
   # Label soak only: not in `make test` (ctest -LE soak), run by .ci/run after it.
   # Not in sanitizer builds (`make sanitize` runs every label): its RSS and timing bounds are for
   # the real binary.

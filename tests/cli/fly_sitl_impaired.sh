@@ -6,7 +6,8 @@
 #            with the fault on and compensation on (5-12 s) is within 2x of `supertwist run`.
 #   cut      the same bad link, then the ODOMETRY stream cut (SIGUSR1): fly hovers within
 #            --state-timeout + the extra delay + 50 ms of the cut, lands blind --land-after later,
-#            and these are the only failsafes (the bad link alone never fired one).
+#            and these are the only failsafes (the bad link alone never fired one); status
+#            aborted ("state lost"), exit 1.
 #   garbage  2000 garbage datagrams/s from the vehicle's own address (random bytes, corrupted and
 #            truncated frames): the flight completes with no failsafe, the 200 Hz loop misses
 #            < 0.1 % of its deadlines, and fly counted the garbage (link: malformed, garbage_bytes).
@@ -14,7 +15,8 @@
 #            that wakes the loop late), the case flies once more and must pass then.
 # fly runs with --rt-priority 50 (SCHED_FIFO + mlockall) when this process may use SCHED_FIFO
 # (root), as README recommends for a companion computer; otherwise normal scheduling.
-# Random free port; every process is killed on exit, whatever happens.
+# All cases fly examples/fly_short.yaml. Random free port; every process is killed on exit,
+# whatever happens.
 set -euo pipefail
 cli=$1
 work=$2
@@ -28,13 +30,7 @@ port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socke
 rt=()
 if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50); fi
 
-cat > "$work/short.yaml" <<'YAML'
-name: short_abrupt_additive
-duration: 20
-fault: {type: additive, shape: abrupt, magnitude: 1.0, start: 5, end: 16}
-compensation: {on: 0, off: 12}
-phases: [[0, 5], [5, 12], [12, 16], [16, 20]]
-YAML
+scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
 
 bad_link=(--drop 0.2 --delay 0.05 --delay-jitter 0.005 --duplicate 0.01 --impair-seed 8)
 case "$case_name" in
@@ -44,14 +40,14 @@ garbage) impair=(--garbage-rate 2000 --garbage-bytes 64 --impair-seed 8) ;;
 esac
 
 start_sitl() {
-  "$cli" sitl --listen "udp://127.0.0.1:$port" --scenario "$work/short.yaml" --events "$work/sitl_events.jsonl" \
+  "$cli" sitl --listen "udp://127.0.0.1:$port" --scenario "$scenario" --events "$work/sitl_events.jsonl" \
     --max-time 90 "${impair[@]}" 2> "$work/sitl.err" &
   sitl_pid=$!
   pids+=("$sitl_pid")
   sleep 0.3
 }
 
-fly_args=(fly --connect "udp://127.0.0.1:$port" --scenario "$work/short.yaml" --arm --out "$work/fly" --quiet "${rt[@]}")
+fly_args=(fly --connect "udp://127.0.0.1:$port" --scenario "$scenario" --arm --out "$work/fly" --quiet "${rt[@]}")
 stop_sitl() {  # SIGTERM: sitl writes its link_impairment counters and exits
   kill -TERM "$sitl_pid"
   for ((i = 0; i < 100; i++)); do kill -0 "$sitl_pid" 2>/dev/null || break; sleep 0.05; done
@@ -69,14 +65,15 @@ loss | garbage)
     start_sitl
     timeout 80 "$cli" "${fly_args[@]}" 2> "$work/fly.err" || { cat "$work/fly.err"; return 1; }
     stop_sitl
-    "$cli" run "$work/short.yaml" --out "$work/run" --quiet
+    "$cli" run "$scenario" --out "$work/run" --quiet
     /usr/bin/python3 - "$work" "$case_name" "${#rt[@]}" <<'PY'
 import json, sys
 w, case, rt = sys.argv[1], sys.argv[2], sys.argv[3] != "0"
 fly = json.load(open(f"{w}/fly/summary.json"))
 run = json.load(open(f"{w}/run/summary.json"))
 imp = next(json.loads(l) for l in open(f"{w}/sitl_events.jsonl") if '"link_impairment"' in l)
-assert fly["complete"] is True and fly["fly"]["failed"] is False, fly["fly"]
+assert fly["status"] == "completed" and fly["complete"] is True and fly["failure"] is None, fly["failure"]
+assert fly["fly"]["failed"] is False, fly["fly"]
 assert fly["fly"]["failsafes"] == [], fly["fly"]["failsafes"]
 events = [e["event"] for e in fly["fly"]["events"]]
 assert "mission_complete" in events and "landed" in events, events
@@ -130,7 +127,9 @@ cut)
   kill -USR1 "$sitl_pid"
   for ((i = 0; i < 300; i++)); do kill -0 "$fly_pid" 2>/dev/null || break; sleep 0.05; done
   if kill -0 "$fly_pid" 2>/dev/null; then echo "fly did not finish after the stream was cut"; exit 1; fi
-  wait "$fly_pid" || { echo "fly failed"; cat "$work/fly.err"; exit 1; }
+  rc=0
+  wait "$fly_pid" || rc=$?
+  [ "$rc" -eq 1 ] || { echo "a blind land must exit 1, got $rc"; cat "$work/fly.err"; exit 1; }
   stop_sitl
   /usr/bin/python3 - "$work" <<'PY'
 import json, sys
@@ -148,7 +147,8 @@ assert [f["event"] for f in s["fly"]["failsafes"]] == ["state_timeout", "blind_l
 assert ev["state_timeout"]["t"] > 3.5, ev["state_timeout"]  # nothing fired before the cut
 assert 0.05 < hover <= 0.205, hover
 assert 1.05 < land < 1.36, land
-assert "landed" in ev and s["complete"] is True
+assert "landed" in ev
+assert s["status"] == "aborted" and s["complete"] is False and s["failure"].startswith("state lost"), s["failure"]
 PY
   ;;
 esac
