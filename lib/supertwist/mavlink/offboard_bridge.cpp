@@ -591,12 +591,19 @@ void OffboardBridge::fly(std::int64_t now) {
   const Scalar t = flight_time(now);
   const Scalar age = have_state_ ? seconds(now - state_ns_) : 1e9;
 
-  // Coming down without a fresh state (blind land, or a controlled land on a stale state) and the
-  // vehicle disarms (PX4's land detector, a kill switch): it is down, there is nothing left to do.
-  // With a fresh state the controlled land's touchdown ramp below sees the disarm itself.
-  if ((phase_ == BridgePhase::kBlindLanding || (phase_ == BridgePhase::kLanding && stale_)) &&
-      !armed_) {
-    event(BridgeEventKind::kLanded, now, "vehicle disarmed: landed");
+  // The vehicle disarmed (kill switch, PX4's land detector, a crash): there is nothing left to fly
+  // or to land, whatever the mode now is (a simulator may already be back at the start in POSCTL).
+  // During the mission that cuts it short; while coming down it means the vehicle is down.
+  if (!armed_) {
+    if (phase_ == BridgePhase::kMission) {
+      event(BridgeEventKind::kVehicleDisarmed, now,
+            "vehicle disarmed during the mission: stopping");
+      cut_short(fmt("vehicle disarmed at t = %.1f s of %.1f s (kill switch, landed or crashed)", t,
+                    duration_s_),
+                false);
+    } else {
+      event(BridgeEventKind::kLanded, now, "vehicle disarmed: landed");
+    }
     phase_ = BridgePhase::kDone;
     send_setpoint(Vec3::Zero(), 0.0, now);  // the last word on the wire is zero thrust
     return;
@@ -656,17 +663,6 @@ void OffboardBridge::fly(std::int64_t now) {
                   fmt(" at t = %.1f s of %.1f s: landed", t, duration_s_),
               false);
     start_land(now, "geofence");
-  }
-
-  // Disarmed in the air or on the ground (kill switch, PX4's land detector, a crash): there is
-  // nothing left to fly, and nothing to land.
-  if (phase_ == BridgePhase::kMission && !armed_) {
-    event(BridgeEventKind::kVehicleDisarmed, now, "vehicle disarmed during the mission: stopping");
-    cut_short(fmt("vehicle disarmed at t = %.1f s of %.1f s (kill switch, landed or crashed)", t,
-                  duration_s_),
-              false);
-    phase_ = BridgePhase::kDone;
-    return;
   }
 
   if (phase_ == BridgePhase::kMission && t >= duration_s_) {
@@ -772,22 +768,20 @@ void OffboardBridge::fly(std::int64_t now) {
     }
     if (phase_ == BridgePhase::kLanding) {
       const bool touched = have_state_ && state_.x_W.z() < p_.ground_z_m + kLandedHeight;
-      if (!land_ramp_ &&
-          (touched || !armed_ || seconds(now - land_start_ns_) > p_.land_timeout_s)) {
+      // (A disarm ends the landing at the top of fly().)
+      if (!land_ramp_ && (touched || seconds(now - land_start_ns_) > p_.land_timeout_s)) {
         land_ramp_ = true;
         land_ramp_ns_ = now;
         land_ramp_from_ = throttle;
         event(BridgeEventKind::kInfo, now,
-              touched   ? "touchdown: thrust ramp to 0"
-              : !armed_ ? "vehicle disarmed"
-                        : "land timeout: thrust ramp to 0");
+              touched ? "touchdown: thrust ramp to 0" : "land timeout: thrust ramp to 0");
       }
       if (land_ramp_) {
         const Scalar tr = seconds(now - land_ramp_ns_);
         throttle = land_ramp_from_ * std::max(0.0, 1.0 - tr / kRampS);
         rates = Vec3::Zero();
-        if (tr >= kRampS || !armed_) {
-          if (p_.arm && armed_) send_command(kMavCmdComponentArmDisarm, 0.0F, 0.0F, now);
+        if (tr >= kRampS) {
+          if (p_.arm) send_command(kMavCmdComponentArmDisarm, 0.0F, 0.0F, now);
           event(BridgeEventKind::kLanded, now, "landed");
           phase_ = BridgePhase::kDone;
         }

@@ -41,13 +41,14 @@
 //        thrust clamped to [0, 1] before it goes on the wire.
 //   outside the geofence box           -> controlled land.
 //   vehicle disarmed during the mission (kill switch, PX4 landed or crashed) -> done: nothing to
-//        fly or land any more.
+//        fly or land any more (the disarm is looked at before the mode: a disarmed vehicle that
+//        also left OFFBOARD is not a pilot taking over).
 //   request_land() (SIGINT/SIGTERM)    -> controlled land.
 // Controlled land: x, y held where it started, z_d descends at land_speed_mps to ground_z_m - 0.3
 // m, compensation on, the scenario's artificial fault no longer injected; below ground_z_m + 0.15 m
-// (or when the vehicle disarms, or after land_timeout_s) thrust ramps to 0 over 1 s (a state
-// going stale during the ramp no longer triggers the hover), then a disarm is sent (with
-// params.arm) and the bridge is done.
+// (or after land_timeout_s) thrust ramps to 0 over 1 s (a state going stale during the ramp no
+// longer triggers the hover), then a disarm is sent (with params.arm) and the bridge is done. The
+// vehicle disarming (PX4's land detector) ends any landing at once, whatever mode it reports.
 //
 // How the flight ended (outcome(), summary.json "status" and "failure"):
 //   not_flown  the mission never started: start-up failed (no vehicle, OFFBOARD not confirmed or

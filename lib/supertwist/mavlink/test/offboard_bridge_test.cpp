@@ -378,6 +378,27 @@ TEST(OffboardBridge, StateLostDuringTheTouchdownRampDoesNotHoverAgain) {
   expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
 }
 
+TEST(OffboardBridge, DisarmedAndOutOfOffboardWhileLandingIsLandedNotAPilot) {
+  // The touchdown heartbeat is lost; the next one already shows the vehicle reset for the next
+  // flight (POSCTL, disarmed): that is a landed vehicle, not a pilot to wait for.
+  OffboardBridgeParams p = armed_params();
+  p.duration_s = 2.0;
+  Rig r(short_scenario(), p);
+  ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kLanding) != nullptr; }, 10.0));
+  r.run_for(0.5);
+  r.vehicle_end.mute = true;
+  Heartbeat hb = r.vehicle.heartbeat();
+  hb.base_mode = kMavModeFlagCustomModeEnabled;  // disarmed
+  hb.custom_mode = static_cast<std::uint32_t>(kPx4MainModePosctl) << 16;
+  r.inject_to_bridge(hb, 1, 1, kVehicleAddr);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 0.02));
+  EXPECT_EQ(r.find(BridgeEventKind::kOffboardLost), nullptr);
+  ASSERT_NE(r.find(BridgeEventKind::kLanded), nullptr);
+  EXPECT_EQ(r.find(BridgeEventKind::kLanded)->text, "vehicle disarmed: landed");
+  EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
+  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
+}
+
 TEST(OffboardBridge, SecondSignalStopsAtOnceWithoutLanding) {
   Rig r(short_scenario(), armed_params());
   ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
