@@ -187,8 +187,10 @@ void register_fly(CLI::App& app, int& exit_code) {
     ro.signal_number = &g_fly_signal_number;
     const mavlink::FlyRunResult r = mavlink::run_offboard_realtime(bridge, s, ro);
     const std::string status = experiment::to_string(r.outcome.status);
-    std::fprintf(stderr, "[fly] %s%s%s; exit %d\n", status.c_str(),
-                 r.outcome.failure.empty() ? "" : ": ", r.outcome.failure.c_str(), r.exit_status);
+    std::string why = r.outcome.failure;
+    if (why.empty()) why = r.outcome.stop_note;  // completed, then stopped during the landing
+    std::fprintf(stderr, "[fly] %s%s%s; exit %d\n", status.c_str(), why.empty() ? "" : ": ",
+                 why.c_str(), r.exit_status);
     std::fprintf(stderr,
                  "[fly] loop %.0f Hz: jitter p50 %.1f us, p99 %.1f us, max %.1f us, %llu "
                  "deadline misses; results in %s/\n",

@@ -439,10 +439,10 @@ void OffboardBridge::stop_now(const std::string& why) {
   stopped_at_once_ = true;
   event(BridgeEventKind::kInterrupt, now,
         why + ": stopping at once, not landing (PX4's offboard-loss failsafe takes over)");
-  if (phase_ >= BridgePhase::kMission) {
-    cut_short("stopped at once by a second " + why +
-                  fmt(" at t = %.1f s of %.1f s, not landed", flight_time(now), duration_s_),
-              false);
+  if (phase_ >= BridgePhase::kMission && phase_ != BridgePhase::kDone) {
+    stop_note_ = "stopped at once by a second " + why +
+                 fmt(" at t = %.1f s, not landed by fly", flight_time(now));
+    cut_short(stop_note_, false);
   } else if (not_flown_reason_.empty()) {
     not_flown_reason_ = "stopped by " + why + " before the mission started";
   }
@@ -458,12 +458,14 @@ BridgeOutcome OffboardBridge::outcome() const {
   using experiment::FlightStatus;
   BridgeOutcome o;
   o.stopped_at_once = stopped_at_once_;
+  o.stop_note = stop_note_;
   if (!mission_started_) {
     o.status = FlightStatus::kNotFlown;
     o.failure = not_flown_reason_.empty() ? "the mission never started" : not_flown_reason_;
   } else if (!cut_reason_.empty()) {
     o.status = FlightStatus::kAborted;
     o.failure = cut_reason_;
+    if (!stop_note_.empty() && stop_note_ != cut_reason_) o.failure += "; then " + stop_note_;
     o.stopped_by_user = cut_by_user_;
   } else if (mission_completed_) {
     o.status = FlightStatus::kCompleted;

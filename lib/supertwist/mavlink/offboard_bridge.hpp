@@ -172,6 +172,9 @@ struct BridgeOutcome {
   std::string failure;           ///< Why it was not flown or was cut short; empty when completed.
   bool stopped_by_user = false;  ///< Cut short by request_land() (an interrupt), not a failsafe.
   bool stopped_at_once = false;  ///< stop_now(): the bridge quit without landing.
+  /// What stop_now() left undone ("stopped at once by a second SIGINT at t = ..., not landed by
+  /// fly"), also appended to an aborted flight's failure; empty without stop_now() in flight.
+  std::string stop_note;
 };
 
 /// What the bridge counted on the link.
@@ -320,6 +323,7 @@ class OffboardBridge {
   bool cut_by_user_ = false;
   std::string cut_reason_;
   std::string not_flown_reason_;
+  std::string stop_note_;
   std::string last_refusal_;  ///< The vehicle's latest refusal of a command (start-up failure text)
 
   SetAttitudeTarget last_sp_{};

@@ -407,14 +407,28 @@ TEST(OffboardBridge, SecondSignalStopsAtOnceWithoutLanding) {
   r.run_for(0.2);
   r.bridge.stop_now("SIGINT");
   EXPECT_TRUE(r.bridge.outcome().stopped_at_once);
-  // The first cause stays the failure; the exit status says fly did not land the vehicle.
-  expect_outcome(r.bridge, FlightStatus::kAborted, "interrupted by the user (SIGINT)", 1);
+  // The first cause stays the failure, then what the stop left undone; the exit status says fly did
+  // not land the vehicle.
+  expect_outcome(r.bridge, FlightStatus::kAborted,
+                 "interrupted by the user (SIGINT) at t = 2.0 s of 20.0 s; then stopped at once by "
+                 "a second SIGINT at t = 2.2 s, not landed by fly",
+                 1);
   Rig q(short_scenario(), armed_params());
   ASSERT_TRUE(q.run_until([&] { return in_mission(q); }, 5.0));
   q.run_for(1.0);
   q.bridge.stop_now("SIGTERM");
   expect_outcome(q.bridge, FlightStatus::kAborted,
-                 "stopped at once by a second SIGTERM at t = 1.0 s", 1);
+                 "stopped at once by a second SIGTERM at t = 1.0 s, not landed by fly", 1);
+  // After a completed mission, during the landing: still completed, but not landed by fly.
+  OffboardBridgeParams p = armed_params();
+  p.duration_s = 1.0;
+  Rig c(short_scenario(), p);
+  ASSERT_TRUE(c.run_until([&] { return c.bridge.phase() == BridgePhase::kLanding; }, 5.0));
+  c.run_for(0.3);
+  c.bridge.stop_now("SIGINT");
+  expect_outcome(c.bridge, FlightStatus::kCompleted, "", 1);
+  EXPECT_EQ(c.bridge.outcome().stop_note,
+            "stopped at once by a second SIGINT at t = 1.3 s, not landed by fly");
 }
 
 TEST(OffboardBridge, VehicleDisarmedDuringTheMissionEndsIt) {
