@@ -39,6 +39,10 @@ supertwist_add_test(bridge_test
   test/sitl_vehicle_test.cpp
   test/link_impairment_test.cpp
   LIBS supertwist::bridge)
+if(TARGET bridge_test)
+  # The rig flies the shipped short scenario (examples/fly_short.yaml), like the loopback tests.
+  target_compile_definitions(bridge_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # Interoperability with an independent implementation (npm node-mavlink), see
 # tests/mavlink_interop/README.md. The set-up installs the package into the build tree.

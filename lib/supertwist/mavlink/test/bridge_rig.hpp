@@ -2,7 +2,10 @@
 // stepped in lock-step (vehicle every 1 ms, bridge every controller period).
 #pragma once
 
+#include <fstream>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include "supertwist/experiment/scenario.hpp"
@@ -37,15 +40,15 @@ class RecordingIo final : public PacketIo {
   Parser parser_;
 };
 
+/// examples/fly_short.yaml (20 s abrupt additive, fault 5-16 s, compensation off at 12 s), with
+/// `extra` YAML lines appended.
 inline experiment::Scenario short_scenario(const std::string& extra = "") {
-  return experiment::parse_scenario(
-      "name: short_abrupt_additive\n"
-      "duration: 20\n"
-      "fault: {type: additive, shape: abrupt, magnitude: 1.0, start: 5, end: 16}\n"
-      "compensation: {on: 0, off: 12}\n"
-      "phases: [[0, 5], [5, 12], [12, 16], [16, 20]]\n" +
-          extra,
-      "<test>");
+  const std::string path = std::string(SUPERTWIST_SOURCE_DIR) + "/examples/fly_short.yaml";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return experiment::parse_scenario(text.str() + extra, path);
 }
 
 struct Rig {
