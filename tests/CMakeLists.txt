@@ -59,14 +59,15 @@ if(TARGET supertwist_cli)
 endif()
 
 if(TARGET supertwist::bridge AND TARGET supertwist_cli)
-  # `sitl` + `fly` on loopback in real time: a shortened flight compared with `run`, fly
-  # killed mid-flight, the vehicle's ODOMETRY stream stopped, Ctrl-C, no vehicle. One at a time
-  # (RESOURCE_LOCK): each runs two real-time processes whose timing it checks.
-  foreach(case flight kill pause sigint novehicle)
+  # `sitl` + `fly` on loopback in real time (examples/fly_short.yaml): a flight compared with `run`
+  # against `sitl --once`, two flights in a row against one sitl, fly killed mid-flight, the
+  # vehicle's ODOMETRY stream stopped, Ctrl-C, no vehicle. One at a time (RESOURCE_LOCK): each runs
+  # two real-time processes whose timing it checks.
+  foreach(case flight twoflights kill pause sigint novehicle)
     add_test(NAME cli.fly_sitl_${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_end_to_end.sh $<TARGET_FILE:supertwist_cli>
                      ${PROJECT_BINARY_DIR}/cli_fly_sitl_${case} ${case})
-    set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 120
+    set_tests_properties(cli.fly_sitl_${case} PROPERTIES LABELS "integration;realtime" TIMEOUT 150
                          RESOURCE_LOCK realtime_loopback)
   endforeach()
   # The bridge under bad conditions: sitl drops/delays/duplicates its datagrams (loss),
