@@ -23,18 +23,18 @@ inline constexpr int kExitFailed =
 inline constexpr int kExitBadInput =
     2;  ///< Bad input: scenario, option, output directory; nothing written.
 inline constexpr int kExitCrashed =
-    3;  ///< run / paper: a simulated flight crashed (results written).
+    3;  ///< run / paper / sweep --run: a simulated flight crashed (results written).
 
 /// The exit status table, as printed at the end of `supertwist --help` and `supertwist run --help`.
 inline constexpr const char* kExitStatusHelp =
     "Exit status:\n"
     "  0  done (run, paper: every flight completed; compare, sweep: also when flights crashed,\n"
-    "     which they count and report)\n"
-    "  1  a runtime error (fly: the vehicle was not flown or the flight was cut short;\n"
+    "     which they count and report; fly: flown, or stopped by Ctrl-C and landed)\n"
+    "  1  a runtime error (fly: the vehicle was not flown, or a failsafe cut the flight short;\n"
     "     observe-demo: the observer did not converge)\n"
     "  2  bad input: a malformed scenario or campaign, a bad option, an output directory that\n"
     "     cannot be written (nothing is written)\n"
-    "  3  run, paper: a simulated flight crashed (its results are still written)";
+    "  3  run, paper, sweep --run: a simulated flight crashed (its results are still written)";
 
 /// `supertwist observe-demo`: the observer alone on a synthetic thrust-loss signal.
 void register_observe_demo(CLI::App& app, int& exit_code);

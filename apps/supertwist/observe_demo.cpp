@@ -133,9 +133,8 @@ void register_observe_demo(CLI::App& app, int& exit_code) {
       "Abrupt (the loss comes on faster than beta N/s): converged when the 0.25 s mean error "
       "stays\n"
       "within 5 % of the loss until the end, for at least 2 s and as long as it took to get there.\n"
-      "Gradual (ramp = loss / 0.5 "
-      "N/s):\n"
-      "tracked from the start, so no convergence time; the RMS and max error from the onset.\n"
+      "Gradual (ramp = loss / 0.5 N/s): tracked from the start, so no convergence time; the RMS\n"
+      "and max error from the onset.\n"
       "Exit status 1 when the abrupt case does not converge.");
   const CLI::Validator finite = finite_number();
   cmd->add_option("--duration", opts->duration, "Flight length [s]")

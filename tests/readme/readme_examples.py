@@ -14,11 +14,14 @@ Every fenced code block of README.md is one of:
   file PATH (so an example shown in the README is the file shipped);
 - any block preceded by `<!-- readme: skip REASON -->`: not run (the REASON must be given: e.g.
   the commands that themselves run this test, or need hardware);
+- a block preceded by `<!-- readme: output -->`: must equal what the block run just before it
+  printed on stdout (so figures quoted from a command's output are the ones it prints);
 - any other language (text, output): shown output, not run.
 
-A Markdown table preceded by `<!-- readme: table PATH -->` must equal the file PATH written by an
-earlier block (e.g. Table I as `supertwist paper` writes it), so that the README shows the
-numbers the commands give.
+A Markdown table preceded by `<!-- readme: table PATH [HEADING] -->` must equal the table in the
+file PATH written by an earlier block (the first table after the line `### HEADING` when a heading
+is given), e.g. Table I as `supertwist paper` writes it, so that the README shows the numbers the
+commands give.
 
 Every path the README mentions under a repository folder (scenarios/, examples/, campaigns/,
 docs/, lib/, apps/, python/, tests/, bench/, fuzz/, scripts/) must exist, and every `--option`
@@ -36,12 +39,13 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 PYTHON = "/usr/bin/python3"
 FOLDERS = ("scenarios", "examples", "campaigns", "docs", "lib", "apps", "python", "tests", "bench",
            "fuzz", "scripts")
-DIRECTIVE = re.compile(r"^<!--\s*readme:\s*(file|skip|table)\s*(.*?)\s*-->\s*$")
+DIRECTIVE = re.compile(r"^<!--\s*readme:\s*(file|skip|table|output)\s*(.*?)\s*-->\s*$")
 FENCE = re.compile(r"^(\s*)```(\S*)\s*$")
 
 
@@ -114,19 +118,30 @@ def make_sandbox(repo: str, build: str, work: str) -> str:
     return root
 
 
-def run_process(argv: list[str], cwd: str, env: dict, timeout: float) -> tuple[int, str]:
+def run_process(argv: list[str], cwd: str, env: dict, timeout: float) -> tuple[int, str, str]:
     """Runs argv in its own session; the block fails if anything it started is still alive at
-    the end (a background job that never ends by itself)."""
-    with tempfile.TemporaryFile(mode="w+") as out:
-        p = subprocess.Popen(argv, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT,
-                             start_new_session=True)
+    the end (a background job that never ends by itself). Returns (status, stdout + stderr as they
+    came, stdout alone)."""
+    with tempfile.TemporaryFile(mode="w+") as out, tempfile.TemporaryFile(mode="w+") as stdout:
+        # stdout goes to both: through tee, so that the combined text keeps its order
+        p = subprocess.Popen(argv, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=out,
+                             start_new_session=True, text=True)
+
+
+        def pump():
+            for line in p.stdout:
+                out.write(line)
+                stdout.write(line)
+        th = threading.Thread(target=pump)
+        th.start()
         try:
             rc = p.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait()
+            th.join()
             out.seek(0)
-            return 124, out.read() + f"\n(timed out after {timeout:.0f} s)"
+            return 124, out.read() + f"\n(timed out after {timeout:.0f} s)", ""
         # Anything left in the session (a background job) must be gone too.
         deadline = time.monotonic() + 5.0
         leftover = False
@@ -140,11 +155,13 @@ def run_process(argv: list[str], cwd: str, env: dict, timeout: float) -> tuple[i
                 os.killpg(p.pid, signal.SIGKILL)
                 break
             time.sleep(0.1)
+        th.join()
         out.seek(0)
-        text = out.read()
+        stdout.seek(0)
+        text, printed = out.read(), stdout.read()
         if leftover and rc == 0:
-            return 125, text + "\n(a background process was still running after the block ended)"
-        return rc, text
+            return 125, text + "\n(a background process was still running after the block ended)", printed
+        return rc, text, printed
 
 
 def check_paths(readme: str, repo: str) -> list[str]:
@@ -223,6 +240,7 @@ def main() -> int:
     env["PYTHONPATH"] = os.path.join(root, "build", "python")
     env.pop("SUPERTWIST_PYTHON", None)
     ran = 0
+    last_stdout: str | None = None
     for b in blocks:
         if a.only and b.line not in a.only:
             continue
@@ -230,6 +248,13 @@ def main() -> int:
         if kind == "skip":
             if not b.directive[1]:
                 errors.append(f"{b.describe()}: 'skip' needs a reason")
+            continue
+        if kind == "output":
+            if last_stdout is None:
+                errors.append(f"{b.describe()}: 'output' follows no block that was run")
+            elif last_stdout != b.text:
+                errors.append(f"{b.describe()}: differs from what the block before printed:\n" +
+                              "\n".join("    " + l for l in last_stdout.splitlines()))
             continue
         if kind == "file":
             path = os.path.join(repo, b.directive[1])
@@ -249,7 +274,7 @@ def main() -> int:
         else:
             continue
         t0 = time.monotonic()
-        rc, out = run_process(argv, root, env, a.timeout)
+        rc, out, last_stdout = run_process(argv, root, env, a.timeout)
         ran += 1
         status = "ok" if rc == 0 else f"FAILED (exit {rc})"
         print(f"{b.describe()}: {status} in {time.monotonic() - t0:.1f} s", flush=True)
@@ -258,14 +283,26 @@ def main() -> int:
     for t in tables:
         if a.only:
             break
-        path = os.path.join(root, t.path)
+        rel, _, heading = t.path.partition(" ")
+        path = os.path.join(root, rel)
         try:
             with open(path, encoding="utf-8") as f:
                 produced = f.read()
         except OSError as e:
-            errors.append(f"README.md:{t.line}: table: {t.path}: {e.strerror} (no earlier block wrote it)")
+            errors.append(f"README.md:{t.line}: table: {rel}: {e.strerror} (no earlier block wrote it)")
             continue
-        want = "".join(l.strip() + "\n" for l in produced.splitlines() if l.strip().startswith("|"))
+        lines = produced.splitlines()
+        if heading:
+            marks = [k for k, l in enumerate(lines) if l.strip() == "### " + heading]
+            if not marks:
+                errors.append(f"README.md:{t.line}: table: {rel} has no heading '### {heading}'")
+                continue
+            lines = lines[marks[0] + 1:]
+            while lines and not lines[0].strip().startswith("|"):
+                lines = lines[1:]
+            end = next((k for k, l in enumerate(lines) if not l.strip().startswith("|")), len(lines))
+            lines = lines[:end]
+        want = "".join(l.strip() + "\n" for l in lines if l.strip().startswith("|"))
         if want != t.text:
             errors.append(f"README.md:{t.line}: the table differs from {t.path}, as the commands now write it:\n{want}")
     if not a.work:
