@@ -117,7 +117,7 @@ check "observe-demo gradual" grep -qE '^gradual \(ramp +1\.60 s, 0\.50 N/s <= be
 
 # ---- --help: readable types, defaults, exit statuses ----
 "$cli" --help > "$W/help_top.txt"
-check "top-level help has the exit statuses" grep -q '^  3  run, paper: a simulated flight crashed' "$W/help_top.txt"
+check "top-level help has the exit statuses" grep -q '^  3  run, paper, sweep --run: a simulated flight crashed' "$W/help_top.txt"
 "$cli" run --help > "$W/help_run.txt"
 check "run --help has the exit statuses" grep -q '^Exit status:' "$W/help_run.txt"
 for sub in run paper compare sweep plot observe-demo fly sitl; do
