@@ -1,6 +1,9 @@
-# Library areas, in data-flow order (see docs/design.md):
-#   math, control   -> supertwist::core        (pure algorithms, Eigen only)
-#   sim, fault      -> supertwist::sim         (6-DOF simulator, inner loop, faults)
-#   experiment      -> supertwist::experiment  (scenarios, runner, results; yaml-cpp)
-#   mavlink         -> supertwist::mavlink     (MAVLink v2 codec, UDP, PX4 bridge)
-add_subdirectory(supertwist)
+# Library areas, one folder = one CMake target = one layer, in data-flow order: an area includes
+# only areas above it in this list (tests/layering/check_layers.sh holds the table and checks it).
+add_subdirectory(supertwist/math)        # supertwist::math     types, rotations, scalar helpers, drag, argument checks
+add_subdirectory(supertwist/control)     # supertwist::control  vehicle model, observer, STC, normaliser, the paper's step
+add_subdirectory(supertwist)             # supertwist::core     the umbrella for library users (no sources)
+add_subdirectory(supertwist/sim)
+add_subdirectory(supertwist/fault)
+add_subdirectory(supertwist/experiment)
+add_subdirectory(supertwist/mavlink)

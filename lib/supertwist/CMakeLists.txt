@@ -1,20 +1,9 @@
-supertwist_add_library(supertwist_core core
-  math/rotation.cpp
-  control/vehicle_model.cpp
-  control/thrust_loss_observer.cpp
-  control/position_controller.cpp
-  control/thrust_normalizer.cpp
-  control/trajectory.cpp
-  control/fault_tolerant_controller.cpp
-  control/cascaded_pid_controller.cpp
-  control/inertial_sto_controller.cpp
-  PUBLIC_DEPS Eigen3::Eigen)
-install(TARGETS supertwist_core EXPORT supertwistTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-
-add_subdirectory(math)
-add_subdirectory(control)
-add_subdirectory(sim)
-add_subdirectory(fault)
-add_subdirectory(experiment)
-add_subdirectory(mavlink)
+# supertwist::core, the umbrella for library users (find_package(supertwist) then link
+# supertwist::core): the controller and everything it needs -- math, control, the reference
+# trajectories and the baseline controllers. No sources of its own; each area is its own target
+# (lib/CMakeLists.txt lists them).
+add_library(supertwist_core INTERFACE)
+add_library(supertwist::core ALIAS supertwist_core)
+set_target_properties(supertwist_core PROPERTIES EXPORT_NAME core)
+target_link_libraries(supertwist_core INTERFACE supertwist::math supertwist::control)
+install(TARGETS supertwist_core EXPORT supertwistTargets)

@@ -7,7 +7,7 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
 foreach(f include/supertwist/control/thrust_loss_observer.hpp lib/cmake/supertwist/supertwistConfig.cmake
-          lib/libsupertwist_core.a)
+          lib/libsupertwist_control.a)
   if(NOT EXISTS ${WORK_DIR}/prefix/${f})
     message(FATAL_ERROR "installed package lacks ${f}")
   endif()

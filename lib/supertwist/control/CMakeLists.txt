@@ -1,3 +1,18 @@
+# Control: the paper's method on one vehicle step -- the vehicle model, the thrust-loss observer
+# (STO), the super-twisting position controller (STC), the thrust normaliser and the
+# FaultTolerantController that runs them in order.
+supertwist_add_library(supertwist_control control
+  vehicle_model.cpp
+  thrust_loss_observer.cpp
+  position_controller.cpp
+  thrust_normalizer.cpp
+  trajectory.cpp
+  fault_tolerant_controller.cpp
+  cascaded_pid_controller.cpp
+  inertial_sto_controller.cpp
+  PUBLIC_DEPS supertwist::math)
+install(TARGETS supertwist_control EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
 supertwist_add_test(control_test
   test/thrust_loss_observer_test.cpp
   test/position_controller_test.cpp
@@ -6,4 +21,4 @@ supertwist_add_test(control_test
   test/super_twisting_test.cpp
   test/fault_tolerant_controller_test.cpp
   test/baseline_controllers_test.cpp
-  LIBS supertwist::core)
+  LIBS supertwist::control)

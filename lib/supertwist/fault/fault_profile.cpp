@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "supertwist/control/params_check.hpp"
+#include "supertwist/math/params_check.hpp"
 #include "supertwist/math/scalar_math.hpp"
 
 namespace supertwist::fault {

@@ -1,2 +1,9 @@
+# Math: scalar types (Eigen), rotations and Euler angles, sign/sig/clamp helpers, the drag model and
+# the argument checks every params struct uses. Depends on nothing but Eigen.
+supertwist_add_library(supertwist_math math
+  rotation.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+install(TARGETS supertwist_math EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
 supertwist_add_test(math_test test/rotation_test.cpp test/scalar_math_test.cpp test/aerodynamics_test.cpp
-  LIBS supertwist::core)
+  LIBS supertwist::math)

@@ -5,7 +5,7 @@ supertwist_add_library(supertwist_mavlink mavlink
   frame_conversion.cpp
   vehicle_state.cpp
   udp_link.cpp
-  PUBLIC_DEPS supertwist::core)
+  PUBLIC_DEPS supertwist::math)
 install(TARGETS supertwist_mavlink EXPORT supertwistTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 

@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "supertwist/control/inertial_sto_controller.hpp"
-#include "supertwist/control/params_check.hpp"
+#include "supertwist/math/params_check.hpp"
 #include "supertwist/math/rotation.hpp"
 
 namespace supertwist::sim {

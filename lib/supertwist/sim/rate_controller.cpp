@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "supertwist/control/params_check.hpp"
+#include "supertwist/math/params_check.hpp"
 #include "supertwist/math/scalar_math.hpp"
 
 namespace supertwist::sim {

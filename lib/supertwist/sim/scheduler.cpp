@@ -1,6 +1,6 @@
 #include "supertwist/sim/scheduler.hpp"
 
-#include "supertwist/control/params_check.hpp"
+#include "supertwist/math/params_check.hpp"
 
 namespace supertwist::sim {
 

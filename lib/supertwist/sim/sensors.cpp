@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "supertwist/control/params_check.hpp"
+#include "supertwist/math/params_check.hpp"
 #include "supertwist/math/rotation.hpp"
 
 namespace supertwist::sim {

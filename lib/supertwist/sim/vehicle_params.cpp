@@ -3,7 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
-#include "supertwist/control/params_check.hpp"
+#include "supertwist/math/params_check.hpp"
 
 namespace supertwist::sim {
 
