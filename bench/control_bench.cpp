@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "supertwist/control/fault_tolerant_controller.hpp"
-#include "supertwist/control/trajectory.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 // latency, the 200 Hz log (12000 rows) kept in memory. Target: <= 20 ms median (>= 3000x real time).
 #include <benchmark/benchmark.h>
 
-#include "supertwist/control/trajectory.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/sim/closed_loop.hpp"
 

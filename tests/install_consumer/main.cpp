@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "supertwist/control/fault_tolerant_controller.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 
 int main() {
   supertwist::control::FaultTolerantController ftc;

@@ -1,12 +1,12 @@
 # Control: the paper's method on one vehicle step -- the vehicle model, the thrust-loss observer
 # (STO), the super-twisting position controller (STC), the thrust normaliser and the
-# FaultTolerantController that runs them in order.
+# FaultTolerantController that runs them in order; measurement.hpp holds the step's input and
+# output types.
 supertwist_add_library(supertwist_control control
   vehicle_model.cpp
   thrust_loss_observer.cpp
   position_controller.cpp
   thrust_normalizer.cpp
-  trajectory.cpp
   fault_tolerant_controller.cpp
   cascaded_pid_controller.cpp
   inertial_sto_controller.cpp
@@ -17,8 +17,7 @@ supertwist_add_test(control_test
   test/thrust_loss_observer_test.cpp
   test/position_controller_test.cpp
   test/thrust_normalizer_test.cpp
-  test/trajectory_test.cpp
   test/super_twisting_test.cpp
   test/fault_tolerant_controller_test.cpp
   test/baseline_controllers_test.cpp
-  LIBS supertwist::control)
+  LIBS supertwist::control supertwist::reference)  # the tests fly reference trajectories

@@ -11,10 +11,10 @@
 // the thrust the controller computed, never the reduced one.
 #pragma once
 
+#include "supertwist/control/measurement.hpp"
 #include "supertwist/control/position_controller.hpp"
 #include "supertwist/control/thrust_loss_observer.hpp"
 #include "supertwist/control/thrust_normalizer.hpp"
-#include "supertwist/control/trajectory.hpp"
 #include "supertwist/control/vehicle_model.hpp"
 
 namespace supertwist::control {
@@ -24,25 +24,6 @@ struct FaultTolerantControllerParams {
   ObserverParams observer;
   PositionControllerParams controller;  ///< controller.observer_alpha is set from observer.alpha.
   ThrustNormalizerParams normalizer;
-};
-
-/// The measured state a vehicle (or the simulator's sensors) provides.
-struct Measurement {
-  Vec3 x_W = Vec3::Zero();      ///< Position [m], inertial z up.
-  Vec3 v_W = Vec3::Zero();      ///< Velocity [m/s].
-  Vec3 euler = Vec3::Zero();    ///< Phi = [phi, theta, psi] [rad].
-  Vec3 omega_B = Vec3::Zero();  ///< Body rates [rad/s].
-};
-
-struct Command {
-  Scalar f_th_N = 0.0;           ///< Thrust the controller computed (13a) [N], before any fault.
-  Scalar thrust_norm = 0.0;      ///< Normalised collective thrust [0, 1] for the autopilot.
-  Vec3 euler_d = Vec3::Zero();   ///< Phi_d [rad].
-  Vec3 omega_d_B = Vec3::Zero(); ///< omega_d of (14) [rad/s].
-  Scalar f_loss_hat_N = 0.0;     ///< f̂_loss [N].
-  Scalar e_v_N = 0.0;            ///< e_v [N].
-  Scalar dk_hat = 0.0;           ///< f̂_loss / f_th (this step's f_th), 0 when f_th ~ 0.
-  bool compensation = true;      ///< Whether (13a) included the compensation terms.
 };
 
 class FaultTolerantController {

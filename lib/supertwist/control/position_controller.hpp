@@ -27,7 +27,7 @@
 //   * non-finite input or dt: update() returns false and keeps the last command (initially hover).
 #pragma once
 
-#include "supertwist/control/trajectory.hpp"
+#include "supertwist/control/measurement.hpp"
 #include "supertwist/control/vehicle_model.hpp"
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/math/types.hpp"

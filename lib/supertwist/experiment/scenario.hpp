@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "supertwist/control/trajectory.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/sim/closed_loop.hpp"
 
 namespace supertwist::experiment {

@@ -8,6 +8,7 @@
 #include "alloc_counter.hpp"
 #include "supertwist/control/cascaded_pid_controller.hpp"
 #include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/math/rotation.hpp"
 
 namespace supertwist::control {

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "alloc_counter.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 
 namespace supertwist::control {
 namespace {

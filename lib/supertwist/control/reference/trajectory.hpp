@@ -1,17 +1,12 @@
 // Reference trajectories x_d(t) with v_d = dx_d/dt and a_d = d^2x_d/dt^2, C^2 as Assumption 1
-// requires, plus the desired yaw psi_d of (13c)-(13d).
+// requires, plus the desired yaw psi_d of (13c)-(13d); each sample is a TrajectoryPoint
+// (measurement.hpp).
 #pragma once
 
+#include "supertwist/control/measurement.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::control {
-
-struct TrajectoryPoint {
-  Vec3 position = Vec3::Zero();      ///< x_d [m]
-  Vec3 velocity = Vec3::Zero();      ///< v_d [m/s]
-  Vec3 acceleration = Vec3::Zero();  ///< a_d [m/s^2]
-  Scalar yaw = 0.0;                  ///< psi_d [rad]
-};
 
 /// A reference the position controller tracks. sample() is const and allocation-free.
 class Trajectory {

@@ -1,4 +1,4 @@
-#include "supertwist/control/trajectory.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,8 @@
+# Reference trajectories the controllers track: hover, the paper's circle, a lemniscate. Each sample
+# is a control::TrajectoryPoint (control/measurement.hpp).
+supertwist_add_library(supertwist_reference reference
+  trajectory.cpp
+  PUBLIC_DEPS supertwist::control)
+install(TARGETS supertwist_reference EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+supertwist_add_test(reference_test test/trajectory_test.cpp LIBS supertwist::reference)
