@@ -19,10 +19,10 @@
 #include <memory>
 
 #include "fuzz_input.hpp"
-#include "supertwist/control/cascaded_pid_controller.hpp"
+#include "supertwist/control/baselines/cascaded_pid_controller.hpp"
+#include "supertwist/control/baselines/inertial_sto_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/control/fault_tolerant_controller.hpp"
-#include "supertwist/control/inertial_sto_controller.hpp"
-#include "supertwist/control/outer_loop_controller.hpp"
 
 namespace {
 

@@ -13,8 +13,8 @@
 #include <exception>
 #include <string>
 
-#include "supertwist/control/cascaded_pid_controller.hpp"
-#include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/control/baselines/cascaded_pid_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/experiment/scenario.hpp"
 
 namespace {

@@ -3,6 +3,7 @@
 add_subdirectory(supertwist/math)        # supertwist::math     types, rotations, scalar helpers, drag, argument checks
 add_subdirectory(supertwist/control)     # supertwist::control  vehicle model, observer, STC, normaliser, the paper's step
 add_subdirectory(supertwist/control/reference)  # supertwist::reference  trajectories: hover, circle, lemniscate
+add_subdirectory(supertwist/control/baselines)  # supertwist::baselines  OuterLoopController, its factory, the baseline controllers
 add_subdirectory(supertwist)             # supertwist::core     the umbrella for library users (no sources)
 add_subdirectory(supertwist/sim)
 add_subdirectory(supertwist/fault)

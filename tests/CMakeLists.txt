@@ -6,7 +6,7 @@ add_test(NAME install.consumer
 set_tests_properties(install.consumer PROPERTIES LABELS "integration" TIMEOUT 300)
 
 if(TARGET supertwist::experiment)
-  supertwist_add_test(baselines_test integration/baselines_test.cpp LIBS supertwist::experiment LABELS integration)
+  supertwist_add_test(baselines_integration_test integration/baselines_test.cpp LIBS supertwist::experiment LABELS integration)
   supertwist_add_test(paper_reproduction_test integration/paper_reproduction_test.cpp
                       LIBS supertwist::experiment LABELS integration)
   # End-to-end CLI tests: a shortened scenario through `supertwist run`, and malformed scenarios.

@@ -5,5 +5,5 @@
 add_library(supertwist_core INTERFACE)
 add_library(supertwist::core ALIAS supertwist_core)
 set_target_properties(supertwist_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(supertwist_core INTERFACE supertwist::math supertwist::control supertwist::reference)
+target_link_libraries(supertwist_core INTERFACE supertwist::math supertwist::control supertwist::reference supertwist::baselines)
 install(TARGETS supertwist_core EXPORT supertwistTargets)

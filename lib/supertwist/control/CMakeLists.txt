@@ -8,8 +8,6 @@ supertwist_add_library(supertwist_control control
   position_controller.cpp
   thrust_normalizer.cpp
   fault_tolerant_controller.cpp
-  cascaded_pid_controller.cpp
-  inertial_sto_controller.cpp
   PUBLIC_DEPS supertwist::math)
 install(TARGETS supertwist_control EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
@@ -19,5 +17,4 @@ supertwist_add_test(control_test
   test/thrust_normalizer_test.cpp
   test/super_twisting_test.cpp
   test/fault_tolerant_controller_test.cpp
-  test/baseline_controllers_test.cpp
   LIBS supertwist::control supertwist::reference)  # the tests fly reference trajectories

@@ -26,14 +26,14 @@ struct Measurement {
 };
 
 struct Command {
-  Scalar f_th_N = 0.0;           ///< Thrust the controller computed (13a) [N], before any fault.
-  Scalar thrust_norm = 0.0;      ///< Normalised collective thrust [0, 1] for the autopilot.
-  Vec3 euler_d = Vec3::Zero();   ///< Phi_d [rad].
-  Vec3 omega_d_B = Vec3::Zero(); ///< omega_d of (14) [rad/s].
-  Scalar f_loss_hat_N = 0.0;     ///< f̂_loss [N].
-  Scalar e_v_N = 0.0;            ///< e_v [N].
-  Scalar dk_hat = 0.0;           ///< f̂_loss / f_th (this step's f_th), 0 when f_th ~ 0.
-  bool compensation = true;      ///< Whether (13a) included the compensation terms.
+  Scalar f_th_N = 0.0;            ///< Thrust the controller computed (13a) [N], before any fault.
+  Scalar thrust_norm = 0.0;       ///< Normalised collective thrust [0, 1] for the autopilot.
+  Vec3 euler_d = Vec3::Zero();    ///< Phi_d [rad].
+  Vec3 omega_d_B = Vec3::Zero();  ///< omega_d of (14) [rad/s].
+  Scalar f_loss_hat_N = 0.0;      ///< f̂_loss [N].
+  Scalar e_v_N = 0.0;             ///< e_v [N].
+  Scalar dk_hat = 0.0;            ///< f̂_loss / f_th (this step's f_th), 0 when f_th ~ 0.
+  bool compensation = true;       ///< Whether (13a) included the compensation terms.
 };
 
 }  // namespace supertwist::control

@@ -67,7 +67,7 @@
 #include <string>
 #include <vector>
 
-#include "supertwist/control/outer_loop_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
 #include "supertwist/mavlink/codec.hpp"

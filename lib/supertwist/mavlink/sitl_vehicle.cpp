@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "supertwist/control/cascaded_pid_controller.hpp"
-#include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/control/baselines/cascaded_pid_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/sim/closed_loop.hpp"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/math/params_check.hpp"
 #include "supertwist/math/rotation.hpp"
 

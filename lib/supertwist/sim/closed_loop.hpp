@@ -27,9 +27,9 @@
 
 #include <memory>
 
-#include "supertwist/control/cascaded_pid_controller.hpp"
+#include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/fault_tolerant_controller.hpp"
-#include "supertwist/control/outer_loop_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/sim/flight_log.hpp"

@@ -1,4 +1,4 @@
-#include "supertwist/control/cascaded_pid_controller.hpp"
+#include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 
 #include <cmath>
 

@@ -6,8 +6,8 @@
 #include <limits>
 
 #include "alloc_counter.hpp"
-#include "supertwist/control/cascaded_pid_controller.hpp"
-#include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/control/baselines/cascaded_pid_controller.hpp"
+#include "supertwist/control/baselines/inertial_sto_controller.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/math/rotation.hpp"
 

@@ -13,7 +13,7 @@
 // MPC_TILTMAX_AIR 45 deg, MPC_VELD_LP 5 Hz, MC_ROLL_P = MC_PITCH_P 6.5, MC_YAW_P 2.8.
 #pragma once
 
-#include "supertwist/control/outer_loop_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 
 namespace supertwist::control {
 

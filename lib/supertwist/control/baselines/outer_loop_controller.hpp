@@ -36,7 +36,13 @@ class OuterLoopController {
   [[nodiscard]] virtual ControllerKind kind() const noexcept = 0;
 };
 
-struct CascadedPidParams;     // cascaded_pid_controller.hpp
-struct InertialObserverParams;  // inertial_sto_controller.hpp
+struct CascadedPidParams;  // cascaded_pid_controller.hpp
+
+/// Builds the outer controller of the given kind from the shared parameters (model, observer
+/// gains, STC gains, normaliser) and the PID gains (cascaded-pid only). The switch over the kinds
+/// has no default, so a kind added to ControllerKind without a case here is a -Wswitch warning.
+std::unique_ptr<OuterLoopController> make_outer_loop_controller(ControllerKind kind,
+                                                                const FaultTolerantControllerParams& p,
+                                                                const CascadedPidParams& pid);
 
 }  // namespace supertwist::control

@@ -9,7 +9,7 @@
 // same explicit Euler order as ThrustLossObserver.
 #pragma once
 
-#include "supertwist/control/outer_loop_controller.hpp"
+#include "supertwist/control/baselines/outer_loop_controller.hpp"
 
 namespace supertwist::control {
 
@@ -50,11 +50,5 @@ class InertialStoController final : public OuterLoopController {
   ThrustNormalizer normalizer_;
   Command cmd_{};
 };
-
-/// Builds the outer controller of the given kind from the shared parameters (model, observer
-/// gains, STC gains, normaliser) and the PID gains (cascaded-pid only).
-std::unique_ptr<OuterLoopController> make_outer_loop_controller(ControllerKind kind,
-                                                                const FaultTolerantControllerParams& p,
-                                                                const CascadedPidParams& pid);
 
 }  // namespace supertwist::control

@@ -1,23 +1,12 @@
-#include "supertwist/control/inertial_sto_controller.hpp"
+#include "supertwist/control/baselines/inertial_sto_controller.hpp"
 
 #include <cmath>
 
-#include "supertwist/control/cascaded_pid_controller.hpp"
 #include "supertwist/math/aerodynamics.hpp"
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/math/scalar_math.hpp"
 
 namespace supertwist::control {
-
-const char* controller_kind_name(ControllerKind k) noexcept {
-  switch (k) {
-    case ControllerKind::kStcOnly: return "stc-only";
-    case ControllerKind::kCascadedPid: return "cascaded-pid";
-    case ControllerKind::kInertialSto: return "inertial-sto";
-    case ControllerKind::kStcSto:
-    default: return "stc-sto";
-  }
-}
 
 InertialDisturbanceObserver::InertialDisturbanceObserver(const VehicleModel& model, const ObserverParams& p)
     : model_(model), p_(p) {
@@ -108,40 +97,6 @@ bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& 
   if (!std::isfinite(c.f_loss_hat_N) || !std::isfinite(c.dk_hat)) return false;
   cmd_ = c;
   return true;
-}
-
-namespace {
-/// stc-sto and stc-only: the paper's FaultTolerantController; stc-only never compensates.
-class StcController final : public OuterLoopController {
- public:
-  StcController(const FaultTolerantControllerParams& p, bool compensate) : ftc_(p), compensate_(compensate) {}
-  void reset() noexcept override { ftc_.reset(); }
-  bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept override {
-    return ftc_.update(y, ref, compensate_ && compensation, dt);
-  }
-  [[nodiscard]] const Command& command() const noexcept override { return ftc_.command(); }
-  [[nodiscard]] const ThrustNormalizer& normalizer() const noexcept override { return ftc_.normalizer(); }
-  [[nodiscard]] bool estimates_thrust_loss() const noexcept override { return true; }
-  [[nodiscard]] ControllerKind kind() const noexcept override {
-    return compensate_ ? ControllerKind::kStcSto : ControllerKind::kStcOnly;
-  }
-
- private:
-  FaultTolerantController ftc_;
-  bool compensate_;
-};
-}  // namespace
-
-std::unique_ptr<OuterLoopController> make_outer_loop_controller(ControllerKind kind,
-                                                                const FaultTolerantControllerParams& p,
-                                                                const CascadedPidParams& pid) {
-  switch (kind) {
-    case ControllerKind::kStcOnly: return std::make_unique<StcController>(p, false);
-    case ControllerKind::kCascadedPid: return std::make_unique<CascadedPidController>(p, pid);
-    case ControllerKind::kInertialSto: return std::make_unique<InertialStoController>(p);
-    case ControllerKind::kStcSto:
-    default: return std::make_unique<StcController>(p, true);
-  }
 }
 
 }  // namespace supertwist::control
