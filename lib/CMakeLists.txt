@@ -5,7 +5,7 @@ add_subdirectory(supertwist/control)     # supertwist::control  vehicle model, o
 add_subdirectory(supertwist/control/reference)  # supertwist::reference  trajectories: hover, circle, lemniscate
 add_subdirectory(supertwist/control/baselines)  # supertwist::baselines  OuterLoopController, its factory, the baseline controllers
 add_subdirectory(supertwist)             # supertwist::core     the umbrella for library users (no sources)
+add_subdirectory(supertwist/fault)       # supertwist::fault    fault schedules and their injection at the command
 add_subdirectory(supertwist/sim)
-add_subdirectory(supertwist/fault)
 add_subdirectory(supertwist/experiment)
 add_subdirectory(supertwist/mavlink)

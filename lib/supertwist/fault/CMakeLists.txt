@@ -1,4 +1,10 @@
-# Fault injection: part of the simulator library, with its own tests.
-target_sources(supertwist_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fault_profile.cpp)
+# Fault injection: the paper's thrust fault at the command (additive, effectiveness; abrupt,
+# gradual), the compensation window, the per-motor loss beyond the paper, and the injection of the
+# command fault into a controller's command (command_injection.hpp).
+supertwist_add_library(supertwist_fault fault
+  fault_profile.cpp
+  command_injection.cpp
+  PUBLIC_DEPS supertwist::control)
+install(TARGETS supertwist_fault EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
-supertwist_add_test(fault_test test/fault_profile_test.cpp LIBS supertwist::sim)
+supertwist_add_test(fault_test test/fault_profile_test.cpp LIBS supertwist::fault)

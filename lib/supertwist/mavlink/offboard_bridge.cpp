@@ -7,6 +7,7 @@
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
+#include "supertwist/fault/command_injection.hpp"
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/sim/closed_loop.hpp"
 
@@ -742,8 +743,8 @@ void OffboardBridge::fly(std::int64_t now) {
     control::Command hold = ctrl_->command();
     hold.f_th_N = hold_f_th_;
     if (phase_ == BridgePhase::kMission) {
-      const sim::InjectedCommand inj =
-          sim::inject_command_fault(scenario_.config.fault, t, hold, ctrl_->normalizer(), mass_);
+      const fault::InjectedCommand inj =
+          fault::inject_command_fault(scenario_.config.fault, t, hold, ctrl_->normalizer(), mass_);
       throttle = inj.throttle;
       f_loss = inj.f_loss_N;
       fault_active = scenario_.config.fault.active(t);
@@ -760,8 +761,8 @@ void OffboardBridge::fly(std::int64_t now) {
     const control::Command& cmd = ctrl_->command();
     rates = cmd.omega_d_B;
     if (inject) {
-      const sim::InjectedCommand inj =
-          sim::inject_command_fault(scenario_.config.fault, t, cmd, ctrl_->normalizer(), mass_);
+      const fault::InjectedCommand inj =
+          fault::inject_command_fault(scenario_.config.fault, t, cmd, ctrl_->normalizer(), mass_);
       throttle = inj.throttle;
       f_loss = inj.f_loss_N;
       fault_active = scenario_.config.fault.active(t);

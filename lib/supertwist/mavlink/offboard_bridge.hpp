@@ -12,8 +12,9 @@
 //      by vehicle_state.hpp; HEARTBEAT -> mode and armed state; COMMAND_ACK -> pending command;
 //   2. the start-up sequence and the failsafes (below) decide the phase;
 //   3. the controller is stepped (only on a fresh state, in OFFBOARD), the scenario's fault is
-//      injected at the command (sim::inject_command_fault, as in the paper and in ClosedLoop), one
-//      SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]) is sent and a log row kept;
+//      injected at the command (fault::inject_command_fault, as in the paper and in ClosedLoop),
+//      one SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]) is sent and a log row
+//      kept;
 //   4. a HEARTBEAT every heartbeat_period_s.
 //
 // Start-up (PX4's rules, docs/design.md "PX4 over MAVLink"): wait for the vehicle's HEARTBEAT and a

@@ -1,5 +1,4 @@
 # Simulator: plant, PX4-like inner loop, sensors, scheduler and the closed-loop runner.
-# fault/ adds its sources to this library (lib/supertwist/fault/CMakeLists.txt).
 supertwist_add_library(supertwist_sim sim
   vehicle_params.cpp
   quadrotor_model.cpp
@@ -9,7 +8,7 @@ supertwist_add_library(supertwist_sim sim
   scheduler.cpp
   simulator.cpp
   closed_loop.cpp
-  PUBLIC_DEPS supertwist::core)
+  PUBLIC_DEPS supertwist::core supertwist::fault)
 install(TARGETS supertwist_sim EXPORT supertwistTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 

@@ -95,8 +95,8 @@ bool ClosedLoop::step() noexcept {
     const bool comp = cfg_.compensation.active(t);
     ctrl_->update(sim_.measurement(), ref, comp, ctrl_dt_);  // on failure the last command is kept
     const control::Command& cmd = ctrl_->command();
-    const InjectedCommand inj =
-        inject_command_fault(cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
+    const fault::InjectedCommand inj =
+        fault::inject_command_fault(cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
     const Scalar f_loss_cmd = inj.f_loss_N;
     const Scalar throttle = inj.throttle;
     sim_.set_setpoint({throttle, cmd.omega_d_B});
@@ -151,15 +151,6 @@ void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar t
   log_.rows.push_back(make_log_row(t, s.segment<3>(kPos), s.segment<3>(kVel), sim_.euler(),
                                    s.segment<3>(kOmega), ref, ctrl_->command(), throttle, f_loss,
                                    fault_active, comp_active));  // capacity reserved in reset()
-}
-
-InjectedCommand inject_command_fault(const fault::ThrustFault& fault, Scalar t, const control::Command& cmd,
-                                     const control::ThrustNormalizer& normalizer,
-                                     Scalar plant_mass_kg) noexcept {
-  InjectedCommand out;
-  out.f_loss_N = fault.loss_N(t, cmd.f_th_N, plant_mass_kg);
-  out.throttle = normalizer.normalize(cmd.f_th_N - out.f_loss_N);
-  return out;
 }
 
 LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul, const Vec3& omega_B,

@@ -31,6 +31,7 @@
 #include "supertwist/control/fault_tolerant_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
+#include "supertwist/fault/command_injection.hpp"
 #include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/sim/flight_log.hpp"
 #include "supertwist/sim/scheduler.hpp"
@@ -46,17 +47,6 @@ struct InitialState {
   Vec3 omega_B = Vec3::Zero();   ///< [rad/s]
   Scalar motor_thrust_N = std::numeric_limits<Scalar>::quiet_NaN();  ///< Each motor [N]; NaN: M g / 4.
 };
-
-/// The paper's fault at the command (step 3 above), shared by ClosedLoop and the PX4 bridge:
-/// f_loss = fault.loss_N(t, f_th, M), throttle = normalize(f_th - f_loss).
-struct InjectedCommand {
-  Scalar f_loss_N = 0.0;  ///< Loss injected at the command [N].
-  Scalar throttle = 0.0;  ///< Normalised thrust actually commanded [0, 1].
-};
-[[nodiscard]] InjectedCommand inject_command_fault(const fault::ThrustFault& fault, Scalar t,
-                                                   const control::Command& cmd,
-                                                   const control::ThrustNormalizer& normalizer,
-                                                   Scalar plant_mass_kg) noexcept;
 
 /// One log row from a kinematic state (paper frame), the reference and the controller's command
 /// (columns of flight_log.hpp; e = x - x_d). Shared by ClosedLoop and the PX4 bridge.
