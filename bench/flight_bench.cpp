@@ -6,14 +6,14 @@
 
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/fault_profile.hpp"
-#include "supertwist/sim/closed_loop.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 
 namespace {
 
 using namespace supertwist;
 
-sim::ClosedLoopConfig paper_flight() {
-  sim::ClosedLoopConfig c;
+experiment::ClosedLoopConfig paper_flight() {
+  experiment::ClosedLoopConfig c;
   c.duration_s = 60.0;
   c.fault.type = fault::FaultType::kAdditive;
   c.fault.profile = fault::Profile::abrupt(1.0, 15.0, 45.0);
@@ -23,7 +23,7 @@ sim::ClosedLoopConfig paper_flight() {
 
 void BM_Flight60s(benchmark::State& state) {
   const control::CircleTrajectory circle;
-  sim::ClosedLoop loop(paper_flight(), circle);
+  experiment::ClosedLoop loop(paper_flight(), circle);
   std::size_t rows = 0;
   for (auto _ : state) {
     sim::FlightLog log = loop.run();

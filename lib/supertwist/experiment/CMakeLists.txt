@@ -1,4 +1,5 @@
-# Experiments: scenarios (YAML), the runner, summaries, results files and Table I.
+# Experiments: the closed loop (controller + simulator + fault), scenarios (YAML), the runner,
+# summaries, results files, Table I, the reproduction checks and campaigns.
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
@@ -15,6 +16,7 @@ endforeach()
 configure_file(embedded_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp @ONLY)
 
 supertwist_add_library(supertwist_experiment experiment
+  closed_loop.cpp
   scenario.cpp
   summary.cpp
   results_writer.cpp
@@ -23,13 +25,14 @@ supertwist_add_library(supertwist_experiment experiment
   reproduction.cpp
   campaign.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
-  PUBLIC_DEPS supertwist::sim
+  PUBLIC_DEPS supertwist::sim supertwist::fault supertwist::baselines supertwist::reference
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 find_package(Threads REQUIRED)
 target_link_libraries(supertwist_experiment PRIVATE Threads::Threads)
 install(TARGETS supertwist_experiment EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 supertwist_add_test(experiment_test
+  test/closed_loop_test.cpp
   test/scenario_test.cpp
   test/summary_test.cpp
   test/results_writer_test.cpp

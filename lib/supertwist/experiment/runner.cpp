@@ -11,7 +11,7 @@ namespace supertwist::experiment {
 RunResult run_scenario(const Scenario& s) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
-  sim::ClosedLoop loop(s.config, *traj);
+  ClosedLoop loop(s.config, *traj);
   RunResult r;
   r.log = loop.run();
   r.summary = summarize(s, r.log);

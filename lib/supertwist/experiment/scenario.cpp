@@ -464,7 +464,7 @@ void read_phases(Node& parent, Scenario& s) {
   }
 }
 
-void read_initial(Node n, sim::InitialState& x0) {
+void read_initial(Node n, InitialState& x0) {
   n.vec3("position", x0.position, closed(-1e5, 1e5));
   n.vec3("velocity", x0.velocity, closed(-1e3, 1e3));
   n.vec3("euler_deg", x0.euler, closed(-180.0, 180.0), kDeg);
@@ -498,7 +498,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   if (!root.IsDefined() || root.IsNull()) top.fail("the scenario is empty (expected a mapping of keys)");
   top.require_map();
   Scenario s;
-  sim::ClosedLoopConfig& c = s.config;
+  ClosedLoopConfig& c = s.config;
   top.text("name", s.name);
   top.text("description", s.description);
   long long seed = 1;
@@ -625,7 +625,7 @@ Scenario load_scenario(const std::string& path) {
 }
 
 std::string emit_scenario(const Scenario& s) {
-  const sim::ClosedLoopConfig& c = s.config;
+  const ClosedLoopConfig& c = s.config;
   Emitter e;
   e.raw("# supertwist scenario, fully resolved: every field explicit (units: SI, angles as named).\n");
   e.line("name", quoted(s.name), 0);
@@ -733,7 +733,7 @@ std::string emit_scenario(const Scenario& s) {
       e.num("yaw", tr.hover_yaw);
       break;
   }
-  const sim::InitialState& x0 = c.initial;
+  const InitialState& x0 = c.initial;
   e.section("initial");
   e.vec("position", x0.position);
   e.vec("velocity", x0.velocity);

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "supertwist/control/reference/trajectory.hpp"
-#include "supertwist/sim/closed_loop.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 
 namespace supertwist::experiment {
 
@@ -49,7 +49,7 @@ enum class FaultShape { kAbrupt, kGradual };
 struct Scenario {
   std::string name = "scenario";
   std::string description;
-  sim::ClosedLoopConfig config;          ///< Plant, inner loop, sensors, controller, faults, seed.
+  ClosedLoopConfig config;               ///< Plant, inner loop, sensors, controller, faults, seed.
   FaultShape fault_shape = FaultShape::kAbrupt;
   TrajectorySpec trajectory;
   std::vector<Phase> phases{{0, 15}, {15, 30}, {30, 45}, {45, 60}};  ///< Paper's Table I phases.

@@ -9,7 +9,7 @@
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/math/rotation.hpp"
-#include "supertwist/sim/closed_loop.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 
 namespace supertwist::mavlink {
 
@@ -799,8 +799,9 @@ void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Sca
                               Scalar f_loss, bool fault_active, bool comp, std::int64_t now) {
   if (log_.rows.size() == log_.rows.capacity()) return;  // never reallocate in the loop
   const control::Measurement y = measurement();
-  log_.rows.push_back(sim::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref, ctrl_->command(),
-                                        throttle, f_loss, fault_active, comp));
+  log_.rows.push_back(experiment::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref,
+                                               ctrl_->command(), throttle, f_loss, fault_active,
+                                               comp));
   BridgeRowExtra e;
   e.state_age_s = have_state_ ? seconds(now - state_ns_) : -1.0;
   e.failsafe = failsafe_;

@@ -7,7 +7,7 @@
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/math/rotation.hpp"
-#include "supertwist/sim/closed_loop.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 
 namespace supertwist::mavlink {
 
@@ -24,7 +24,7 @@ const SitlParams& validated(const SitlParams& p) {
 }
 sim::State initial_state(const experiment::Scenario& s) {
   const auto traj = s.trajectory.make();
-  return sim::ClosedLoop(s.config, *traj).initial_state();  // the same start as `run`
+  return experiment::ClosedLoop(s.config, *traj).initial_state();  // the same start as `run`
 }
 }  // namespace
 
@@ -249,7 +249,7 @@ void SitlVehicle::physics_tick(std::int64_t now) {
       ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
       ref.velocity = Vec3(0, 0, -p_.land_speed_mps);
     }
-    autopilot_->update(sim_.measurement(), ref, false,
+    autopilot_->update(experiment::to_measurement(sim_.measurement()), ref, false,
                        1.0 / scenario_.config.sim.rates.controller_hz);
     sim_.set_setpoint({autopilot_->command().thrust_norm, autopilot_->command().omega_d_B});
   }

@@ -1,4 +1,7 @@
-# Simulator: plant, PX4-like inner loop, sensors, scheduler and the closed-loop runner.
+# Simulator: plant, PX4-like inner loop (rate controller, mixer), sensors, scheduler, random numbers
+# and the Simulator that steps them. It takes normalised thrust and body rates, as PX4 does, and
+# knows nothing of the controllers or the faults (the closed loop, experiment/closed_loop.hpp, brings
+# them together).
 supertwist_add_library(supertwist_sim sim
   vehicle_params.cpp
   quadrotor_model.cpp
@@ -7,8 +10,7 @@ supertwist_add_library(supertwist_sim sim
   sensors.cpp
   scheduler.cpp
   simulator.cpp
-  closed_loop.cpp
-  PUBLIC_DEPS supertwist::core supertwist::fault)
+  PUBLIC_DEPS supertwist::math)
 install(TARGETS supertwist_sim EXPORT supertwistTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
@@ -19,6 +21,5 @@ supertwist_add_test(sim_test
   test/random_test.cpp
   test/scheduler_test.cpp
   test/simulator_test.cpp
-  test/closed_loop_test.cpp
   test/flight_log_test.cpp
   LIBS supertwist::sim)

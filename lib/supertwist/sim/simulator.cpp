@@ -106,9 +106,9 @@ Scalar Simulator::cos_tilt() const noexcept {
   return 1.0 - 2.0 * (qx * qx + qy * qy);
 }
 
-control::Measurement Simulator::measurement() const noexcept {
+SensorReadout Simulator::measurement() const noexcept {
   const MocapSample& m = mocap_.latest();
-  control::Measurement y;
+  SensorReadout y;
   y.x_W = m.x_W;
   y.v_W = m.v_W;
   y.euler = m.euler;

@@ -17,7 +17,6 @@
 
 #include <cstdint>
 
-#include "supertwist/control/fault_tolerant_controller.hpp"
 #include "supertwist/math/types.hpp"
 #include "supertwist/sim/mixer.hpp"
 #include "supertwist/sim/quadrotor_model.hpp"
@@ -41,6 +40,16 @@ struct SimulatorParams {
 struct RateSetpoint {
   Scalar thrust = 0.0;               ///< Normalised collective thrust [0, 1].
   Vec3 omega_B = Vec3::Zero();       ///< Body-rate setpoint [rad/s], paper frame (FLU).
+};
+
+/// What a controller reads at a tick: the held mocap sample (position, velocity, attitude as
+/// Euler angles) with the latest gyro sample as the body rates. The closed loop hands it to the
+/// controller as a control::Measurement (experiment/closed_loop.hpp).
+struct SensorReadout {
+  Vec3 x_W = Vec3::Zero();      ///< Position [m], inertial z up.
+  Vec3 v_W = Vec3::Zero();      ///< Velocity [m/s].
+  Vec3 euler = Vec3::Zero();    ///< Phi = [phi, theta, psi] [rad].
+  Vec3 omega_B = Vec3::Zero();  ///< Body rates [rad/s].
 };
 
 /// Which sensors produced data at the current tick.
@@ -100,7 +109,7 @@ class Simulator {
   [[nodiscard]] const MocapSample& mocap() const noexcept { return mocap_.latest(); }
   [[nodiscard]] const Vec3& gyro() const noexcept { return gyro_; }
   /// The held mocap sample with the latest gyro as omega_B: what the controller sees.
-  [[nodiscard]] control::Measurement measurement() const noexcept;
+  [[nodiscard]] SensorReadout measurement() const noexcept;
 
   [[nodiscard]] const SimulatorParams& params() const noexcept { return p_; }
   [[nodiscard]] const QuadrotorModel& model() const noexcept { return model_; }

@@ -6,7 +6,8 @@
 // Order inside one physics tick n (t_n = n / physics_hz):
 //   1. per-motor fault effectiveness e_i(t_n) -> plant (if any motor fault is configured);
 //   2. sim.sample_sensors()  (mocap at 120 Hz with latency, gyro at the inner-loop rate);
-//   3. at a controller tick: y = held mocap + latest gyro; ref = trajectory(t_n);
+//   3. at a controller tick: y = held mocap + latest gyro (to_measurement(sim.measurement()));
+//      ref = trajectory(t_n);
 //      ctrl.update(y, ref, compensation(t_n), 1/controller_hz);
 //      f_cmd = f_th - f_loss(t_n)      (fault injection, as in the paper)
 //      T = ctrl.normalizer().normalize(f_cmd);  sim.set_setpoint({T, omega_d});  log a row;
@@ -28,8 +29,9 @@
 #include <memory>
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
-#include "supertwist/control/fault_tolerant_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
+#include "supertwist/control/fault_tolerant_controller.hpp"
+#include "supertwist/control/measurement.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/fault/fault_profile.hpp"
@@ -37,7 +39,7 @@
 #include "supertwist/sim/scheduler.hpp"
 #include "supertwist/sim/simulator.hpp"
 
-namespace supertwist::sim {
+namespace supertwist::experiment {
 
 /// Initial plant state. NaN means "default": position = trajectory(0), motors at hover thrust.
 struct InitialState {
@@ -48,15 +50,25 @@ struct InitialState {
   Scalar motor_thrust_N = std::numeric_limits<Scalar>::quiet_NaN();  ///< Each motor [N]; NaN: M g / 4.
 };
 
+/// What the simulator's sensors read (sim::SensorReadout) as the controller's measurement.
+[[nodiscard]] inline control::Measurement to_measurement(const sim::SensorReadout& s) noexcept {
+  control::Measurement y;
+  y.x_W = s.x_W;
+  y.v_W = s.v_W;
+  y.euler = s.euler;
+  y.omega_B = s.omega_B;
+  return y;
+}
+
 /// One log row from a kinematic state (paper frame), the reference and the controller's command
 /// (columns of flight_log.hpp; e = x - x_d). Shared by ClosedLoop and the PX4 bridge.
-[[nodiscard]] LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& euler,
+[[nodiscard]] sim::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& euler,
                                   const Vec3& omega_B, const control::TrajectoryPoint& ref,
                                   const control::Command& cmd, Scalar throttle, Scalar f_loss,
                                   bool fault_active, bool comp_active) noexcept;
 
 struct ClosedLoopConfig {
-  SimulatorParams sim;                             ///< Plant, rate loop, sensors, rates.
+  sim::SimulatorParams sim;                             ///< Plant, rate loop, sensors, rates.
   control::FaultTolerantControllerParams controller;  ///< Model, observer, STC gains, normaliser.
   /// Which outer controller flies: the paper's stc-sto by default, or a baseline.
   control::ControllerKind controller_kind = control::ControllerKind::kStcSto;
@@ -83,16 +95,16 @@ class ClosedLoop {
   /// or crashed) and then does nothing. Allocation-free.
   bool step() noexcept;
   /// reset(), then step() until the end; returns the log (moved out).
-  FlightLog run();
+  sim::FlightLog run();
 
-  [[nodiscard]] const FlightLog& log() const noexcept { return log_; }
-  [[nodiscard]] const Simulator& simulator() const noexcept { return sim_; }
+  [[nodiscard]] const sim::FlightLog& log() const noexcept { return log_; }
+  [[nodiscard]] const sim::Simulator& simulator() const noexcept { return sim_; }
   [[nodiscard]] const control::OuterLoopController& controller() const noexcept { return *ctrl_; }
   [[nodiscard]] const ClosedLoopConfig& config() const noexcept { return cfg_; }
   [[nodiscard]] bool finished() const noexcept { return finished_; }
   [[nodiscard]] std::int64_t total_ticks() const noexcept { return total_ticks_; }
   /// The plant state the run starts from (InitialState resolved).
-  [[nodiscard]] const State& initial_state() const noexcept { return x0_; }
+  [[nodiscard]] const sim::State& initial_state() const noexcept { return x0_; }
   /// True loss [N] applied at the last controller step (uniform fault + per-motor deficit).
   [[nodiscard]] Scalar last_f_loss() const noexcept { return last_f_loss_; }
 
@@ -103,10 +115,10 @@ class ClosedLoop {
 
   ClosedLoopConfig cfg_;
   const control::Trajectory* traj_;
-  State x0_;
-  Simulator sim_;
+  sim::State x0_;
+  sim::Simulator sim_;
   std::unique_ptr<control::OuterLoopController> ctrl_;
-  RateDivider ctrl_div_;
+  sim::RateDivider ctrl_div_;
   Scalar ctrl_dt_;
   std::int64_t total_ticks_;
   std::int64_t ctrl_steps_ = 0;
@@ -114,7 +126,7 @@ class ClosedLoop {
   bool finished_ = false;
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
-  FlightLog log_;
+  sim::FlightLog log_;
 };
 
-}  // namespace supertwist::sim
+}  // namespace supertwist::experiment

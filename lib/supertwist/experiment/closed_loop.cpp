@@ -1,4 +1,4 @@
-#include "supertwist/sim/closed_loop.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 
 #include <cmath>
 #include <limits>
@@ -7,7 +7,7 @@
 #include "supertwist/math/params_check.hpp"
 #include "supertwist/math/rotation.hpp"
 
-namespace supertwist::sim {
+namespace supertwist::experiment {
 
 void ClosedLoopConfig::validate() const {
   sim.validate();
@@ -38,14 +38,14 @@ const ClosedLoopConfig& validated(const ClosedLoopConfig& c) {
   return c;
 }
 
-State resolve_initial_state(const ClosedLoopConfig& c, const control::Trajectory& traj) {
+sim::State resolve_initial_state(const ClosedLoopConfig& c, const control::Trajectory& traj) {
   const InitialState& in = c.initial;
   Vec3 pos = in.position;
   if (pos.hasNaN()) pos = traj.sample(0.0).position;
   const Scalar f = std::isnan(in.motor_thrust_N)
                        ? c.sim.vehicle.mass_kg * c.sim.vehicle.gravity / 4.0
                        : in.motor_thrust_N;
-  return make_state(pos, in.velocity, in.euler, in.omega_B, Vec4::Constant(f));
+  return sim::make_state(pos, in.velocity, in.euler, in.omega_B, Vec4::Constant(f));
 }
 }  // namespace
 
@@ -93,7 +93,8 @@ bool ClosedLoop::step() noexcept {
   if (ctrl_div_.fires(n)) {
     const control::TrajectoryPoint ref = traj_->sample(t);
     const bool comp = cfg_.compensation.active(t);
-    ctrl_->update(sim_.measurement(), ref, comp, ctrl_dt_);  // on failure the last command is kept
+    // On failure the last command is kept.
+    ctrl_->update(to_measurement(sim_.measurement()), ref, comp, ctrl_dt_);
     const control::Command& cmd = ctrl_->command();
     const fault::InjectedCommand inj =
         fault::inject_command_fault(cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
@@ -120,12 +121,12 @@ bool ClosedLoop::step() noexcept {
 }
 
 bool ClosedLoop::check_crash() noexcept {
-  const State& x = sim_.state();
+  const sim::State& x = sim_.state();
   const char* reason = nullptr;
   const bool finite = std::isfinite(x.sum());  // a NaN or inf anywhere poisons the sum
   if (!finite)
     reason = "non-finite state";
-  else if (x(kPos + 2) < 0.0)
+  else if (x(sim::kPos + 2) < 0.0)
     reason = "hit the ground";  // the centre below the plane z = 0
   else if (sim_.cos_tilt() < 0.0)
     reason = "tipped over (tilt > 90 deg)";
@@ -134,8 +135,8 @@ bool ClosedLoop::check_crash() noexcept {
   log_.crashed = true;
   log_.crash_time_s = t;
   log_.crash_reason = reason;
-  log_.crash_z_m = finite ? x(kPos + 2) : std::numeric_limits<Scalar>::quiet_NaN();
-  log_.crash_vz_mps = finite ? x(kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
+  log_.crash_z_m = finite ? x(sim::kPos + 2) : std::numeric_limits<Scalar>::quiet_NaN();
+  log_.crash_vz_mps = finite ? x(sim::kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
   // The last row, at the crash instant (a non-finite state is not logged: the log stays finite).
   if (finite && (log_.rows.empty() || log_.rows.back().t < t)) {
     log_row(t, traj_->sample(t), last_throttle_, last_f_loss_,
@@ -147,16 +148,16 @@ bool ClosedLoop::check_crash() noexcept {
 
 void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
                          bool fault_active, bool comp_active) noexcept {
-  const State& s = sim_.state();
-  log_.rows.push_back(make_log_row(t, s.segment<3>(kPos), s.segment<3>(kVel), sim_.euler(),
-                                   s.segment<3>(kOmega), ref, ctrl_->command(), throttle, f_loss,
+  const sim::State& s = sim_.state();
+  log_.rows.push_back(make_log_row(t, s.segment<3>(sim::kPos), s.segment<3>(sim::kVel), sim_.euler(),
+                                   s.segment<3>(sim::kOmega), ref, ctrl_->command(), throttle, f_loss,
                                    fault_active, comp_active));  // capacity reserved in reset()
 }
 
-LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul, const Vec3& omega_B,
+sim::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul, const Vec3& omega_B,
                     const control::TrajectoryPoint& ref, const control::Command& cmd, Scalar throttle,
                     Scalar f_loss, bool fault_active, bool comp_active) noexcept {
-  LogRow r;
+  sim::LogRow r;
   r.t = t;
   r.x = x_W.x();
   r.y = x_W.y();
@@ -193,13 +194,13 @@ LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul,
   return r;
 }
 
-FlightLog ClosedLoop::run() {
+sim::FlightLog ClosedLoop::run() {
   reset();
   while (step()) {
   }
-  FlightLog out = std::move(log_);
-  log_ = FlightLog{};
+  sim::FlightLog out = std::move(log_);
+  log_ = sim::FlightLog{};
   return out;
 }
 
-}  // namespace supertwist::sim
+}  // namespace supertwist::experiment
