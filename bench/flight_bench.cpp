@@ -5,8 +5,8 @@
 #include <benchmark/benchmark.h>
 
 #include "supertwist/control/reference/trajectory.hpp"
-#include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/experiment/closed_loop.hpp"
+#include "supertwist/fault/fault_profile.hpp"
 
 namespace {
 
@@ -26,7 +26,7 @@ void BM_Flight60s(benchmark::State& state) {
   experiment::ClosedLoop loop(paper_flight(), circle);
   std::size_t rows = 0;
   for (auto _ : state) {
-    sim::FlightLog log = loop.run();
+    record::FlightLog log = loop.run();
     rows = log.rows.size();
     benchmark::DoNotOptimize(log.rows.data());
   }

@@ -7,5 +7,6 @@ add_subdirectory(supertwist/control/baselines)  # supertwist::baselines  OuterLo
 add_subdirectory(supertwist)             # supertwist::core     the umbrella for library users (no sources)
 add_subdirectory(supertwist/fault)       # supertwist::fault    fault schedules and their injection at the command
 add_subdirectory(supertwist/sim)         # supertwist::sim      6-DOF plant, PX4-like inner loop, sensors, scheduler
+add_subdirectory(supertwist/record)      # supertwist::record   the flight record: log rows, log.csv text, number format
 add_subdirectory(supertwist/experiment)
 add_subdirectory(supertwist/mavlink)

@@ -11,12 +11,12 @@
 
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/campaign.hpp"
-#include "supertwist/experiment/number_format.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/table1.hpp"
 #include "supertwist/mpi_session.hpp"
+#include "supertwist/record/number_format.hpp"
 
 namespace supertwist::cli {
 
@@ -243,9 +243,9 @@ void register_compare(CLI::App& app, int& exit_code) {
       if (i % kinds.size() == 0) {
         md += "### " + s.name + "\n\n| controller |";
         for (const ex::PhaseMetrics& p : sum.phases)
-          md += " e_z " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
+          md += " e_z " + record::format_number(p.t0) + "-" + record::format_number(p.t1) + " s |";
         for (const ex::PhaseMetrics& p : sum.phases)
-          md += " 3-D " + ex::format_number(p.t0) + "-" + ex::format_number(p.t1) + " s |";
+          md += " 3-D " + record::format_number(p.t0) + "-" + record::format_number(p.t1) + " s |";
         md += " observer error |\n|---|";
         for (std::size_t k = 0; k < 2 * sum.phases.size() + 1; ++k) md += "---|";
         md += "\n";
@@ -264,11 +264,11 @@ void register_compare(CLI::App& app, int& exit_code) {
       md += " " + (r < 0 ? std::string("n/a") : fmt(100.0 * r, "%.1f %%")) + " |\n";
       if ((i + 1) % kinds.size() == 0) md += "\n";
       for (const ex::PhaseMetrics& p : sum.phases) {
-        csv += s.name + "," + kind + "," + ex::format_number(p.t0) + "," + ex::format_number(p.t1) +
-               "," + (p.samples ? ex::format_number(p.rms_ez) : std::string()) + "," +
-               (p.samples ? ex::format_number(p.rms_e) : std::string()) + "," +
-               (p.samples ? ex::format_number(p.max_abs_ez) : std::string()) + "," +
-               (r < 0 ? std::string() : ex::format_number(r)) + "," + (sum.crash ? "1" : "0") +
+        csv += s.name + "," + kind + "," + record::format_number(p.t0) + "," + record::format_number(p.t1) +
+               "," + (p.samples ? record::format_number(p.rms_ez) : std::string()) + "," +
+               (p.samples ? record::format_number(p.rms_e) : std::string()) + "," +
+               (p.samples ? record::format_number(p.max_abs_ez) : std::string()) + "," +
+               (r < 0 ? std::string() : record::format_number(r)) + "," + (sum.crash ? "1" : "0") +
                "\n";
       }
     }

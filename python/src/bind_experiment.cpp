@@ -18,6 +18,7 @@
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
+#include "supertwist/record/log_csv.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -104,10 +105,10 @@ std::string merge_yaml(const std::string& base_text, const std::string& override
   return std::string(out.c_str()) + "\n";
 }
 
-py::array_t<double> log_array(const sim::FlightLog& log) {
-  constexpr std::size_t n_cols = sim::LogRow::kColumnCount;
+py::array_t<double> log_array(const record::FlightLog& log) {
+  constexpr std::size_t n_cols = record::LogRow::kColumnCount;
   py::array_t<double> a({log.rows.size(), n_cols});
-  if (!log.rows.empty()) std::memcpy(a.mutable_data(), log.rows.data(), log.rows.size() * sizeof(sim::LogRow));
+  if (!log.rows.empty()) std::memcpy(a.mutable_data(), log.rows.data(), log.rows.size() * sizeof(record::LogRow));
   return a;
 }
 
@@ -188,7 +189,7 @@ void bind_experiment(py::module_& m) {
           "with_timing"_a = true,
           "summary.json text, exactly as the CLI writes it (with_timing=False: without the wall-clock\n"
           "'timing' block, like `supertwist run --no-timing`).")
-      .def("log_csv", [](const BoundRun& r) { return ex::log_csv(r.result.log); },
+      .def("log_csv", [](const BoundRun& r) { return record::log_csv(r.result.log); },
            "log.csv text, exactly as the CLI writes it.")
       .def(
           "write",
@@ -214,7 +215,7 @@ void bind_experiment(py::module_& m) {
       "scenario"_a, "Flies a Scenario in the simulator (internal; use supertwist.run()).");
 
   py::list columns;
-  for (std::string_view c : sim::LogRow::kColumns) columns.append(py::str(std::string(c)));
+  for (std::string_view c : record::LogRow::kColumns) columns.append(py::str(std::string(c)));
   m.attr("LOG_COLUMNS") = py::tuple(columns);
 }
 

@@ -156,7 +156,7 @@ TEST(PaperReproduction, ObserverWithDefaultNoiseHoldsATwelvePercentBandAfterTwoS
   // an abrupt onset until compensation is switched off, the 0.25 s mean stays within ±12 %
   // (measured: 10.7 % abrupt additive, 8.2 % abrupt effectiveness).
   for (std::size_t i : {0u, 2u}) {
-    const std::vector<sim::LogRow>& rows = flights().results[i].log.rows;
+    const std::vector<record::LogRow>& rows = flights().results[i].log.rows;
     const double size = noisy(i).observer.windows[0].size_N;
     double worst = 0.0;
     for (std::size_t k = 50; k < rows.size(); ++k) {

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "supertwist/math/params_check.hpp"
 #include "supertwist/math/aerodynamics.hpp"
+#include "supertwist/math/params_check.hpp"
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/math/scalar_math.hpp"
 

@@ -25,7 +25,7 @@ supertwist_add_library(supertwist_experiment experiment
   reproduction.cpp
   campaign.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp
-  PUBLIC_DEPS supertwist::sim supertwist::fault supertwist::baselines supertwist::reference
+  PUBLIC_DEPS supertwist::sim supertwist::fault supertwist::baselines supertwist::reference supertwist::record
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 find_package(Threads REQUIRED)
 target_link_libraries(supertwist_experiment PRIVATE Threads::Threads)

@@ -13,12 +13,14 @@
 #include <sstream>
 #include <thread>
 
-#include "supertwist/experiment/number_format.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/runner.hpp"
+#include "supertwist/record/number_format.hpp"
 #include "supertwist/sim/random.hpp"
 
 namespace supertwist::experiment {
+
+using record::format_number;
 
 namespace {
 
@@ -396,7 +398,7 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
   }
   const RunResult r = run_scenario(s);
   row.crashed = r.summary.crashed();
-  for (const sim::LogRow& l : r.log.rows) {
+  for (const record::LogRow& l : r.log.rows) {
     row.max_abs_e = std::max(row.max_abs_e, std::sqrt(l.ex * l.ex + l.ey * l.ey + l.ez * l.ez));
   }
   row.diverged = row.crashed || row.max_abs_e > 2.0;

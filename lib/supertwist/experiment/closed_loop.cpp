@@ -154,10 +154,10 @@ void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar t
                                    fault_active, comp_active));  // capacity reserved in reset()
 }
 
-sim::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul, const Vec3& omega_B,
+record::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul, const Vec3& omega_B,
                     const control::TrajectoryPoint& ref, const control::Command& cmd, Scalar throttle,
                     Scalar f_loss, bool fault_active, bool comp_active) noexcept {
-  sim::LogRow r;
+  record::LogRow r;
   r.t = t;
   r.x = x_W.x();
   r.y = x_W.y();
@@ -194,12 +194,12 @@ sim::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3&
   return r;
 }
 
-sim::FlightLog ClosedLoop::run() {
+record::FlightLog ClosedLoop::run() {
   reset();
   while (step()) {
   }
-  sim::FlightLog out = std::move(log_);
-  log_ = sim::FlightLog{};
+  record::FlightLog out = std::move(log_);
+  log_ = record::FlightLog{};
   return out;
 }
 

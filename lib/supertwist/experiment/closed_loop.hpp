@@ -35,7 +35,7 @@
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/fault/fault_profile.hpp"
-#include "supertwist/sim/flight_log.hpp"
+#include "supertwist/record/flight_log.hpp"
 #include "supertwist/sim/scheduler.hpp"
 #include "supertwist/sim/simulator.hpp"
 
@@ -62,13 +62,15 @@ struct InitialState {
 
 /// One log row from a kinematic state (paper frame), the reference and the controller's command
 /// (columns of flight_log.hpp; e = x - x_d). Shared by ClosedLoop and the PX4 bridge.
-[[nodiscard]] sim::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& euler,
-                                  const Vec3& omega_B, const control::TrajectoryPoint& ref,
-                                  const control::Command& cmd, Scalar throttle, Scalar f_loss,
-                                  bool fault_active, bool comp_active) noexcept;
+[[nodiscard]] record::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W,
+                                         const Vec3& euler, const Vec3& omega_B,
+                                         const control::TrajectoryPoint& ref,
+                                         const control::Command& cmd, Scalar throttle,
+                                         Scalar f_loss, bool fault_active,
+                                         bool comp_active) noexcept;
 
 struct ClosedLoopConfig {
-  sim::SimulatorParams sim;                             ///< Plant, rate loop, sensors, rates.
+  sim::SimulatorParams sim;                        ///< Plant, rate loop, sensors, rates.
   control::FaultTolerantControllerParams controller;  ///< Model, observer, STC gains, normaliser.
   /// Which outer controller flies: the paper's stc-sto by default, or a baseline.
   control::ControllerKind controller_kind = control::ControllerKind::kStcSto;
@@ -95,9 +97,9 @@ class ClosedLoop {
   /// or crashed) and then does nothing. Allocation-free.
   bool step() noexcept;
   /// reset(), then step() until the end; returns the log (moved out).
-  sim::FlightLog run();
+  record::FlightLog run();
 
-  [[nodiscard]] const sim::FlightLog& log() const noexcept { return log_; }
+  [[nodiscard]] const record::FlightLog& log() const noexcept { return log_; }
   [[nodiscard]] const sim::Simulator& simulator() const noexcept { return sim_; }
   [[nodiscard]] const control::OuterLoopController& controller() const noexcept { return *ctrl_; }
   [[nodiscard]] const ClosedLoopConfig& config() const noexcept { return cfg_; }
@@ -126,7 +128,7 @@ class ClosedLoop {
   bool finished_ = false;
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
-  sim::FlightLog log_;
+  record::FlightLog log_;
 };
 
 }  // namespace supertwist::experiment

@@ -10,27 +10,9 @@
 #include <cstring>
 #include <filesystem>
 
-#include "supertwist/experiment/number_format.hpp"
+#include "supertwist/record/log_csv.hpp"
 
 namespace supertwist::experiment {
-
-std::string log_csv(const sim::FlightLog& log) {
-  std::string out;
-  out.reserve(64 + log.rows.size() * sim::LogRow::kColumnCount * 12);
-  for (std::size_t i = 0; i < sim::LogRow::kColumnCount; ++i) {
-    if (i) out += ',';
-    out += sim::LogRow::kColumns[i];
-  }
-  out += '\n';
-  for (const sim::LogRow& r : log.rows) {
-    for (std::size_t i = 0; i < sim::LogRow::kColumnCount; ++i) {
-      if (i) out += ',';
-      append_number(out, r.value(i));
-    }
-    out += '\n';
-  }
-  return out;
-}
 
 void ensure_directory(const std::string& dir) {
   std::error_code ec;
@@ -118,7 +100,7 @@ void write_files_atomically(const std::string& dir,
   }
 }
 
-void write_run_results(const std::string& dir, const Scenario& s, const sim::FlightLog& log,
+void write_run_results(const std::string& dir, const Scenario& s, const record::FlightLog& log,
                        const Summary& summary, bool with_timing, bool with_log) {
   if (!with_log) {
     ensure_directory(dir);
@@ -131,7 +113,7 @@ void write_run_results(const std::string& dir, const Scenario& s, const sim::Fli
                                  {"summary.json", summary_json(summary, with_timing)}});
     return;
   }
-  write_files_atomically(dir, {{"log.csv", log_csv(log)},
+  write_files_atomically(dir, {{"log.csv", record::log_csv(log)},
                                {"scenario.yaml", emit_scenario(s)},
                                {"summary.json", summary_json(summary, with_timing)}});
 }

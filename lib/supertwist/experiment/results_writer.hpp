@@ -1,4 +1,5 @@
-// Writing a run's results: DIR/log.csv, DIR/summary.json, DIR/scenario.yaml.
+// Writing a run's results: DIR/log.csv (its text: record/log_csv.hpp), DIR/summary.json,
+// DIR/scenario.yaml.
 //
 // Atomicity: every file is first written in full to a hidden temporary name in DIR
 // (".NAME.tmp.PID"), flushed and fsync'ed, then renamed over NAME; summary.json is renamed last,
@@ -15,7 +16,7 @@
 
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
-#include "supertwist/sim/flight_log.hpp"
+#include "supertwist/record/flight_log.hpp"
 
 namespace supertwist::experiment {
 
@@ -24,10 +25,6 @@ class OutputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-/// log.csv: a header with the docs/design.md columns, then one row per logged controller step, numbers
-/// in shortest round-trip form.
-std::string log_csv(const sim::FlightLog& log);
 
 /// Creates DIR (and parents) if needed; throws OutputError naming it when it cannot.
 void ensure_directory(const std::string& dir);
@@ -39,7 +36,7 @@ void write_files_atomically(const std::string& dir,
 
 /// The three files of one run; summary.json last. with_log = false writes scenario.yaml and
 /// summary.json only, and removes a log.csv left there by an earlier run (it would not match).
-void write_run_results(const std::string& dir, const Scenario& s, const sim::FlightLog& log,
+void write_run_results(const std::string& dir, const Scenario& s, const record::FlightLog& log,
                        const Summary& summary, bool with_timing = true, bool with_log = true);
 
 }  // namespace supertwist::experiment

@@ -8,12 +8,12 @@
 
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
-#include "supertwist/sim/flight_log.hpp"
+#include "supertwist/record/flight_log.hpp"
 
 namespace supertwist::experiment {
 
 struct RunResult {
-  sim::FlightLog log;
+  record::FlightLog log;
   Summary summary;
 };
 

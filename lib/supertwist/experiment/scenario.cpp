@@ -13,9 +13,11 @@
 #include <sstream>
 #include <utility>
 
-#include "supertwist/experiment/number_format.hpp"
+#include "supertwist/record/number_format.hpp"
 
 namespace supertwist::experiment {
+
+using record::format_number;
 
 std::unique_ptr<control::Trajectory> TrajectorySpec::make() const {
   switch (kind) {

@@ -14,9 +14,9 @@ constexpr Scalar kBand = 0.05;      // ±5 % of the fault's size
 
 // Median of |f_loss| where the fault's profile is on its plateau (>= 99 % of its magnitude): the
 // fault's size, robust to the thrust transients that make an effectiveness loss jitter.
-Scalar fault_size(const std::vector<sim::LogRow>& rows, const fault::Profile& p) {
+Scalar fault_size(const std::vector<record::LogRow>& rows, const fault::Profile& p) {
   std::vector<Scalar> v;
-  for (const sim::LogRow& r : rows) {
+  for (const record::LogRow& r : rows) {
     if (r.t >= p.t_start_s && r.t < p.t_end_s && std::abs(p.value(r.t)) >= 0.99 * std::abs(p.magnitude)) {
       v.push_back(std::abs(r.f_loss));
     }
@@ -38,9 +38,9 @@ Scalar planned_size(const Scenario& s, const fault::Profile& p, bool uniform) {
 }
 
 // RMS of f_loss - f̂_loss over the rows with from <= t < to, accumulated into sq / n.
-void accumulate(const std::vector<sim::LogRow>& rows, Scalar from, Scalar to, Scalar& sq,
+void accumulate(const std::vector<record::LogRow>& rows, Scalar from, Scalar to, Scalar& sq,
                 std::size_t& n) {
-  for (const sim::LogRow& r : rows) {
+  for (const record::LogRow& r : rows) {
     if (r.t >= from && r.t < to) {
       const Scalar e = r.f_loss - r.f_loss_hat;
       sq += e * e;
@@ -51,7 +51,7 @@ void accumulate(const std::vector<sim::LogRow>& rows, Scalar from, Scalar to, Sc
 
 // horizon: the end of the interval over which an abrupt window's estimate must stay in the band
 // (the next event after the onset: the fault's removal begins, or the compensation is switched).
-FaultWindowMetrics window_metrics(const std::vector<sim::LogRow>& rows, const fault::Profile& p,
+FaultWindowMetrics window_metrics(const std::vector<record::LogRow>& rows, const fault::Profile& p,
                                   Scalar horizon, Scalar dt_log, Scalar observer_beta,
                                   Scalar planned) {
   FaultWindowMetrics w;
@@ -129,7 +129,7 @@ const char* to_string(OnsetKind k) noexcept {
   return k == OnsetKind::kGradual ? "gradual" : "abrupt";
 }
 
-Summary summarize(const Scenario& s, const sim::FlightLog& log) {
+Summary summarize(const Scenario& s, const record::FlightLog& log) {
   Summary out;
   out.scenario = s.name;
   out.duration = s.config.duration_s;
@@ -138,14 +138,14 @@ Summary summarize(const Scenario& s, const sim::FlightLog& log) {
     out.status = FlightStatus::kCrashed;
     out.crash = CrashInfo{log.crash_time_s, log.crash_reason, log.crash_z_m, log.crash_vz_mps};
   }
-  const std::vector<sim::LogRow>& rows = log.rows;
+  const std::vector<record::LogRow>& rows = log.rows;
 
   for (const Phase& ph : s.phases) {
     PhaseMetrics m;
     m.t0 = ph.t0;
     m.t1 = ph.t1;
     Scalar sz = 0.0, se = 0.0;
-    for (const sim::LogRow& r : rows) {
+    for (const record::LogRow& r : rows) {
       if (r.t < ph.t0 || r.t >= ph.t1) continue;
       sz += r.ez * r.ez;
       se += r.ex * r.ex + r.ey * r.ey + r.ez * r.ez;

@@ -51,7 +51,7 @@
 #include <vector>
 
 #include "supertwist/experiment/scenario.hpp"
-#include "supertwist/sim/flight_log.hpp"
+#include "supertwist/record/flight_log.hpp"
 
 namespace supertwist::experiment {
 
@@ -134,7 +134,7 @@ struct Summary {
 };
 
 /// Computes the metrics from a flight's log (pure function of scenario and log).
-Summary summarize(const Scenario& s, const sim::FlightLog& log);
+Summary summarize(const Scenario& s, const record::FlightLog& log);
 
 /// summary.json text (pretty, 2-space indent, keys in a fixed order, trailing newline). Values that
 /// do not exist (no fault, no convergence) are null. with_timing = false leaves out the wall-clock

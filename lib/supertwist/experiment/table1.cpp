@@ -2,9 +2,11 @@
 
 #include <cstdio>
 
-#include "supertwist/experiment/number_format.hpp"
+#include "supertwist/record/number_format.hpp"
 
 namespace supertwist::experiment {
+
+using record::format_number;
 
 const std::vector<Table1Row>& paper_table1() {
   static const std::vector<Table1Row> rows = {

@@ -7,9 +7,9 @@
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/math/rotation.hpp"
-#include "supertwist/experiment/closed_loop.hpp"
 
 namespace supertwist::mavlink {
 

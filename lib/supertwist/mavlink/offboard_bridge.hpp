@@ -74,7 +74,7 @@
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_io.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
-#include "supertwist/sim/flight_log.hpp"
+#include "supertwist/record/flight_log.hpp"
 
 namespace supertwist::mavlink {
 
@@ -230,7 +230,7 @@ class OffboardBridge {
   [[nodiscard]] std::int64_t period_ns() const noexcept { return period_ns_; }
   [[nodiscard]] Scalar duration_s() const noexcept { return duration_s_; }
   [[nodiscard]] const std::vector<BridgeEvent>& events() const noexcept { return events_; }
-  [[nodiscard]] const sim::FlightLog& log() const noexcept { return log_; }
+  [[nodiscard]] const record::FlightLog& log() const noexcept { return log_; }
   [[nodiscard]] const std::vector<BridgeRowExtra>& log_extra() const noexcept { return extra_; }
   [[nodiscard]] BridgeLinkStats link_stats() const noexcept;
   [[nodiscard]] const OffboardBridgeParams& params() const noexcept { return p_; }
@@ -333,7 +333,7 @@ class OffboardBridge {
   BridgeLinkStats stats_{};
   std::array<std::uint8_t, 2048> rx_{};
   std::vector<BridgeEvent> events_;
-  sim::FlightLog log_;
+  record::FlightLog log_;
   std::vector<BridgeRowExtra> extra_;
 };
 

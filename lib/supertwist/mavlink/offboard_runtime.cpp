@@ -10,9 +10,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "supertwist/experiment/number_format.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/summary.hpp"
+#include "supertwist/record/log_csv.hpp"
+#include "supertwist/record/number_format.hpp"
 
 namespace supertwist::mavlink {
 
@@ -25,10 +26,7 @@ FlightRecorder::FlightRecorder(const std::string& dir) : path_(dir + "/log.csv")
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw ex::OutputError(path_ + ": cannot open (" + std::strerror(errno) + ")");
   buffer_.reserve(1 << 16);
-  for (std::size_t i = 0; i < sim::LogRow::kColumnCount; ++i) {
-    if (i) buffer_ += ',';
-    buffer_ += sim::LogRow::kColumns[i];
-  }
+  record::append_log_csv_header(buffer_);
   buffer_ += ",state_age,failsafe,phase,offboard\n";
   if (::write(fd_, buffer_.data(), buffer_.size()) != static_cast<ssize_t>(buffer_.size())) {
     throw ex::OutputError(path_ + ": write failed (" + std::strerror(errno) + ")");
@@ -43,18 +41,14 @@ FlightRecorder::~FlightRecorder() {
   }
 }
 
-void FlightRecorder::append(const sim::FlightLog& log, const std::vector<BridgeRowExtra>& extra,
+void FlightRecorder::append(const record::FlightLog& log, const std::vector<BridgeRowExtra>& extra,
                             bool sync) {
   buffer_.clear();
   const std::size_t n = std::min(log.rows.size(), extra.size());
   for (std::size_t k = written_; k < n; ++k) {
-    const sim::LogRow& r = log.rows[k];
-    for (std::size_t i = 0; i < sim::LogRow::kColumnCount; ++i) {
-      if (i) buffer_ += ',';
-      ex::append_number(buffer_, r.value(i));
-    }
+    record::append_log_csv_row(buffer_, log.rows[k]);
     buffer_ += ',';
-    ex::append_number(buffer_, extra[k].state_age_s);
+    record::append_number(buffer_, extra[k].state_age_s);
     buffer_ += ',' + std::to_string(extra[k].failsafe) + ',' + std::to_string(extra[k].phase) +
                ',' + std::to_string(extra[k].offboard) + '\n';
   }
@@ -214,7 +208,7 @@ FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const ex::Scenario& s
       last_sync = end;
     }
     if (!opt.quiet && end - last_progress >= 2'000'000'000 && !bridge.log().rows.empty()) {
-      const sim::LogRow& r = bridge.log().rows.back();
+      const record::LogRow& r = bridge.log().rows.back();
       std::fprintf(stderr, "[fly] t=%.1f %s z=%.3f ez=%+.3f thrust=%.3f f_loss_hat=%.3f\n", r.t,
                    to_string(bridge.phase()), r.z, r.ez, r.throttle, r.f_loss_hat);
       last_progress = end;

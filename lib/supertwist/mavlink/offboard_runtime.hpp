@@ -32,7 +32,7 @@ class FlightRecorder {
   FlightRecorder& operator=(const FlightRecorder&) = delete;
   ~FlightRecorder();
   /// Appends the rows not written yet; fsync when `sync` (the caller does it once a second).
-  void append(const sim::FlightLog& log, const std::vector<BridgeRowExtra>& extra, bool sync);
+  void append(const record::FlightLog& log, const std::vector<BridgeRowExtra>& extra, bool sync);
   [[nodiscard]] std::size_t rows_written() const noexcept { return written_; }
 
  private:

@@ -6,8 +6,8 @@
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
-#include "supertwist/math/rotation.hpp"
 #include "supertwist/experiment/closed_loop.hpp"
+#include "supertwist/math/rotation.hpp"
 
 namespace supertwist::mavlink {
 

@@ -21,5 +21,4 @@ supertwist_add_test(sim_test
   test/random_test.cpp
   test/scheduler_test.cpp
   test/simulator_test.cpp
-  test/flight_log_test.cpp
   LIBS supertwist::sim)

@@ -28,10 +28,10 @@ struct ErrorStats {
   Scalar max_e = 0.0, max_exy = 0.0, max_ez = 0.0, rms_e = 0.0;
 };
 
-ErrorStats errors_after(const sim::FlightLog& log, Scalar t0) {
+ErrorStats errors_after(const record::FlightLog& log, Scalar t0) {
   ErrorStats s;
   int n = 0;
-  for (const sim::LogRow& r : log.rows) {
+  for (const record::LogRow& r : log.rows) {
     if (r.t < t0) continue;
     const Scalar e = std::sqrt(r.ex * r.ex + r.ey * r.ey + r.ez * r.ez);
     s.max_e = std::max(s.max_e, e);
@@ -59,7 +59,7 @@ ErrorStats fly(const control::Trajectory& traj, Scalar lambda_omega, bool noise,
   if (!noise) c.sim.sensors = sim::SensorParams::noiseless();
   if (start != nullptr) c.initial.position = *start;
   ClosedLoop loop(c, traj);
-  const sim::FlightLog log = loop.run();
+  const record::FlightLog log = loop.run();
   EXPECT_FALSE(log.crashed) << log.crash_reason << " at " << log.crash_time_s;
   return errors_after(log, 5.0);
 }
@@ -109,17 +109,17 @@ TEST(ClosedLoop, FasterAttitudeGainKeepsErrorBelow5cmAfter5s) {
 TEST(ClosedLoop, LogHasOneRowPerControllerStepWithTheDesignColumns) {
   const control::CircleTrajectory circle;
   ClosedLoop loop(paper_abrupt_additive(), circle);
-  const sim::FlightLog log = loop.run();
+  const record::FlightLog log = loop.run();
   ASSERT_FALSE(log.crashed);
   ASSERT_EQ(log.rows.size(), 12000u);  // 60 s at 200 Hz
   EXPECT_DOUBLE_EQ(log.rows[1].t, 0.005);
   EXPECT_NEAR(log.rows.back().t, 59.995, 1e-9);
-  ASSERT_EQ(sim::LogRow::column_names().size(), 33u);
-  EXPECT_EQ(sim::LogRow::column_names().front(), "t");
-  EXPECT_EQ(sim::LogRow::column_names()[3], "z");
-  EXPECT_EQ(sim::LogRow::column_names()[21], "f_loss");
-  EXPECT_EQ(sim::LogRow::column_names().back(), "comp_active");
-  const sim::LogRow& r = log.rows[4000];  // t = 20 s: fault on, compensation on
+  ASSERT_EQ(record::LogRow::column_names().size(), 33u);
+  EXPECT_EQ(record::LogRow::column_names().front(), "t");
+  EXPECT_EQ(record::LogRow::column_names()[3], "z");
+  EXPECT_EQ(record::LogRow::column_names()[21], "f_loss");
+  EXPECT_EQ(record::LogRow::column_names().back(), "comp_active");
+  const record::LogRow& r = log.rows[4000];  // t = 20 s: fault on, compensation on
   EXPECT_EQ(r.value(3), r.z);
   EXPECT_EQ(r.value(21), r.f_loss);
   EXPECT_EQ(r.value(32), r.comp_active);
@@ -130,7 +130,7 @@ TEST(ClosedLoop, LogHasOneRowPerControllerStepWithTheDesignColumns) {
   EXPECT_NEAR(r.ex, r.x - r.xd, 1e-15);
   // throttle = normalize(f_th - f_loss) with the controller's normaliser
   EXPECT_NEAR(r.throttle, (r.f_th - r.f_loss) * 0.80 * kGravity / 28.0 / (0.80 * kGravity), 1e-12);
-  const sim::LogRow& late = log.rows[8000];  // 40 s: fault on, compensation off
+  const record::LogRow& late = log.rows[8000];  // 40 s: fault on, compensation off
   EXPECT_EQ(late.fault_active, 1.0);
   EXPECT_EQ(late.comp_active, 0.0);
   EXPECT_EQ(log.rows[10000].fault_active, 0.0);  // 50 s
@@ -150,11 +150,11 @@ TEST(ClosedLoop, NoNonFiniteValueEverAppearsInTheLog) {
     c.fault.type = type;
     if (type == fault::FaultType::kEffectiveness) c.fault.profile.magnitude = 0.10;
     ClosedLoop loop(c, circle);
-    const sim::FlightLog log = loop.run();
+    const record::FlightLog log = loop.run();
     ASSERT_FALSE(log.crashed);
-    for (const sim::LogRow& r : log.rows) {
-      for (std::size_t i = 0; i < sim::LogRow::kColumnCount; ++i) {
-        ASSERT_TRUE(std::isfinite(r.value(i))) << sim::LogRow::column_names()[i] << " at t = " << r.t;
+    for (const record::LogRow& r : log.rows) {
+      for (std::size_t i = 0; i < record::LogRow::kColumnCount; ++i) {
+        ASSERT_TRUE(std::isfinite(r.value(i))) << record::LogRow::column_names()[i] << " at t = " << r.t;
       }
     }
   }
@@ -164,17 +164,17 @@ TEST(ClosedLoop, SameSeedGivesByteIdenticalHistoriesAndAnotherSeedDiffers) {
   const control::CircleTrajectory circle;
   ClosedLoopConfig c = paper_abrupt_additive();
   c.duration_s = 20.0;
-  const sim::FlightLog a = ClosedLoop(c, circle).run();
-  const sim::FlightLog b = ClosedLoop(c, circle).run();
+  const record::FlightLog a = ClosedLoop(c, circle).run();
+  const record::FlightLog b = ClosedLoop(c, circle).run();
   ClosedLoop reused(c, circle);
   reused.run();
-  const sim::FlightLog b2 = reused.run();  // a reset() really restarts the run
+  const record::FlightLog b2 = reused.run();  // a reset() really restarts the run
   c.seed = 2;
-  const sim::FlightLog d = ClosedLoop(c, circle).run();
+  const record::FlightLog d = ClosedLoop(c, circle).run();
   ASSERT_EQ(a.rows.size(), b.rows.size());
   ASSERT_EQ(a.rows.size(), b2.rows.size());
   ASSERT_EQ(a.rows.size(), d.rows.size());
-  const std::size_t bytes = a.rows.size() * sizeof(sim::LogRow);
+  const std::size_t bytes = a.rows.size() * sizeof(record::LogRow);
   EXPECT_EQ(std::memcmp(a.rows.data(), b.rows.data(), bytes), 0);
   EXPECT_EQ(std::memcmp(a.rows.data(), b2.rows.data(), bytes), 0);
   EXPECT_NE(std::memcmp(a.rows.data(), d.rows.data(), bytes), 0);
@@ -198,7 +198,7 @@ TEST(ClosedLoop, CrashIsTheCentreBelowTheGroundAndTheLogEndsThere) {
   c.fault.type = fault::FaultType::kAdditive;
   c.fault.profile = fault::Profile::abrupt(30.0, 1.0, 20.0);  // loses more than the vehicle can lift
   ClosedLoop loop(c, hover);
-  const sim::FlightLog log = loop.run();
+  const record::FlightLog log = loop.run();
   ASSERT_TRUE(log.crashed);
   EXPECT_STREQ(log.crash_reason, "hit the ground");
   // At min thrust (0.02 of 28 N) the vehicle falls the 1.5 m to the ground (z = 0), faster than g
@@ -229,7 +229,7 @@ TEST(ClosedLoop, PerMotorFaultLogsTheBodyZForceDeficit) {
     if (loop.simulator().time() > 6.0) break;
   }
   ASSERT_FALSE(loop.log().crashed);
-  const sim::LogRow& r = loop.log().rows.back();
+  const record::LogRow& r = loop.log().rows.back();
   EXPECT_EQ(r.fault_active, 1.0);
   // deficit = 0.2 F_1 with F_1 near a quarter of the weight (motor 1 works harder to hold attitude)
   EXPECT_GT(r.f_loss, 0.2 * 0.8 * kGravity / 4.0 * 0.9);

@@ -18,10 +18,10 @@ Scenario synthetic_scenario() {
   return s;
 }
 
-sim::FlightLog synthetic_log() {
-  sim::FlightLog log;
+record::FlightLog synthetic_log() {
+  record::FlightLog log;
   for (int k = 0; k < 12000; ++k) {
-    sim::LogRow r;
+    record::LogRow r;
     r.t = k * 0.005;
     r.ez = r.t < 15 ? 0.01 : r.t < 30 ? 0.02 : r.t < 45 ? (k % 2 ? 0.1 : -0.1) : 0.0;
     r.ex = 0.03;
@@ -88,8 +88,8 @@ TEST(Summary, NoFaultMeansNullObserverFiguresInJson) {
 }
 
 TEST(Summary, EstimateThatNeverSettlesHasNoConvergenceTime) {
-  sim::FlightLog log = synthetic_log();
-  for (sim::LogRow& r : log.rows) {
+  record::FlightLog log = synthetic_log();
+  for (record::LogRow& r : log.rows) {
     if (r.t > 20 && r.t < 29) r.f_loss_hat = 0.5;  // wrong for a long time before the horizon (30 s)
     if (r.t >= 29 && r.t < 30) r.f_loss_hat = 0.0;
   }
@@ -112,8 +112,8 @@ TEST(Summary, EstimateThatNeverSettlesHasNoConvergenceTime) {
 TEST(Summary, ABandHeldForLessThanTwoSecondsBeforeTheHorizonIsNotConvergence) {
   // Wrong until 28.5 s, right from there: the band holds for 1.5 s before the compensation switch
   // at 30 s, less than kMinHold = 2 s.
-  sim::FlightLog log = synthetic_log();
-  for (sim::LogRow& r : log.rows) {
+  record::FlightLog log = synthetic_log();
+  for (record::LogRow& r : log.rows) {
     if (r.t >= 15 && r.t < 28.5) r.f_loss_hat = 0.5;
   }
   Summary s = summarize(synthetic_scenario(), log);
@@ -125,8 +125,8 @@ TEST(Summary, ABandHeldShorterThanItTookToEnterIsNotConvergence) {
   // Right from 22 s: the 0.25 s mean is back in the band at 22 + 43 x 5 ms = 22.215 s (at most 6
   // of its 50 samples carry the 0.3 N error: 6 x 0.3 / 50 = 0.036 <= 0.04 N), 7.215 s after the
   // onset, and held 7.785 s up to the switch at 30 s: long enough.
-  sim::FlightLog log = synthetic_log();
-  for (sim::LogRow& r : log.rows) {
+  record::FlightLog log = synthetic_log();
+  for (record::LogRow& r : log.rows) {
     if (r.t >= 15 && r.t < 22.0) r.f_loss_hat = 0.5;
   }
   Summary s = summarize(synthetic_scenario(), log);
@@ -136,7 +136,7 @@ TEST(Summary, ABandHeldShorterThanItTookToEnterIsNotConvergence) {
   // less time than it took to reach is not convergence (the noisy 0.25 s mean enters and leaves
   // the band by chance).
   log = synthetic_log();
-  for (sim::LogRow& r : log.rows) {
+  for (record::LogRow& r : log.rows) {
     if (r.t >= 15 && r.t < 23.0) r.f_loss_hat = 0.5;
   }
   s = summarize(synthetic_scenario(), log);
@@ -152,8 +152,8 @@ TEST(Summary, GradualFaultHasNoConvergenceAndItsErrorOverTheWholeWindow) {
   const Scenario sc = parse_scenario(
       "fault: {type: additive, shape: gradual, magnitude: 1.0, start: 15, end: 45, ramp: 15}\n",
       "g.yaml");
-  sim::FlightLog log = synthetic_log();
-  for (sim::LogRow& r : log.rows) {
+  record::FlightLog log = synthetic_log();
+  for (record::LogRow& r : log.rows) {
     r.f_loss = sc.config.fault.profile.value(r.t) * 0.8;
     r.f_loss_hat = r.t >= 15 && r.t < 45 ? r.f_loss - 0.01 : 0.0;
   }
@@ -178,7 +178,7 @@ TEST(Summary, GradualFaultHasNoConvergenceAndItsErrorOverTheWholeWindow) {
 }
 
 TEST(Summary, CrashIsAnObjectWithTimeReasonAndWhereTheVehicleWas) {
-  sim::FlightLog log = synthetic_log();
+  record::FlightLog log = synthetic_log();
   log.rows.resize(4000);  // up to 20 s
   log.crashed = true;
   log.crash_time_s = 19.996;

@@ -507,7 +507,7 @@ TEST(OffboardBridge, EverySetpointOnTheWireIsWithinLimits) {
     }
   }
   EXPECT_GT(n, 4000U);
-  for (const sim::LogRow& row : r.bridge.log().rows) {
+  for (const record::LogRow& row : r.bridge.log().rows) {
     const Scalar tilt_d = std::acos(std::cos(row.phi_d) * std::cos(row.theta_d));
     EXPECT_LE(tilt_d, pc.max_tilt_rad + 1e-9);
   }

@@ -1,8 +1,8 @@
-#include "supertwist/sim/flight_log.hpp"
+#include "supertwist/record/flight_log.hpp"
 
 #include <gtest/gtest.h>
 
-namespace supertwist::sim {
+namespace supertwist::record {
 namespace {
 
 // Regression (cppcheck objectIndex): value(i) indexed from &t past the first member,
@@ -31,4 +31,4 @@ TEST(FlightLog, ValueReadsAndWritesTheFieldOfEachColumnName) {
 }
 
 }  // namespace
-}  // namespace supertwist::sim
+}  // namespace supertwist::record

@@ -7,7 +7,7 @@
 
 #include "supertwist/math/types.hpp"
 
-namespace supertwist::experiment {
+namespace supertwist::record {
 
 /// Shortest round-trip decimal form of v ("0.8", "1e-05", "-0"); "nan", "inf", "-inf" otherwise.
 inline std::string format_number(Scalar v) {
@@ -23,4 +23,4 @@ inline void append_number(std::string& out, Scalar v) {
   out.append(buf, r.ptr);
 }
 
-}  // namespace supertwist::experiment
+}  // namespace supertwist::record

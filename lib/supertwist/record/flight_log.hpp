@@ -12,7 +12,7 @@
 
 #include "supertwist/math/types.hpp"
 
-namespace supertwist::sim {
+namespace supertwist::record {
 
 struct LogRow {
   Scalar t = 0.0;                                ///< [s]
@@ -73,4 +73,4 @@ struct FlightLog {
   Scalar crash_vz_mps = 0.0;  ///< Vertical velocity at the crash [m/s] (NaN likewise).
 };
 
-}  // namespace supertwist::sim
+}  // namespace supertwist::record

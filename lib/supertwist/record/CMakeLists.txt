@@ -1,0 +1,12 @@
+# The flight record shared by the experiment (`run`) and the bridge (`fly`): the log rows
+# (flight_log.hpp), the text of log.csv (log_csv.hpp) and the shortest round-trip number format
+# every file supertwist writes uses (number_format.hpp).
+supertwist_add_library(supertwist_record record
+  log_csv.cpp
+  PUBLIC_DEPS supertwist::math)
+install(TARGETS supertwist_record EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+supertwist_add_test(record_test
+  test/flight_log_test.cpp
+  test/log_csv_test.cpp
+  LIBS supertwist::record)
