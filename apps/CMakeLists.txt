@@ -19,7 +19,7 @@ endif()
 target_compile_definitions(supertwist_cli PRIVATE
   SUPERTWIST_PYTHON_INSTALL_DIR="${SUPERTWIST_PYTHON_INSTALL_DIR}"
   SUPERTWIST_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python")
-target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge CLI11::CLI11)
+target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge supertwist::sitl CLI11::CLI11)
 install(TARGETS supertwist_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "supertwist/bridge/offboard_runtime.hpp"
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/scenario.hpp"
-#include "supertwist/mavlink/offboard_runtime.hpp"
 #include "supertwist/mavlink/udp_link.hpp"
 
 namespace supertwist::cli {
@@ -33,14 +33,14 @@ struct FlyOptions {
   std::string scenario;
   std::string out;
   std::string geofence;
-  mavlink::OffboardBridgeParams bridge;
+  bridge::OffboardBridgeParams bridge;
   int sysid = 245, compid = 191, target_sysid = 1, target_compid = 1;
   int rt_priority = 0;
   int local_port = 0;
   bool quiet = false;
 };
 
-mavlink::GeofenceBox parse_geofence(const std::string& text) {
+bridge::GeofenceBox parse_geofence(const std::string& text) {
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
@@ -55,7 +55,7 @@ mavlink::GeofenceBox parse_geofence(const std::string& text) {
   }
   if (v.size() != 6)
     throw CLI::ValidationError("--geofence", "expected XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX (6 numbers)");
-  mavlink::GeofenceBox g;
+  bridge::GeofenceBox g;
   g.min_W = Vec3(v[0], v[1], v[2]);
   g.max_W = Vec3(v[3], v[4], v[5]);
   if (!(g.min_W.array() < g.max_W.array()).all())
@@ -143,7 +143,7 @@ void register_fly(CLI::App& app, int& exit_code) {
                 "No progress lines (events and failsafes are still printed)");
   cmd->callback([o, &exit_code]() {
     experiment::Scenario s = experiment::load_scenario(o->scenario);
-    mavlink::OffboardBridgeParams p = o->bridge;
+    bridge::OffboardBridgeParams p = o->bridge;
     p.own_sysid = static_cast<std::uint8_t>(o->sysid);
     p.own_compid = static_cast<std::uint8_t>(o->compid);
     p.target_sysid = static_cast<std::uint8_t>(o->target_sysid);
@@ -161,7 +161,7 @@ void register_fly(CLI::App& app, int& exit_code) {
     mavlink::UdpPacketIo io(mavlink::UdpLink::connect(mavlink::parse_udp_url(o->connect),
                                                       static_cast<std::uint16_t>(o->local_port)));
     mavlink::MonotonicClock clock;
-    mavlink::OffboardBridge bridge(s, p, io, clock);
+    bridge::OffboardBridge bridge(s, p, io, clock);
     if (o->rt_priority > 0) {
       sched_param sp{};
       sp.sched_priority = o->rt_priority;
@@ -179,13 +179,13 @@ void register_fly(CLI::App& app, int& exit_code) {
                    control::controller_kind_name(s.config.controller_kind),
                    p.arm ? ", will arm" : ", pilot arms");
     }
-    mavlink::FlyRunOptions ro;
+    bridge::FlyRunOptions ro;
     ro.out_dir = o->out;
     ro.connect = o->connect;
     ro.quiet = o->quiet;
     ro.signals = &g_fly_signals;
     ro.signal_number = &g_fly_signal_number;
-    const mavlink::FlyRunResult r = mavlink::run_offboard_realtime(bridge, s, ro);
+    const bridge::FlyRunResult r = bridge::run_offboard_realtime(bridge, s, ro);
     const std::string status = experiment::to_string(r.outcome.status);
     std::string why = r.outcome.failure;
     if (why.empty()) why = r.outcome.stop_note;  // completed, then stopped during the landing

@@ -10,9 +10,9 @@
 
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/scenario.hpp"
-#include "supertwist/mavlink/link_impairment.hpp"
-#include "supertwist/mavlink/sitl_runtime.hpp"
 #include "supertwist/mavlink/udp_link.hpp"
+#include "supertwist/sitl/link_impairment.hpp"
+#include "supertwist/sitl/sitl_runtime.hpp"
 
 namespace supertwist::cli {
 
@@ -29,8 +29,8 @@ struct SitlOptions {
   std::string scenario;
   std::string events;
   std::string odometry_frame = "body";
-  mavlink::SitlParams p;
-  mavlink::ImpairmentParams impair;
+  sitl::SitlParams p;
+  sitl::ImpairmentParams impair;
   bool impair_incoming = false;
   double max_time = 0.0;
   bool once = false;
@@ -135,21 +135,21 @@ void register_sitl(CLI::App& app, int& exit_code) {
   cmd->add_flag("--quiet,-q", o->quiet, "No event lines on stderr");
   cmd->callback([o, &exit_code]() {
     const experiment::Scenario s = experiment::load_scenario(o->scenario);
-    mavlink::SitlParams p = o->p;
+    sitl::SitlParams p = o->p;
     p.serve_next_flight = !o->once;
     p.odometry_child_frame =
         o->odometry_frame == "local" ? mavlink::kMavFrameLocalNed : mavlink::kMavFrameBodyFrd;
     mavlink::UdpPacketIo io(mavlink::UdpLink::listen(o->listen));
     mavlink::MonotonicClock clock;
     const bool impaired = o->impair.impairs() || o->impair.garbage_rate_hz > 0;
-    std::unique_ptr<mavlink::ImpairedPacketIo> impaired_io;
+    std::unique_ptr<sitl::ImpairedPacketIo> impaired_io;
     if (impaired) {
-      mavlink::ImpairmentParams in = o->impair;
+      sitl::ImpairmentParams in = o->impair;
       in.garbage_rate_hz = 0;
-      impaired_io = std::make_unique<mavlink::ImpairedPacketIo>(io, clock, o->impair,
+      impaired_io = std::make_unique<sitl::ImpairedPacketIo>(io, clock, o->impair,
                                                                 o->impair_incoming ? &in : nullptr);
     }
-    mavlink::SitlVehicle vehicle(s, p, impaired ? static_cast<mavlink::PacketIo&>(*impaired_io) : io,
+    sitl::SitlVehicle vehicle(s, p, impaired ? static_cast<mavlink::PacketIo&>(*impaired_io) : io,
                                  clock);
     std::signal(SIGINT, on_sitl_stop);
     std::signal(SIGTERM, on_sitl_stop);
@@ -159,7 +159,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
       std::fprintf(stderr, "[sitl] %s listening on %s (%gx real time)\n", s.name.c_str(),
                    io.link().local().to_string().c_str(), p.realtime_factor);
       if (impaired) {
-        const mavlink::ImpairmentParams& q = o->impair;
+        const sitl::ImpairmentParams& q = o->impair;
         std::fprintf(stderr,
                      "[sitl] link impaired (%s): drop %g, duplicate %g, delay %g s +- %g s, "
                      "reorder %g (hold %g s), seed %llu; garbage %g/s of %zu bytes\n",
@@ -168,7 +168,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
                      static_cast<unsigned long long>(q.seed), q.garbage_rate_hz, q.garbage_bytes);
       }
     }
-    mavlink::SitlRunOptions ro;
+    sitl::SitlRunOptions ro;
     ro.events_path = o->events;
     ro.quiet = o->quiet;
     ro.max_wall_s = o->max_time;
@@ -176,7 +176,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
     ro.stop = &g_sitl_stop;
     ro.pause = &g_sitl_pause;
     ro.impairment = impaired_io.get();
-    exit_code = mavlink::run_sitl_realtime(vehicle, ro);
+    exit_code = sitl::run_sitl_realtime(vehicle, ro);
   });
 }
 

@@ -61,7 +61,7 @@ struct InitialState {
 }
 
 /// One log row from a kinematic state (paper frame), the reference and the controller's command
-/// (columns of flight_log.hpp; e = x - x_d). Shared by ClosedLoop and the PX4 bridge.
+/// (columns of record/flight_log.hpp; e = x - x_d). Shared by ClosedLoop and the PX4 bridge.
 [[nodiscard]] record::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W,
                                          const Vec3& euler, const Vec3& omega_B,
                                          const control::TrajectoryPoint& ref,

@@ -1,28 +1,14 @@
-# MAVLink v2: codec, frame conversion NED/FRD <-> ENU/FLU, offboard-message state
-# helpers and the UDP transport. The bridge (`fly`) and the MAVLink vehicle (`sitl`) build on it.
+# MAVLink v2: codec, frame conversion NED/FRD <-> ENU/FLU, offboard-message state helpers, the UDP
+# transport and the PacketIo/Clock interfaces of a real-time endpoint (link_io.hpp). No PX4 policy:
+# the bridge (`fly`, bridge/) and the simulated MAVLink vehicle (`sitl`, sitl/) build on it.
 supertwist_add_library(supertwist_mavlink mavlink
   codec.cpp
   frame_conversion.cpp
   vehicle_state.cpp
   udp_link.cpp
+  link_io.cpp
   PUBLIC_DEPS supertwist::math)
 install(TARGETS supertwist_mavlink EXPORT supertwistTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-
-# The offboard bridge (`fly`) and the simulated MAVLink vehicle (`sitl`): they fly scenarios, so
-# they sit on top of the experiment layer; the codec above stays free of it.
-find_package(nlohmann_json 3.10 REQUIRED)
-supertwist_add_library(supertwist_bridge bridge
-  link_io.cpp
-  link_impairment.cpp
-  loop_timing.cpp
-  offboard_bridge.cpp
-  offboard_runtime.cpp
-  sitl_vehicle.cpp
-  sitl_runtime.cpp
-  PUBLIC_DEPS supertwist::mavlink supertwist::experiment
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
-install(TARGETS supertwist_bridge EXPORT supertwistTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 supertwist_add_test(mavlink_test
@@ -33,16 +19,6 @@ supertwist_add_test(mavlink_test
   test/vehicle_state_test.cpp
   test/udp_link_test.cpp
   LIBS supertwist::mavlink)
-
-supertwist_add_test(bridge_test
-  test/offboard_bridge_test.cpp
-  test/sitl_vehicle_test.cpp
-  test/link_impairment_test.cpp
-  LIBS supertwist::bridge)
-if(TARGET bridge_test)
-  # The rig flies the shipped short scenario (examples/fly_short.yaml), like the loopback tests.
-  target_compile_definitions(bridge_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
 
 # Interoperability with an independent implementation (npm node-mavlink), see
 # tests/mavlink_interop/README.md. The set-up installs the package into the build tree.

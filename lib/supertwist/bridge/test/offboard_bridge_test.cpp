@@ -1,4 +1,4 @@
-#include "supertwist/mavlink/offboard_bridge.hpp"
+#include "supertwist/bridge/offboard_bridge.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,12 +6,14 @@
 
 #include "alloc_counter.hpp"
 #include "bridge_rig.hpp"
+#include "supertwist/bridge/offboard_runtime.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/summary.hpp"
-#include "supertwist/mavlink/offboard_runtime.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
 namespace {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, codec, PacketIo, Clock
 
 using testing::kStrangerAddr;
 using testing::kVehicleAddr;
@@ -161,7 +163,7 @@ TEST(OffboardBridge, NoVehicleIsNotFlownAndWritesAWellFormedSummary) {
 TEST(OffboardBridge, OffboardRefusedIsNotFlownAndSaysWhatTheVehicleAnswered) {
   OffboardBridgeParams p = armed_params();
   p.startup_timeout_s = 4.0;
-  SitlParams sp;
+  sitl::SitlParams sp;
   sp.offboard_min_stream_s = 30.0;  // this vehicle never grants OFFBOARD within the start-up
   Rig r(short_scenario(), p, sp);
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 6.0));
@@ -183,7 +185,7 @@ TEST(OffboardBridge, InterruptBeforeTheMissionIsNotFlown) {
 }
 
 TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
-  SitlParams vp;
+  sitl::SitlParams vp;
   vp.serve_next_flight = false;  // stay where it came down
   Rig r(short_scenario(), armed_params(), vp);
   ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
@@ -273,7 +275,7 @@ TEST(OffboardBridge, LeavingOffboardFreezesTheControllerAndNeverFightsThePilot) 
   CommandLong posctl;
   posctl.command = kMavCmdDoSetMode;
   posctl.param1 = 1;
-  posctl.param2 = kPx4MainModePosctl;
+  posctl.param2 = sitl::kPx4MainModePosctl;
   posctl.target_system = 1;
   r.inject_to_vehicle(posctl, 255, 190, kStrangerAddr);  // the pilot switches to Position mode
   ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kOffboardLost) != nullptr; }, 0.1));
@@ -296,7 +298,7 @@ TEST(OffboardBridge, LeavingOffboardFreezesTheControllerAndNeverFightsThePilot) 
     }
   }
   EXPECT_GT(setpoints, 350U) << "the stream must continue";
-  EXPECT_EQ(r.vehicle.main_mode(), kPx4MainModePosctl);
+  EXPECT_EQ(r.vehicle.main_mode(), sitl::kPx4MainModePosctl);
   // The pilot hands back: the mission resumes.
   posctl.param2 = kPx4MainModeOffboard;
   r.inject_to_vehicle(posctl, 255, 190, kStrangerAddr);
@@ -315,7 +317,7 @@ TEST(OffboardBridge, PilotHoldingTheVehicleAtTheEndAbortsTheMission) {
   CommandLong posctl;
   posctl.command = kMavCmdDoSetMode;
   posctl.param1 = 1;
-  posctl.param2 = kPx4MainModePosctl;
+  posctl.param2 = sitl::kPx4MainModePosctl;
   posctl.target_system = 1;
   r.inject_to_vehicle(posctl, 255, 190, kStrangerAddr);
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 3.0));
@@ -389,7 +391,7 @@ TEST(OffboardBridge, DisarmedAndOutOfOffboardWhileLandingIsLandedNotAPilot) {
   r.vehicle_end.mute = true;
   Heartbeat hb = r.vehicle.heartbeat();
   hb.base_mode = kMavModeFlagCustomModeEnabled;  // disarmed
-  hb.custom_mode = static_cast<std::uint32_t>(kPx4MainModePosctl) << 16;
+  hb.custom_mode = static_cast<std::uint32_t>(sitl::kPx4MainModePosctl) << 16;
   r.inject_to_bridge(hb, 1, 1, kVehicleAddr);
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 0.02));
   EXPECT_EQ(r.find(BridgeEventKind::kOffboardLost), nullptr);
@@ -567,10 +569,12 @@ TEST(OffboardBridge, TwoFlightsInARowAgainstOneVehicle) {
 }
 
 }  // namespace
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
 namespace {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, codec, PacketIo, Clock
 
 /// A vehicle reduced to fixed buffers, so that nothing but the bridge can allocate: it answers
 /// every command with an accepted ACK, and each poll round delivers one HEARTBEAT (OFFBOARD, armed)
@@ -690,4 +694,4 @@ TEST(OffboardBridge, FliesOnLocalPositionAndAttitudeWithoutOdometry) {
 }
 
 }  // namespace
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge

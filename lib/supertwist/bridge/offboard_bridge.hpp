@@ -2,7 +2,7 @@
 // OFFBOARD body-rate mode, flies a scenario (trajectory + fault schedule injected at the command)
 // with the outer-loop controller at the scenario's controller rate, and runs the failsafes.
 // It owns no socket and no clock: it reads and writes datagrams through PacketIo and reads time
-// from Clock (link_io.hpp), so tests drive it with in-memory queues and a manual clock, and
+// from Clock (mavlink/link_io.hpp), so tests drive it with in-memory queues and a manual clock, and
 // run_offboard_realtime() (offboard_runtime.hpp) drives it on UDP at absolute deadlines.
 //
 // One step() = one controller period, in this order:
@@ -76,7 +76,7 @@
 #include "supertwist/mavlink/vehicle_state.hpp"
 #include "supertwist/record/flight_log.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
 
 /// An axis-aligned box in the world frame (ENU) [m]. Disabled while any bound is NaN.
 struct GeofenceBox {
@@ -209,7 +209,7 @@ class OffboardBridge {
   /// The scenario's trajectory, controller kind and gains, fault schedule, compensation window,
   /// controller rate and duration are used. `io` and `clock` must outlive the bridge.
   OffboardBridge(const experiment::Scenario& scenario, const OffboardBridgeParams& params,
-                 PacketIo& io, const Clock& clock);
+                 mavlink::PacketIo& io, const mavlink::Clock& clock);
 
   /// One controller period at clock.now_ns() (see the order above).
   void step();
@@ -238,15 +238,17 @@ class OffboardBridge {
   [[nodiscard]] bool vehicle_offboard() const noexcept { return offboard_; }
   [[nodiscard]] bool vehicle_armed() const noexcept { return armed_; }
   [[nodiscard]] bool has_vehicle() const noexcept { return have_peer_; }
-  [[nodiscard]] const UdpAddress& vehicle_address() const noexcept { return peer_; }
+  [[nodiscard]] const mavlink::UdpAddress& vehicle_address() const noexcept { return peer_; }
   /// The last SET_ATTITUDE_TARGET sent (as on the wire).
-  [[nodiscard]] const SetAttitudeTarget& last_setpoint() const noexcept { return last_sp_; }
+  [[nodiscard]] const mavlink::SetAttitudeTarget& last_setpoint() const noexcept {
+    return last_sp_;
+  }
   [[nodiscard]] std::uint8_t failsafe_bits() const noexcept { return failsafe_; }
 
  private:
   void receive(std::int64_t now);
-  void on_frame(const Frame& f, std::int64_t now);
-  void accept_state(const VehicleState& s, std::int64_t now);
+  void on_frame(const mavlink::Frame& f, std::int64_t now);
+  void accept_state(const mavlink::VehicleState& s, std::int64_t now);
   void startup(std::int64_t now);
   void fly(std::int64_t now);
   void start_land(std::int64_t now, const char* why);
@@ -264,12 +266,12 @@ class OffboardBridge {
 
   experiment::Scenario scenario_;
   OffboardBridgeParams p_;
-  PacketIo* io_;
-  const Clock* clock_;
+  mavlink::PacketIo* io_;
+  const mavlink::Clock* clock_;
   std::unique_ptr<control::Trajectory> traj_;
   std::unique_ptr<control::OuterLoopController> ctrl_;
-  Sender sender_;
-  Parser parser_;
+  mavlink::Sender sender_;
+  mavlink::Parser parser_;
   std::int64_t period_ns_;
   Scalar dt_;
   Scalar duration_s_;
@@ -287,18 +289,18 @@ class OffboardBridge {
 
   // Vehicle.
   bool have_peer_ = false;
-  UdpAddress peer_{};
+  mavlink::UdpAddress peer_{};
   bool offboard_ = false;
   bool armed_ = false;
   bool offboard_seen_in_mission_ = true;
   bool have_state_ = false;
-  VehicleState state_{};
+  mavlink::VehicleState state_{};
   std::int64_t state_ns_ = 0;
   bool have_reset_counter_ = false;
   std::uint8_t reset_counter_ = 0;
   bool odometry_seen_ = false;
   bool have_att_ = false;
-  AttitudeQuaternion att_{};
+  mavlink::AttitudeQuaternion att_{};
 
   // Failsafes.
   std::uint8_t failsafe_ = 0;
@@ -327,7 +329,7 @@ class OffboardBridge {
   std::string stop_note_;
   std::string last_refusal_;  ///< The vehicle's latest refusal of a command (start-up failure text)
 
-  SetAttitudeTarget last_sp_{};
+  mavlink::SetAttitudeTarget last_sp_{};
   Scalar last_throttle_ = 0.0;
   Vec3 last_rates_ = Vec3::Zero();
   BridgeLinkStats stats_{};
@@ -337,4 +339,4 @@ class OffboardBridge {
   std::vector<BridgeRowExtra> extra_;
 };
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge

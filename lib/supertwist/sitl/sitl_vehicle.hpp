@@ -42,7 +42,7 @@
 #include "supertwist/mavlink/vehicle_state.hpp"
 #include "supertwist/sim/simulator.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::sitl {
 
 inline constexpr std::uint8_t kPx4MainModePosctl = 3;
 inline constexpr std::uint8_t kPx4MainModeAuto = 4;
@@ -58,7 +58,7 @@ struct SitlParams {
   Scalar realtime_factor = 1.0;  ///< Simulated seconds per wall second, > 0.
   Scalar land_speed_mps = 0.7;
   Scalar ground_z_m = 0.0;
-  std::uint8_t odometry_child_frame = kMavFrameBodyFrd;
+  std::uint8_t odometry_child_frame = mavlink::kMavFrameBodyFrd;
   /// Uniform per-motor effectiveness loss Δk in [0, 1) from uniform_motor_loss_start_s to _end_s
   /// (physics time), added to the scenario's motor_faults when > 0.
   Scalar uniform_motor_loss = 0.0;
@@ -83,8 +83,8 @@ struct SitlEvent {
 
 class SitlVehicle {
  public:
-  SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params, PacketIo& io,
-              const Clock& clock);
+  SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params, mavlink::PacketIo& io,
+              const mavlink::Clock& clock);
 
   /// Reads every waiting datagram, then advances physics to the clock's time and sends what is due.
   void step();
@@ -103,34 +103,34 @@ class SitlVehicle {
   [[nodiscard]] const std::vector<SitlEvent>& events() const noexcept { return events_; }
   [[nodiscard]] std::uint64_t setpoints_received() const noexcept { return setpoints_; }
   [[nodiscard]] std::uint64_t odometry_sent() const noexcept { return odometry_sent_; }
-  [[nodiscard]] Heartbeat heartbeat() const noexcept;
+  [[nodiscard]] mavlink::Heartbeat heartbeat() const noexcept;
   /// Position of the vehicle now (held or simulated), ENU [m].
   [[nodiscard]] Vec3 position() const noexcept;
 
  private:
-  void on_frame(const Frame& f, std::int64_t now);
-  void on_command(const CommandLong& c, std::int64_t now);
+  void on_frame(const mavlink::Frame& f, std::int64_t now);
+  void on_command(const mavlink::CommandLong& c, std::int64_t now);
   void set_mode(std::uint8_t main, std::uint8_t sub, std::int64_t now, const std::string& why);
   void physics_tick(std::int64_t now);
   /// The flight has ended: count it and, with serve_next_flight, reset to the start.
   void end_flight(std::int64_t now);
-  void send_odometry(const VehicleState& s, std::int64_t now);
+  void send_odometry(const mavlink::VehicleState& s, std::int64_t now);
   void send_heartbeat(std::int64_t now);
   void event(std::int64_t now, std::string name, std::string text);
   [[nodiscard]] bool stream_ok(std::int64_t now) const noexcept;
 
   experiment::Scenario scenario_;
   SitlParams p_;
-  PacketIo* io_;
-  const Clock* clock_;
+  mavlink::PacketIo* io_;
+  const mavlink::Clock* clock_;
   std::unique_ptr<control::Trajectory> traj_;
   sim::State x0_;
   sim::Simulator sim_;
   std::unique_ptr<control::OuterLoopController> autopilot_;  // POSCTL hold and LAND
   fault::MotorFaults motor_faults_;
   bool motor_faults_on_ = false;
-  Sender sender_;
-  Parser parser_;
+  mavlink::Sender sender_;
+  mavlink::Parser parser_;
   std::array<std::uint8_t, 2048> rx_{};
 
   std::int64_t start_ns_;
@@ -156,4 +156,4 @@ class SitlVehicle {
   std::vector<SitlEvent> events_;
 };
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl

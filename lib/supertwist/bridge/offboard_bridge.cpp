@@ -1,4 +1,4 @@
-#include "supertwist/mavlink/offboard_bridge.hpp"
+#include "supertwist/bridge/offboard_bridge.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,9 @@
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/math/rotation.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, constants, codec, PacketIo, Clock
 
 namespace {
 constexpr std::int64_t kNsPerS = 1'000'000'000;
@@ -810,4 +812,4 @@ void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Sca
   extra_.push_back(e);
 }
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge

@@ -9,10 +9,10 @@
 #include <csignal>
 #include <string>
 
-#include "supertwist/mavlink/link_impairment.hpp"
-#include "supertwist/mavlink/sitl_vehicle.hpp"
+#include "supertwist/sitl/link_impairment.hpp"
+#include "supertwist/sitl/sitl_vehicle.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::sitl {
 
 struct SitlRunOptions {
   std::string events_path;  ///< Empty: no events file.
@@ -37,4 +37,4 @@ std::string sitl_event_json(const SitlEvent& e);
 /// null) and "garbage" counter objects (no trailing newline).
 std::string impairment_event_json(const ImpairedPacketIo& io, std::int64_t mono_ns, Scalar sim_t);
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl

@@ -8,12 +8,14 @@
 #include <stdexcept>
 #include <vector>
 
+#include "supertwist/bridge/offboard_bridge.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/mavlink/codec.hpp"
-#include "supertwist/mavlink/offboard_bridge.hpp"
-#include "supertwist/mavlink/sitl_vehicle.hpp"
+#include "supertwist/sitl/sitl_vehicle.hpp"
 
-namespace supertwist::mavlink::testing {
+namespace supertwist::bridge::testing {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, codec, PacketIo, Clock
 
 inline constexpr UdpAddress kBridgeAddr{0x7F000001, 50000};
 inline constexpr UdpAddress kVehicleAddr{0x7F000001, 14540};
@@ -52,7 +54,8 @@ inline experiment::Scenario short_scenario(const std::string& extra = "") {
 }
 
 struct Rig {
-  explicit Rig(const experiment::Scenario& s, OffboardBridgeParams bp = {}, SitlParams sp = {})
+  explicit Rig(const experiment::Scenario& s, OffboardBridgeParams bp = {},
+               sitl::SitlParams sp = {})
       : scenario(s),
         bridge_end(kBridgeAddr),
         vehicle_end(kVehicleAddr),
@@ -111,11 +114,11 @@ struct Rig {
   MemoryPacketIo bridge_end;
   MemoryPacketIo vehicle_end;
   RecordingIo recorder;
-  SitlVehicle vehicle;
+  sitl::SitlVehicle vehicle;
   OffboardBridge bridge;
   int period_ms = 5;
   long ms = 0;
   bool bridge_alive = true;
 };
 
-}  // namespace supertwist::mavlink::testing
+}  // namespace supertwist::bridge::testing

@@ -11,7 +11,7 @@
 
 #include "supertwist/math/types.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
 
 struct LoopTimingStats {
   Scalar period_s = 0.0;  ///< Nominal period T [s].
@@ -38,4 +38,4 @@ class LoopTimer {
   std::uint64_t cycles_ = 0, misses_ = 0;
 };
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge

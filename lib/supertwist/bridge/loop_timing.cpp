@@ -1,10 +1,10 @@
-#include "supertwist/mavlink/loop_timing.hpp"
+#include "supertwist/bridge/loop_timing.hpp"
 
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
 
 LoopTimer::LoopTimer(std::int64_t period_ns, std::size_t reserve_cycles) : period_ns_(period_ns) {
   lateness_ns_.reserve(reserve_cycles);
@@ -61,4 +61,4 @@ LoopTimingStats LoopTimer::stats() const {
   return s;
 }
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge

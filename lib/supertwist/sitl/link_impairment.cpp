@@ -1,4 +1,4 @@
-#include "supertwist/mavlink/link_impairment.hpp"
+#include "supertwist/sitl/link_impairment.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,9 @@
 #include <stdexcept>
 #include <string>
 
-namespace supertwist::mavlink {
+namespace supertwist::sitl {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, constants, codec, PacketIo, Clock
 
 namespace {
 
@@ -253,4 +255,4 @@ void ImpairedPacketIo::service() noexcept {
   for (; garbage_due_sent_ < due; ++garbage_due_sent_) send_garbage();
 }
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl

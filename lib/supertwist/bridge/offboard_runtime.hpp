@@ -17,11 +17,11 @@
 #include <cstdio>
 #include <string>
 
+#include "supertwist/bridge/loop_timing.hpp"
+#include "supertwist/bridge/offboard_bridge.hpp"
 #include "supertwist/experiment/scenario.hpp"
-#include "supertwist/mavlink/loop_timing.hpp"
-#include "supertwist/mavlink/offboard_bridge.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
 
 /// Appends log rows to DIR/log.csv: docs/design.md's columns then state_age, failsafe, phase, offboard.
 class FlightRecorder {
@@ -74,4 +74,4 @@ struct FlyRunResult {
 FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const experiment::Scenario& scenario,
                                    const FlyRunOptions& opt);
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge

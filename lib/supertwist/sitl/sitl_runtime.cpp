@@ -1,9 +1,11 @@
-#include "supertwist/mavlink/sitl_runtime.hpp"
+#include "supertwist/sitl/sitl_runtime.hpp"
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-namespace supertwist::mavlink {
+namespace supertwist::sitl {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, constants, codec, PacketIo, Clock
 
 std::string sitl_event_json(const SitlEvent& e) {
   nlohmann::ordered_json j;
@@ -105,4 +107,4 @@ int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt) {
   return 0;
 }
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl

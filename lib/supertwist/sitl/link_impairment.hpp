@@ -46,7 +46,7 @@
 
 #include "supertwist/mavlink/link_io.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::sitl {
 
 struct ImpairmentParams {
   double drop = 0.0;           ///< Probability a datagram is dropped, [0, 1].
@@ -102,11 +102,12 @@ class LinkImpairment {
 
   /// Offers one datagram at now_ns (from: its sender, kept for incoming datagrams). False (and
   /// counted in `oversize`) if it is longer than kMaxDatagram: the caller passes it on undelayed.
-  bool submit(std::span<const std::uint8_t> datagram, const UdpAddress& from,
+  bool submit(std::span<const std::uint8_t> datagram, const mavlink::UdpAddress& from,
               std::int64_t now_ns) noexcept;
   /// Moves the earliest datagram due at now_ns into `out` (which must hold kMaxDatagram bytes)
   /// and returns its size; 0 if none is due.
-  std::size_t pop_due(std::int64_t now_ns, std::span<std::uint8_t> out, UdpAddress& from) noexcept;
+  std::size_t pop_due(std::int64_t now_ns, std::span<std::uint8_t> out,
+                      mavlink::UdpAddress& from) noexcept;
   /// Release time of the earliest queued datagram, or INT64_MAX when empty.
   [[nodiscard]] std::int64_t next_release_ns() const noexcept;
   [[nodiscard]] std::size_t queued() const noexcept { return heap_size_; }
@@ -118,11 +119,11 @@ class LinkImpairment {
   struct Slot {
     std::int64_t release_ns = 0;
     std::uint64_t order = 0;  ///< Submission order: breaks ties between equal release times.
-    UdpAddress from{};
+    mavlink::UdpAddress from{};
     std::uint16_t size = 0;
     std::array<std::uint8_t, kMaxDatagram> bytes{};
   };
-  bool enqueue(std::span<const std::uint8_t> d, const UdpAddress& from,
+  bool enqueue(std::span<const std::uint8_t> d, const mavlink::UdpAddress& from,
                std::int64_t release_ns) noexcept;
   [[nodiscard]] bool before(std::uint16_t a, std::uint16_t b) const noexcept;
   void sift_up(std::size_t i) noexcept;
@@ -142,16 +143,16 @@ class LinkImpairment {
 
 /// A PacketIo that impairs what it sends (and, if `incoming` is given, what it receives) and can
 /// flood its peer with garbage. `inner` and `clock` must outlive it.
-class ImpairedPacketIo final : public PacketIo {
+class ImpairedPacketIo final : public mavlink::PacketIo {
  public:
-  ImpairedPacketIo(PacketIo& inner, const Clock& clock, const ImpairmentParams& outgoing,
-                   const ImpairmentParams* incoming = nullptr);
+  ImpairedPacketIo(mavlink::PacketIo& inner, const mavlink::Clock& clock,
+                   const ImpairmentParams& outgoing, const ImpairmentParams* incoming = nullptr);
   /// Queues the datagram in the outgoing impairment, then sends whatever is due now. True: the
   /// network took it (it may still be dropped, as on a real lossy link).
   bool send(std::span<const std::uint8_t> datagram) noexcept override;
   /// Incoming impaired: reads what the inner PacketIo has into the incoming queue, then returns
   /// the earliest due datagram. Otherwise the inner poll().
-  UdpReceive poll(std::span<std::uint8_t> buffer) noexcept override;
+  mavlink::UdpReceive poll(std::span<std::uint8_t> buffer) noexcept override;
   /// Once a loop cycle: sends the outgoing datagrams that are due and the garbage due by now.
   void service() noexcept;
 
@@ -168,8 +169,8 @@ class ImpairedPacketIo final : public PacketIo {
   void flush_outgoing(std::int64_t now) noexcept;
   void send_garbage() noexcept;
 
-  PacketIo* inner_;
-  const Clock* clock_;
+  mavlink::PacketIo* inner_;
+  const mavlink::Clock* clock_;
   LinkImpairment out_;
   LinkImpairment in_;
   bool in_enabled_ = false;
@@ -186,4 +187,4 @@ class ImpairedPacketIo final : public PacketIo {
   ImpairmentStats garbage_stats_{};
 };
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl

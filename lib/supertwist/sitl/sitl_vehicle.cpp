@@ -1,4 +1,4 @@
-#include "supertwist/mavlink/sitl_vehicle.hpp"
+#include "supertwist/sitl/sitl_vehicle.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -9,7 +9,9 @@
 #include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/math/rotation.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::sitl {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, constants, codec, PacketIo, Clock
 
 namespace {
 Scalar seconds(std::int64_t ns) { return static_cast<Scalar>(ns) * 1e-9; }
@@ -345,4 +347,4 @@ void SitlVehicle::step() {
   if (seconds(now - last_hb_ns_) >= p_.heartbeat_period_s) send_heartbeat(now);
 }
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl

@@ -1,4 +1,4 @@
-#include "supertwist/mavlink/offboard_runtime.hpp"
+#include "supertwist/bridge/offboard_runtime.hpp"
 
 #include <fcntl.h>
 #include <sys/prctl.h>
@@ -15,7 +15,9 @@
 #include "supertwist/record/log_csv.hpp"
 #include "supertwist/record/number_format.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::bridge {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, constants, codec, PacketIo, Clock
 
 namespace ex = supertwist::experiment;
 
@@ -233,4 +235,4 @@ FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const ex::Scenario& s
   return res;
 }
 
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::bridge

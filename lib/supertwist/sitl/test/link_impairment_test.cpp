@@ -1,4 +1,4 @@
-#include "supertwist/mavlink/link_impairment.hpp"
+#include "supertwist/sitl/link_impairment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,10 @@
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/messages.hpp"
 
-namespace supertwist::mavlink {
+namespace supertwist::sitl {
 namespace {
+
+using namespace mavlink;  // the MAVLink vocabulary: messages, codec, PacketIo, Clock
 
 constexpr std::int64_t kMs = 1'000'000;
 
@@ -267,4 +269,4 @@ TEST(ImpairedPacketIo, ImpairsIncomingWhenAsked) {
 }
 
 }  // namespace
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl

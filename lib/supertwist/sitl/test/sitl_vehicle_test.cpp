@@ -1,15 +1,31 @@
-#include "supertwist/mavlink/sitl_vehicle.hpp"
+#include "supertwist/sitl/sitl_vehicle.hpp"
 
 #include <gtest/gtest.h>
 
-#include "bridge_rig.hpp"
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 
-namespace supertwist::mavlink {
+#include "supertwist/experiment/scenario.hpp"
+
+namespace supertwist::sitl {
 namespace {
 
-using testing::kBridgeAddr;
-using testing::kVehicleAddr;
-using testing::short_scenario;
+using namespace mavlink;  // the MAVLink vocabulary: messages, codec, PacketIo, Clock
+
+inline constexpr UdpAddress kBridgeAddr{0x7F000001, 50000};  // the client's end
+inline constexpr UdpAddress kVehicleAddr{0x7F000001, 14540};
+
+/// examples/fly_short.yaml (20 s abrupt additive, fault 5-16 s, compensation off at 12 s).
+experiment::Scenario short_scenario() {
+  const std::string path = std::string(SUPERTWIST_SOURCE_DIR) + "/examples/fly_short.yaml";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return experiment::parse_scenario(text.str(), path);
+}
 
 /// A scripted offboard client for the vehicle: setpoints and commands, and what comes back.
 struct Client {
@@ -263,4 +279,4 @@ TEST(SitlVehicle, PausedStreamSendsNoOdometry) {
 }
 
 }  // namespace
-}  // namespace supertwist::mavlink
+}  // namespace supertwist::sitl
