@@ -75,7 +75,8 @@ if(SUPERTWIST_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# ---- Installable package: find_package(supertwist) -> supertwist::core ----
+# ---- Installable package: find_package(supertwist) -> supertwist::core (the umbrella: math,
+# control, reference, baselines) and every area's own target (lib/CMakeLists.txt lists them) ----
 install(DIRECTORY lib/supertwist DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp" PATTERN "test" EXCLUDE)
 install(EXPORT supertwistTargets NAMESPACE supertwist::

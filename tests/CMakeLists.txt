@@ -1,9 +1,17 @@
 # Area tests live beside their areas (lib/supertwist/<area>/test). This folder holds the shared
-# test support and the whole-product tests (installed package, CLI, integration).
+# test support and the whole-product tests (installed package, CLI, integration, layering).
 add_test(NAME install.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install.consumer PROPERTIES LABELS "integration" TIMEOUT 300)
+
+# The layering of lib/supertwist (the table in layering/check_layers.sh): every include and every
+# linked supertwist:: library names an allowed lower area; the self-test plants violations in a
+# scratch copy and checks each is reported.
+add_test(NAME layering.includes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.sh
+                                        ${PROJECT_SOURCE_DIR}/lib/supertwist)
+add_test(NAME layering.self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.sh --self-test)
+set_tests_properties(layering.includes layering.self_test PROPERTIES LABELS "layering" TIMEOUT 60)
 
 if(TARGET supertwist::experiment)
   supertwist_add_test(baselines_integration_test integration/baselines_test.cpp LIBS supertwist::experiment LABELS integration)
