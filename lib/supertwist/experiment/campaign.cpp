@@ -594,7 +594,9 @@ std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
   std::string out = "metric,mean,p50,p95,max,count,failures\n";
   for (const auto& [name, s] : aggregate(c, rows)) {
     // No value at all: empty cells, not a mean of 0.
-    auto v = [&](double x) { return s.count > 0 ? format_number(x) : std::string(); };
+    // (has_values, not s: clang 14 cannot capture a structured binding in a lambda)
+    const bool has_values = s.count > 0;
+    auto v = [&](double x) { return has_values ? format_number(x) : std::string(); };
     out += name + "," + v(s.mean) + "," + v(s.p50) + "," + v(s.p95) + "," + v(s.max) + "," +
            std::to_string(s.count) + "," + std::to_string(s.failures) + "\n";
   }
