@@ -8,7 +8,8 @@ OUT ?= out/paper
 CMAKE_FLAGS ?=
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps test-deps configure build run test bench install clean fuzz sanitize lint
+.PHONY: all deps test-deps lint-deps configure build run test bench install clean fuzz sanitize lint \
+        format format-check
 
 all: build
 
@@ -18,8 +19,12 @@ deps:
 test-deps:
 	@./scripts/install-deps.sh mpi node
 
+lint-deps:
+	@./scripts/install-deps.sh lint
+
+# CMake's warnings and errors show (e.g. a missing MPI); its routine status lines do not.
 configure: deps
-	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_FLAGS) > /dev/null
+	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) --log-level=NOTICE $(CMAKE_FLAGS)
 
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -43,7 +48,7 @@ fuzz:
 	@./scripts/install-deps.sh fuzz
 	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
 	  -DSUPERTWIST_FUZZ=ON -DSUPERTWIST_BUILD_BENCHMARKS=OFF -DSUPERTWIST_BUILD_PYTHON=OFF \
-	  -DSUPERTWIST_WITH_MPI=OFF > /dev/null
+	  -DSUPERTWIST_WITH_MPI=OFF --log-level=NOTICE
 	@cmake --build build-fuzz -j $(JOBS) --target fuzzers
 	@./fuzz/run.sh build-fuzz $(FUZZ_SECONDS)
 
@@ -56,13 +61,21 @@ SANITIZE_ENV = ASAN_OPTIONS=abort_on_error=1:detect_leaks=1:strict_string_checks
   LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/sanitizer/lsan.supp:fast_unwind_on_malloc=0
 sanitize: test-deps
 	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSUPERTWIST_SANITIZE=address,undefined \
-	  -DSUPERTWIST_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS) > /dev/null
+	  -DSUPERTWIST_BUILD_BENCHMARKS=OFF --log-level=NOTICE $(CMAKE_FLAGS)
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE "realtime|soak"
 
 # clang-tidy (.clang-tidy) and cppcheck over lib/; any finding fails.
-lint:
+lint: lint-deps
 	@./scripts/lint.sh build-lint $(JOBS)
 
+# clang-format (.clang-format) over every C++ file: `format` rewrites, `format-check` only reports.
+format: lint-deps
+	@./scripts/format.sh
+
+format-check: lint-deps
+	@./scripts/format.sh --check
+
+# Every build folder the targets above make.
 clean:
-	@rm -rf $(BUILD_DIR)
+	@rm -rf $(BUILD_DIR) build-asan build-fuzz build-lint build-lint.configure.log

@@ -9,7 +9,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
 )
-# Extra groups, asked for by targets that need them: `install-deps.sh mpi`, `... node`, `... fuzz`.
+# Extra groups, asked for by targets that need them: `install-deps.sh mpi`, `... node`, `... fuzz`,
+# `... lint` (clang-tidy, cppcheck and clang-format for `make lint` and `make format-check`).
 for extra in "$@"; do
   case "$extra" in
     mpi) packages+=(libopenmpi-dev openmpi-bin) ;;
@@ -18,7 +19,8 @@ for extra in "$@"; do
       # Debian's npm package would conflict with it, so ask for the commands, not the packages.
       if ! command -v node > /dev/null || ! command -v npm > /dev/null; then packages+=(nodejs npm); fi ;;
     fuzz) packages+=(clang libclang-rt-14-dev) ;;
-    *) echo "install-deps.sh: unknown group '$extra' (known: mpi, node, fuzz)" >&2; exit 2 ;;
+    lint) packages+=(clang clang-tidy clang-format cppcheck) ;;
+    *) echo "install-deps.sh: unknown group '$extra' (known: mpi, node, fuzz, lint)" >&2; exit 2 ;;
   esac
 done
 

@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# `make lint`: clang-tidy (checks in .clang-tidy) and cppcheck over the library sources in lib/
-# (unit tests excluded). Fails on any finding of either.
+# `make lint`: clang-tidy (checks in .clang-tidy) and cppcheck over every library source of every
+# area in lib/supertwist/ (found by path, so a new area is covered without editing this file; the
+# areas' test/ folders excluded). Fails on any finding of either.
 #   scripts/lint.sh BUILD_DIR JOBS
 set -uo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-lint}
 jobs=${2:-2}
 for tool in clang-tidy-14 run-clang-tidy-14 cppcheck; do
-  command -v "$tool" > /dev/null || { echo "lint: $tool missing (apt-get install clang-tidy cppcheck)" >&2; exit 2; }
+  command -v "$tool" > /dev/null || { echo "lint: $tool missing (scripts/install-deps.sh lint)" >&2; exit 2; }
 done
 # A compilation database with clang's view of the flags (nothing is built).
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
       -DCMAKE_EXPORT_COMPILE_COMMANDS=ON -DSUPERTWIST_BUILD_BENCHMARKS=OFF -DSUPERTWIST_BUILD_PYTHON=OFF \
-      -DSUPERTWIST_WITH_MPI=OFF -DSUPERTWIST_SKIP_AREAS="" > "$build.configure.log" 2>&1 ||
+      -DSUPERTWIST_WITH_MPI=OFF > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log" >&2; exit 2; }
 
 mapfile -t sources < <(find lib/supertwist -name '*.cpp' -not -path '*/test/*' | sort)
