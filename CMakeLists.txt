@@ -37,6 +37,9 @@ if(SUPERTWIST_BUILD_TESTS)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# The library (lib/) builds with warnings as errors on the compilers CI uses (GCC 12, clang 14);
+# turn it off to build with a compiler that warns about more.
+option(SUPERTWIST_WERROR "Treat compiler warnings as errors in the library (lib/)" ON)
 
 # Sanitizers: -DSUPERTWIST_SANITIZE=address,undefined builds everything instrumented
 # (`make sanitize`); any report aborts (no recovery), so a ctest run fails on the first finding.
@@ -75,12 +78,17 @@ if(SUPERTWIST_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# ---- Installable package: find_package(supertwist) -> supertwist::core (the umbrella: math,
-# control, reference, baselines) and every area's own target (lib/CMakeLists.txt lists them) ----
+# ---- Installable package: find_package(supertwist [COMPONENTS ...]). The component core
+# (supertwist::core, the umbrella of math, control, reference, baselines; Eigen only) is always
+# there; the others (fault, sim, record, experiment, mavlink, bridge, sitl) are asked for by name
+# and bring the components and packages they need (cmake/supertwistConfig.cmake.in) ----
 install(DIRECTORY lib/supertwist DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp" PATTERN "test" EXCLUDE)
-install(EXPORT supertwistTargets NAMESPACE supertwist::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/supertwist)
+foreach(component ${SUPERTWIST_COMPONENTS})
+  install(EXPORT supertwist_${component}Targets NAMESPACE supertwist::
+          FILE supertwist_${component}Targets.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/supertwist)
+endforeach()
 configure_package_config_file(cmake/supertwistConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/supertwistConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/supertwist)

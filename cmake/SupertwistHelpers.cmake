@@ -1,5 +1,8 @@
+# Helpers every area's CMakeLists.txt (lib/supertwist/<area>/) uses.
+
 # supertwist_add_test(NAME src.cpp... [LIBS lib...] [LABELS label...])
-# One gtest executable per test file, every TEST registered with ctest.
+# One gtest executable per area (its test/ folder), every TEST registered with ctest under the
+# labels "unit" and LABELS.
 function(supertwist_add_test name)
   if(NOT SUPERTWIST_BUILD_TESTS)
     return()
@@ -10,7 +13,10 @@ function(supertwist_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;${ARG_LABELS}")
 endfunction()
 
-# supertwist_add_library(NAME EXPORT_NAME sources... [DEPS ...])
+# supertwist_add_library(TARGET EXPORT_NAME sources... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# One static library per area: the target supertwist_<area>, its alias supertwist::<area> (the
+# name the installed package exports), includes rooted at lib/ ("supertwist/<area>/x.hpp"), and
+# warnings as errors when SUPERTWIST_WERROR is on.
 function(supertwist_add_library target export_name)
   cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${target} STATIC ${ARG_UNPARSED_ARGUMENTS})
@@ -21,9 +27,24 @@ function(supertwist_add_library target export_name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  if(SUPERTWIST_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
   if(SUPERTWIST_SANITIZE)
     # An instrumented static library needs the sanitizer runtime wherever it is linked, also in
     # a project that uses the installed package (install.consumer under `make sanitize`).
     target_link_options(${target} INTERFACE -fsanitize=${SUPERTWIST_SANITIZE})
   endif()
+endfunction()
+
+# supertwist_install(TARGET COMPONENT): installs an area's library into the package component
+# COMPONENT of find_package(supertwist COMPONENTS ...) -- one export set per component, so that a
+# user of one component never needs the dependencies of another (cmake/supertwistConfig.cmake.in).
+set(SUPERTWIST_COMPONENTS core fault sim record experiment mavlink bridge sitl)
+function(supertwist_install target component)
+  if(NOT component IN_LIST SUPERTWIST_COMPONENTS)
+    message(FATAL_ERROR "supertwist_install(${target}): unknown component ${component}")
+  endif()
+  install(TARGETS ${target} EXPORT supertwist_${component}Targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()

@@ -9,7 +9,7 @@ supertwist_add_library(supertwist_bridge bridge
   loop_timing.cpp
   PUBLIC_DEPS supertwist::mavlink supertwist::experiment
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
-install(TARGETS supertwist_bridge EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_bridge bridge)
 
 # The rig (test/bridge_rig.hpp) flies the bridge against the simulated vehicle of sitl/, in lock-step
 # on in-memory datagram queues; it flies the shipped short scenario (examples/fly_short.yaml), like

@@ -9,7 +9,7 @@ supertwist_add_library(supertwist_control control
   thrust_normalizer.cpp
   fault_tolerant_controller.cpp
   PUBLIC_DEPS supertwist::math)
-install(TARGETS supertwist_control EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_control core)
 
 supertwist_add_test(control_test
   test/thrust_loss_observer_test.cpp

@@ -29,7 +29,7 @@ supertwist_add_library(supertwist_experiment experiment
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 find_package(Threads REQUIRED)
 target_link_libraries(supertwist_experiment PRIVATE Threads::Threads)
-install(TARGETS supertwist_experiment EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_experiment experiment)
 
 supertwist_add_test(experiment_test
   test/closed_loop_test.cpp

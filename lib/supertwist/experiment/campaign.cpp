@@ -464,9 +464,16 @@ std::vector<double> metric_values(const RunRow& r, std::size_t n_phases) {
 
 std::string runs_csv_header(const Campaign& c) {
   std::string h = "run,seed";
-  for (const Distribution& d : c.parameters) h += "," + csv_field(d.path);
+  // Appended piece by piece: `"," + string` trips GCC 12's -Wrestrict false positive at -O3.
+  for (const Distribution& d : c.parameters) {
+    h += ',';
+    h += csv_field(d.path);
+  }
   h += ",valid,crashed,diverged";
-  for (const std::string& m : metric_names(c)) h += "," + m;
+  for (const std::string& m : metric_names(c)) {
+    h += ',';
+    h += m;
+  }
   return h + ",error\n";
 }
 

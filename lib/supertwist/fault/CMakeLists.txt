@@ -5,6 +5,6 @@ supertwist_add_library(supertwist_fault fault
   fault_profile.cpp
   command_injection.cpp
   PUBLIC_DEPS supertwist::control)
-install(TARGETS supertwist_fault EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_fault fault)
 
 supertwist_add_test(fault_test test/fault_profile_test.cpp LIBS supertwist::fault)

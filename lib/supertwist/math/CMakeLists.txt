@@ -3,7 +3,7 @@
 supertwist_add_library(supertwist_math math
   rotation.cpp
   PUBLIC_DEPS Eigen3::Eigen)
-install(TARGETS supertwist_math EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_math core)
 
 supertwist_add_test(math_test test/rotation_test.cpp test/scalar_math_test.cpp test/aerodynamics_test.cpp
   LIBS supertwist::math)

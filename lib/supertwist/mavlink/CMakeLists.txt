@@ -8,8 +8,7 @@ supertwist_add_library(supertwist_mavlink mavlink
   udp_link.cpp
   link_io.cpp
   PUBLIC_DEPS supertwist::math)
-install(TARGETS supertwist_mavlink EXPORT supertwistTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_mavlink mavlink)
 
 supertwist_add_test(mavlink_test
   test/crc_test.cpp

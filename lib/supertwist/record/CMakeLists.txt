@@ -4,7 +4,7 @@
 supertwist_add_library(supertwist_record record
   log_csv.cpp
   PUBLIC_DEPS supertwist::math)
-install(TARGETS supertwist_record EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_record record)
 
 supertwist_add_test(record_test
   test/flight_log_test.cpp

@@ -11,8 +11,7 @@ supertwist_add_library(supertwist_sim sim
   scheduler.cpp
   simulator.cpp
   PUBLIC_DEPS supertwist::math)
-install(TARGETS supertwist_sim EXPORT supertwistTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_sim sim)
 
 supertwist_add_test(sim_test
   test/quadrotor_model_test.cpp

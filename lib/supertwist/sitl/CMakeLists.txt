@@ -9,7 +9,7 @@ supertwist_add_library(supertwist_sitl sitl
   link_impairment.cpp
   PUBLIC_DEPS supertwist::mavlink supertwist::experiment
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
-install(TARGETS supertwist_sitl EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_sitl sitl)
 
 supertwist_add_test(sitl_test test/sitl_vehicle_test.cpp test/link_impairment_test.cpp
   LIBS supertwist::sitl)

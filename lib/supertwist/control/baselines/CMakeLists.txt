@@ -6,7 +6,7 @@ supertwist_add_library(supertwist_baselines baselines
   cascaded_pid_controller.cpp
   inertial_sto_controller.cpp
   PUBLIC_DEPS supertwist::control)
-install(TARGETS supertwist_baselines EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_baselines core)
 
 supertwist_add_test(baselines_test test/baseline_controllers_test.cpp
   LIBS supertwist::baselines supertwist::reference)  # the tests fly reference trajectories

@@ -3,6 +3,6 @@
 supertwist_add_library(supertwist_reference reference
   trajectory.cpp
   PUBLIC_DEPS supertwist::control)
-install(TARGETS supertwist_reference EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+supertwist_install(supertwist_reference core)
 
 supertwist_add_test(reference_test test/trajectory_test.cpp LIBS supertwist::reference)
