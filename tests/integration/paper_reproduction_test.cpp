@@ -1,8 +1,10 @@
 // The reproduction checks (experiment/reproduction.hpp): the paper's four flights in simulation
-// with the default vehicle and sensor noise, no tuning beyond the paper's gains. Each bound that
-// holds is asserted as stated. The observer-accuracy bounds that do not hold in this simulator (see
-// README, "Reproducing the paper: where it differs") are asserted at what is measured, so that a
-// regression is caught, with the reason next to each.
+// with the default vehicle and sensor noise, no tuning beyond the paper's gains. Every assertion is
+// a bound that must not get worse -- an upper bound where lower is better, a lower bound where the
+// paper's claim needs a large effect -- never today's digits, so a better observer or controller
+// passes. The paper's bounds that hold are asserted as stated; those that do not hold in this
+// simulator (README, "Reproducing the paper: where it differs") are asserted at a margin above
+// what is measured, with the measurement and the reason next to each.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -81,21 +83,28 @@ TEST(PaperReproduction, ObserverErrorWithDefaultNoiseIsBelowTwentyPercent) {
   }
 }
 
-TEST(PaperReproduction, WithDefaultNoiseTheAbruptEstimateDoesNotConvergeInTime) {
+TEST(PaperReproduction, WithDefaultNoiseConvergenceIsReportedAsMeasured) {
   // The ±5 % band must hold from t_c to the compensation switch at 30 s, for at least 2 s and at
-  // least as long as it took to get there. With default noise neither abrupt flight does: abrupt
-  // additive enters the band last at 29.42 s (0.58 s before the switch), abrupt effectiveness at
-  // 27.8 s (12.8 s after the onset, held 2.2 s). Not converged; no error after convergence; the
-  // whole window's error still defined.
+  // least as long as it took to get there. With default noise neither abrupt flight does today:
+  // abrupt additive enters the band last at 29.42 s (0.58 s before the switch), abrupt
+  // effectiveness at 27.8 s (12.8 s after the onset, held 2.2 s). Asserted: the report is
+  // consistent either way -- not converged means no convergence time and no error after
+  // convergence; converged means both, within the fault window -- and the whole window's error is
+  // always defined.
   for (std::size_t i : {0u, 2u}) {
+    const std::string& name = paper_table1()[i].scenario;
     const ObserverMetrics& m = noisy(i).observer;
-    EXPECT_EQ(m.converged, std::optional<bool>(false)) << paper_table1()[i].scenario;
-    EXPECT_FALSE(m.convergence_time.has_value()) << paper_table1()[i].scenario;
-    EXPECT_FALSE(m.windows[0].convergence_time.has_value()) << paper_table1()[i].scenario;
-    EXPECT_FALSE(m.rms_error_N.has_value()) << paper_table1()[i].scenario;
-    ASSERT_TRUE(m.rms_error_window_N.has_value()) << paper_table1()[i].scenario;
+    ASSERT_TRUE(m.converged.has_value()) << name;
+    EXPECT_EQ(m.convergence_time.has_value(), *m.converged) << name;
+    EXPECT_EQ(m.windows[0].convergence_time.has_value(), *m.converged) << name;
+    EXPECT_EQ(m.rms_error_N.has_value(), *m.converged) << name;
+    if (*m.converged) {
+      EXPECT_LT(*m.convergence_time, 30.0 - 15.0) << name;  // onset 15 s, switch 30 s
+    }
+    ASSERT_TRUE(m.rms_error_window_N.has_value()) << name;
   }
-  // Gradual faults: convergence is not defined; the error over the whole window is reported.
+  // Gradual faults: convergence is not defined; the error over the whole window is reported
+  // (measured 13.4 % and 11.7 %; the bound is the paper-level claim of a useful estimate).
   for (std::size_t i : {1u, 3u}) {
     const ObserverMetrics& g = noisy(i).observer;
     EXPECT_FALSE(g.converged.has_value()) << paper_table1()[i].scenario;
@@ -105,20 +114,25 @@ TEST(PaperReproduction, WithDefaultNoiseTheAbruptEstimateDoesNotConvergeInTime) 
   }
 }
 
-TEST(PaperReproduction, ConvergenceChecksFailWithWhatWasMeasured) {
+TEST(PaperReproduction, ConvergenceChecksReportWhatWasMeasured) {
+  // The check "convergence <= 1.5 s" passes exactly when the measured time is within it; a flight
+  // that never converges fails it and says "not converged" (the case today with default noise).
   const std::vector<ReproductionCheck> c =
       check_reproduction(paper_table1()[0], noisy(0), quiet(0));
+  const std::optional<double>& t = noisy(0).observer.convergence_time;
   bool seen = false;
   for (const ReproductionCheck& k : c) {
     if (k.what == "observer convergence after the abrupt fault <= 1.5 s") {
       seen = true;
-      EXPECT_FALSE(k.pass);
-      EXPECT_EQ(k.measured_text, "not converged");
+      EXPECT_EQ(k.pass, t.has_value() && *t <= 1.5);
+      if (!t.has_value()) {
+        EXPECT_EQ(k.measured_text, "not converged");
+        EXPECT_NE(format_checks(c).find("not converged <= 1.5000"), std::string::npos)
+            << format_checks(c);
+      }
     }
   }
   EXPECT_TRUE(seen);
-  EXPECT_NE(format_checks(c).find("not converged <= 1.5000"), std::string::npos)
-      << format_checks(c);
   // A gradual flight has no convergence check at all.
   for (const ReproductionCheck& k : check_reproduction(paper_table1()[1], noisy(1), quiet(1))) {
     EXPECT_EQ(k.what.find("convergence"), std::string::npos) << k.what;
@@ -152,9 +166,9 @@ TEST(PaperReproduction, ObserverWithNoiseOffConvergesAndStaysAccurate) {
 TEST(PaperReproduction, ObserverWithDefaultNoiseHoldsATwelvePercentBandAfterTwoSeconds) {
   // With the default 1 cm/s velocity noise the 0.25 s mean of f_loss - f̂_loss wanders up to about
   // 10 % of the fault's size (the noise enters through alpha sig(e_v) and the sign of e_v drives
-  // v1 in a random walk), so the ±5 % criterion never holds for good. What holds: from 2 s after
-  // an abrupt onset until compensation is switched off, the 0.25 s mean stays within ±12 %
-  // (measured: 10.7 % abrupt additive, 8.2 % abrupt effectiveness).
+  // v1 in a random walk), so the ±5 % criterion never holds for good. What must hold: from 2 s
+  // after an abrupt onset until compensation is switched off, the 0.25 s mean stays within ±12 %
+  // (measured: 10.7 % abrupt additive, 8.2 % abrupt effectiveness; a quieter observer passes).
   for (std::size_t i : {0u, 2u}) {
     const std::vector<record::LogRow>& rows = flights().results[i].log.rows;
     const double size = noisy(i).observer.windows[0].size_N;
@@ -166,7 +180,6 @@ TEST(PaperReproduction, ObserverWithDefaultNoiseHoldsATwelvePercentBandAfterTwoS
       worst = std::max(worst, std::abs(acc / 50.0));
     }
     EXPECT_LE(worst, 0.12 * size) << paper_table1()[i].scenario;
-    EXPECT_GT(worst, 0.05 * size) << "the noise effect is gone: tighten this test and the README";
   }
 }
 
