@@ -5,19 +5,22 @@
 namespace supertwist::math {
 
 EulerTrig::EulerTrig(const Vec3& euler) noexcept
-    : cf(std::cos(euler.x())),
-      sf(std::sin(euler.x())),
-      ct(std::cos(euler.y())),
-      st(std::sin(euler.y())),
-      cp(std::cos(euler.z())),
-      sp(std::sin(euler.z())) {}
+    : cos_phi(std::cos(euler.x())),
+      sin_phi(std::sin(euler.x())),
+      cos_theta(std::cos(euler.y())),
+      sin_theta(std::sin(euler.y())),
+      cos_psi(std::cos(euler.z())),
+      sin_psi(std::sin(euler.z())) {}
 
 Mat3 rotation_from_euler(const Vec3& euler) noexcept { return rotation_from_euler(EulerTrig(euler)); }
 
 Mat3 euler_rate_matrix(const Vec3& euler) noexcept { return euler_rate_matrix(EulerTrig(euler)); }
 
 Mat3 rotation_from_euler(const EulerTrig& t) noexcept {
-  const Scalar cf = t.cf, sf = t.sf, ct = t.ct, st = t.st, cp = t.cp, sp = t.sp;
+  // Short local names so that the matrix reads like (2a): c = cos, s = sin; f = phi, t = theta,
+  // p = psi.
+  const Scalar cf = t.cos_phi, sf = t.sin_phi, ct = t.cos_theta, st = t.sin_theta;
+  const Scalar cp = t.cos_psi, sp = t.sin_psi;
   Mat3 R;
   R << cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,  //
       sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,   //
@@ -26,7 +29,7 @@ Mat3 rotation_from_euler(const EulerTrig& t) noexcept {
 }
 
 Mat3 euler_rate_matrix(const EulerTrig& t) noexcept {
-  const Scalar cf = t.cf, sf = t.sf, ct = t.ct, st = t.st;
+  const Scalar cf = t.cos_phi, sf = t.sin_phi, ct = t.cos_theta, st = t.sin_theta;  // as in (2a)
   Mat3 Rq;
   Rq << 1.0, 0.0, -st,  //
       0.0, cf, ct * sf,  //

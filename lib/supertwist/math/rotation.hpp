@@ -13,7 +13,9 @@ namespace supertwist::math {
 /// Sines and cosines of Phi = [phi, theta, psi], computed once and shared by R(Phi) and
 /// R_q(Phi) inside a control step (trigonometry is most of a step's cost).
 struct EulerTrig {
-  Scalar cf, sf, ct, st, cp, sp;
+  Scalar cos_phi, sin_phi;      ///< of the roll phi
+  Scalar cos_theta, sin_theta;  ///< of the pitch theta
+  Scalar cos_psi, sin_psi;      ///< of the yaw psi
   explicit EulerTrig(const Vec3& euler) noexcept;
 };
 
