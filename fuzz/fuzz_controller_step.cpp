@@ -36,7 +36,7 @@ using namespace supertwist::control;
 
 bool finite(const Command& c) {
   return std::isfinite(c.f_th_N) && std::isfinite(c.thrust_norm) && c.euler_d.allFinite() &&
-         c.omega_d_B.allFinite() && std::isfinite(c.f_loss_hat_N) && std::isfinite(c.e_v_N) &&
+         c.omega_d_B.allFinite() && std::isfinite(c.f_loss_hat_N) && std::isfinite(c.e_v_Ns) &&
          std::isfinite(c.dk_hat);
 }
 
@@ -46,7 +46,7 @@ bool same(const Command& a, const Command& b) {
          std::memcmp(&a.thrust_norm, &b.thrust_norm, sizeof a.thrust_norm) == 0 &&
          a.euler_d == b.euler_d && a.omega_d_B == b.omega_d_B &&
          std::memcmp(&a.f_loss_hat_N, &b.f_loss_hat_N, sizeof a.f_loss_hat_N) == 0 &&
-         std::memcmp(&a.e_v_N, &b.e_v_N, sizeof a.e_v_N) == 0 &&
+         std::memcmp(&a.e_v_Ns, &b.e_v_Ns, sizeof a.e_v_Ns) == 0 &&
          std::memcmp(&a.dk_hat, &b.dk_hat, sizeof a.dk_hat) == 0 && a.compensation == b.compensation;
 }
 

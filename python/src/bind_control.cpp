@@ -43,8 +43,7 @@ VehicleModel make_model(Scalar mass, Scalar gravity, Scalar c_lift, Scalar c_dra
 
 PositionControllerParams make_controller_params(const Vec3& lambda, Scalar lambda_omega,
                                                 const std::optional<Vec3>& k1, const std::optional<Vec3>& k2,
-                                                const std::optional<Vec3>& d1, Scalar observer_alpha,
-                                                Scalar max_tilt_deg, Scalar min_vertical_accel,
+                                                const std::optional<Vec3>& d1, Scalar max_tilt_deg, Scalar min_vertical_accel,
                                                 Scalar thrust_min, Scalar thrust_max, Scalar w_limit,
                                                 Scalar max_body_rate_deg) {
   PositionControllerParams p;
@@ -56,7 +55,6 @@ PositionControllerParams make_controller_params(const Vec3& lambda, Scalar lambd
   }
   if (k1) p.k1 = *k1;
   if (k2) p.k2 = *k2;
-  p.observer_alpha = observer_alpha;
   p.max_tilt_rad = max_tilt_deg * kDeg;
   p.min_vertical_accel = min_vertical_accel;
   p.thrust_min_N = thrust_min;
@@ -123,7 +121,7 @@ void bind_control(py::module_& m) {
            "c_drag"_a = kModel.aero.c_drag, "alpha"_a = kObs.alpha, "beta"_a = kObs.beta,
            "v1_limit_ratio"_a = kObs.v1_limit_ratio, "initial_loss"_a = kObs.initial_loss_N,
            (std::string("Creates an observer; every parameter has the paper's default.\n\nArgs:\n") + kModelDoc +
-            "    alpha: STO gain alpha of (8a) [N^(1/2)/s], > 0 (paper: 1.30).\n"
+            "    alpha: STO gain alpha of (8a) [N^(1/2) s^(-1/2)], > 0 (paper: 1.30).\n"
             "    beta: STO gain beta of (8b) [N/s], > 0 (paper: 0.825).\n"
             "    v1_limit_ratio: guard |v1| <= v1_limit_ratio * M g [-], > 0 (default 1.0).\n"
             "    initial_loss: v1 at the first step [N] (default 0).\n")
@@ -153,10 +151,8 @@ void bind_control(py::module_& m) {
            "Forgets the state; the next update() re-initialises from its measurement.")
       .def_property_readonly("f_loss_hat", [](const ThrustLossObserver& o) { return o.output().f_loss_hat_N; },
                              "Estimated thrust loss f̂_loss of (8a) [N].")
-      .def_property_readonly("e_v", [](const ThrustLossObserver& o) { return o.output().e_v_N; },
-                             "Innovation e_v = M (v̂ - v_z^B) [kg m/s].")
-      .def_property_readonly("dk_hat", [](const ThrustLossObserver& o) { return o.output().dk_hat; },
-                             "Estimated effectiveness loss Δk̂ = f̂_loss / f_th [-] (0 when |f_th| < 1e-6 N).")
+      .def_property_readonly("e_v", [](const ThrustLossObserver& o) { return o.output().e_v_Ns; },
+                             "Innovation e_v = M (v̂ - v_z^B) [N s].")
       .def_property_readonly("v1", [](const ThrustLossObserver& o) { return o.output().v1_N; },
                              "Integral part v1 of (8) [N] (= f̂_loss - alpha sig(e_v)).")
       .def_property_readonly("v_hat_z", [](const ThrustLossObserver& o) { return o.output().v_hat_z; },
@@ -164,7 +160,7 @@ void bind_control(py::module_& m) {
       .def_property_readonly("initialized", &ThrustLossObserver::initialized,
                              "Whether the observer has taken its first measurement since construction/reset.")
       .def_property_readonly("alpha", [](const ThrustLossObserver& o) { return o.params().alpha; },
-                             "Gain alpha [N^(1/2)/s].")
+                             "Gain alpha [N^(1/2) s^(-1/2)].")
       .def_property_readonly("beta", [](const ThrustLossObserver& o) { return o.params().beta; }, "Gain beta [N/s].")
       .def_property_readonly("mass", [](const ThrustLossObserver& o) { return o.model().mass_kg; },
                              "Model mass M [kg].")
@@ -190,41 +186,37 @@ void bind_control(py::module_& m) {
       "(tilt and thrust limits, anti-windup) as documented in position_controller.hpp.")
       .def(py::init([](Scalar mass, Scalar gravity, Scalar c_lift, Scalar c_drag, const Vec3& lambda,
                        Scalar lambda_omega, std::optional<Vec3> k1, std::optional<Vec3> k2, std::optional<Vec3> d1,
-                       Scalar observer_alpha, Scalar max_tilt_deg, Scalar min_vertical_accel, Scalar thrust_min,
+                       Scalar max_tilt_deg, Scalar min_vertical_accel, Scalar thrust_min,
                        Scalar thrust_max, Scalar w_limit, Scalar max_body_rate_deg) {
              return PositionController(
                  make_model(mass, gravity, c_lift, c_drag),
-                 make_controller_params(lambda, lambda_omega, k1, k2, d1, observer_alpha, max_tilt_deg,
+                 make_controller_params(lambda, lambda_omega, k1, k2, d1, max_tilt_deg,
                                         min_vertical_accel, thrust_min, thrust_max, w_limit, max_body_rate_deg));
            }),
            py::kw_only(), "mass"_a = kModel.mass_kg, "gravity"_a = kModel.gravity, "c_lift"_a = kModel.aero.c_lift,
            "c_drag"_a = kModel.aero.c_drag, "lambda_"_a = kCtl.lambda, "lambda_omega"_a = kCtl.lambda_omega,
-           "k1"_a = py::none(), "k2"_a = py::none(), "d1"_a = py::none(), "observer_alpha"_a = kCtl.observer_alpha,
+           "k1"_a = py::none(), "k2"_a = py::none(), "d1"_a = py::none(),
            "max_tilt_deg"_a = kCtl.max_tilt_rad / kDeg, "min_vertical_accel"_a = kCtl.min_vertical_accel,
            "thrust_min"_a = kCtl.thrust_min_N, "thrust_max"_a = kCtl.thrust_max_N, "w_limit"_a = kCtl.w_limit,
            "max_body_rate_deg"_a = kCtl.max_body_rate / kDeg,
            (std::string("Creates a controller; every parameter has the paper's default.\n\nArgs:\n") + kModelDoc +
-            kControllerDoc +
-            "    observer_alpha: the observer's alpha, used in the compensation term of (13a)\n"
-            "        [N^(1/2)/s] (paper: 1.30).\n")
+            kControllerDoc)
                .c_str())
       .def(
           "update",
           [](PositionController& c, const Vec3& x_W, const Vec3& v_W, const Vec3& euler, const Vec3& x_d,
-             const Vec3& v_d, const Vec3& a_d, Scalar yaw_d, Scalar f_loss_hat, Scalar e_v, bool compensation,
-             Scalar dt) {
+             const Vec3& v_d, const Vec3& a_d, Scalar yaw_d, Scalar v1, bool compensation, Scalar dt) {
             control::ControllerInput in;
             in.x_W = x_W;
             in.v_W = v_W;
             in.euler = euler;
             in.reference = make_reference(x_d, v_d, a_d, yaw_d);
-            in.f_loss_hat_N = f_loss_hat;
-            in.e_v_N = e_v;
+            in.v1_N = v1;
             in.compensation = compensation;
             return c.update(in, dt);
           },
           "x_W"_a, "v_W"_a, "euler"_a, "x_d"_a, "v_d"_a = Vec3::Zero().eval(), "a_d"_a = Vec3::Zero().eval(),
-          "yaw_d"_a = 0.0, "f_loss_hat"_a = 0.0, "e_v"_a = 0.0, "compensation"_a = true, "dt"_a = kPaperDt,
+          "yaw_d"_a = 0.0, "v1"_a = 0.0, "compensation"_a = true, "dt"_a = kPaperDt,
           "One step of (10)-(14).\n\n"
           "Args:\n"
           "    x_W: measured position [m] (inertial, z up), 3 floats.\n"
@@ -232,8 +224,9 @@ void bind_control(py::module_& m) {
           "    euler: measured attitude [phi, theta, psi] [rad].\n"
           "    x_d, v_d, a_d: reference position [m], velocity [m/s], acceleration [m/s^2].\n"
           "    yaw_d: reference yaw psi_d [rad].\n"
-          "    f_loss_hat: observer estimate f̂_loss [N]; e_v: observer innovation [kg m/s].\n"
-          "    compensation: add f̂_loss - alpha sig(e_v) to (13a).\n"
+          "    v1: the observer's integral part v1 of (8) [N] (ThrustLossObserver.v1), which is\n"
+          "        f̂_loss - alpha sig(e_v): the compensation of (13a).\n"
+          "    compensation: add v1 to the thrust (13a).\n"
           "    dt: step [s], > 0 (default 0.005).\n\n"
           "Returns:\n"
           "    True on success; False (the last command kept) on a non-finite input or bad dt.")
@@ -281,7 +274,7 @@ void bind_control(py::module_& m) {
              p.observer.beta = beta;
              p.observer.v1_limit_ratio = v1_limit_ratio;
              p.observer.initial_loss_N = initial_loss;
-             p.controller = make_controller_params(lambda, lambda_omega, k1, k2, d1, alpha, max_tilt_deg,
+             p.controller = make_controller_params(lambda, lambda_omega, k1, k2, d1, max_tilt_deg,
                                                    min_vertical_accel, thrust_min, thrust_max, w_limit,
                                                    max_body_rate_deg);
              p.normalizer.hover_thrust = hover_thrust;
@@ -299,8 +292,8 @@ void bind_control(py::module_& m) {
            "max_body_rate_deg"_a = kCtl.max_body_rate / kDeg, "hover_thrust"_a = kNorm.hover_thrust,
            "min_thrust"_a = kNorm.min_thrust, "max_thrust"_a = kNorm.max_thrust,
            (std::string("Creates the full step; every parameter has the paper's default.\n\nArgs:\n") + kModelDoc +
-            "    alpha, beta: observer gains [N^(1/2)/s], [N/s] (paper: 1.30, 0.825); alpha is also\n"
-            "        the compensation gain of (13a).\n"
+            "    alpha, beta: observer gains [N^(1/2) s^(-1/2)], [N/s] (paper: 1.30, 0.825); the\n"
+            "        compensation of (13a) is the observer's v1.\n"
             "    v1_limit_ratio, initial_loss: observer guard [-] and initial v1 [N].\n" +
             kControllerDoc +
             "    hover_thrust: normalised thrust that hovers the vehicle, in (0, 1) (default 0.2803).\n"
@@ -347,10 +340,11 @@ void bind_control(py::module_& m) {
                              "Desired body rates of (14) [rad/s].")
       .def_property_readonly("f_loss_hat", [](const FaultTolerantController& c) { return c.command().f_loss_hat_N; },
                              "Observer estimate f̂_loss [N].")
-      .def_property_readonly("e_v", [](const FaultTolerantController& c) { return c.command().e_v_N; },
-                             "Observer innovation e_v [kg m/s].")
+      .def_property_readonly("e_v", [](const FaultTolerantController& c) { return c.command().e_v_Ns; },
+                             "Observer innovation e_v = M (v̂ - v_z^B) [N s].")
       .def_property_readonly("dk_hat", [](const FaultTolerantController& c) { return c.command().dk_hat; },
-                             "f̂_loss / f_th of this step [-] (0 when f_th ~ 0).")
+                             "Estimated effectiveness loss Δk̂ = f̂_loss / f_th, both of this step [-]\n"
+                             "(0 when |f_th| < 1e-6 N).")
       .def_property_readonly("v1", [](const FaultTolerantController& c) { return c.observer().output().v1_N; },
                              "Observer integrator v1 [N].")
       .def_property_readonly("compensation", [](const FaultTolerantController& c) { return c.command().compensation; },

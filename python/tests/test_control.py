@@ -31,7 +31,6 @@ def test_observer_converges_on_a_ramp_loss():
             errors.append(err)
             if converged_at is None and abs(err) < 0.04:
                 converged_at = t
-        assert obs.dk_hat == pytest.approx(obs.f_loss_hat / f_th)
         f_th = M * G - 2.0 * M * vz  # commanded for the next interval
         h = dt / sub
         for i in range(sub):  # fine Euler of M dv/dt = f_th - f_loss - M g
@@ -67,11 +66,11 @@ def test_position_controller_hover_and_compensation_closed_form():
     assert c.f_th == pytest.approx(M * G, rel=1e-12)
     np.testing.assert_allclose(c.euler_d, [0, 0, 0], atol=1e-12)
     c.reset()
-    # Compensation adds f̂_loss - alpha sig(e_v) (13a); with e_v = 0 that is f̂_loss.
-    assert c.update(x, [0, 0, 0], [0, 0, 0], x_d=x, f_loss_hat=0.5, e_v=0.0, compensation=True)
+    # Compensation adds the observer's v1 = f̂_loss - alpha sig(e_v) to the thrust (13a).
+    assert c.update(x, [0, 0, 0], [0, 0, 0], x_d=x, v1=0.5, compensation=True)
     assert c.f_th == pytest.approx(M * G + 0.5, rel=1e-12)
     c.reset()
-    assert c.update(x, [0, 0, 0], [0, 0, 0], x_d=x, f_loss_hat=0.5, e_v=0.0, compensation=False)
+    assert c.update(x, [0, 0, 0], [0, 0, 0], x_d=x, v1=0.5, compensation=False)
     assert c.f_th == pytest.approx(M * G, rel=1e-12)
     assert not c.update([float("inf"), 0, 0], [0, 0, 0], [0, 0, 0], x_d=x)
     with pytest.raises(ValueError, match="lambda"):

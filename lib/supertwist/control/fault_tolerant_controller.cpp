@@ -4,16 +4,9 @@
 
 namespace supertwist::control {
 
-namespace {
-PositionControllerParams with_observer_alpha(PositionControllerParams c, const ObserverParams& o) {
-  c.observer_alpha = o.alpha;  // (13a) uses the observer's alpha; one source of truth.
-  return c;
-}
-}  // namespace
-
 FaultTolerantController::FaultTolerantController(const FaultTolerantControllerParams& p)
     : observer_(p.model, p.observer),
-      controller_(p.model, with_observer_alpha(p.controller, p.observer)),
+      controller_(p.model, p.controller),
       normalizer_(p.model, p.normalizer) {
   cmd_ = hover_command();
 }
@@ -43,8 +36,7 @@ bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint
   ctl_in.v_W = y.v_W;
   ctl_in.euler = y.euler;
   ctl_in.reference = ref;
-  ctl_in.f_loss_hat_N = est.f_loss_hat_N;
-  ctl_in.e_v_N = est.e_v_N;
+  ctl_in.v1_N = est.v1_N;
   ctl_in.compensation = compensation;
   if (!controller_.update(ctl_in, trig, dt)) return false;
   const ControllerOutput& u = controller_.output();
@@ -54,7 +46,7 @@ bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint
   cmd_.euler_d = u.euler_d;
   cmd_.omega_d_B = u.omega_d_B;
   cmd_.f_loss_hat_N = est.f_loss_hat_N;
-  cmd_.e_v_N = est.e_v_N;
+  cmd_.e_v_Ns = est.e_v_Ns;
   cmd_.dk_hat = std::abs(u.f_th_N) < 1e-6 ? 0.0 : est.f_loss_hat_N / u.f_th_N;
   cmd_.compensation = compensation;
   return true;

@@ -4,8 +4,8 @@
 // autopilot. This is what the simulator and the PX4 bridge call; it allocates nothing.
 //
 // Order inside update() at step k:
-//   1. observer.update(y_k, f_th,k-1)     -> f̂_loss,k, e_v,k
-//   2. controller.update(y_k, ref_k, f̂_loss,k, e_v,k, compensation_k) -> f_th,k, Phi_d,k, omega_d,k
+//   1. observer.update(y_k, f_th,k-1)     -> f̂_loss,k, e_v,k, v1_k
+//   2. controller.update(y_k, ref_k, v1_k, compensation_k) -> f_th,k, Phi_d,k, omega_d,k
 //   3. T_norm,k = normalize(f_th,k); remember f_th,k for step k+1.
 // Fault injection (simulator) or the autopilot sits after step 3: the observer always sees
 // the thrust the controller computed, never the reduced one.
@@ -22,7 +22,7 @@ namespace supertwist::control {
 struct FaultTolerantControllerParams {
   VehicleModel model;
   ObserverParams observer;
-  PositionControllerParams controller;  ///< controller.observer_alpha is set from observer.alpha.
+  PositionControllerParams controller;
   ThrustNormalizerParams normalizer;
 };
 

@@ -31,8 +31,10 @@ struct Command {
   Vec3 euler_d = Vec3::Zero();    ///< Phi_d [rad].
   Vec3 omega_d_B = Vec3::Zero();  ///< omega_d of (14) [rad/s].
   Scalar f_loss_hat_N = 0.0;      ///< f̂_loss [N].
-  Scalar e_v_N = 0.0;             ///< e_v [N].
-  Scalar dk_hat = 0.0;            ///< f̂_loss / f_th (this step's f_th), 0 when f_th ~ 0.
+  Scalar e_v_Ns = 0.0;            ///< e_v = M (v̂ - v_z^B) [N s].
+  /// Δk̂ = f̂_loss / f_th, the paper's estimate of the effectiveness loss at one instant: this
+  /// step's f̂_loss over this step's f_th (0 when |f_th| < 1e-6 N).
+  Scalar dk_hat = 0.0;
   bool compensation = true;       ///< Whether (13a) included the compensation terms.
 };
 

@@ -31,7 +31,6 @@ void PositionControllerParams::validate() const {
     check::positive("controller.k2." + axis, k2(i));
   }
   check::positive("controller.lambda_omega", lambda_omega);
-  check::positive("controller.observer_alpha", observer_alpha);
   check::in_range("controller.max_tilt", max_tilt_rad, 1e-3, 0.5 * kPi - 1e-3);
   check::positive("controller.min_vertical_accel", min_vertical_accel);
   check::non_negative("controller.thrust_min", thrust_min_N);
@@ -75,8 +74,7 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
                                 Scalar dt) noexcept {
   const TrajectoryPoint& ref = in.reference;
   if (!(dt > 0.0) || !math::all_finite_values(dt, in.x_W, in.v_W, in.euler, ref.position, ref.velocity,
-                                               ref.acceleration, ref.yaw, in.f_loss_hat_N, in.e_v_N,
-                                               in.compensation_force_W)) {
+                                               ref.acceleration, ref.yaw, in.v1_N)) {
     return false;
   }
   const Scalar M = model_.mass_kg;
@@ -95,7 +93,6 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
   // (11a) super-twisting law with the integrators of this step.
   Vec3 u;
   for (int i = 0; i < 3; ++i) u(i) = -p_.k1(i) * math::sig(out.sigma(i)) + w_(i) + ff(i);
-  if (in.compensation) u += in.compensation_force_W / M;  // inertial-sto baseline only
   const Vec3 u_raw = u;
 
   // Guard: the thrust can only point up in the body frame; u_z <= 0 would make (13c) divide by
@@ -119,7 +116,7 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
   // (13b), (13a).
   out.f_nom = u.norm();
   Scalar f_th = M * out.f_nom;
-  if (in.compensation) f_th += in.f_loss_hat_N - p_.observer_alpha * math::sig(in.e_v_N);
+  if (in.compensation) f_th += in.v1_N;  // = f̂_loss - alpha sig(e_v), see the header
   if (f_th > p_.thrust_max_N || f_th < p_.thrust_min_N) out.thrust_limited = true;
   out.f_th_N = math::clamp(f_th, p_.thrust_min_N, p_.thrust_max_N);
 

@@ -4,14 +4,20 @@
 //   feed-forward       f_x,y = a_d + D/M - lambda (v - v_d),  f_z = a_d,z + T_z/M - lambda_z (v_z - v_d,z),
 //                      T_z = D_z + L_z + M g                                                (12)
 //   thrust             f_th = M f_nom + [f̂_loss - alpha sig(e_v)]   (bracket: compensation)  (13a)
+//                           = M f_nom + [v1]                          (the observer's v1, (8))
 //                      f_nom = |u|                                                          (13b)
 //   attitude           theta_d = atan((c_psi u_x + s_psi u_y) / u_z)                         (13c)
 //                      phi_d   = asin((s_psi u_x - c_psi u_y) / f_nom)                        (13d)
 //   body rates         omega_d = -lambda_omega R_q(Phi) (Phi - Phi_d)                          (14)
 // Gains by Remark 1: k1 = 1.5 sqrt(d1), k2 = 1.1 d1 (paper: d1 = 0.1 for x, y and 0.05 for z).
 //
-// Note on (13a): f̂_loss - alpha sig(e_v) is exactly the observer's integrator v1 of (8); the
-// paper keeps the -alpha sig(e_v) term so that the command stays C^1 (Remark 3).
+// Note on (13a): by (8a) f̂_loss = alpha sig(e_v) + v1, so the bracket f̂_loss - alpha sig(e_v) is
+// exactly the observer's integrator v1 -- the controller takes v1 itself (ControllerInput::v1_N),
+// so it cannot disagree with the observer about alpha. Why the paper subtracts alpha sig(e_v)
+// (Remark 3): with it the disturbance left to the controller is mu = f_loss - v1 (Lemma 3), whose
+// derivative is bounded, |dmu/dt| <= beta + f̄1, so Lemma 1 applies to the closed loop (17);
+// compensating with f̂_loss itself would leave a disturbance involving alpha sig(e_v), whose
+// derivative is not bounded (sig is not C^1 at e_v = 0). The command itself is only continuous.
 //
 // Discretisation (explicit Euler): update() at step k computes sigma_k, u_k with w_k and the
 // command from them, then advances w_k+1 = w_k - dt k2 sign(sigma_k) (subject to anti-windup).
@@ -48,8 +54,6 @@ struct PositionControllerParams {
   Vec3 k1{1.5 * 0.31622776601683794, 1.5 * 0.31622776601683794, 1.5 * 0.22360679774997896};
   /// k2 of (11) per axis [m/s^3], > 0. Default: Remark 1, d1 = [0.1, 0.1, 0.05].
   Vec3 k2{1.1 * 0.1, 1.1 * 0.1, 1.1 * 0.05};
-  /// alpha of the compensation term of (13a); must be the observer's alpha [N^(1/2)/s], > 0.
-  Scalar observer_alpha = 1.30;
   Scalar max_tilt_rad = 45.0 * kPi / 180.0;  ///< Tilt limit (PX4 MPC_TILTMAX_AIR default) (0, pi/2).
   Scalar min_vertical_accel = 1.0;           ///< Lower bound of u_z [m/s^2], (0, g).
   Scalar thrust_min_N = 0.5;                 ///< Lower limit of f_th [N], >= 0.
@@ -67,12 +71,10 @@ struct ControllerInput {
   Vec3 v_W = Vec3::Zero();      ///< Measured velocity [m/s].
   Vec3 euler = Vec3::Zero();    ///< Measured attitude Phi [rad].
   TrajectoryPoint reference;    ///< x_d, v_d, a_d, psi_d.
-  Scalar f_loss_hat_N = 0.0;    ///< Observer estimate f̂_loss [N] (8a).
-  Scalar e_v_N = 0.0;           ///< Observer innovation e_v [N].
-  bool compensation = true;     ///< Adds f̂_loss - alpha sig(e_v) to (13a) when true.
-  /// Inertial-frame force [N] added to M u before (13b)-(13d) when compensation is on; zero for the
-  /// paper's method. The inertial-sto baseline (Remark 2) compensates through it.
-  Vec3 compensation_force_W = Vec3::Zero();
+  /// The observer's integral part v1 of (8) [N], = f̂_loss - alpha sig(e_v): the compensation of
+  /// (13a). ThrustLossObserver::output().v1_N.
+  Scalar v1_N = 0.0;
+  bool compensation = true;     ///< Adds v1 to (13a) when true.
 };
 
 struct ControllerOutput {

@@ -66,7 +66,7 @@ bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& 
   } else {
     // Step 1: explicit Euler of (7) and (8b), right-hand sides frozen at step k-1.
     v_hat += dt * (a_known_ + (in.f_th_N - out_.f_loss_hat_N) / M);
-    v1 = math::clamp(v1 + dt * params_.beta * math::sign(out_.e_v_N), -v1_limit_, v1_limit_);
+    v1 = math::clamp(v1 + dt * params_.beta * math::sign(out_.e_v_Ns), -v1_limit_, v1_limit_);
   }
   // Steps 2-3: innovation and estimate (8a).
   const Scalar e_v = M * (v_hat - v_z_B);
@@ -77,11 +77,10 @@ bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& 
   v1_ = v1;
   a_known_ = a_known;  // Step 4.
   initialized_ = true;
-  out_.e_v_N = e_v;
+  out_.e_v_Ns = e_v;
   out_.f_loss_hat_N = f_hat;
   out_.v1_N = v1;
   out_.v_hat_z = v_hat;
-  out_.dk_hat = std::abs(in.f_th_N) < 1e-6 ? 0.0 : f_hat / in.f_th_N;
   return true;
 }
 

@@ -17,7 +17,7 @@
 //        v1_k = clamp(v1_k-1 + dt * beta * sign(e_v,k-1), ±v1_limit)
 //      (k = 0) initialise v̂_0 = v_z^B,0 so that e_v,0 = 0, and v1_0 = initial_loss_N;
 //   2. e_v,k   = M (v̂_k - v_z^B,k);
-//   3. f̂_k     = alpha sig(e_v,k) + v1_k;  Δk̂_k = f̂_k / f_th,k-1;
+//   3. f̂_k     = alpha sig(e_v,k) + v1_k;
 //   4. store a_known,k = q v_x^B - p v_y^B - (D_z^B + L_z^B)/M - cos(theta) cos(phi) g from y_k.
 // The step allocates nothing. A non-finite input or dt makes update() return false and
 // leaves state and output untouched.
@@ -32,7 +32,8 @@ namespace supertwist::control {
 /// Gains of the STO, eq. (8). Defaults are the paper's (Section IV): alpha = 1.30, beta = 0.825,
 /// i.e. Remark 1 with f̄1 = 0.75 N/s. The vehicle model (M, g, C_L, C_D) is a VehicleModel.
 struct ObserverParams {
-  Scalar alpha = 1.30;         ///< alpha [N^(1/2)/s], > 0.
+  /// alpha [N^(1/2) s^(-1/2)], > 0: f̂ = alpha sig(e_v) with e_v in N s.
+  Scalar alpha = 1.30;
   Scalar beta = 0.825;         ///< beta [N/s], > 0.
   /// Guard: |v1| <= v1_limit_ratio * M g. The integrator of (8b) cannot grow without bound
   /// while e_v is stuck (e.g. when the vehicle sits on the ground); a loss larger than the
@@ -57,8 +58,7 @@ struct ObserverInput {
 
 struct ObserverOutput {
   Scalar f_loss_hat_N = 0.0;  ///< f̂_loss [N] of (8a).
-  Scalar e_v_N = 0.0;         ///< e_v = M (v̂ - v_z^B) [N s/... = kg m/s].
-  Scalar dk_hat = 0.0;        ///< Δk̂ = f̂_loss / f_th (0 when |f_th| < 1e-6 N).
+  Scalar e_v_Ns = 0.0;        ///< e_v = M (v̂ - v_z^B) [N s = kg m/s].
   Scalar v1_N = 0.0;          ///< Integral part v1 of (8) [N]; equals f̂_loss - alpha sig(e_v).
   Scalar v_hat_z = 0.0;       ///< Predicted body-z velocity v̂ [m/s].
 };

@@ -182,7 +182,7 @@ record::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Ve
   r.f_loss = f_loss;
   r.f_loss_hat = cmd.f_loss_hat_N;
   r.dk_hat = cmd.dk_hat;
-  r.e_v = cmd.e_v_N;
+  r.e_v = cmd.e_v_Ns;
   r.phi_d = cmd.euler_d.x();
   r.theta_d = cmd.euler_d.y();
   r.psi_d = cmd.euler_d.z();

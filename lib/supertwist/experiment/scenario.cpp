@@ -523,7 +523,6 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
               std::pair{"inertial-sto", control::ControllerKind::kInertialSto}});
   read_controller(top.map("stc"), c.controller.controller);
   read_pid(top.map("pid"), c.pid);
-  c.controller.controller.observer_alpha = c.controller.observer.alpha;
   read_thrust(top.map("thrust"), c.controller.normalizer, c.sim.vehicle);
   read_trajectory(top.map("trajectory"), s.trajectory);
   read_initial(top.map("initial"), c.initial);

@@ -55,11 +55,7 @@ bool InertialDisturbanceObserver::update(const Vec3& v_W, const Vec3& euler, Sca
 
 InertialStoController::InertialStoController(const FaultTolerantControllerParams& p)
     : observer_(p.model, p.observer),
-      controller_(p.model, [&] {
-        PositionControllerParams c = p.controller;
-        c.observer_alpha = p.observer.alpha;
-        return c;
-      }()),
+      controller_(p.model, p.controller),
       normalizer_(p.model, p.normalizer) {
   reset();
 }
@@ -80,8 +76,10 @@ bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& 
   in.v_W = y.v_W;
   in.euler = y.euler;
   in.reference = ref;
-  in.compensation = compensation;
-  in.compensation_force_W = observer_.integral_N();  // the C^1 part, as in (13a)
+  // The compensation (header): M u + v1, i.e. the reference acceleration shifted by v1 / M, which
+  // (12) carries into u; the paper's body-z compensation of (13a) stays off.
+  if (compensation) in.reference.acceleration += observer_.integral_N() / controller_.model().mass_kg;
+  in.compensation = false;
   if (!controller_.update(in, dt)) return false;
   const ControllerOutput& u = controller_.output();
   const Mat3 R = math::rotation_from_euler(y.euler);
@@ -91,7 +89,7 @@ bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& 
   c.euler_d = u.euler_d;
   c.omega_d_B = u.omega_d_B;
   c.f_loss_hat_N = (R.transpose() * observer_.estimate_N()).z();  // renormalised to body z
-  c.e_v_N = (R.transpose() * observer_.innovation()).z();
+  c.e_v_Ns = (R.transpose() * observer_.innovation()).z();
   c.dk_hat = std::abs(c.f_th_N) < 1e-6 ? 0.0 : c.f_loss_hat_N / c.f_th_N;
   c.compensation = compensation;
   if (!std::isfinite(c.f_loss_hat_N) || !std::isfinite(c.dk_hat)) return false;

@@ -4,7 +4,9 @@
 //   d̂_i = alpha sig(e_i) + v1_i,   dv1_i/dt = beta sign(e_i)        (i = x, y, z)
 // d̂ is the force the vehicle is missing (a thrust loss f_loss appears as d = R e3 f_loss, spread
 // over the three axes). The controller compensates with the integral part, as (13a) does:
-// M u is replaced by M u + v1 before the thrust and attitude of (13b)-(13d) are computed. For the log,
+// M u is replaced by M u + v1 before the thrust and attitude of (13b)-(13d) are computed -- done
+// by handing the paper's STC the reference acceleration a_d + v1/M, which its feed-forward (12)
+// adds to u, with the STC's own body-z compensation of (13a) off. For the log,
 // the body-z projection f̂_loss = (R^T d̂)_z is reported. Same alpha, beta as the paper's observer,
 // same explicit Euler order as ThrustLossObserver.
 #pragma once

@@ -8,6 +8,7 @@
 
 #include "alloc_counter.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
+#include "supertwist/math/scalar_math.hpp"
 
 namespace supertwist::control {
 namespace {
@@ -29,12 +30,27 @@ TEST(FaultTolerantController, FeedsLastStepsThrustToTheObserver) {
   EXPECT_NEAR(ftc.command().thrust_norm, ftc.normalizer().normalize(ftc.command().f_th_N), 1e-15);
 }
 
-TEST(FaultTolerantController, ControllerUsesTheObserversAlpha) {
-  FaultTolerantControllerParams p;
-  p.observer.alpha = 2.0;
-  p.controller.observer_alpha = 99.0;  // ignored: the observer's value wins
-  FaultTolerantController ftc(p);
-  EXPECT_DOUBLE_EQ(ftc.controller().params().observer_alpha, 2.0);
+TEST(FaultTolerantController, CompensationIsTheObserversV1WhateverItsAlpha) {
+  // (13a) adds f̂_loss - alpha sig(e_v) = v1: with compensation on, f_th = M f_nom + v1 exactly,
+  // for any alpha of the observer (the controller has no alpha of its own to disagree with).
+  for (const Scalar alpha : {0.5, 1.30, 4.0}) {
+    FaultTolerantControllerParams p;
+    p.observer.alpha = alpha;
+    p.observer.initial_loss_N = 0.4;
+    FaultTolerantController ftc(p);
+    const CircleTrajectory circle;
+    Measurement y;
+    y.x_W = circle.sample(0.0).position;
+    y.v_W = Vec3(0.0, 0.1, -0.05);
+    ASSERT_TRUE(ftc.update(y, circle.sample(0.0), true, kDt));
+    y.v_W.z() = 0.08;  // e_v != 0 at the second step
+    ASSERT_TRUE(ftc.update(y, circle.sample(kDt), true, kDt));
+    const ObserverOutput& o = ftc.observer().output();
+    ASSERT_GT(std::abs(o.e_v_Ns), 1e-4) << alpha;
+    EXPECT_NEAR(o.f_loss_hat_N - alpha * math::sig(o.e_v_Ns), o.v1_N, 1e-12) << alpha;
+    const ControllerOutput& u = ftc.controller().output();
+    EXPECT_EQ(u.f_th_N, 0.8 * u.f_nom + o.v1_N) << alpha;
+  }
 }
 
 TEST(FaultTolerantController, AStepAllocatesNothing) {

@@ -37,8 +37,7 @@ TEST(PositionController, HoverEquilibriumCommandsWeightLevelAndNoRates) {
 TEST(PositionController, CompensationAddsTheObserverIntegralTerm) {
   PositionController c(kModel);
   ControllerInput in = hover_input();
-  in.f_loss_hat_N = 0.5;
-  in.e_v_N = 0.1;
+  in.v1_N = 0.5 - 1.30 * std::sqrt(0.1);  // the observer's v1 for f̂_loss = 0.5, e_v = 0.1 N s
   in.compensation = false;
   ASSERT_TRUE(c.update(in, kDt));
   EXPECT_NEAR(c.output().f_th_N, kModel.mass_kg * c.output().f_nom, 1e-12);  // f_th = M f_nom
@@ -46,7 +45,7 @@ TEST(PositionController, CompensationAddsTheObserverIntegralTerm) {
   c.reset();
   in.compensation = true;
   ASSERT_TRUE(c.update(in, kDt));
-  // (13a): f_th = M f_nom + f̂_loss - alpha sig(e_v)
+  // (13a): f_th = M f_nom + f̂_loss - alpha sig(e_v) = M f_nom + v1
   EXPECT_NEAR(c.output().f_th_N, kMg + 0.5 - 1.30 * std::sqrt(0.1), 1e-12);
 }
 
@@ -175,15 +174,14 @@ TEST(PositionController, NonFiniteInputIsRejectedAndTheLastCommandKept) {
   const ControllerOutput last = c.output();
   const Vec3 w = c.integrators();
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
-  for (int field = 0; field < 6; ++field) {
+  for (int field = 0; field < 5; ++field) {
     ControllerInput bad = in;
     switch (field) {
       case 0: bad.x_W.y() = nan; break;
       case 1: bad.v_W.z() = std::numeric_limits<Scalar>::infinity(); break;
       case 2: bad.euler.x() = nan; break;
       case 3: bad.reference.acceleration.z() = nan; break;
-      case 4: bad.f_loss_hat_N = nan; break;
-      default: bad.e_v_N = nan; break;
+      default: bad.v1_N = nan; break;
     }
     EXPECT_FALSE(c.update(bad, kDt)) << "field " << field;
     EXPECT_EQ(c.output().f_th_N, last.f_th_N);

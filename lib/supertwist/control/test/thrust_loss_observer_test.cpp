@@ -145,7 +145,7 @@ TEST(ThrustLossObserver, FirstStepInitialisesWithZeroInnovation) {
   in.v_W = Vec3(0.3, -0.2, 0.5);
   in.f_th_N = 7.848;
   ASSERT_TRUE(obs.update(in, kDt));
-  EXPECT_DOUBLE_EQ(obs.output().e_v_N, 0.0);
+  EXPECT_DOUBLE_EQ(obs.output().e_v_Ns, 0.0);
   EXPECT_DOUBLE_EQ(obs.output().f_loss_hat_N, 0.0);
   EXPECT_DOUBLE_EQ(obs.output().v_hat_z, 0.5);
 }
@@ -160,13 +160,12 @@ TEST(ThrustLossObserver, OneStepFollowsTheDocumentedEulerOrder) {
   ASSERT_TRUE(obs.update(in, kDt));
   ASSERT_TRUE(obs.update(in, kDt));
   const Scalar e_v = -0.4 * kDt;
-  EXPECT_NEAR(obs.output().e_v_N, e_v, 1e-12);
+  EXPECT_NEAR(obs.output().e_v_Ns, e_v, 1e-12);
   // v1 integrated sign(e_v,0) = sign(0) = 0 during the first propagation.
   EXPECT_NEAR(obs.output().v1_N, 0.0, 1e-15);
   EXPECT_NEAR(obs.output().f_loss_hat_N, 1.30 * -std::sqrt(0.4 * kDt), 1e-12);
   ASSERT_TRUE(obs.update(in, kDt));
   EXPECT_NEAR(obs.output().v1_N, -0.825 * kDt, 1e-15);  // beta dt sign(e_v,1)
-  EXPECT_NEAR(obs.output().dk_hat, obs.output().f_loss_hat_N / in.f_th_N, 1e-15);
 }
 
 TEST(ThrustLossObserver, RejectsNonFiniteInputAndKeepsItsEstimate) {
@@ -185,7 +184,7 @@ TEST(ThrustLossObserver, RejectsNonFiniteInputAndKeepsItsEstimate) {
   EXPECT_FALSE(obs.update(in, 0.0));
   EXPECT_FALSE(obs.update(in, -kDt));
   EXPECT_EQ(obs.output().f_loss_hat_N, before.f_loss_hat_N);
-  EXPECT_EQ(obs.output().e_v_N, before.e_v_N);
+  EXPECT_EQ(obs.output().e_v_Ns, before.e_v_Ns);
 }
 
 TEST(ThrustLossObserver, IntegratorIsBoundedByTheHoverWeight) {
@@ -196,7 +195,7 @@ TEST(ThrustLossObserver, IntegratorIsBoundedByTheHoverWeight) {
   ObserverInput in;
   in.f_th_N = 3.0 * 0.80 * kGravity;
   for (int k = 0; k < 20000; ++k) ASSERT_TRUE(obs.update(in, kDt));
-  EXPECT_GT(obs.output().e_v_N, 0.0);
+  EXPECT_GT(obs.output().e_v_Ns, 0.0);
   EXPECT_NEAR(obs.output().v1_N, 0.80 * kGravity, 1e-9);
 }
 
