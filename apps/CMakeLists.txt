@@ -1,4 +1,5 @@
 find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)  # fly composes its summary.json
 
 add_executable(supertwist_cli
   supertwist/main.cpp
@@ -19,7 +20,8 @@ endif()
 target_compile_definitions(supertwist_cli PRIVATE
   SUPERTWIST_PYTHON_INSTALL_DIR="${SUPERTWIST_PYTHON_INSTALL_DIR}"
   SUPERTWIST_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python")
-target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge supertwist::sitl CLI11::CLI11)
+target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge supertwist::sitl CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
 install(TARGETS supertwist_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)

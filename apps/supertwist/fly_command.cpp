@@ -1,6 +1,12 @@
-// `supertwist fly`: the scenario's controller flies a PX4 vehicle over MAVLink. The CLI
-// only parses options and installs the signal handlers; the bridge, its failsafes, the real-time
-// loop and the recorder are library code (lib/supertwist/mavlink/offboard_*.hpp).
+// `supertwist fly`: the scenario's controller flies a PX4 vehicle over MAVLink. The command parses
+// the options, turns the scenario into the bridge's Mission (trajectory, controller, fault
+// schedule, rate, duration: what a companion computer knows; the scenario's simulated plant is not
+// used), installs the signal handlers and, after the flight, composes DIR/summary.json: `run`'s
+// fields (experiment::summarize() of the log) with "status" ("completed", "not_flown", "aborted"),
+// "complete" (status == completed) and "failure" (why not, or null) from the bridge's outcome, plus
+// "fly": events, failsafes, link counters and loop timing; it is written atomically with
+// DIR/scenario.yaml. The bridge, its failsafes, the real-time loop and the recorder are library
+// code (lib/supertwist/bridge/).
 #include <sched.h>
 #include <sys/mman.h>
 
@@ -8,13 +14,17 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "supertwist/bridge/mission.hpp"
 #include "supertwist/bridge/offboard_runtime.hpp"
 #include "supertwist/commands.hpp"
+#include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/scenario.hpp"
+#include "supertwist/experiment/summary.hpp"
 #include "supertwist/mavlink/udp_link.hpp"
 
 namespace supertwist::cli {
@@ -61,6 +71,98 @@ bridge::GeofenceBox parse_geofence(const std::string& text) {
   if (!(g.min_W.array() < g.max_W.array()).all())
     throw CLI::ValidationError("--geofence", "each MIN must be < MAX");
   return g;
+}
+
+/// What the bridge flies of scenario `s`.
+bridge::Mission mission_from_scenario(const experiment::Scenario& s) {
+  bridge::Mission m;
+  m.name = s.name;
+  m.trajectory = s.trajectory.make();
+  m.controller_kind = s.config.controller_kind;
+  m.controller = s.config.controller;
+  m.pid = s.config.pid;
+  m.fault = s.config.fault;
+  m.compensation = s.config.compensation;
+  m.controller_hz = s.config.sim.rates.controller_hz;
+  m.duration_s = s.config.duration_s;
+  return m;
+}
+
+experiment::FlightStatus flight_status(bridge::MissionStatus s) {
+  switch (s) {
+    case bridge::MissionStatus::kCompleted:
+      return experiment::FlightStatus::kCompleted;
+    case bridge::MissionStatus::kAborted:
+      return experiment::FlightStatus::kAborted;
+    case bridge::MissionStatus::kNotFlown:
+      break;
+  }
+  return experiment::FlightStatus::kNotFlown;
+}
+
+/// summary.json of a flight of scenario `s` (its duration the mission's): summarize() of the log,
+/// then the "fly" object.
+std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRunResult& r,
+                             const std::string& connect) {
+  using nlohmann::ordered_json;
+  experiment::Summary sum = experiment::summarize(s, r.log);
+  sum.status = flight_status(r.outcome.status);
+  sum.failure = r.outcome.failure;
+  sum.wall_time_s = r.wall_time_s;
+  sum.real_time_factor = r.wall_time_s > 0 && !r.log.rows.empty()
+                             ? (r.log.rows.back().t + r.period_s) / r.wall_time_s
+                             : 0.0;
+  ordered_json j = ordered_json::parse(experiment::summary_json(sum, true));
+  ordered_json fly;
+  fly["connect"] = connect;
+  fly["vehicle"] = r.vehicle ? ordered_json(*r.vehicle) : ordered_json(nullptr);
+  fly["final_phase"] = bridge::to_string(r.final_phase);
+  fly["failed"] = r.failed;
+  fly["armed_by_bridge"] = r.armed_by_bridge;
+  ordered_json events = ordered_json::array();
+  ordered_json failsafes = ordered_json::array();
+  for (const bridge::BridgeEvent& e : r.events) {
+    ordered_json o;
+    o["t"] = std::isnan(e.t) ? ordered_json(nullptr) : ordered_json(e.t);
+    o["since_start_s"] = e.since_start_s;
+    o["mono_s"] = static_cast<Scalar>(e.mono_ns) * 1e-9;
+    o["event"] = bridge::to_string(e.kind);
+    o["failsafe"] = bridge::is_failsafe(e.kind);
+    o["text"] = e.text;
+    if (bridge::is_failsafe(e.kind)) failsafes.push_back(o);
+    events.push_back(std::move(o));
+  }
+  fly["failsafes"] = failsafes;
+  fly["events"] = events;
+  const bridge::BridgeLinkStats& l = r.link;
+  fly["link"] = {{"datagrams", l.datagrams},
+                 {"frames", l.frames},
+                 {"malformed", l.malformed},
+                 {"garbage_bytes", l.garbage_bytes},
+                 {"foreign_address", l.foreign_address},
+                 {"foreign_system", l.foreign_system},
+                 {"before_vehicle", l.before_vehicle},
+                 {"rejected_states", l.rejected_states},
+                 {"states", l.states},
+                 {"setpoints_sent", l.setpoints_sent},
+                 {"heartbeats_sent", l.heartbeats_sent},
+                 {"commands_sent", l.commands_sent},
+                 {"send_errors", l.send_errors}};
+  const bridge::LoopTimingStats& t = r.timing;
+  fly["loop_timing"] = {{"period_s", t.period_s},
+                        {"cycles", t.cycles},
+                        {"mean_period_s", t.mean_period_s},
+                        {"jitter_p50_us", t.jitter_p50_us},
+                        {"jitter_p99_us", t.jitter_p99_us},
+                        {"jitter_max_us", t.jitter_max_us},
+                        {"lateness_p50_us", t.lateness_p50_us},
+                        {"lateness_p99_us", t.lateness_p99_us},
+                        {"lateness_max_us", t.lateness_max_us},
+                        {"work_p99_us", t.work_p99_us},
+                        {"work_max_us", t.work_max_us},
+                        {"deadline_misses", t.deadline_misses}};
+  j["fly"] = fly;
+  return j.dump(2) + "\n";
 }
 
 }  // namespace
@@ -161,7 +263,7 @@ void register_fly(CLI::App& app, int& exit_code) {
     mavlink::UdpPacketIo io(mavlink::UdpLink::connect(mavlink::parse_udp_url(o->connect),
                                                       static_cast<std::uint16_t>(o->local_port)));
     mavlink::MonotonicClock clock;
-    bridge::OffboardBridge bridge(s, p, io, clock);
+    bridge::OffboardBridge bridge(mission_from_scenario(s), p, io, clock);
     if (o->rt_priority > 0) {
       sched_param sp{};
       sp.sched_priority = o->rt_priority;
@@ -181,12 +283,15 @@ void register_fly(CLI::App& app, int& exit_code) {
     }
     bridge::FlyRunOptions ro;
     ro.out_dir = o->out;
-    ro.connect = o->connect;
     ro.quiet = o->quiet;
     ro.signals = &g_fly_signals;
     ro.signal_number = &g_fly_signal_number;
-    const bridge::FlyRunResult r = bridge::run_offboard_realtime(bridge, s, ro);
-    const std::string status = experiment::to_string(r.outcome.status);
+    const bridge::FlyRunResult r = bridge::run_offboard_realtime(bridge, ro);
+    s.config.duration_s = r.duration_s;
+    experiment::write_files_atomically(o->out,
+                                       {{"scenario.yaml", experiment::emit_scenario(s)},
+                                        {"summary.json", fly_summary_json(s, r, o->connect)}});
+    const std::string status = bridge::to_string(r.outcome.status);
     std::string why = r.outcome.failure;
     if (why.empty()) why = r.outcome.stop_note;  // completed, then stopped during the landing
     std::fprintf(stderr, "[fly] %s%s%s; exit %d\n", status.c_str(), why.empty() ? "" : ": ",

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "supertwist/bridge/offboard_runtime.hpp"
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/scenario.hpp"
@@ -148,6 +149,7 @@ int main(int argc, char** argv) {
     const bool bad_input =
         dynamic_cast<const supertwist::experiment::ScenarioError*>(&e) != nullptr ||
         dynamic_cast<const supertwist::experiment::OutputError*>(&e) != nullptr ||
+        dynamic_cast<const supertwist::bridge::RecorderError*>(&e) != nullptr ||
         dynamic_cast<const std::invalid_argument*>(&e) != nullptr;
     return bad_input ? supertwist::cli::kExitBadInput : supertwist::cli::kExitFailed;
   }

@@ -19,20 +19,21 @@ reference     control/reference                control math
 baselines     control/baselines                control math
 fault         fault                            control math
 sim           sim                              math
-record        record                           math
+record        record                           math control
 experiment    experiment                       math control reference baselines fault sim record
 mavlink       mavlink                          math
-bridge        bridge                           math control reference baselines fault sim record experiment mavlink
+bridge        bridge                           math control reference baselines fault record mavlink
 sitl          sitl                             math control reference baselines fault sim record experiment mavlink
 '
 # What an area's tests (its test/ folder) may use on top of its row.
 TEST_EXTRA='
 control       reference
 baselines     reference
-bridge        sitl
+bridge        sitl experiment
 '
 # Why: the controller tests fly reference trajectories; the bridge's test rig flies the bridge
-# against the simulated vehicle on in-memory queues.
+# against the simulated vehicle on in-memory queues, turning the shipped scenario into a mission
+# and comparing the flight with the same scenario run in-process.
 
 here=$(cd "$(dirname "$0")" && pwd)
 

@@ -7,9 +7,9 @@
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
-#include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/math/rotation.hpp"
+#include "supertwist/record/log_row.hpp"
 
 namespace supertwist::bridge {
 
@@ -85,6 +85,29 @@ void OffboardBridgeParams::validate() const {
               "< geofence.max");
     }
   }
+}
+
+void Mission::validate() const {
+  if (trajectory == nullptr) throw std::invalid_argument("mission.trajectory: missing");
+  require(controller_hz >= 1 && controller_hz <= 1000, "mission.controller_hz", controller_hz,
+          "[1, 1000] Hz");
+  require(duration_s > 0 && duration_s < 1e6, "mission.duration", duration_s, "(0, 1e6) s");
+  require(controller.model.mass_kg > 0, "mission.controller.model.mass", controller.model.mass_kg,
+          "> 0 kg");
+  fault.validate();
+  compensation.validate();
+}
+
+const char* to_string(MissionStatus s) noexcept {
+  switch (s) {
+    case MissionStatus::kNotFlown:
+      return "not_flown";
+    case MissionStatus::kAborted:
+      return "aborted";
+    case MissionStatus::kCompleted:
+      return "completed";
+  }
+  return "?";
 }
 
 const char* to_string(BridgePhase p) noexcept {
@@ -180,22 +203,25 @@ const OffboardBridgeParams& validated(const OffboardBridgeParams& p) {
   p.validate();
   return p;
 }
+const Mission& validated(const Mission& m) {
+  m.validate();
+  return m;
+}
 }  // namespace
 
-OffboardBridge::OffboardBridge(const experiment::Scenario& scenario,
-                               const OffboardBridgeParams& params, PacketIo& io, const Clock& clock)
-    : scenario_(scenario),
+OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParams& params,
+                               PacketIo& io, const Clock& clock)
+    : mission_(validated(mission)),
       p_(validated(params)),
       io_(&io),
       clock_(&clock),
-      traj_(scenario_.trajectory.make()),
-      ctrl_(control::make_outer_loop_controller(scenario_.config.controller_kind,
-                                                scenario_.config.controller, scenario_.config.pid)),
+      traj_(mission_.trajectory),
+      ctrl_(control::make_outer_loop_controller(mission_.controller_kind, mission_.controller,
+                                                mission_.pid)),
       sender_(p_.own_sysid, p_.own_compid),
-      period_ns_(kNsPerS / scenario_.config.sim.rates.controller_hz),
-      dt_(1.0 / scenario_.config.sim.rates.controller_hz),
-      duration_s_(std::isnan(p_.duration_s) ? scenario_.config.duration_s : p_.duration_s),
-      mass_(scenario_.config.sim.vehicle.mass_kg) {
+      period_ns_(kNsPerS / mission_.controller_hz),
+      dt_(1.0 / mission_.controller_hz),
+      duration_s_(std::isnan(p_.duration_s) ? mission_.duration_s : p_.duration_s) {
   ctrl_->reset();
   created_ns_ = phase_since_ns_ = last_step_ns_ = clock_->now_ns();
   const auto rows = static_cast<std::size_t>((duration_s_ + p_.land_timeout_s + 10.0) / dt_) + 16;
@@ -458,22 +484,21 @@ void OffboardBridge::cut_short(std::string why, bool by_user) {
 }
 
 BridgeOutcome OffboardBridge::outcome() const {
-  using experiment::FlightStatus;
   BridgeOutcome o;
   o.stopped_at_once = stopped_at_once_;
   o.stop_note = stop_note_;
   if (!mission_started_) {
-    o.status = FlightStatus::kNotFlown;
+    o.status = MissionStatus::kNotFlown;
     o.failure = not_flown_reason_.empty() ? "the mission never started" : not_flown_reason_;
   } else if (!cut_reason_.empty()) {
-    o.status = FlightStatus::kAborted;
+    o.status = MissionStatus::kAborted;
     o.failure = cut_reason_;
     if (!stop_note_.empty() && stop_note_ != cut_reason_) o.failure += "; then " + stop_note_;
     o.stopped_by_user = cut_by_user_;
   } else if (mission_completed_) {
-    o.status = FlightStatus::kCompleted;
+    o.status = MissionStatus::kCompleted;
   } else {
-    o.status = FlightStatus::kAborted;
+    o.status = MissionStatus::kAborted;
     o.failure = fmt("the mission did not reach its end (%.1f s)", duration_s_);
   }
   return o;
@@ -577,7 +602,7 @@ void OffboardBridge::startup(std::int64_t now) {
         mission_started_ = true;
         ctrl_->reset();
         event(BridgeEventKind::kMissionStart, now,
-              fmt("mission started: %.1f s of ", duration_s_) + scenario_.name);
+              fmt("mission started: %.1f s of ", duration_s_) + mission_.name);
         fly(now);
         return;
       }
@@ -697,7 +722,7 @@ void OffboardBridge::fly(std::int64_t now) {
   bool inject = false;
   if (phase_ == BridgePhase::kMission) {
     ref = traj_->sample(t);
-    comp = scenario_.config.compensation.active(t);
+    comp = mission_.compensation.active(t);
     inject = true;
   } else if (phase_ == BridgePhase::kLanding) {
     const Scalar tl = seconds(now - land_start_ns_);
@@ -739,17 +764,17 @@ void OffboardBridge::fly(std::int64_t now) {
     throttle = last_throttle_;  // streamed as it was; PX4 ignores it outside OFFBOARD
     rates = last_rates_;
   } else if (stale_) {
-    // Hover: the thrust the controller last computed, with the scenario's fault still injected
+    // Hover: the thrust the controller last computed, with the mission's fault still injected
     // during the mission (the fault is part of the experiment), zero body rates: PX4's rate
     // loop holds the attitude it has.
     control::Command hold = ctrl_->command();
     hold.f_th_N = hold_f_th_;
     if (phase_ == BridgePhase::kMission) {
-      const fault::InjectedCommand inj =
-          fault::inject_command_fault(scenario_.config.fault, t, hold, ctrl_->normalizer(), mass_);
+      const fault::InjectedCommand inj = fault::inject_command_fault(
+          mission_.fault, t, hold, ctrl_->normalizer(), mission_.fault_mass_kg());
       throttle = inj.throttle;
       f_loss = inj.f_loss_N;
-      fault_active = scenario_.config.fault.active(t);
+      fault_active = mission_.fault.active(t);
     } else {
       throttle = hold_throttle_;
     }
@@ -763,11 +788,11 @@ void OffboardBridge::fly(std::int64_t now) {
     const control::Command& cmd = ctrl_->command();
     rates = cmd.omega_d_B;
     if (inject) {
-      const fault::InjectedCommand inj =
-          fault::inject_command_fault(scenario_.config.fault, t, cmd, ctrl_->normalizer(), mass_);
+      const fault::InjectedCommand inj = fault::inject_command_fault(
+          mission_.fault, t, cmd, ctrl_->normalizer(), mission_.fault_mass_kg());
       throttle = inj.throttle;
       f_loss = inj.f_loss_N;
-      fault_active = scenario_.config.fault.active(t);
+      fault_active = mission_.fault.active(t);
     } else {
       throttle = ctrl_->normalizer().normalize(cmd.f_th_N);
     }
@@ -801,9 +826,8 @@ void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Sca
                               Scalar f_loss, bool fault_active, bool comp, std::int64_t now) {
   if (log_.rows.size() == log_.rows.capacity()) return;  // never reallocate in the loop
   const control::Measurement y = measurement();
-  log_.rows.push_back(experiment::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref,
-                                               ctrl_->command(), throttle, f_loss, fault_active,
-                                               comp));
+  log_.rows.push_back(record::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref,
+                                           ctrl_->command(), throttle, f_loss, fault_active, comp));
   BridgeRowExtra e;
   e.state_age_s = have_state_ ? seconds(now - state_ns_) : -1.0;
   e.failsafe = failsafe_;

@@ -1,6 +1,7 @@
 // The PX4 offboard bridge behind `supertwist fly`: a state machine that brings a PX4 vehicle into
-// OFFBOARD body-rate mode, flies a scenario (trajectory + fault schedule injected at the command)
-// with the outer-loop controller at the scenario's controller rate, and runs the failsafes.
+// OFFBOARD body-rate mode, flies a Mission (mission.hpp: trajectory + fault schedule injected at
+// the command) with the outer-loop controller at the mission's controller rate, and runs the
+// failsafes. It knows nothing of the simulator or of scenarios: the vehicle is whatever answers.
 // It owns no socket and no clock: it reads and writes datagrams through PacketIo and reads time
 // from Clock (mavlink/link_io.hpp), so tests drive it with in-memory queues and a manual clock, and
 // run_offboard_realtime() (offboard_runtime.hpp) drives it on UDP at absolute deadlines.
@@ -11,8 +12,9 @@
 //      ODOMETRY (or LOCAL_POSITION_NED + ATTITUDE_QUATERNION) -> state in ENU/FLU, converted once
 //      by vehicle_state.hpp; HEARTBEAT -> mode and armed state; COMMAND_ACK -> pending command;
 //   2. the start-up sequence and the failsafes (below) decide the phase;
-//   3. the controller is stepped (only on a fresh state, in OFFBOARD), the scenario's fault is
-//      injected at the command (fault::inject_command_fault, as in the paper and in ClosedLoop),
+//   3. the controller is stepped (only on a fresh state, in OFFBOARD), the mission's fault is
+//      injected at the command (fault::inject_command_fault, as in the paper and in `run`'s closed
+//      loop; the additive fault sized with the model's mass, mission.hpp),
 //      one SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]) is sent and a log row
 //      kept;
 //   4. a HEARTBEAT every heartbeat_period_s.
@@ -46,7 +48,7 @@
 //        also left OFFBOARD is not a pilot taking over).
 //   request_land() (SIGINT/SIGTERM)    -> controlled land.
 // Controlled land: x, y held where it started, z_d descends at land_speed_mps to ground_z_m - 0.3
-// m, compensation on, the scenario's artificial fault no longer injected; below ground_z_m + 0.15 m
+// m, compensation on, the mission's artificial fault no longer injected; below ground_z_m + 0.15 m
 // (or after land_timeout_s) thrust ramps to 0 over 1 s (a state going stale during the ramp no
 // longer triggers the hover), then a disarm is sent (with params.arm) and the bridge is done. The
 // vehicle disarming (PX4's land detector) ends any landing at once, whatever mode it reports.
@@ -68,9 +70,9 @@
 #include <string>
 #include <vector>
 
+#include "supertwist/bridge/mission.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
-#include "supertwist/experiment/scenario.hpp"
-#include "supertwist/experiment/summary.hpp"
+#include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_io.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
@@ -102,7 +104,7 @@ struct OffboardBridgeParams {
   Scalar startup_timeout_s = 15.0;    ///< Vehicle, OFFBOARD and armed within this [s], > 0.
   Scalar heartbeat_period_s = 1.0;    ///< Our HEARTBEAT period [s], in [0.5, 1] (1-2 Hz).
   Scalar max_start_distance_m = 1.0;  ///< Refuse to start farther than this from trajectory(0) [m].
-  Scalar duration_s = std::numeric_limits<Scalar>::quiet_NaN();  ///< NaN: the scenario's.
+  Scalar duration_s = std::numeric_limits<Scalar>::quiet_NaN();  ///< NaN: the mission's.
   GeofenceBox geofence;                                          ///< Disabled by default.
   Scalar land_speed_mps = 0.5;   ///< Controlled descent rate [m/s], > 0.
   Scalar ground_z_m = 0.0;       ///< Height of the ground in the world frame [m].
@@ -115,7 +117,7 @@ enum class BridgePhase : std::uint8_t {
   kWarmup,           ///< Streaming setpoints before asking for OFFBOARD.
   kRequestOffboard,  ///< DO_SET_MODE sent, waiting for ACK + heartbeat.
   kArming,           ///< Arm sent (or waiting for the pilot to arm).
-  kMission,          ///< Flying the scenario.
+  kMission,          ///< Flying the mission.
   kLanding,          ///< Controlled land (position-controlled descent, then thrust ramp).
   kBlindLanding,     ///< Open-loop land on lost state.
   kDone,             ///< Landed, mission over, or handed to the pilot; nothing more to do.
@@ -167,9 +169,14 @@ struct BridgeEvent {
   std::string text;
 };
 
+/// How the flight ended (summary.json "status"; see the top of this file).
+enum class MissionStatus : std::uint8_t { kNotFlown, kAborted, kCompleted };
+/// "not_flown", "aborted", "completed" (the words of summary.json).
+const char* to_string(MissionStatus s) noexcept;
+
 /// How the flight ended (see the top of this file).
 struct BridgeOutcome {
-  experiment::FlightStatus status = experiment::FlightStatus::kNotFlown;
+  MissionStatus status = MissionStatus::kNotFlown;
   std::string failure;           ///< Why it was not flown or was cut short; empty when completed.
   bool stopped_by_user = false;  ///< Cut short by request_land() (an interrupt), not a failsafe.
   bool stopped_at_once = false;  ///< stop_now(): the bridge quit without landing.
@@ -206,10 +213,10 @@ struct BridgeRowExtra {
 
 class OffboardBridge {
  public:
-  /// The scenario's trajectory, controller kind and gains, fault schedule, compensation window,
-  /// controller rate and duration are used. `io` and `clock` must outlive the bridge.
-  OffboardBridge(const experiment::Scenario& scenario, const OffboardBridgeParams& params,
-                 mavlink::PacketIo& io, const mavlink::Clock& clock);
+  /// Throws std::invalid_argument on a bad mission or parameter. `io` and `clock` must outlive the
+  /// bridge.
+  OffboardBridge(const Mission& mission, const OffboardBridgeParams& params, mavlink::PacketIo& io,
+                 const mavlink::Clock& clock);
 
   /// One controller period at clock.now_ns() (see the order above).
   void step();
@@ -234,6 +241,7 @@ class OffboardBridge {
   [[nodiscard]] const std::vector<BridgeRowExtra>& log_extra() const noexcept { return extra_; }
   [[nodiscard]] BridgeLinkStats link_stats() const noexcept;
   [[nodiscard]] const OffboardBridgeParams& params() const noexcept { return p_; }
+  [[nodiscard]] const Mission& mission() const noexcept { return mission_; }
   [[nodiscard]] const control::OuterLoopController& controller() const noexcept { return *ctrl_; }
   [[nodiscard]] bool vehicle_offboard() const noexcept { return offboard_; }
   [[nodiscard]] bool vehicle_armed() const noexcept { return armed_; }
@@ -264,18 +272,17 @@ class OffboardBridge {
   [[nodiscard]] Scalar flight_time(std::int64_t now) const noexcept;
   [[nodiscard]] control::Measurement measurement() const noexcept;
 
-  experiment::Scenario scenario_;
+  Mission mission_;
   OffboardBridgeParams p_;
   mavlink::PacketIo* io_;
   const mavlink::Clock* clock_;
-  std::unique_ptr<control::Trajectory> traj_;
+  std::shared_ptr<const control::Trajectory> traj_;
   std::unique_ptr<control::OuterLoopController> ctrl_;
   mavlink::Sender sender_;
   mavlink::Parser parser_;
   std::int64_t period_ns_;
   Scalar dt_;
   Scalar duration_s_;
-  Scalar mass_;
 
   BridgePhase phase_ = BridgePhase::kConnecting;
   std::int64_t created_ns_ = 0;

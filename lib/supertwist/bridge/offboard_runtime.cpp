@@ -8,10 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
-#include "supertwist/experiment/results_writer.hpp"
-#include "supertwist/experiment/summary.hpp"
 #include "supertwist/record/log_csv.hpp"
 #include "supertwist/record/number_format.hpp"
 
@@ -19,19 +16,21 @@ namespace supertwist::bridge {
 
 using namespace mavlink;  // the MAVLink vocabulary: messages, constants, codec, PacketIo, Clock
 
-namespace ex = supertwist::experiment;
-
 FlightRecorder::FlightRecorder(const std::string& dir) : path_(dir + "/log.csv") {
-  ex::ensure_directory(dir);
   std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw RecorderError(dir + ": cannot create the output directory (" +
+                        (ec ? ec.message() : std::string("not a directory")) + ")");
+  }
   std::filesystem::remove(dir + "/summary.json", ec);  // its presence would mark this run complete
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw ex::OutputError(path_ + ": cannot open (" + std::strerror(errno) + ")");
+  if (fd_ < 0) throw RecorderError(path_ + ": cannot open (" + std::strerror(errno) + ")");
   buffer_.reserve(1 << 16);
   record::append_log_csv_header(buffer_);
   buffer_ += ",state_age,failsafe,phase,offboard\n";
   if (::write(fd_, buffer_.data(), buffer_.size()) != static_cast<ssize_t>(buffer_.size())) {
-    throw ex::OutputError(path_ + ": write failed (" + std::strerror(errno) + ")");
+    throw RecorderError(path_ + ": write failed (" + std::strerror(errno) + ")");
   }
   ::fsync(fd_);
 }
@@ -59,7 +58,7 @@ void FlightRecorder::append(const record::FlightLog& log, const std::vector<Brid
   while (off < buffer_.size()) {
     const ssize_t w = ::write(fd_, buffer_.data() + off, buffer_.size() - off);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw ex::OutputError(path_ + ": write failed (" + std::strerror(errno) + ")");
+    if (w <= 0) throw RecorderError(path_ + ": write failed (" + std::strerror(errno) + ")");
     off += static_cast<std::size_t>(w);
   }
   written_ = n;
@@ -68,8 +67,8 @@ void FlightRecorder::append(const record::FlightLog& log, const std::vector<Brid
 
 int fly_exit_status(const BridgeOutcome& o) noexcept {
   if (o.stopped_at_once) return 1;
-  if (o.status == ex::FlightStatus::kCompleted) return 0;
-  if (o.status == ex::FlightStatus::kAborted && o.stopped_by_user) return 0;
+  if (o.status == MissionStatus::kCompleted) return 0;
+  if (o.status == MissionStatus::kAborted && o.stopped_by_user) return 0;
   return 1;
 }
 
@@ -101,77 +100,26 @@ std::string format_event(const BridgeEvent& e) {
   return std::string(head) + to_string(e.kind) + ": " + e.text;
 }
 
-std::string fly_summary_json(const ex::Scenario& s_in, const OffboardBridge& bridge,
-                             const LoopTimingStats& timing, const std::string& connect,
-                             Scalar wall_time_s) {
-  using nlohmann::ordered_json;
-  ex::Scenario s = s_in;
-  s.config.duration_s = bridge.duration_s();
-  ex::Summary sum = ex::summarize(s, bridge.log());
-  const BridgeOutcome outcome = bridge.outcome();
-  sum.status = outcome.status;
-  sum.failure = outcome.failure;
-  sum.wall_time_s = wall_time_s;
-  sum.real_time_factor =
-      wall_time_s > 0 && !bridge.log().rows.empty()
-          ? (bridge.log().rows.back().t + static_cast<Scalar>(bridge.period_ns()) * 1e-9) /
-                wall_time_s
-          : 0.0;
-  ordered_json j = ordered_json::parse(ex::summary_json(sum, true));
-  ordered_json fly;
-  fly["connect"] = connect;
-  fly["vehicle"] = bridge.has_vehicle() ? ordered_json(bridge.vehicle_address().to_string())
-                                        : ordered_json(nullptr);
-  fly["final_phase"] = to_string(bridge.phase());
-  fly["failed"] = bridge.failed();
-  fly["armed_by_bridge"] = bridge.params().arm;
-  ordered_json events = ordered_json::array();
-  ordered_json failsafes = ordered_json::array();
-  for (const BridgeEvent& e : bridge.events()) {
-    ordered_json o;
-    o["t"] = std::isnan(e.t) ? ordered_json(nullptr) : ordered_json(e.t);
-    o["since_start_s"] = e.since_start_s;
-    o["mono_s"] = static_cast<Scalar>(e.mono_ns) * 1e-9;
-    o["event"] = to_string(e.kind);
-    o["failsafe"] = is_failsafe(e.kind);
-    o["text"] = e.text;
-    if (is_failsafe(e.kind)) failsafes.push_back(o);
-    events.push_back(std::move(o));
-  }
-  fly["failsafes"] = failsafes;
-  fly["events"] = events;
-  const BridgeLinkStats l = bridge.link_stats();
-  fly["link"] = {{"datagrams", l.datagrams},
-                 {"frames", l.frames},
-                 {"malformed", l.malformed},
-                 {"garbage_bytes", l.garbage_bytes},
-                 {"foreign_address", l.foreign_address},
-                 {"foreign_system", l.foreign_system},
-                 {"before_vehicle", l.before_vehicle},
-                 {"rejected_states", l.rejected_states},
-                 {"states", l.states},
-                 {"setpoints_sent", l.setpoints_sent},
-                 {"heartbeats_sent", l.heartbeats_sent},
-                 {"commands_sent", l.commands_sent},
-                 {"send_errors", l.send_errors}};
-  fly["loop_timing"] = {{"period_s", timing.period_s},
-                        {"cycles", timing.cycles},
-                        {"mean_period_s", timing.mean_period_s},
-                        {"jitter_p50_us", timing.jitter_p50_us},
-                        {"jitter_p99_us", timing.jitter_p99_us},
-                        {"jitter_max_us", timing.jitter_max_us},
-                        {"lateness_p50_us", timing.lateness_p50_us},
-                        {"lateness_p99_us", timing.lateness_p99_us},
-                        {"lateness_max_us", timing.lateness_max_us},
-                        {"work_p99_us", timing.work_p99_us},
-                        {"work_max_us", timing.work_max_us},
-                        {"deadline_misses", timing.deadline_misses}};
-  j["fly"] = fly;
-  return j.dump(2) + "\n";
+FlyRunResult flight_result(const OffboardBridge& bridge, const LoopTimingStats& timing,
+                           Scalar wall_time_s) {
+  FlyRunResult r;
+  r.outcome = bridge.outcome();
+  r.exit_status = fly_exit_status(r.outcome);
+  r.log = bridge.log();
+  r.events = bridge.events();
+  r.link = bridge.link_stats();
+  r.timing = timing;
+  r.wall_time_s = wall_time_s;
+  r.period_s = static_cast<Scalar>(bridge.period_ns()) * 1e-9;
+  r.duration_s = bridge.duration_s();
+  r.final_phase = bridge.phase();
+  r.failed = bridge.failed();
+  r.armed_by_bridge = bridge.params().arm;
+  if (bridge.has_vehicle()) r.vehicle = bridge.vehicle_address().to_string();
+  return r;
 }
 
-FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const ex::Scenario& scenario,
-                                   const FlyRunOptions& opt) {
+FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const FlyRunOptions& opt) {
   FlightRecorder rec(opt.out_dir);
   // Wake-ups as close to the deadline as the kernel can (the default slack is 50 us).
   prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
@@ -222,17 +170,8 @@ FlyRunResult run_offboard_realtime(OffboardBridge& bridge, const ex::Scenario& s
     }
   }
   rec.append(bridge.log(), bridge.log_extra(), true);
-  FlyRunResult res;
-  res.timing = timer.stats();
-  res.outcome = bridge.outcome();
-  res.exit_status = fly_exit_status(res.outcome);
   const Scalar wall = static_cast<Scalar>(monotonic_now_ns() - start) * 1e-9;
-  ex::Scenario s = scenario;
-  s.config.duration_s = bridge.duration_s();
-  ex::write_files_atomically(
-      opt.out_dir, {{"scenario.yaml", ex::emit_scenario(s)},
-                    {"summary.json", fly_summary_json(s, bridge, res.timing, opt.connect, wall)}});
-  return res;
+  return flight_result(bridge, timer.stats(), wall);
 }
 
 }  // namespace supertwist::bridge

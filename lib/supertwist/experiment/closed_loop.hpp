@@ -36,6 +36,7 @@
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/record/flight_log.hpp"
+#include "supertwist/record/log_row.hpp"
 #include "supertwist/sim/scheduler.hpp"
 #include "supertwist/sim/simulator.hpp"
 
@@ -60,14 +61,8 @@ struct InitialState {
   return y;
 }
 
-/// One log row from a kinematic state (paper frame), the reference and the controller's command
-/// (columns of record/flight_log.hpp; e = x - x_d). Shared by ClosedLoop and the PX4 bridge.
-[[nodiscard]] record::LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W,
-                                         const Vec3& euler, const Vec3& omega_B,
-                                         const control::TrajectoryPoint& ref,
-                                         const control::Command& cmd, Scalar throttle,
-                                         Scalar f_loss, bool fault_active,
-                                         bool comp_active) noexcept;
+/// One log row (record/log_row.hpp), as the bridge writes it too.
+using record::make_log_row;
 
 struct ClosedLoopConfig {
   sim::SimulatorParams sim;                        ///< Plant, rate loop, sensors, rates.

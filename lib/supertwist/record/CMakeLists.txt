@@ -1,9 +1,11 @@
 # The flight record shared by the experiment (`run`) and the bridge (`fly`): the log rows
-# (flight_log.hpp), the text of log.csv (log_csv.hpp) and the shortest round-trip number format
+# (flight_log.hpp), a row from a controller step (log_row.hpp: it reads control's reference and
+# command types), the text of log.csv (log_csv.hpp) and the shortest round-trip number format
 # every file supertwist writes uses (number_format.hpp).
 supertwist_add_library(supertwist_record record
   log_csv.cpp
-  PUBLIC_DEPS supertwist::math)
+  log_row.cpp
+  PUBLIC_DEPS supertwist::math supertwist::control)
 install(TARGETS supertwist_record EXPORT supertwistTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 supertwist_add_test(record_test

@@ -42,6 +42,22 @@ class RecordingIo final : public PacketIo {
   Parser parser_;
 };
 
+/// The mission `supertwist fly` flies for scenario `s` (apps/supertwist/fly_command.cpp does the
+/// same).
+inline Mission mission_of(const experiment::Scenario& s) {
+  Mission m;
+  m.name = s.name;
+  m.trajectory = s.trajectory.make();
+  m.controller_kind = s.config.controller_kind;
+  m.controller = s.config.controller;
+  m.pid = s.config.pid;
+  m.fault = s.config.fault;
+  m.compensation = s.config.compensation;
+  m.controller_hz = s.config.sim.rates.controller_hz;
+  m.duration_s = s.config.duration_s;
+  return m;
+}
+
 /// examples/fly_short.yaml (20 s abrupt additive, fault 5-16 s, compensation off at 12 s), with
 /// `extra` YAML lines appended.
 inline experiment::Scenario short_scenario(const std::string& extra = "") {
@@ -61,7 +77,7 @@ struct Rig {
         vehicle_end(kVehicleAddr),
         recorder(bridge_end, clock),
         vehicle(scenario, sp, vehicle_end, clock),
-        bridge(scenario, bp, recorder, clock) {
+        bridge(mission_of(scenario), bp, recorder, clock) {
     bridge_end.connect(&vehicle_end);
     vehicle_end.connect(&bridge_end);
     period_ms = static_cast<int>(bridge.period_ns() / 1'000'000);

@@ -28,13 +28,13 @@ OffboardBridgeParams armed_params() {
 
 bool in_mission(const Rig& r) { return r.bridge.phase() == BridgePhase::kMission; }
 
-using experiment::FlightStatus;
+using testing::mission_of;
 
 /// The outcome has `status`, its failure text contains `needle`, and `fly` would exit `exit`.
-void expect_outcome(const OffboardBridge& b, FlightStatus status, const std::string& needle,
+void expect_outcome(const OffboardBridge& b, MissionStatus status, const std::string& needle,
                     int exit) {
   const BridgeOutcome o = b.outcome();
-  EXPECT_STREQ(experiment::to_string(o.status), experiment::to_string(status)) << o.failure;
+  EXPECT_STREQ(to_string(o.status), to_string(status)) << o.failure;
   if (needle.empty()) {
     EXPECT_EQ(o.failure, "");
   } else {
@@ -107,7 +107,7 @@ TEST(OffboardBridge, NeverArmsWithoutTheArmOption) {
   EXPECT_EQ(r.vehicle.main_mode(), kPx4MainModeOffboard);  // OFFBOARD is requested, arming is not
   EXPECT_EQ(r.bridge.phase(), BridgePhase::kFailed);
   EXPECT_NE(r.find(BridgeEventKind::kStartupFailed), nullptr);
-  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+  expect_outcome(r.bridge, MissionStatus::kNotFlown,
                  "start-up failed: vehicle not armed within 4.0 s", 1);
 }
 
@@ -131,33 +131,39 @@ TEST(OffboardBridge, RefusesToStartFarFromTheTrajectory) {
   r.run_for(3.0);
   EXPECT_EQ(r.bridge.phase(), BridgePhase::kFailed);
   EXPECT_NE(r.vehicle.main_mode(), kPx4MainModeOffboard);
-  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+  expect_outcome(r.bridge, MissionStatus::kNotFlown,
                  "start-up refused: vehicle 1.00 m from trajectory(0) (max 0.50 m)", 1);
 }
 
-TEST(OffboardBridge, NoVehicleIsNotFlownAndWritesAWellFormedSummary) {
+TEST(OffboardBridge, NoVehicleIsNotFlownAndMeasuredNothing) {
   MemoryPacketIo io(testing::kBridgeAddr);  // nobody at the other end
   ManualClock clock;
   OffboardBridgeParams p = armed_params();
   p.startup_timeout_s = 1.0;
-  const experiment::Scenario s = short_scenario();
-  OffboardBridge b(s, p, io, clock);
+  OffboardBridge b(mission_of(short_scenario()), p, io, clock);
   for (int k = 0; k < 400 && !b.finished(); ++k) {
     clock.advance(b.period_ns());
     b.step();
   }
   ASSERT_TRUE(b.failed());
-  expect_outcome(b, FlightStatus::kNotFlown,
+  expect_outcome(b, MissionStatus::kNotFlown,
                  "start-up failed: no vehicle (HEARTBEAT + state) within 1.0 s", 1);
   EXPECT_TRUE(b.log().rows.empty());
-  const std::string j = fly_summary_json(s, b, LoopTimingStats{}, "udp://127.0.0.1:14580", 1.0);
-  EXPECT_NE(j.find("\"status\": \"not_flown\""), std::string::npos) << j;
-  EXPECT_NE(j.find("\"complete\": false"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"failure\": \"start-up failed: no vehicle"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"rows\": 0"), std::string::npos) << j;
-  EXPECT_NE(j.find("\"rms_ez\": null"), std::string::npos) << j;
-  EXPECT_EQ(j.find("\"rms_ez\": 0"), std::string::npos) << "no data is not a perfect score";
-  EXPECT_NE(j.find("\"real_time_factor\": 0"), std::string::npos) << j;
+  // What the summary is composed from (tests/cli/fly_sitl_end_to_end.sh, case novehicle, checks
+  // the summary.json `fly` writes from it).
+  const FlyRunResult r = flight_result(b, LoopTimingStats{}, 1.0);
+  EXPECT_EQ(r.outcome.status, MissionStatus::kNotFlown);
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_TRUE(r.log.rows.empty());
+  EXPECT_TRUE(r.failed);
+  EXPECT_EQ(r.final_phase, BridgePhase::kFailed);
+  EXPECT_FALSE(r.vehicle.has_value());
+  EXPECT_EQ(r.link.commands_sent, 0U);
+  EXPECT_EQ(r.link.setpoints_sent, 0U);
+  EXPECT_DOUBLE_EQ(r.period_s, 0.005);
+  EXPECT_DOUBLE_EQ(r.duration_s, 20.0);
+  ASSERT_FALSE(r.events.empty());
+  EXPECT_EQ(r.events.back().kind, BridgeEventKind::kStartupFailed);
 }
 
 TEST(OffboardBridge, OffboardRefusedIsNotFlownAndSaysWhatTheVehicleAnswered) {
@@ -168,7 +174,7 @@ TEST(OffboardBridge, OffboardRefusedIsNotFlownAndSaysWhatTheVehicleAnswered) {
   Rig r(short_scenario(), p, sp);
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 6.0));
   EXPECT_FALSE(r.vehicle.armed());
-  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+  expect_outcome(r.bridge, MissionStatus::kNotFlown,
                  "OFFBOARD not confirmed within 4.0 s (the vehicle answered: DO_SET_MODE 176 "
                  "refused: DENIED (2))",
                  1);
@@ -180,7 +186,7 @@ TEST(OffboardBridge, InterruptBeforeTheMissionIsNotFlown) {
   r.bridge.request_land("SIGINT");
   EXPECT_TRUE(r.bridge.failed());
   EXPECT_FALSE(r.vehicle.armed());
-  expect_outcome(r.bridge, FlightStatus::kNotFlown,
+  expect_outcome(r.bridge, MissionStatus::kNotFlown,
                  "interrupted by the user (SIGINT) before the mission started", 1);
 }
 
@@ -214,7 +220,7 @@ TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
   EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
   EXPECT_LT(r.vehicle.position().z(), 0.6);
-  expect_outcome(r.bridge, FlightStatus::kAborted, "state lost at t = 4.1 s of 20.0 s", 1);
+  expect_outcome(r.bridge, MissionStatus::kAborted, "state lost at t = 4.1 s of 20.0 s", 1);
   // The open-loop descent is planned for the worst case; the vehicle's disarm on touchdown ends it
   // at once (no "left OFFBOARD" once the vehicle is reset for the next flight).
   const BridgeEvent* landed = r.find(BridgeEventKind::kLanded);
@@ -322,7 +328,7 @@ TEST(OffboardBridge, PilotHoldingTheVehicleAtTheEndAbortsTheMission) {
   r.inject_to_vehicle(posctl, 255, 190, kStrangerAddr);
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 3.0));
   EXPECT_EQ(r.find(BridgeEventKind::kLanding), nullptr) << "the pilot has it: fly does not land";
-  expect_outcome(r.bridge, FlightStatus::kAborted,
+  expect_outcome(r.bridge, MissionStatus::kAborted,
                  "the pilot had the vehicle (not in OFFBOARD) from t = 2.0 s to the end of the "
                  "mission (4.0 s)",
                  1);
@@ -340,7 +346,7 @@ TEST(OffboardBridge, GeofenceBreachLands) {
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
   EXPECT_TRUE(r.vehicle.touched_down());
   EXPECT_FALSE(r.vehicle.armed());
-  expect_outcome(r.bridge, FlightStatus::kAborted, "outside the geofence at [-0.5", 1);
+  expect_outcome(r.bridge, MissionStatus::kAborted, "outside the geofence at [-0.5", 1);
 }
 
 TEST(OffboardBridge, InterruptLandsAndFinishes) {
@@ -356,7 +362,7 @@ TEST(OffboardBridge, InterruptLandsAndFinishes) {
   EXPECT_TRUE(r.vehicle.touched_down());
   EXPECT_LT(std::abs(r.vehicle.simulator().velocity().z()), 2.0) << "a landing, not a fall";
   // Stopped by the user and landed: aborted, but fly exits 0.
-  expect_outcome(r.bridge, FlightStatus::kAborted, "interrupted by the user (SIGINT) at t = 2.0 s",
+  expect_outcome(r.bridge, MissionStatus::kAborted, "interrupted by the user (SIGINT) at t = 2.0 s",
                  0);
   EXPECT_TRUE(r.bridge.outcome().stopped_by_user);
 }
@@ -377,7 +383,7 @@ TEST(OffboardBridge, StateLostDuringTheTouchdownRampDoesNotHoverAgain) {
   EXPECT_EQ(r.find(BridgeEventKind::kStateTimeout), nullptr);
   EXPECT_EQ(r.find(BridgeEventKind::kBlindLand), nullptr);
   EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
-  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
+  expect_outcome(r.bridge, MissionStatus::kCompleted, "", 0);
 }
 
 TEST(OffboardBridge, DisarmedAndOutOfOffboardWhileLandingIsLandedNotAPilot) {
@@ -398,7 +404,7 @@ TEST(OffboardBridge, DisarmedAndOutOfOffboardWhileLandingIsLandedNotAPilot) {
   ASSERT_NE(r.find(BridgeEventKind::kLanded), nullptr);
   EXPECT_EQ(r.find(BridgeEventKind::kLanded)->text, "vehicle disarmed: landed");
   EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
-  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
+  expect_outcome(r.bridge, MissionStatus::kCompleted, "", 0);
 }
 
 TEST(OffboardBridge, SecondSignalStopsAtOnceWithoutLanding) {
@@ -411,7 +417,7 @@ TEST(OffboardBridge, SecondSignalStopsAtOnceWithoutLanding) {
   EXPECT_TRUE(r.bridge.outcome().stopped_at_once);
   // The first cause stays the failure, then what the stop left undone; the exit status says fly did
   // not land the vehicle.
-  expect_outcome(r.bridge, FlightStatus::kAborted,
+  expect_outcome(r.bridge, MissionStatus::kAborted,
                  "interrupted by the user (SIGINT) at t = 2.0 s of 20.0 s; then stopped at once by "
                  "a second SIGINT at t = 2.2 s, not landed by fly",
                  1);
@@ -419,7 +425,7 @@ TEST(OffboardBridge, SecondSignalStopsAtOnceWithoutLanding) {
   ASSERT_TRUE(q.run_until([&] { return in_mission(q); }, 5.0));
   q.run_for(1.0);
   q.bridge.stop_now("SIGTERM");
-  expect_outcome(q.bridge, FlightStatus::kAborted,
+  expect_outcome(q.bridge, MissionStatus::kAborted,
                  "stopped at once by a second SIGTERM at t = 1.0 s, not landed by fly", 1);
   // After a completed mission, during the landing: still completed, but not landed by fly.
   OffboardBridgeParams p = armed_params();
@@ -428,7 +434,7 @@ TEST(OffboardBridge, SecondSignalStopsAtOnceWithoutLanding) {
   ASSERT_TRUE(c.run_until([&] { return c.bridge.phase() == BridgePhase::kLanding; }, 5.0));
   c.run_for(0.3);
   c.bridge.stop_now("SIGINT");
-  expect_outcome(c.bridge, FlightStatus::kCompleted, "", 1);
+  expect_outcome(c.bridge, MissionStatus::kCompleted, "", 1);
   EXPECT_EQ(c.bridge.outcome().stop_note,
             "stopped at once by a second SIGINT at t = 1.3 s, not landed by fly");
 }
@@ -446,7 +452,7 @@ TEST(OffboardBridge, VehicleDisarmedDuringTheMissionEndsIt) {
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 0.1));
   EXPECT_NE(r.find(BridgeEventKind::kVehicleDisarmed), nullptr);
   EXPECT_EQ(r.bridge.phase(), BridgePhase::kDone);
-  expect_outcome(r.bridge, FlightStatus::kAborted, "vehicle disarmed at t = 3.0 s of 20.0 s", 1);
+  expect_outcome(r.bridge, MissionStatus::kAborted, "vehicle disarmed at t = 3.0 s of 20.0 s", 1);
 }
 
 TEST(OffboardBridge, AcceptsOnlyItsVehicle) {
@@ -532,12 +538,7 @@ TEST(OffboardBridge, LockStepFlightMatchesTheInProcessRun) {
   EXPECT_LT(ratio, 1.5);
   EXPECT_GT(fly.phases[2].rms_ez, 3 * fly.phases[1].rms_ez);  // compensation off: visibly worse
   EXPECT_EQ(r.bridge.events().front().kind, BridgeEventKind::kVehicleFound);
-  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
-  const std::string j =
-      fly_summary_json(s, r.bridge, LoopTimingStats{}, "udp://127.0.0.1:14580", 25.0);
-  EXPECT_NE(j.find("\"status\": \"completed\",\n  \"complete\": true,\n  \"failure\": null"),
-            std::string::npos)
-      << j;
+  expect_outcome(r.bridge, MissionStatus::kCompleted, "", 0);
 }
 
 TEST(OffboardBridge, TwoFlightsInARowAgainstOneVehicle) {
@@ -546,13 +547,13 @@ TEST(OffboardBridge, TwoFlightsInARowAgainstOneVehicle) {
   const experiment::Scenario s = short_scenario();
   Rig r(s, armed_params());
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 40.0));
-  expect_outcome(r.bridge, FlightStatus::kCompleted, "", 0);
+  expect_outcome(r.bridge, MissionStatus::kCompleted, "", 0);
   r.bridge_alive = false;  // this `fly` has exited
   r.run_for(1.5);
   ASSERT_EQ(r.vehicle.flights_ended(), 1);
   EXPECT_FALSE(r.vehicle.touched_down());
   r.bridge_end.inbox().clear();  // a new process: a new socket
-  OffboardBridge second(s, armed_params(), r.bridge_end, r.clock);
+  OffboardBridge second(mission_of(s), armed_params(), r.bridge_end, r.clock);
   for (long k = 0; k < 40'000 && !second.finished(); ++k) {
     r.clock.advance(1'000'000);
     ++r.ms;
@@ -560,7 +561,7 @@ TEST(OffboardBridge, TwoFlightsInARowAgainstOneVehicle) {
     if (r.ms % r.period_ms == 0) second.step();
   }
   ASSERT_TRUE(second.finished());
-  expect_outcome(second, FlightStatus::kCompleted, "", 0);
+  expect_outcome(second, MissionStatus::kCompleted, "", 0);
   const experiment::Summary a = experiment::summarize(s, r.bridge.log());
   const experiment::Summary b = experiment::summarize(s, second.log());
   std::printf("two flights: rms_ez 5-12 s %.4f m then %.4f m\n", a.phases[1].rms_ez,
@@ -649,7 +650,7 @@ TEST(OffboardBridge, MissionStepAllocatesNothing) {
   ManualClock clock;
   OffboardBridgeParams p;
   p.arm = true;
-  OffboardBridge bridge(testing::short_scenario(), p, io, clock);
+  OffboardBridge bridge(mission_of(testing::short_scenario()), p, io, clock);
   for (int k = 0; k < 2000 && bridge.phase() != BridgePhase::kMission; ++k) {
     clock.advance(bridge.period_ns());
     bridge.step();
@@ -676,7 +677,7 @@ TEST(OffboardBridge, FliesOnLocalPositionAndAttitudeWithoutOdometry) {
   ManualClock clock;
   OffboardBridgeParams p;
   p.arm = true;
-  OffboardBridge bridge(testing::short_scenario(), p, io, clock);
+  OffboardBridge bridge(mission_of(testing::short_scenario()), p, io, clock);
   for (int k = 0; k < 2000 && bridge.phase() != BridgePhase::kMission; ++k) {
     clock.advance(bridge.period_ns());
     bridge.step();
