@@ -220,7 +220,7 @@ s = json.load(open(f"{w}/fly/summary.json"))
 assert s["status"] == "not_flown" and s["complete"] is False, s["status"]
 assert s["failure"] == "start-up failed: no vehicle (HEARTBEAT + state) within 1.0 s", s["failure"]
 assert s["fly"]["failed"] is True and s["rows"] == 0, s["fly"]
-assert s["real_time_factor"] == 0, s["real_time_factor"]
+assert s["timing"]["real_time_factor"] == 0, s["timing"]
 assert all(p["samples"] == 0 and p["rms_ez"] is None and p["rms_e"] is None and p["max_abs_ez"] is None
            for p in s["phases"]), s["phases"]
 assert s["fly"]["link"]["commands_sent"] == 0 and s["fly"]["link"]["setpoints_sent"] == 0, s["fly"]["link"]
