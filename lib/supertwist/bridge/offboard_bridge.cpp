@@ -17,8 +17,7 @@ using namespace mavlink;  // the MAVLink vocabulary: messages, constants, codec,
 
 namespace {
 constexpr std::int64_t kNsPerS = 1'000'000'000;
-constexpr Scalar kLandedHeight = 0.15;  // above ground_z: touched down [m]
-constexpr Scalar kRampS = 1.0;          // thrust ramp to zero after touchdown [s]
+constexpr Scalar kNoStateAgeS = 1e9;  // the age of a state never received: older than any timeout
 
 std::int64_t ns(Scalar s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 Scalar seconds(std::int64_t ns) { return static_cast<Scalar>(ns) * 1e-9; }
@@ -259,7 +258,7 @@ control::Measurement OffboardBridge::measurement() const noexcept {
 // ---- receiving ----
 
 void OffboardBridge::receive(std::int64_t now) {
-  for (int guard = 0; guard < 256; ++guard) {  // bounded: a flood cannot stall the loop
+  for (int guard = 0; guard < kMaxDatagramsPerStep; ++guard) {
     const UdpReceive r = io_->poll(rx_);
     if (r.size == 0) break;
     ++stats_.datagrams;
@@ -504,17 +503,6 @@ BridgeOutcome OffboardBridge::outcome() const {
   return o;
 }
 
-void OffboardBridge::start_land(std::int64_t now, const char* why) {
-  phase_ = BridgePhase::kLanding;
-  phase_since_ns_ = land_start_ns_ = now;
-  land_start_ = have_state_ ? state_.x_W : hold_position_;
-  land_yaw_ = have_state_ ? math::euler_from_quaternion(state_.q_WB).z() : 0.0;
-  land_ramp_ = false;
-  event(BridgeEventKind::kLanding, now,
-        std::string("landing (") + why + ") from " +
-            fmt("[%.2f, %.2f, %.2f] m", land_start_.x(), land_start_.y(), land_start_.z()));
-}
-
 void OffboardBridge::step() {
   const std::int64_t now = clock_->now_ns();
   receive(now);
@@ -617,28 +605,61 @@ void OffboardBridge::startup(std::int64_t now) {
   send_setpoint(Vec3::Zero(), ctrl_->command().thrust_norm, now);
 }
 
+// ---- one period of the mission or a landing ----
+
 void OffboardBridge::fly(std::int64_t now) {
   const Scalar t = flight_time(now);
-  const Scalar age = have_state_ ? seconds(now - state_ns_) : 1e9;
+  // The failsafe policy decides the phase.
+  if (!watch_armed(now, t)) return;
+  watch_offboard(now, t);
+  watch_state_age(now, t);
+  watch_geofence(now, t);
+  if (!watch_mission_end(now, t)) return;
+  update_failsafe_bits();
 
+  // The mission step: reference, then the command of the phase.
+  StepCommand c;
+  c.ref = reference(now, t, c.comp);
+  // Every branch below sets the throttle; the initial value keeps it defined for a new branch.
+  c.throttle = last_throttle_;  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  if (phase_ == BridgePhase::kBlindLanding) {
+    c.throttle = blind_land_throttle(now);
+  } else if (pilot_) {
+    c.throttle = last_throttle_;  // streamed as it was; PX4 ignores it outside OFFBOARD
+    c.rates = last_rates_;
+  } else if (stale_) {
+    hover_command(t, c);
+  } else {
+    controller_command(now, t, c);
+    if (phase_ == BridgePhase::kLanding) landing_ramp(now, c);
+  }
+
+  // The setpoint stream.
+  send_setpoint(c.rates, c.throttle, now);
+  log_step(t, c.ref, last_throttle_, c.f_loss, c.fault_active, c.comp && !stale_, now);
+}
+
+// ---- failsafe policy ----
+
+bool OffboardBridge::watch_armed(std::int64_t now, Scalar t) {
   // The vehicle disarmed (kill switch, PX4's land detector, a crash): there is nothing left to fly
   // or to land, whatever the mode now is (a simulator may already be back at the start in POSCTL).
   // During the mission that cuts it short; while coming down it means the vehicle is down.
-  if (!armed_) {
-    if (phase_ == BridgePhase::kMission) {
-      event(BridgeEventKind::kVehicleDisarmed, now,
-            "vehicle disarmed during the mission: stopping");
-      cut_short(fmt("vehicle disarmed at t = %.1f s of %.1f s (kill switch, landed or crashed)", t,
-                    duration_s_),
-                false);
-    } else {
-      event(BridgeEventKind::kLanded, now, "vehicle disarmed: landed");
-    }
-    phase_ = BridgePhase::kDone;
-    send_setpoint(Vec3::Zero(), 0.0, now);  // the last word on the wire is zero thrust
-    return;
+  if (armed_) return true;
+  if (phase_ == BridgePhase::kMission) {
+    event(BridgeEventKind::kVehicleDisarmed, now, "vehicle disarmed during the mission: stopping");
+    cut_short(fmt("vehicle disarmed at t = %.1f s of %.1f s (kill switch, landed or crashed)", t,
+                  duration_s_),
+              false);
+  } else {
+    event(BridgeEventKind::kLanded, now, "vehicle disarmed: landed");
   }
+  phase_ = BridgePhase::kDone;
+  send_setpoint(Vec3::Zero(), 0.0, now);  // the last word on the wire is zero thrust
+  return false;
+}
 
+void OffboardBridge::watch_offboard(std::int64_t now, Scalar t) {
   // Pilot: leaving OFFBOARD freezes us; we never ask for the mode again.
   if (!offboard_ && !pilot_) {
     pilot_ = true;
@@ -650,9 +671,12 @@ void OffboardBridge::fly(std::int64_t now) {
     pilot_ = false;
     event(BridgeEventKind::kOffboardRegained, now, "back in OFFBOARD: controller resumes");
   }
+}
 
-  // Stale state. Not once the touchdown ramp runs: a vehicle on the ground that stops sending
-  // (powered off, link gone) must not be given hover thrust again.
+void OffboardBridge::watch_state_age(std::int64_t now, Scalar t) {
+  const Scalar age = have_state_ ? seconds(now - state_ns_) : kNoStateAgeS;
+  // Not once the touchdown ramp runs: a vehicle on the ground that stops sending (powered off,
+  // link gone) must not be given hover thrust again.
   const bool ramping = phase_ == BridgePhase::kLanding && land_ramp_;
   if (age > p_.state_timeout_s && !stale_ && !ramping) {
     stale_ = true;
@@ -670,157 +694,184 @@ void OffboardBridge::fly(std::int64_t now) {
   }
   if (stale_ && phase_ != BridgePhase::kBlindLanding &&
       seconds(now - stale_since_ns_) > p_.land_after_s) {
-    phase_ = BridgePhase::kBlindLanding;
-    phase_since_ns_ = now;
-    blind_descent_s_ = std::max(0.0, hold_position_.z() - p_.ground_z_m) / 1.0;
-    event(BridgeEventKind::kBlindLand, now,
-          fmt("no state for %.2f s: blind land (open loop, about %.1f s)", seconds(now - state_ns_),
-              blind_descent_s_ + 2.0));
-    cut_short(fmt("state lost at t = %.1f s of %.1f s (no state for %.2f s): blind land", t,
-                  duration_s_, seconds(now - state_ns_)),
+    start_blind_land(now, t);
+  }
+}
+
+void OffboardBridge::watch_geofence(std::int64_t now, Scalar t) {
+  if (!have_state_ || stale_ || !p_.geofence.enabled() || p_.geofence.contains(state_.x_W) ||
+      phase_ != BridgePhase::kMission) {
+    return;
+  }
+  failsafe_ |= kFailsafeGeofence;
+  event(BridgeEventKind::kGeofence, now,
+        fmt("outside the geofence at [%.2f, %.2f, %.2f] m: land", state_.x_W.x(), state_.x_W.y(),
+            state_.x_W.z()));
+  cut_short(fmt("outside the geofence at [%.2f, %.2f, %.2f] m", state_.x_W.x(), state_.x_W.y(),
+                state_.x_W.z()) +
+                fmt(" at t = %.1f s of %.1f s: landed", t, duration_s_),
+            false);
+  start_land(now, "geofence");
+}
+
+bool OffboardBridge::watch_mission_end(std::int64_t now, Scalar t) {
+  if (phase_ != BridgePhase::kMission || t < duration_s_) return true;
+  if (pilot_) {
+    event(BridgeEventKind::kMissionComplete, now,
+          fmt("mission over (%.1f s) while the pilot has the vehicle: not landing", duration_s_));
+    cut_short(fmt("the pilot had the vehicle (not in OFFBOARD) from t = %.1f s to the end of the "
+                  "mission (%.1f s): not flown by the controller, not landed by fly",
+                  pilot_since_t_, duration_s_),
               false);
+    phase_ = BridgePhase::kDone;  // the pilot has the vehicle: nothing for us to land
+    return false;
   }
+  event(BridgeEventKind::kMissionComplete, now, fmt("mission complete (%.1f s)", duration_s_));
+  mission_completed_ = true;
+  start_land(now, "end of mission");
+  return true;
+}
 
-  // Geofence.
-  if (have_state_ && !stale_ && p_.geofence.enabled() && !p_.geofence.contains(state_.x_W) &&
-      phase_ == BridgePhase::kMission) {
-    failsafe_ |= kFailsafeGeofence;
-    event(BridgeEventKind::kGeofence, now,
-          fmt("outside the geofence at [%.2f, %.2f, %.2f] m: land", state_.x_W.x(), state_.x_W.y(),
-              state_.x_W.z()));
-    cut_short(fmt("outside the geofence at [%.2f, %.2f, %.2f] m", state_.x_W.x(), state_.x_W.y(),
-                  state_.x_W.z()) +
-                  fmt(" at t = %.1f s of %.1f s: landed", t, duration_s_),
-              false);
-    start_land(now, "geofence");
-  }
-
-  if (phase_ == BridgePhase::kMission && t >= duration_s_) {
-    if (pilot_) {
-      event(BridgeEventKind::kMissionComplete, now,
-            fmt("mission over (%.1f s) while the pilot has the vehicle: not landing", duration_s_));
-      cut_short(fmt("the pilot had the vehicle (not in OFFBOARD) from t = %.1f s to the end of the "
-                    "mission (%.1f s): not flown by the controller, not landed by fly",
-                    pilot_since_t_, duration_s_),
-                false);
-      phase_ = BridgePhase::kDone;  // the pilot has the vehicle: nothing for us to land
-      return;
-    }
-    event(BridgeEventKind::kMissionComplete, now, fmt("mission complete (%.1f s)", duration_s_));
-    mission_completed_ = true;
-    start_land(now, "end of mission");
-  }
-
+void OffboardBridge::update_failsafe_bits() noexcept {
   failsafe_ = static_cast<std::uint8_t>(
       (failsafe_ & kFailsafeGeofence) | (stale_ ? kFailsafeStaleState : 0) |
       (phase_ == BridgePhase::kBlindLanding ? kFailsafeBlindLand : 0) |
       (pilot_ ? kFailsafePilot : 0) | (phase_ == BridgePhase::kLanding ? kFailsafeLand : 0));
+}
 
-  // Reference and fault for this step.
+// ---- the mission step ----
+
+control::TrajectoryPoint OffboardBridge::reference(std::int64_t now, Scalar t, bool& comp) const {
+  comp = true;
   control::TrajectoryPoint ref;
-  bool comp = true;
-  bool inject = false;
-  if (phase_ == BridgePhase::kMission) {
+  if (stale_) {  // hover where the last good state was
+    ref.position = hold_position_;
+  } else if (phase_ == BridgePhase::kMission) {
     ref = traj_->sample(t);
     comp = mission_.compensation.active(t);
-    inject = true;
   } else if (phase_ == BridgePhase::kLanding) {
-    const Scalar tl = seconds(now - land_start_ns_);
-    const Scalar z_floor = p_.ground_z_m - 0.3;
-    const Scalar z_d = std::max(land_start_.z() - p_.land_speed_mps * tl, z_floor);
-    ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
-    ref.velocity = Vec3(0.0, 0.0, z_d > z_floor ? -p_.land_speed_mps : 0.0);
-    ref.yaw = land_yaw_;
+    ref = landing_reference(now);
   } else {
     ref.position = hold_position_;
   }
-  if (stale_) {
-    ref = control::TrajectoryPoint{};
-    ref.position = hold_position_;
-  }
+  return ref;
+}
 
-  Vec3 rates = Vec3::Zero();
-  // Every branch below sets the throttle; the initial value keeps it defined for a new branch.
-  Scalar throttle = last_throttle_;  // NOLINT(clang-analyzer-deadcode.DeadStores)
-  Scalar f_loss = 0.0;
-  bool fault_active = false;
-  // Every period on the latest (held) state, as in ClosedLoop: the state comes at the mocap rate
-  // (120 Hz), the controller runs at 200 Hz with its fixed step, so its time runs with ours.
-  const bool step_controller =
-      !stale_ && !pilot_ && have_state_ && phase_ != BridgePhase::kBlindLanding;
-  if (phase_ == BridgePhase::kBlindLanding) {
-    const Scalar tb = seconds(now - phase_since_ns_);
-    if (tb < 1.0)
-      throttle = 0.9 * hold_throttle_;
-    else if (tb < 1.0 + blind_descent_s_)
-      throttle = hold_throttle_;
-    else
-      throttle = hold_throttle_ * std::max(0.0, 1.0 - (tb - 1.0 - blind_descent_s_) / kRampS);
-    if (tb >= 1.0 + blind_descent_s_ + kRampS) {
-      event(BridgeEventKind::kLanded, now, "blind land finished (thrust 0)");
-      phase_ = BridgePhase::kDone;
-    }
-  } else if (pilot_) {
-    throttle = last_throttle_;  // streamed as it was; PX4 ignores it outside OFFBOARD
-    rates = last_rates_;
-  } else if (stale_) {
-    // Hover: the thrust the controller last computed, with the mission's fault still injected
-    // during the mission (the fault is part of the experiment), zero body rates: PX4's rate
-    // loop holds the attitude it has.
+void OffboardBridge::inject_fault(Scalar t, const control::Command& cmd, StepCommand& c) const {
+  const fault::InjectedCommand inj = fault::inject_command_fault(
+      mission_.fault, t, cmd, ctrl_->normalizer(), mission_.fault_mass_kg());
+  c.throttle = inj.throttle;
+  c.f_loss = inj.f_loss_N;
+  c.fault_active = mission_.fault.active(t);
+}
+
+void OffboardBridge::hover_command(Scalar t, StepCommand& c) const {
+  // Hover: the thrust the controller last computed, with the mission's fault still injected during
+  // the mission (the fault is part of the experiment), zero body rates: PX4's rate loop holds the
+  // attitude it has.
+  if (phase_ == BridgePhase::kMission) {
     control::Command hold = ctrl_->command();
     hold.f_th_N = hold_f_th_;
-    if (phase_ == BridgePhase::kMission) {
-      const fault::InjectedCommand inj = fault::inject_command_fault(
-          mission_.fault, t, hold, ctrl_->normalizer(), mission_.fault_mass_kg());
-      throttle = inj.throttle;
-      f_loss = inj.f_loss_N;
-      fault_active = mission_.fault.active(t);
-    } else {
-      throttle = hold_throttle_;
-    }
+    inject_fault(t, hold, c);
   } else {
-    if (step_controller) {
-      // The paper's fixed step; a skipped deadline (overrun) counts as the periods it lasted.
-      const auto periods =
-          std::clamp<std::int64_t>((now - last_step_ns_ + period_ns_ / 2) / period_ns_, 1, 5);
-      ctrl_->update(measurement(), ref, comp, dt_ * static_cast<Scalar>(periods));
-    }
-    const control::Command& cmd = ctrl_->command();
-    rates = cmd.omega_d_B;
-    if (inject) {
-      const fault::InjectedCommand inj = fault::inject_command_fault(
-          mission_.fault, t, cmd, ctrl_->normalizer(), mission_.fault_mass_kg());
-      throttle = inj.throttle;
-      f_loss = inj.f_loss_N;
-      fault_active = mission_.fault.active(t);
-    } else {
-      throttle = ctrl_->normalizer().normalize(cmd.f_th_N);
-    }
-    if (phase_ == BridgePhase::kLanding) {
-      const bool touched = have_state_ && state_.x_W.z() < p_.ground_z_m + kLandedHeight;
-      // (A disarm ends the landing at the top of fly().)
-      if (!land_ramp_ && (touched || seconds(now - land_start_ns_) > p_.land_timeout_s)) {
-        land_ramp_ = true;
-        land_ramp_ns_ = now;
-        land_ramp_from_ = throttle;
-        event(BridgeEventKind::kInfo, now,
-              touched ? "touchdown: thrust ramp to 0" : "land timeout: thrust ramp to 0");
-      }
-      if (land_ramp_) {
-        const Scalar tr = seconds(now - land_ramp_ns_);
-        throttle = land_ramp_from_ * std::max(0.0, 1.0 - tr / kRampS);
-        rates = Vec3::Zero();
-        if (tr >= kRampS) {
-          if (p_.arm) send_command(kMavCmdComponentArmDisarm, 0.0F, 0.0F, now);
-          event(BridgeEventKind::kLanded, now, "landed");
-          phase_ = BridgePhase::kDone;
-        }
-      }
-    }
+    c.throttle = hold_throttle_;
   }
-  send_setpoint(rates, throttle, now);
-  log_step(t, ref, last_throttle_, f_loss, fault_active, comp && !stale_, now);
 }
+
+void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand& c) {
+  // Every period on the latest (held) state, as in `run`'s closed loop: the state comes at the
+  // mocap rate (120 Hz), the controller runs at 200 Hz with its fixed step, so its time runs with
+  // ours. A skipped deadline (overrun) counts as the periods it lasted.
+  if (have_state_) {
+    const auto periods = std::clamp<std::int64_t>(
+        (now - last_step_ns_ + period_ns_ / 2) / period_ns_, 1, kMaxStepPeriods);
+    ctrl_->update(measurement(), c.ref, c.comp, dt_ * static_cast<Scalar>(periods));
+  }
+  const control::Command& cmd = ctrl_->command();
+  c.rates = cmd.omega_d_B;
+  if (phase_ == BridgePhase::kMission) {
+    inject_fault(t, cmd, c);
+  } else {
+    c.throttle = ctrl_->normalizer().normalize(cmd.f_th_N);
+  }
+}
+
+// ---- landing ----
+
+void OffboardBridge::start_land(std::int64_t now, const char* why) {
+  phase_ = BridgePhase::kLanding;
+  phase_since_ns_ = land_start_ns_ = now;
+  land_start_ = have_state_ ? state_.x_W : hold_position_;
+  land_yaw_ = have_state_ ? math::euler_from_quaternion(state_.q_WB).z() : 0.0;
+  land_ramp_ = false;
+  event(BridgeEventKind::kLanding, now,
+        std::string("landing (") + why + ") from " +
+            fmt("[%.2f, %.2f, %.2f] m", land_start_.x(), land_start_.y(), land_start_.z()));
+}
+
+control::TrajectoryPoint OffboardBridge::landing_reference(std::int64_t now) const {
+  const Scalar tl = seconds(now - land_start_ns_);
+  const Scalar z_floor = p_.ground_z_m - kLandTargetBelowGroundM;
+  const Scalar z_d = std::max(land_start_.z() - p_.land_speed_mps * tl, z_floor);
+  control::TrajectoryPoint ref;
+  ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
+  ref.velocity = Vec3(0.0, 0.0, z_d > z_floor ? -p_.land_speed_mps : 0.0);
+  ref.yaw = land_yaw_;
+  return ref;
+}
+
+void OffboardBridge::landing_ramp(std::int64_t now, StepCommand& c) {
+  // (A disarm ends the landing in watch_armed().)
+  const bool touched = have_state_ && state_.x_W.z() < p_.ground_z_m + kTouchdownHeightM;
+  if (!land_ramp_ && (touched || seconds(now - land_start_ns_) > p_.land_timeout_s)) {
+    land_ramp_ = true;
+    land_ramp_ns_ = now;
+    land_ramp_from_ = c.throttle;
+    event(BridgeEventKind::kInfo, now,
+          touched ? "touchdown: thrust ramp to 0" : "land timeout: thrust ramp to 0");
+  }
+  if (!land_ramp_) return;
+  const Scalar tr = seconds(now - land_ramp_ns_);
+  c.throttle = land_ramp_from_ * std::max(0.0, 1.0 - tr / kThrustRampS);
+  c.rates = Vec3::Zero();
+  if (tr >= kThrustRampS) {
+    if (p_.arm) send_command(kMavCmdComponentArmDisarm, 0.0F, 0.0F, now);
+    event(BridgeEventKind::kLanded, now, "landed");
+    phase_ = BridgePhase::kDone;
+  }
+}
+
+void OffboardBridge::start_blind_land(std::int64_t now, Scalar t) {
+  phase_ = BridgePhase::kBlindLanding;
+  phase_since_ns_ = now;
+  blind_descent_s_ = std::max(0.0, hold_position_.z() - p_.ground_z_m) / kBlindDescentMps;
+  event(BridgeEventKind::kBlindLand, now,
+        fmt("no state for %.2f s: blind land (open loop, about %.1f s)", seconds(now - state_ns_),
+            blind_descent_s_ + (kBlindSettleS + kThrustRampS)));
+  cut_short(fmt("state lost at t = %.1f s of %.1f s (no state for %.2f s): blind land", t,
+                duration_s_, seconds(now - state_ns_)),
+            false);
+}
+
+Scalar OffboardBridge::blind_land_throttle(std::int64_t now) {
+  const Scalar tb = seconds(now - phase_since_ns_);
+  Scalar throttle = 0.0;
+  if (tb < kBlindSettleS) {
+    throttle = kBlindSettleThrottle * hold_throttle_;
+  } else if (tb < kBlindSettleS + blind_descent_s_) {
+    throttle = hold_throttle_;
+  } else {
+    throttle = hold_throttle_ *
+               std::max(0.0, 1.0 - (tb - kBlindSettleS - blind_descent_s_) / kThrustRampS);
+  }
+  if (tb >= kBlindSettleS + blind_descent_s_ + kThrustRampS) {
+    event(BridgeEventKind::kLanded, now, "blind land finished (thrust 0)");
+    phase_ = BridgePhase::kDone;
+  }
+  return throttle;
+}
+
+// ---- the log ----
 
 void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle,
                               Scalar f_loss, bool fault_active, bool comp, std::int64_t now) {

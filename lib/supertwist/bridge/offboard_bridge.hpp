@@ -7,17 +7,20 @@
 // run_offboard_realtime() (offboard_runtime.hpp) drives it on UDP at absolute deadlines.
 //
 // One step() = one controller period, in this order:
-//   1. drain every waiting datagram: only the configured vehicle is heard (its UDP address, locked
-//      at its first valid HEARTBEAT, and its sysid/compid); the rest is counted and dropped;
-//      ODOMETRY (or LOCAL_POSITION_NED + ATTITUDE_QUATERNION) -> state in ENU/FLU, converted once
-//      by vehicle_state.hpp; HEARTBEAT -> mode and armed state; COMMAND_ACK -> pending command;
-//   2. the start-up sequence and the failsafes (below) decide the phase;
-//   3. the controller is stepped (only on a fresh state, in OFFBOARD), the mission's fault is
-//      injected at the command (fault::inject_command_fault, as in the paper and in `run`'s closed
-//      loop; the additive fault sized with the model's mass, mission.hpp),
-//      one SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]) is sent and a log row
-//      kept;
-//   4. a HEARTBEAT every heartbeat_period_s.
+//   1. receive: drain every waiting datagram (at most kMaxDatagramsPerStep): only the configured
+//      vehicle is heard (its UDP address, locked at its first valid HEARTBEAT, and its
+//      sysid/compid); the rest is counted and dropped; ODOMETRY (or LOCAL_POSITION_NED +
+//      ATTITUDE_QUATERNION) -> state in ENU/FLU, converted once by vehicle_state.hpp; HEARTBEAT ->
+//      mode and armed state; COMMAND_ACK -> pending command;
+//   2. before the mission, the start-up sequence; during and after it, the failsafe policy decides
+//      the phase (below);
+//   3. the mission step: the reference (trajectory, hover or landing), the controller (stepped
+//      only on a fresh state, in OFFBOARD) and the mission's fault injected at the command
+//      (fault::inject_command_fault, as in the paper and in `run`'s closed loop; the additive fault
+//      sized with the model's mass, mission.hpp), or the open-loop blind-land thrust;
+//   4. the setpoint stream: one SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]),
+//      checked finite and clamped, and a log row;
+//   5. a HEARTBEAT every heartbeat_period_s.
 //
 // Start-up (PX4's rules, docs/design.md "PX4 over MAVLink"): wait for the vehicle's HEARTBEAT and a
 // state; stream setpoints (the controller's hover command: thrust M g normalised, zero rates) for
@@ -27,31 +30,38 @@
 // the same way; without it the pilot arms. Flight time t = 0 when OFFBOARD and armed are both seen.
 // Trajectory positions are absolute, in the vehicle's local frame (ENU of PX4's local origin).
 //
-// Failsafes (each one an event: events(), summary.json, a line on stderr):
+// Failsafe policy, looked at in this order every period of the mission and of the landings (each
+// failsafe an event: events(), summary.json, a line on stderr):
+//   vehicle disarmed (kill switch, PX4 landed or crashed) -> done: nothing to fly or land any more;
+//        during the mission that cuts it short (the disarm is looked at before the mode: a
+//        disarmed vehicle that also left OFFBOARD is not a pilot taking over).
+//   vehicle leaves OFFBOARD            -> pilot: the controller is not stepped (integrators and
+//        observer frozen), the last command keeps streaming (PX4 needs it to return to OFFBOARD),
+//        the mode is never requested again. Back in OFFBOARD -> the mission goes on.
 //   state older than state_timeout_s  -> hover: the controller is not stepped (observer and
 //        integrators hold), the last thrust it computed is commanded with zero body rates, the
 //        reference becomes the last good position; state back within land_after_s -> mission
-//        resumes; stale longer -> blind land: open loop, 0.9 x the hover throttle for 1 s, then the
-//        hover throttle (about 1 m/s down) for the time the last height needs, then a 1 s ramp to
-//        0; a state arriving meanwhile switches to the controlled land; the vehicle disarming
-//        (landed) ends it.
-//   non-finite state                   -> sample dropped, controller reset (observer +
-//   integrators). ODOMETRY reset_counter change      -> controller reset, sample used. vehicle
-//   leaves OFFBOARD            -> controller not stepped (integrators and observer frozen),
-//        the last command keeps streaming (PX4 needs it to return to OFFBOARD), the mode is never
-//        requested again: the pilot has the vehicle. Back in OFFBOARD -> the mission goes on.
-//   thrust, tilt and body-rate limits  -> in the controller; every setpoint is checked finite and
-//        thrust clamped to [0, 1] before it goes on the wire.
+//        resumes; stale longer -> blind land (below). Not once the touchdown ramp runs.
 //   outside the geofence box           -> controlled land.
-//   vehicle disarmed during the mission (kill switch, PX4 landed or crashed) -> done: nothing to
-//        fly or land any more (the disarm is looked at before the mode: a disarmed vehicle that
-//        also left OFFBOARD is not a pilot taking over).
+//   end of the mission                 -> controlled land (completed); with the pilot holding the
+//        vehicle -> done, nothing for fly to land.
 //   request_land() (SIGINT/SIGTERM)    -> controlled land.
-// Controlled land: x, y held where it started, z_d descends at land_speed_mps to ground_z_m - 0.3
-// m, compensation on, the mission's artificial fault no longer injected; below ground_z_m + 0.15 m
-// (or after land_timeout_s) thrust ramps to 0 over 1 s (a state going stale during the ramp no
-// longer triggers the hover), then a disarm is sent (with params.arm) and the bridge is done. The
-// vehicle disarming (PX4's land detector) ends any landing at once, whatever mode it reports.
+// On receipt, before the policy: a non-finite state -> sample dropped, controller reset (observer
+// + integrators); an ODOMETRY reset_counter change -> controller reset, sample used. Thrust, tilt
+// and body-rate limits are the controller's; every setpoint is checked finite and its thrust
+// clamped to [0, 1] before it goes on the wire.
+// Landing:
+//   controlled  x, y held where it started, z_d descends at land_speed_mps to
+//               ground_z_m - kLandTargetBelowGroundM, compensation on, the mission's artificial
+//               fault no longer injected; below ground_z_m + kTouchdownHeightM (or after
+//               land_timeout_s) the thrust ramps to 0 over kThrustRampS (a state going stale during
+//               the ramp no longer triggers the hover), then a disarm is sent (with params.arm) and
+//               the bridge is done;
+//   blind       open loop on lost state: kBlindSettleThrottle x the hover throttle for
+//               kBlindSettleS, then the hover throttle (about kBlindDescentMps down) for the time
+//               the last height needs, then a kThrustRampS ramp to 0; a state arriving meanwhile
+//               switches to the controlled land.
+//   The vehicle disarming (PX4's land detector) ends any landing at once, whatever mode it reports.
 //
 // How the flight ended (outcome(), summary.json "status" and "failure"):
 //   not_flown  the mission never started: start-up failed (no vehicle, OFFBOARD not confirmed or
@@ -79,6 +89,26 @@
 #include "supertwist/record/flight_log.hpp"
 
 namespace supertwist::bridge {
+
+// The fixed numbers of the policy (see the top of this file).
+/// Controlled land: z_d stops this far below the ground, so that the descent pushes on until the
+/// vehicle is down [m].
+inline constexpr Scalar kLandTargetBelowGroundM = 0.3;
+/// Controlled land: below ground_z_m + this the vehicle has touched down [m].
+inline constexpr Scalar kTouchdownHeightM = 0.15;
+/// Both landings end with the thrust ramped linearly to 0 over this [s].
+inline constexpr Scalar kThrustRampS = 1.0;
+/// Blind land: first this fraction of the hover throttle (a gentle start down) ...
+inline constexpr Scalar kBlindSettleThrottle = 0.9;
+/// ... for this long [s];
+inline constexpr Scalar kBlindSettleS = 1.0;
+/// then the hover throttle, assumed to leave the vehicle descending at about this speed, for the
+/// time the last known height needs at it [m/s].
+inline constexpr Scalar kBlindDescentMps = 1.0;
+/// A deadline overrun counts as the periods it lasted in the controller's step, at most this many.
+inline constexpr int kMaxStepPeriods = 5;
+/// Datagrams read per step at most: a flood cannot stall the loop.
+inline constexpr int kMaxDatagramsPerStep = 256;
 
 /// An axis-aligned box in the world frame (ENU) [m]. Disabled while any bound is NaN.
 struct GeofenceBox {
@@ -257,9 +287,43 @@ class OffboardBridge {
   void receive(std::int64_t now);
   void on_frame(const mavlink::Frame& f, std::int64_t now);
   void accept_state(const mavlink::VehicleState& s, std::int64_t now);
+  /// Start-up: the PX4 sequence (see the top of this file).
   void startup(std::int64_t now);
+  /// One period of the mission or a landing: failsafe policy, mission step, setpoint stream.
   void fly(std::int64_t now);
+
+  // Failsafe policy, in the order fly() applies it; false: the bridge is done for this period.
+  [[nodiscard]] bool watch_armed(std::int64_t now, Scalar t);
+  void watch_offboard(std::int64_t now, Scalar t);
+  void watch_state_age(std::int64_t now, Scalar t);
+  void watch_geofence(std::int64_t now, Scalar t);
+  [[nodiscard]] bool watch_mission_end(std::int64_t now, Scalar t);
+  void update_failsafe_bits() noexcept;
+
+  /// What one period commands and logs.
+  struct StepCommand {
+    control::TrajectoryPoint ref;  ///< The reference of the period (logged).
+    bool comp = true;              ///< Compensation on.
+    Vec3 rates = Vec3::Zero();     ///< Body rates [rad/s], FLU.
+    Scalar throttle = 0.0;         ///< Normalised thrust.
+    Scalar f_loss = 0.0;           ///< Loss injected at the command [N].
+    bool fault_active = false;
+  };
+  // The mission step.
+  [[nodiscard]] control::TrajectoryPoint reference(std::int64_t now, Scalar t, bool& comp) const;
+  void hover_command(Scalar t, StepCommand& c) const;
+  void controller_command(std::int64_t now, Scalar t, StepCommand& c);
+  /// f_loss and the throttle of `cmd` with the mission's fault injected at t.
+  void inject_fault(Scalar t, const control::Command& cmd, StepCommand& c) const;
+
+  // Landing.
   void start_land(std::int64_t now, const char* why);
+  [[nodiscard]] control::TrajectoryPoint landing_reference(std::int64_t now) const;
+  /// Touchdown (or land timeout) -> the thrust ramp to 0, then the disarm and done.
+  void landing_ramp(std::int64_t now, StepCommand& c);
+  void start_blind_land(std::int64_t now, Scalar t);
+  [[nodiscard]] Scalar blind_land_throttle(std::int64_t now);
+
   /// Records the first reason the mission was cut short (ignored before it starts, after it
   /// completed, or when a reason is already known).
   void cut_short(std::string why, bool by_user);
