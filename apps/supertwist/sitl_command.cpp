@@ -9,6 +9,7 @@
 #include <string>
 
 #include "supertwist/commands.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/mavlink/udp_link.hpp"
 #include "supertwist/sitl/link_impairment.hpp"
@@ -36,6 +37,20 @@ struct SitlOptions {
   bool once = false;
   bool quiet = false;
 };
+
+/// What the vehicle simulates of scenario `s`: its simulator (vehicle, aerodynamics, inner loop,
+/// sensors, rates), start, seed and motor faults, and its controller as the autopilot. The command
+/// fault (`fault:`) is the bridge's.
+sitl::SitlVehicleConfig vehicle_from_scenario(const experiment::Scenario& s) {
+  sitl::SitlVehicleConfig v;
+  v.sim = s.config.sim;
+  const auto traj = s.trajectory.make();
+  v.initial = experiment::ClosedLoop(s.config, *traj).initial_state();  // the same start as `run`
+  v.seed = s.config.seed;
+  v.motor_faults = s.config.motor_faults;
+  v.autopilot = s.config.controller;
+  return v;
+}
 
 }  // namespace
 
@@ -149,7 +164,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
       impaired_io = std::make_unique<sitl::ImpairedPacketIo>(io, clock, o->impair,
                                                                 o->impair_incoming ? &in : nullptr);
     }
-    sitl::SitlVehicle vehicle(s, p, impaired ? static_cast<mavlink::PacketIo&>(*impaired_io) : io,
+    sitl::SitlVehicle vehicle(vehicle_from_scenario(s), p, impaired ? static_cast<mavlink::PacketIo&>(*impaired_io) : io,
                                  clock);
     std::signal(SIGINT, on_sitl_stop);
     std::signal(SIGTERM, on_sitl_stop);

@@ -23,17 +23,19 @@ record        record                           math control
 experiment    experiment                       math control reference baselines fault sim record
 mavlink       mavlink                          math
 bridge        bridge                           math control reference baselines fault record mavlink
-sitl          sitl                             math control reference baselines fault sim record experiment mavlink
+sitl          sitl                             math control baselines fault sim mavlink
 '
 # What an area's tests (its test/ folder) may use on top of its row.
 TEST_EXTRA='
 control       reference
 baselines     reference
 bridge        sitl experiment
+sitl          experiment
 '
 # Why: the controller tests fly reference trajectories; the bridge's test rig flies the bridge
 # against the simulated vehicle on in-memory queues, turning the shipped scenario into a mission
-# and comparing the flight with the same scenario run in-process.
+# and a vehicle and comparing the flight with the same scenario run in-process; the vehicle's tests
+# take it from the shipped scenario too.
 
 here=$(cd "$(dirname "$0")" && pwd)
 

@@ -6,7 +6,7 @@
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
-#include "supertwist/experiment/closed_loop.hpp"
+#include "supertwist/control/measurement.hpp"
 #include "supertwist/math/rotation.hpp"
 
 namespace supertwist::sitl {
@@ -24,9 +24,14 @@ const SitlParams& validated(const SitlParams& p) {
   p.validate();
   return p;
 }
-sim::State initial_state(const experiment::Scenario& s) {
-  const auto traj = s.trajectory.make();
-  return experiment::ClosedLoop(s.config, *traj).initial_state();  // the same start as `run`
+/// The autopilot reads the simulator's sensors as a controller's measurement.
+control::Measurement measurement_of(const sim::SensorReadout& s) noexcept {
+  control::Measurement y;
+  y.x_W = s.x_W;
+  y.v_W = s.v_W;
+  y.euler = s.euler;
+  y.omega_B = s.omega_B;
+  return y;
 }
 }  // namespace
 
@@ -53,21 +58,20 @@ void SitlParams::validate() const {
   req(ground_time_s > 0 && ground_time_s < 1, "ground_time", ground_time_s, "(0, 1) s");
 }
 
-SitlVehicle::SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params,
-                         PacketIo& io, const Clock& clock)
-    : scenario_(scenario),
+SitlVehicle::SitlVehicle(const SitlVehicleConfig& config, const SitlParams& params, PacketIo& io,
+                         const Clock& clock)
+    : cfg_(config),
       p_(validated(params)),
       io_(&io),
       clock_(&clock),
-      traj_(scenario_.trajectory.make()),
-      x0_(initial_state(scenario_)),
-      sim_(scenario_.config.sim, x0_, scenario_.config.seed),
-      autopilot_(control::make_outer_loop_controller(
-          control::ControllerKind::kStcOnly, scenario_.config.controller, scenario_.config.pid)),
-      motor_faults_(scenario_.config.motor_faults),
+      x0_(cfg_.initial),
+      sim_(cfg_.sim, x0_, cfg_.seed),
+      autopilot_(control::make_outer_loop_controller(control::ControllerKind::kStcOnly,
+                                                     cfg_.autopilot, control::CascadedPidParams{})),
+      motor_faults_(cfg_.motor_faults),
       sender_(p_.sysid, p_.compid),
       start_ns_(clock.now_ns()),
-      ctrl_div_(scenario_.config.sim.rates.controller_hz, scenario_.config.sim.rates.physics_hz) {
+      ctrl_div_(cfg_.sim.rates.controller_hz, cfg_.sim.rates.physics_hz) {
   if (p_.uniform_motor_loss > 0) {
     for (fault::Profile& d : motor_faults_.dk) {
       if (d.magnitude == 0.0) {
@@ -251,8 +255,8 @@ void SitlVehicle::physics_tick(std::int64_t now) {
       ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
       ref.velocity = Vec3(0, 0, -p_.land_speed_mps);
     }
-    autopilot_->update(experiment::to_measurement(sim_.measurement()), ref, false,
-                       1.0 / scenario_.config.sim.rates.controller_hz);
+    autopilot_->update(measurement_of(sim_.measurement()), ref, false,
+                       1.0 / cfg_.sim.rates.controller_hz);
     sim_.set_setpoint({autopilot_->command().thrust_norm, autopilot_->command().omega_d_B});
   }
   sim_.advance();
@@ -277,9 +281,9 @@ void SitlVehicle::end_flight(std::int64_t now) {
         "flight " + std::to_string(flights_ended_) +
             fmt(" ended: landed and disarmed, %.1f s on the ground", p_.ground_time_s));
   if (!p_.serve_next_flight) return;
-  // As at start-up: held at the scenario's start, disarmed, POSCTL; a new client must stream
+  // As at start-up: held at the initial state, disarmed, POSCTL; a new client must stream
   // setpoints for more than offboard_min_stream_s again before OFFBOARD.
-  sim_.reset(x0_, scenario_.config.seed);
+  sim_.reset(x0_, cfg_.seed);
   autopilot_->reset();
   touched_down_ = false;
   physics_running_ = false;
@@ -317,18 +321,18 @@ void SitlVehicle::step() {
   if (!physics_running_ && !touched_down_ && armed_ && main_mode_ == kPx4MainModeOffboard) {
     physics_running_ = true;
     physics_t0_ns_ = now;
-    sim_.reset(x0_, scenario_.config.seed);
-    sim_.set_setpoint({autopilot_->normalizer().normalize(scenario_.config.sim.vehicle.mass_kg *
-                                                          scenario_.config.sim.vehicle.gravity),
-                       Vec3::Zero()});
+    sim_.reset(x0_, cfg_.seed);
+    sim_.set_setpoint(
+        {autopilot_->normalizer().normalize(cfg_.sim.vehicle.mass_kg * cfg_.sim.vehicle.gravity),
+         Vec3::Zero()});
     event(now, "physics_start", "armed and OFFBOARD: physics runs");
   }
   if (physics_running_) {
-    const auto target = static_cast<std::int64_t>(
-        seconds(now - physics_t0_ns_) * p_.realtime_factor * scenario_.config.sim.rates.physics_hz);
+    const auto target = static_cast<std::int64_t>(seconds(now - physics_t0_ns_) *
+                                                  p_.realtime_factor * cfg_.sim.rates.physics_hz);
     for (int k = 0; physics_running_ && sim_.tick() < target && k < 500; ++k) physics_tick(now);
   } else if (now >= next_held_odom_ns_) {
-    const std::int64_t period = 1'000'000'000 / scenario_.config.sim.rates.mocap_hz;
+    const std::int64_t period = 1'000'000'000 / cfg_.sim.rates.mocap_hz;
     next_held_odom_ns_ =
         now - next_held_odom_ns_ > period ? now + period : next_held_odom_ns_ + period;
     if (!paused_) {

@@ -12,19 +12,22 @@
 //   ODOMETRY at the mocap rate (the simulator's mocap samples with their noise and latency; the
 //     latest gyro as the rates), frame_id LOCAL_NED, velocity in child_frame_id (BODY_FRD as PX4
 //     1.14), reset_counter 0; the stream can be paused (a test hook: `sitl` maps SIGUSR1/SIGUSR2).
-// Until it is armed and in OFFBOARD for the first time the vehicle is held at the scenario's
-// initial state (as if PX4 hovered it perfectly in Position mode) and physics does not run; from
-// then on physics runs in real time x realtime_factor. POSCTL (after the start) and LAND are flown
-// by an internal copy of the scenario's controller on the true state: hold the position, or descend
-// at land_speed_mps. Below ground_z_m the vehicle has touched down: disarmed, physics stops. Motor
-// faults: the scenario's motor_faults (times from the physics start) or a uniform per-motor loss
-// set here, so the bridge meets a fault it did not cause. The scenario's command fault
-// (`fault:`) is the bridge's business and is ignored here.
+// What it simulates comes as plain parts (SitlVehicleConfig: simulator parameters, initial state,
+// seed, motor-fault schedule, the autopilot's controller); `supertwist sitl` takes them from a
+// scenario (apps/supertwist/sitl_command.cpp), whose command fault (`fault:`) is the bridge's
+// business and is not part of them.
+// Until it is armed and in OFFBOARD for the first time the vehicle is held at the initial state (as
+// if PX4 hovered it perfectly in Position mode) and physics does not run; from then on physics runs
+// in real time x realtime_factor. POSCTL (after the start) and LAND are flown by the autopilot (the
+// stc-only controller on the true state, standing in for PX4's position controller): hold the
+// position, or descend at land_speed_mps. Below ground_z_m the vehicle has touched down: disarmed,
+// physics stops. Motor faults: the configured schedule (times from the physics start) or a uniform
+// per-motor loss set in SitlParams, so the bridge meets a fault it did not cause.
 // One flight after another: once the vehicle has touched down and disarmed (its client landed it,
 // or went silent and AUTO.LAND brought it down) and has stood on the ground for ground_time_s (so
 // that the client sees the disarm before anything moves), the flight has ended (event
 // "flight_ended"); with serve_next_flight the vehicle is then put back as at start-up (held at the
-// scenario's start, POSCTL, disarmed, physics and sensors reset to t = 0, so the motor-fault
+// initial state, POSCTL, disarmed, physics and sensors reset to t = 0, so the motor-fault
 // schedule starts again; event "ready") and the next client is served. ground_time_s is shorter
 // than the bridge's setpoint warm-up, so a client that starts at once finds the vehicle reset when
 // it checks the distance to trajectory(0).
@@ -36,10 +39,12 @@
 #include <vector>
 
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
-#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/control/fault_tolerant_controller.hpp"
+#include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_io.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
+#include "supertwist/sim/scheduler.hpp"
 #include "supertwist/sim/simulator.hpp"
 
 namespace supertwist::sitl {
@@ -60,7 +65,7 @@ struct SitlParams {
   Scalar ground_z_m = 0.0;
   std::uint8_t odometry_child_frame = mavlink::kMavFrameBodyFrd;
   /// Uniform per-motor effectiveness loss Δk in [0, 1) from uniform_motor_loss_start_s to _end_s
-  /// (physics time), added to the scenario's motor_faults when > 0.
+  /// (physics time), given to every motor without a configured fault when > 0.
   Scalar uniform_motor_loss = 0.0;
   Scalar uniform_motor_loss_start_s = 5.0;
   Scalar uniform_motor_loss_end_s = 1e9;
@@ -74,6 +79,18 @@ struct SitlParams {
   void validate() const;
 };
 
+/// What the vehicle simulates (see the top of this file).
+struct SitlVehicleConfig {
+  sim::SimulatorParams sim;  ///< Plant, rate loop, mixer, sensors and rates (physics, mocap, ...).
+  /// Held here until the first arming in OFFBOARD, and put back here after each flight.
+  sim::State initial = sim::State::Zero();
+  std::uint64_t seed = 1;           ///< The simulator's generator (sensor noise), at each reset.
+  fault::MotorFaults motor_faults;  ///< Per-motor loss, times from the physics start.
+  /// The autopilot of POSCTL and AUTO.LAND: the stc-only controller with these parameters, at
+  /// sim.rates.controller_hz.
+  control::FaultTolerantControllerParams autopilot;
+};
+
 struct SitlEvent {
   std::int64_t mono_ns = 0;
   Scalar sim_t = 0.0;  ///< Physics time [s] (0 before the physics start).
@@ -83,7 +100,7 @@ struct SitlEvent {
 
 class SitlVehicle {
  public:
-  SitlVehicle(const experiment::Scenario& scenario, const SitlParams& params, mavlink::PacketIo& io,
+  SitlVehicle(const SitlVehicleConfig& config, const SitlParams& params, mavlink::PacketIo& io,
               const mavlink::Clock& clock);
 
   /// Reads every waiting datagram, then advances physics to the clock's time and sends what is due.
@@ -119,11 +136,10 @@ class SitlVehicle {
   void event(std::int64_t now, std::string name, std::string text);
   [[nodiscard]] bool stream_ok(std::int64_t now) const noexcept;
 
-  experiment::Scenario scenario_;
+  SitlVehicleConfig cfg_;
   SitlParams p_;
   mavlink::PacketIo* io_;
   const mavlink::Clock* clock_;
-  std::unique_ptr<control::Trajectory> traj_;
   sim::State x0_;
   sim::Simulator sim_;
   std::unique_ptr<control::OuterLoopController> autopilot_;  // POSCTL hold and LAND

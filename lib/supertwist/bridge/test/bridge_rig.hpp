@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "supertwist/bridge/offboard_bridge.hpp"
+#include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/sitl/sitl_vehicle.hpp"
@@ -58,6 +59,19 @@ inline Mission mission_of(const experiment::Scenario& s) {
   return m;
 }
 
+/// The simulated vehicle `supertwist sitl` makes of scenario `s` (apps/supertwist/sitl_command.cpp
+/// does the same).
+inline sitl::SitlVehicleConfig vehicle_of(const experiment::Scenario& s) {
+  sitl::SitlVehicleConfig v;
+  v.sim = s.config.sim;
+  const auto traj = s.trajectory.make();
+  v.initial = experiment::ClosedLoop(s.config, *traj).initial_state();  // the same start as `run`
+  v.seed = s.config.seed;
+  v.motor_faults = s.config.motor_faults;
+  v.autopilot = s.config.controller;
+  return v;
+}
+
 /// examples/fly_short.yaml (20 s abrupt additive, fault 5-16 s, compensation off at 12 s), with
 /// `extra` YAML lines appended.
 inline experiment::Scenario short_scenario(const std::string& extra = "") {
@@ -76,7 +90,7 @@ struct Rig {
         bridge_end(kBridgeAddr),
         vehicle_end(kVehicleAddr),
         recorder(bridge_end, clock),
-        vehicle(scenario, sp, vehicle_end, clock),
+        vehicle(vehicle_of(scenario), sp, vehicle_end, clock),
         bridge(mission_of(scenario), bp, recorder, clock) {
     bridge_end.connect(&vehicle_end);
     vehicle_end.connect(&bridge_end);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/experiment/scenario.hpp"
 
 namespace supertwist::sitl {
@@ -27,13 +28,26 @@ experiment::Scenario short_scenario() {
   return experiment::parse_scenario(text.str(), path);
 }
 
+/// The vehicle `supertwist sitl` makes of scenario `s` (apps/supertwist/sitl_command.cpp does the
+/// same).
+SitlVehicleConfig vehicle_of(const experiment::Scenario& s) {
+  SitlVehicleConfig v;
+  v.sim = s.config.sim;
+  const auto traj = s.trajectory.make();
+  v.initial = experiment::ClosedLoop(s.config, *traj).initial_state();  // the same start as `run`
+  v.seed = s.config.seed;
+  v.motor_faults = s.config.motor_faults;
+  v.autopilot = s.config.controller;
+  return v;
+}
+
 /// A scripted offboard client for the vehicle: setpoints and commands, and what comes back.
 struct Client {
   explicit Client(const SitlParams& p = {})
       : scenario(short_scenario()),
         me(kBridgeAddr),
         them(kVehicleAddr),
-        vehicle(scenario, p, them, clock) {
+        vehicle(vehicle_of(scenario), p, them, clock) {
     me.connect(&them);
     them.connect(&me);
   }
