@@ -672,6 +672,31 @@ TEST(OffboardBridge, MissionStepAllocatesNothing) {
   EXPECT_EQ(bridge.log().rows.size(), rows + 1000);
 }
 
+// A real vehicle's mass is unknown: the additive fault f_loss = M a is sized with the mass the
+// controller's model believes, whatever the scenario says of a simulated plant.
+TEST(OffboardBridge, AdditiveFaultIsSizedWithTheModelsMass) {
+  const experiment::Scenario s = testing::short_scenario("vehicle: {mass: 0.85}\n");
+  Mission m = mission_of(s);
+  ASSERT_EQ(m.fault.type, fault::FaultType::kAdditive);
+  m.controller.model.mass_kg = 0.7;
+  ScriptedVehicleIo io;
+  ManualClock clock;
+  OffboardBridgeParams p;
+  p.arm = true;
+  OffboardBridge bridge(m, p, io, clock);
+  for (int k = 0; k < 4000 && (bridge.log().rows.empty() || bridge.log().rows.back().t < 6.0);
+       ++k) {
+    clock.advance(bridge.period_ns());
+    bridge.step();
+  }
+  ASSERT_FALSE(bridge.log().rows.empty());
+  const record::LogRow& row = bridge.log().rows.back();
+  ASSERT_GE(row.t, 6.0);  // in the fault window, 5-16 s, magnitude 1.0 m/s^2
+  EXPECT_EQ(row.fault_active, 1.0);
+  EXPECT_DOUBLE_EQ(row.f_loss, 0.7 * 1.0);
+  EXPECT_DOUBLE_EQ(m.fault_mass_kg(), 0.7);
+}
+
 TEST(OffboardBridge, FliesOnLocalPositionAndAttitudeWithoutOdometry) {
   ScriptedVehicleIo io(/*local_position=*/true);
   ManualClock clock;
