@@ -744,14 +744,12 @@ void OffboardBridge::update_failsafe_bits() noexcept {
 control::TrajectoryPoint OffboardBridge::reference(std::int64_t now, Scalar t, bool& comp) const {
   comp = true;
   control::TrajectoryPoint ref;
-  if (stale_) {  // hover where the last good state was
-    ref.position = hold_position_;
-  } else if (phase_ == BridgePhase::kMission) {
+  if (!stale_ && phase_ == BridgePhase::kMission) {
     ref = traj_->sample(t);
     comp = mission_.compensation.active(t);
-  } else if (phase_ == BridgePhase::kLanding) {
+  } else if (!stale_ && phase_ == BridgePhase::kLanding) {
     ref = landing_reference(now);
-  } else {
+  } else {  // hover on stale state, blind land: the last good position
     ref.position = hold_position_;
   }
   return ref;
