@@ -23,24 +23,13 @@ void PositionControllerParams::set_gains_from_d1(const Vec3& d1) {
 }
 
 void PositionControllerParams::validate() const {
-  static constexpr const char* kAxis[3] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) {
-    const std::string axis = kAxis[i];
-    check::positive("controller.lambda." + axis, lambda(i));
-    check::positive("controller.k1." + axis, k1(i));
-    check::positive("controller.k2." + axis, k2(i));
-  }
-  check::positive("controller.lambda_omega", lambda_omega);
+  fields::check_fields(*this);
   check::positive("controller.observer_alpha", observer_alpha);
-  check::in_range("controller.max_tilt", max_tilt_rad, 1e-3, 0.5 * kPi - 1e-3);
-  check::positive("controller.min_vertical_accel", min_vertical_accel);
-  check::non_negative("controller.thrust_min", thrust_min_N);
-  check::positive("controller.thrust_max", thrust_max_N);
   if (!(thrust_max_N > thrust_min_N)) {
-    check::fail("controller.thrust_max", thrust_max_N, "must be > controller.thrust_min");
+    throw fields::FieldError(kSection, "thrust_max (" + check::format_value(thrust_max_N) +
+                                           ") must be > thrust_min (" +
+                                           check::format_value(thrust_min_N) + ")");
   }
-  check::positive("controller.w_limit", w_limit);
-  check::positive("controller.max_body_rate", max_body_rate);
 }
 
 PositionController::PositionController(const VehicleModel& model, const PositionControllerParams& p)

@@ -29,6 +29,7 @@
 
 #include "supertwist/control/measurement.hpp"
 #include "supertwist/control/vehicle_model.hpp"
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/math/types.hpp"
 
@@ -59,7 +60,28 @@ struct PositionControllerParams {
 
   /// Sets k1, k2 from d1 per axis by Remark 1.
   void set_gains_from_d1(const Vec3& d1);
-  void validate() const;  ///< Throws std::invalid_argument naming the bad field and its range.
+  /// The table, plus thrust_max > thrust_min. Throws fields::FieldError ("stc.max_tilt_deg").
+  void validate() const;
+
+  static constexpr const char* kSection = "stc";
+  /// d1 per axis [m/s^3]: a reader may take it instead of k1 and k2 (set_gains_from_d1); not
+  /// stored.
+  static constexpr fields::Field kDisturbanceRateBound{"d1", "m/s^3", fields::Range::positive(1e6)};
+  /// observer_alpha is not in the table: it is the observer's alpha, copied by whoever builds both.
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range, fields::kDegree;
+    v(Field{"lambda", "1/s", Range::positive(1e4)}, p.lambda);
+    v(Field{"lambda_omega", "1/s", Range::positive(1e4)}, p.lambda_omega);
+    v(Field{"k1", "m^(1/2)/s^(3/2)", Range::positive(1e6)}, p.k1);
+    v(Field{"k2", "m/s^3", Range::positive(1e6)}, p.k2);
+    v(Field{"max_tilt_deg", "deg", Range::positive(89.9), kDegree}, p.max_tilt_rad);
+    v(Field{"min_vertical_accel", "m/s^2", Range::positive(100.0)}, p.min_vertical_accel);
+    v(Field{"thrust_min", "N", Range::non_negative(1e5)}, p.thrust_min_N);
+    v(Field{"thrust_max", "N", Range::positive(1e5)}, p.thrust_max_N);
+    v(Field{"w_limit", "m/s^2", Range::positive(1e4)}, p.w_limit);
+    v(Field{"max_body_rate_deg", "deg/s", Range::positive(1e5), kDegree}, p.max_body_rate);
+  }
 };
 
 struct ControllerInput {

@@ -16,12 +16,7 @@ ObserverParams ObserverParams::from_fault_rate_bound(Scalar f1_bar) {
   return base;
 }
 
-void ObserverParams::validate() const {
-  check::positive("observer.alpha", alpha);
-  check::positive("observer.beta", beta);
-  check::positive("observer.v1_limit_ratio", v1_limit_ratio);
-  check::finite("observer.initial_loss", initial_loss_N);
-}
+void ObserverParams::validate() const { fields::check_fields(*this); }
 
 ThrustLossObserver::ThrustLossObserver(const VehicleModel& model, const ObserverParams& params)
     : model_(model), params_(params) {

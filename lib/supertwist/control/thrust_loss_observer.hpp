@@ -24,6 +24,7 @@
 #pragma once
 
 #include "supertwist/control/vehicle_model.hpp"
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/math/types.hpp"
 
@@ -43,8 +44,20 @@ struct ObserverParams {
   /// Remark 1 applied to (8): alpha = 1.5 sqrt(f̄1), beta = 1.1 f̄1 for a fault-rate bound f̄1 [N/s].
   static ObserverParams from_fault_rate_bound(Scalar f1_bar_N_per_s);
 
-  /// Throws std::invalid_argument naming the first bad field, its value and the allowed range.
+  /// The table; throws fields::FieldError ("observer.beta: -1 is out of range (allowed ...)").
   void validate() const;
+
+  static constexpr const char* kSection = "observer";
+  /// f̄1 [N/s]: a reader may take it instead of alpha and beta (from_fault_rate_bound); not stored.
+  static constexpr fields::Field kFaultRateBound{"f1_bar", "N/s", fields::Range::positive(1e6)};
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"alpha", "N^(1/2)/s", Range::positive(1e6)}, p.alpha);
+    v(Field{"beta", "N/s", Range::positive(1e6)}, p.beta);
+    v(Field{"v1_limit_ratio", "", Range::positive(100.0)}, p.v1_limit_ratio);
+    v(Field{"initial_loss", "N", Range::closed(-1e4, 1e4)}, p.initial_loss_N);
+  }
 };
 
 /// What the observer needs at each step, all measured (never the true fault).

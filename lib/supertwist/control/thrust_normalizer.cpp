@@ -8,11 +8,11 @@
 namespace supertwist::control {
 
 void ThrustNormalizerParams::validate() const {
-  check::in_range("normalizer.hover_thrust", hover_thrust, 1e-3, 0.999);
-  check::in_range("normalizer.min_thrust", min_thrust, 0.0, 1.0);
-  check::in_range("normalizer.max_thrust", max_thrust, 0.0, 1.0);
+  fields::check_fields(*this);
   if (!(min_thrust < max_thrust)) {
-    check::fail("normalizer.min_thrust", min_thrust, "must be < normalizer.max_thrust");
+    throw fields::FieldError(kSection, "min (" + check::format_value(min_thrust) +
+                                           ") must be < max (" + check::format_value(max_thrust) +
+                                           ")");
   }
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "supertwist/control/vehicle_model.hpp"
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::control {
@@ -15,7 +16,17 @@ struct ThrustNormalizerParams {
   Scalar hover_thrust = 0.80 * kGravity / 28.0;
   Scalar min_thrust = 0.02;     ///< Lower limit [0..1]: keeps the motors spinning (idle).
   Scalar max_thrust = 0.95;     ///< Upper limit [0..1]: leaves headroom for attitude control.
+  /// The table, plus min < max. Throws fields::FieldError ("thrust.hover").
   void validate() const;
+
+  static constexpr const char* kSection = "thrust";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"hover", "", Range::open(0.0, 1.0)}, p.hover_thrust);
+    v(Field{"min", "", Range::closed(0.0, 1.0)}, p.min_thrust);
+    v(Field{"max", "", Range::closed(0.0, 1.0)}, p.max_thrust);
+  }
 };
 
 class ThrustNormalizer {

@@ -4,11 +4,6 @@
 
 namespace supertwist::control {
 
-void VehicleModel::validate() const {
-  check::positive("model.mass", mass_kg);
-  check::positive("model.gravity", gravity);
-  check::non_negative("model.c_lift", aero.c_lift);
-  check::non_negative("model.c_drag", aero.c_drag);
-}
+void VehicleModel::validate() const { fields::check_fields(*this); }
 
 }  // namespace supertwist::control

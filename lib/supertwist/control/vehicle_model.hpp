@@ -4,6 +4,7 @@
 #pragma once
 
 #include "supertwist/math/aerodynamics.hpp"
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::control {
@@ -12,7 +13,17 @@ struct VehicleModel {
   Scalar mass_kg = 0.80;        ///< M [kg], > 0 (assumed QAV250-class vehicle, docs/design.md).
   Scalar gravity = kGravity;    ///< g [m/s^2], > 0.
   math::AeroCoefficients aero;  ///< C_L = 1.2, C_D = 0.04 (paper, Section IV), >= 0.
-  void validate() const;        ///< Throws std::invalid_argument naming the bad field.
+  void validate() const;        ///< The table; throws fields::FieldError ("model.mass").
+
+  static constexpr const char* kSection = "model";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"mass", "kg", Range::positive(1000.0)}, p.mass_kg);
+    v(Field{"gravity", "m/s^2", Range::positive(100.0)}, p.gravity);
+    v(Field{"c_lift", "N s^2/m^2", Range::non_negative(100.0)}, p.aero.c_lift);
+    v(Field{"c_drag", "N s^2/m^2", Range::non_negative(100.0)}, p.aero.c_drag);
+  }
 };
 
 }  // namespace supertwist::control

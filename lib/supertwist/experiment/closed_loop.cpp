@@ -19,17 +19,15 @@ void ClosedLoopConfig::validate() const {
   fault.validate();
   compensation.validate();
   motor_faults.validate();
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isnan(initial.position(i))) check::finite("initial.position", initial.position(i));
-    check::finite("initial.velocity", initial.velocity(i));
-    check::finite("initial.euler", initial.euler(i));
-    check::finite("initial.omega", initial.omega_B(i));
+  fields::check_fields(initial);
+  if (initial.motor_thrust_N > sim.vehicle.max_thrust_per_motor_N) {
+    throw fields::FieldError("initial.motor_thrust",
+                             check::format_value(initial.motor_thrust_N) +
+                                 " N exceeds vehicle.motor_max_thrust (" +
+                                 check::format_value(sim.vehicle.max_thrust_per_motor_N) + " N)");
   }
-  if (!std::isnan(initial.motor_thrust_N)) {
-    check::in_range("initial.motor_thrust", initial.motor_thrust_N, 0.0, sim.vehicle.max_thrust_per_motor_N);
-  }
-  check::in_range("duration", duration_s, 1e-6, 1e6);
-  check::in_range("log_decimation", log_decimation, 1.0, 1e9);
+  fields::check_fields(*this);
+  visit_log_fields(*this, fields::Checker(kLogSection));
 }
 
 namespace {

@@ -48,6 +48,18 @@ struct InitialState {
   Vec3 euler = Vec3::Zero();     ///< Phi [rad]
   Vec3 omega_B = Vec3::Zero();   ///< [rad/s]
   Scalar motor_thrust_N = std::numeric_limits<Scalar>::quiet_NaN();  ///< Each motor [N]; NaN: M g / 4.
+
+  static constexpr const char* kSection = "initial";
+  template <class Self, class V>
+  static void visit_fields(Self& x, V&& v) {
+    using fields::Field, fields::Range, fields::kDegree;
+    v(Field{"position", "m", Range::closed(-1e5, 1e5), 1.0, true}, x.position);
+    v(Field{"velocity", "m/s", Range::closed(-1e3, 1e3)}, x.velocity);
+    v(Field{"euler_deg", "deg", Range::closed(-180.0, 180.0), kDegree}, x.euler);
+    v(Field{"omega", "rad/s", Range::closed(-100.0, 100.0)}, x.omega_B);
+    v(Field{"motor_thrust", "N", Range::non_negative(1e4), 1.0, true}, x.motor_thrust_N);
+  }
+  void validate() const { fields::check_fields(*this); }  ///< The table (NaN: not given).
 };
 
 /// What the simulator's sensors read (sim::SensorReadout) as the controller's measurement.
@@ -82,7 +94,22 @@ struct ClosedLoopConfig {
   Scalar duration_s = 60.0;                        ///< [s], > 0.
   std::uint64_t seed = 1;                          ///< Seed of the run's one generator.
   int log_decimation = 1;                          ///< Log every n-th controller step, >= 1.
-  void validate() const;                           ///< Throws std::invalid_argument.
+  /// Every part's validate(), the top-level and log tables below, and initial.motor_thrust within
+  /// the motors' range. Throws std::invalid_argument (a fields::FieldError naming the key).
+  void validate() const;
+
+  /// The top-level numbers (the parts have their own tables and sections).
+  static constexpr const char* kSection = "";
+  template <class Self, class V>
+  static void visit_fields(Self& c, V&& v) {
+    v(fields::Field{"duration", "s", fields::Range::closed(1e-6, 1e6)}, c.duration_s);
+  }
+  /// The "log" section.
+  static constexpr const char* kLogSection = "log";
+  template <class Self, class V>
+  static void visit_log_fields(Self& c, V&& v) {
+    v(fields::Field{"decimation", "", fields::Range::closed(1, 1000000)}, c.log_decimation);
+  }
 };
 
 class ClosedLoop {

@@ -34,24 +34,11 @@ std::unique_ptr<control::Trajectory> TrajectorySpec::make() const {
 namespace {
 
 constexpr Scalar kInf = std::numeric_limits<Scalar>::infinity();
-constexpr Scalar kDeg = kPi / 180.0;
 
-/// An allowed interval, with open or closed ends, that can describe itself.
-struct Range {
-  Scalar lo = -kInf, hi = kInf;
-  bool lo_open = false, hi_open = false;
-  [[nodiscard]] bool contains(Scalar v) const {
-    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  }
-  [[nodiscard]] std::string describe() const {
-    return std::string(lo_open ? "(" : "[") + (std::isinf(lo) ? "-inf" : format_number(lo)) + ", " +
-           (std::isinf(hi) ? "inf" : format_number(hi)) + (hi_open ? ")" : "]");
-  }
-};
-Range closed(Scalar lo, Scalar hi) { return {lo, hi, false, false}; }
-Range positive(Scalar hi = kInf) { return {0.0, hi, true, false}; }
-Range non_negative(Scalar hi = kInf) { return {0.0, hi, false, false}; }
-const Range kAnyFinite{};
+using fields::Field;
+using fields::Range;
+Range closed(Scalar lo, Scalar hi) { return Range::closed(lo, hi); }
+Range positive(Scalar hi = kInf) { return Range::positive(hi); }
 
 /// A quoted ('20' or "20") or otherwise non-plain scalar: yaml-cpp tags it "!" (a plain one "?").
 /// Where a number, an integer or a boolean is read, such a scalar is a string, and an error.
@@ -92,14 +79,16 @@ class Node {
     return n_[key];
   }
 
-  void number(const char* key, Scalar& out, const Range& r, Scalar scale = 1.0) {
+  /// A number, checked against the field's range and stored times its scale.
+  void number(const char* key, Scalar& out, const Field& f) {
     YAML::Node c = take(key);
     if (!c.IsDefined() || c.IsNull()) return;
     const Scalar v = parse_number(c, sub(key));
-    if (!r.contains(v)) fail_at(c, sub(key), format_number(v) + " is out of range (allowed " + r.describe() + ")");
-    out = v * scale;
+    if (!f.accepts_written(v)) fail_at(c, sub(key), f.out_of_range(v));
+    out = v * f.scale;
   }
-  void integer(const char* key, long long& out, long long lo, long long hi) {
+  void number(const char* key, Scalar& out, const Range& r) { number(key, out, Field{key, "", r}); }
+  void integer(const char* key, long long& out, long long lo, long long hi, const char* unit = "") {
     YAML::Node c = take(key);
     if (!c.IsDefined() || c.IsNull()) return;
     if (!c.IsScalar()) fail_at(c, sub(key), "must be an integer");
@@ -112,26 +101,30 @@ class Node {
       fail_at(c, sub(key), "'" + s + "' is not an integer");
     }
     if (v < lo || v > hi) {
-      fail_at(c, sub(key), s + " is out of range (allowed [" + std::to_string(lo) + ", " + std::to_string(hi) + "])");
+      fail_at(c, sub(key),
+              s + " is out of range (allowed [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                  "]" + (*unit ? std::string(" ") + unit : std::string()) + ")");
     }
     out = v;
   }
-  void integer(const char* key, int& out, int lo, int hi) {
+  /// An integer field: its range's ends are integers.
+  void integer(const char* key, int& out, const Field& f) {
     long long v = out;
-    integer(key, v, lo, hi);
+    integer(key, v, static_cast<long long>(f.range.lo), static_cast<long long>(f.range.hi), f.unit);
     out = static_cast<int>(v);
   }
-  void vec3(const char* key, Vec3& out, const Range& r, Scalar scale = 1.0) {
+  void vec3(const char* key, Vec3& out, const Field& f) {
     YAML::Node c = take(key);
     if (!c.IsDefined() || c.IsNull()) return;
     if (!c.IsSequence() || c.size() != 3) fail_at(c, sub(key), "must be a list of 3 numbers [x, y, z]");
     for (std::size_t i = 0; i < 3; ++i) {
       const std::string p = sub(key) + "[" + std::to_string(i) + "]";
       const Scalar v = parse_number(c[i], p);
-      if (!r.contains(v)) fail_at(c[i], p, format_number(v) + " is out of range (allowed " + r.describe() + ")");
-      out(static_cast<int>(i)) = v * scale;
+      if (!f.accepts_written(v)) fail_at(c[i], p, f.out_of_range(v));
+      out(static_cast<int>(i)) = v * f.scale;
     }
   }
+  void vec3(const char* key, Vec3& out, const Range& r) { vec3(key, out, Field{key, "", r}); }
   void text(const char* key, std::string& out) {
     YAML::Node c = take(key);
     if (!c.IsDefined() || c.IsNull()) return;
@@ -203,124 +196,106 @@ class Node {
 
 // ---- sections ---------------------------------------------------------------------------------
 
-void read_rates(Node n, sim::Rates& r) {
-  n.integer("physics", r.physics_hz, 1, 1000000);
-  n.integer("inner_loop", r.inner_loop_hz, 1, 1000000);
-  n.integer("controller", r.controller_hz, 1, 1000000);
-  n.integer("mocap", r.mocap_hz, 1, 1000000);
-  auto divides = [&](const char* key, int rate) {
-    if (rate > r.physics_hz || r.physics_hz % rate != 0) {
-      n.fail_at(n.has(key) ? n.yaml()[key] : n.yaml(), n.sub(key),
-                std::to_string(rate) + " Hz does not divide the physics rate " +
-                    std::to_string(r.physics_hz) + " Hz (allowed: a divisor of rates.physics)");
+/// Reads a struct's fields through its table (visit_fields): each key once, with its range and
+/// scale.
+class ReadFields {
+ public:
+  explicit ReadFields(Node& n) : n_(n) {}
+  void operator()(const Field& f, Scalar& v) const { n_.number(f.key, v, f); }
+  void operator()(const Field& f, Vec3& v) const { n_.vec3(f.key, v, f); }
+  void operator()(const Field& f, int& v) const { n_.integer(f.key, v, f); }
+  void operator()(const Field& f, Mat3& m) const {  // a diagonal matrix, written as its diagonal
+    Vec3 d = m.diagonal();
+    n_.vec3(f.key, d, f);
+    m = d.asDiagonal();
+  }
+
+ private:
+  Node& n_;
+};
+
+/// The node a key path ("stc.k1[2]", "vehicle") names in the file, or the deepest one of its
+/// parents that is there (an absent key took its default: the error points at its section).
+YAML::Node node_at(const YAML::Node& root, const std::string& key) {
+  YAML::Node at = root;
+  std::size_t i = 0;
+  while (i < key.size()) {
+    const std::size_t j = key.find_first_of(".[", i);
+    const std::string part = key.substr(i, j == std::string::npos ? std::string::npos : j - i);
+    const YAML::Node& here = at;
+    YAML::Node next;
+    if (!part.empty() && here.IsMap()) next = here[part];
+    if (!part.empty() && !next.IsDefined()) return at;
+    if (!part.empty()) at = next;
+    if (j == std::string::npos) break;
+    if (key[j] == '[') {
+      const std::size_t close = key.find(']', j);
+      const std::size_t idx = std::stoul(key.substr(j + 1, close - j - 1));
+      if (!at.IsSequence() || idx >= at.size()) return at;
+      at = at[idx];
+      i = close + 1;
+      if (i < key.size() && key[i] == '.') ++i;
+    } else {
+      i = j + 1;
     }
-  };
-  divides("controller", r.controller_hz);
-  divides("inner_loop", r.inner_loop_hz);
-  if (r.mocap_hz > r.physics_hz) {
-    n.fail_at(n.has("mocap") ? n.yaml()["mocap"] : n.yaml(), n.sub("mocap"),
-              "must not exceed rates.physics (" + std::to_string(r.physics_hz) + " Hz)");
   }
-  n.done();
+  return at;
 }
 
-void read_vehicle(Node n, sim::VehicleParams& v) {
-  n.number("mass", v.mass_kg, positive(1000.0));
-  Vec3 j = v.inertia_kgm2.diagonal();
-  n.vec3("inertia", j, positive(1000.0));
-  v.inertia_kgm2 = j.asDiagonal();
-  n.number("arm_length", v.arm_length_m, positive(10.0));
-  n.number("motor_max_thrust", v.max_thrust_per_motor_N, positive(10000.0));
-  n.number("motor_time_constant", v.motor_time_constant_s, positive(10.0));
-  n.number("yaw_moment_coefficient", v.yaw_moment_coefficient_m, non_negative(1.0));
-  n.number("thrust_model_factor", v.thrust_model_factor, closed(0.0, 1.0));
-  n.number("gravity", v.gravity, non_negative(100.0));
-  n.number("c_lift", v.aero.c_lift, non_negative(100.0));
-  n.number("c_drag", v.aero.c_drag, non_negative(100.0));
-  n.done();
-  if (v.mass_kg * v.gravity >= v.max_total_thrust_N()) {
-    n.fail("the four motors (" + format_number(v.max_total_thrust_N()) +
-           " N) cannot lift the weight (" + format_number(v.mass_kg * v.gravity) + " N)");
+/// Runs a struct's validate() (its table and its rules across fields); a fields::FieldError
+/// becomes a ScenarioError at the line and column of the key it names.
+template <class F>
+void checked(const Node& top, F&& validate) {
+  try {
+    validate();
+  } catch (const fields::FieldError& e) {
+    top.fail_at(node_at(top.yaml(), e.key()), e.key(), e.problem());
   }
 }
 
-void read_rate_controller(Node n, sim::RateControllerParams& p) {
-  n.vec3("p", p.p_gain, non_negative(100.0));
-  n.vec3("i", p.i_gain, non_negative(100.0));
-  n.vec3("d", p.d_gain, non_negative(100.0));
-  n.vec3("ff", p.ff_gain, non_negative(100.0));
-  n.vec3("k", p.k_gain, positive(100.0));
-  n.vec3("i_limit", p.i_limit, non_negative(1.0));
-  n.number("d_cutoff", p.d_cutoff_hz, positive(100000.0));
+/// A section read entirely through its table: T::kSection, every field, no other key,
+/// T::validate().
+template <class T>
+void read_section(Node& top, T& p) {
+  Node n = top.map(T::kSection);
+  T::visit_fields(p, ReadFields(n));
   n.done();
+  checked(top, [&] { p.validate(); });
 }
 
-void read_sensors(Node n, sim::SensorParams& s) {
-  n.number("position_noise", s.mocap.position_sigma_m, non_negative(1.0));
-  n.number("attitude_noise_deg", s.mocap.attitude_sigma_rad, non_negative(10.0), kDeg);
-  n.number("velocity_noise", s.mocap.velocity_sigma_mps, non_negative(10.0));
-  n.number("latency", s.mocap.latency_s, non_negative(0.25));
-  n.number("gyro_noise", s.gyro.sigma_radps, non_negative(10.0));
-  n.done();
-}
-
-void read_observer(Node n, control::ObserverParams& o) {
-  if (n.has("f1_bar") && (n.has("alpha") || n.has("beta"))) {
-    n.fail_at(n.yaml()["f1_bar"], n.sub("f1_bar"), "give either f1_bar (Remark 1) or alpha and beta, not both");
+void read_observer(Node& top, control::ObserverParams& o) {
+  Node n = top.map(control::ObserverParams::kSection);
+  const Field& f1_bar = control::ObserverParams::kFaultRateBound;
+  if (n.has(f1_bar.key) && (n.has("alpha") || n.has("beta"))) {
+    n.fail_at(n.yaml()[f1_bar.key], n.sub(f1_bar.key),
+              "give either f1_bar (Remark 1) or alpha and beta, not both");
   }
   Scalar f1 = -1.0;
-  n.number("f1_bar", f1, positive(1e6));
+  n.number(f1_bar.key, f1, f1_bar);
   if (f1 > 0) o = [&] {
     control::ObserverParams d = control::ObserverParams::from_fault_rate_bound(f1);
     d.v1_limit_ratio = o.v1_limit_ratio;
     d.initial_loss_N = o.initial_loss_N;
     return d;
   }();
-  n.number("alpha", o.alpha, positive(1e6));
-  n.number("beta", o.beta, positive(1e6));
-  n.number("v1_limit_ratio", o.v1_limit_ratio, positive(100.0));
-  n.number("initial_loss", o.initial_loss_N, closed(-1e4, 1e4));
+  control::ObserverParams::visit_fields(o, ReadFields(n));
   n.done();
+  checked(top, [&] { o.validate(); });
 }
 
-void read_controller(Node n, control::PositionControllerParams& c) {
-  if (n.has("d1") && (n.has("k1") || n.has("k2"))) {
-    n.fail_at(n.yaml()["d1"], n.sub("d1"), "give either d1 (Remark 1) or k1 and k2, not both");
+void read_controller(Node& top, control::PositionControllerParams& c) {
+  Node n = top.map(control::PositionControllerParams::kSection);
+  const Field& d1_field = control::PositionControllerParams::kDisturbanceRateBound;
+  if (n.has(d1_field.key) && (n.has("k1") || n.has("k2"))) {
+    n.fail_at(n.yaml()[d1_field.key], n.sub(d1_field.key),
+              "give either d1 (Remark 1) or k1 and k2, not both");
   }
-  n.vec3("lambda", c.lambda, positive(1e4));
-  n.number("lambda_omega", c.lambda_omega, positive(1e4));
   Vec3 d1 = Vec3::Constant(-1.0);
-  n.vec3("d1", d1, positive(1e6));
+  n.vec3(d1_field.key, d1, d1_field);
   if (d1.x() > 0) c.set_gains_from_d1(d1);
-  n.vec3("k1", c.k1, positive(1e6));
-  n.vec3("k2", c.k2, positive(1e6));
-  n.number("max_tilt_deg", c.max_tilt_rad, {0.0, 89.9, true, false}, kDeg);
-  n.number("min_vertical_accel", c.min_vertical_accel, positive(100.0));
-  n.number("thrust_min", c.thrust_min_N, non_negative(1e5));
-  n.number("thrust_max", c.thrust_max_N, positive(1e5));
-  n.number("w_limit", c.w_limit, positive(1e4));
-  n.number("max_body_rate_deg", c.max_body_rate, positive(1e5), kDeg);
+  control::PositionControllerParams::visit_fields(c, ReadFields(n));
   n.done();
-  if (!(c.thrust_max_N > c.thrust_min_N)) {
-    n.fail("thrust_max (" + format_number(c.thrust_max_N) + ") must be > thrust_min (" +
-           format_number(c.thrust_min_N) + ")");
-  }
-}
-
-void read_pid(Node n, control::CascadedPidParams& p) {
-  n.vec3("pos_p", p.pos_p, non_negative(1e3));
-  n.vec3("vel_p", p.vel_p, non_negative(1e3));
-  n.vec3("vel_i", p.vel_i, non_negative(1e3));
-  n.vec3("vel_d", p.vel_d, non_negative(1e3));
-  n.vec3("att_p", p.att_p, non_negative(1e3));
-  n.number("max_vel_xy", p.max_vel_xy, positive(1e3));
-  n.number("max_vel_up", p.max_vel_up, positive(1e3));
-  n.number("max_vel_down", p.max_vel_down, positive(1e3));
-  n.number("max_tilt_deg", p.max_tilt_rad, {0.0, 89.9, true, false}, kDeg);
-  n.number("vel_deriv_cutoff", p.vel_deriv_cutoff_hz, positive(1e4));
-  n.number("integral_limit", p.integral_limit, positive(1e3));
-  n.number("max_body_rate_deg", p.max_body_rate, positive(1e5), kDeg);
-  n.done();
+  checked(top, [&] { c.validate(); });
 }
 
 void read_trajectory(Node n, TrajectorySpec& t) {
@@ -466,33 +441,18 @@ void read_phases(Node& parent, Scenario& s) {
   }
 }
 
-void read_initial(Node n, InitialState& x0) {
-  n.vec3("position", x0.position, closed(-1e5, 1e5));
-  n.vec3("velocity", x0.velocity, closed(-1e3, 1e3));
-  n.vec3("euler_deg", x0.euler, closed(-180.0, 180.0), kDeg);
-  n.vec3("omega", x0.omega_B, closed(-100.0, 100.0));
-  n.number("motor_thrust", x0.motor_thrust_N, non_negative(1e4));
-  n.done();
-}
-
-void read_model(Node n, control::VehicleModel& m, const sim::VehicleParams& v) {
-  m.mass_kg = v.mass_kg;  // the controller's model defaults to the true vehicle
+// The controller's model defaults to the true vehicle.
+void read_model(Node& top, control::VehicleModel& m, const sim::VehicleParams& v) {
+  m.mass_kg = v.mass_kg;
   m.gravity = v.gravity > 0 ? v.gravity : kGravity;
   m.aero = v.aero;
-  n.number("mass", m.mass_kg, positive(1000.0));
-  n.number("gravity", m.gravity, positive(100.0));
-  n.number("c_lift", m.aero.c_lift, non_negative(100.0));
-  n.number("c_drag", m.aero.c_drag, non_negative(100.0));
-  n.done();
+  read_section(top, m);
 }
 
-void read_thrust(Node n, control::ThrustNormalizerParams& t, const sim::VehicleParams& v) {
-  t.hover_thrust = v.hover_thrust();  // the paper's scaling factor, "found by hovering" the vehicle
-  n.number("hover", t.hover_thrust, {0.0, 1.0, true, true});
-  n.number("min", t.min_thrust, closed(0.0, 1.0));
-  n.number("max", t.max_thrust, closed(0.0, 1.0));
-  if (!(t.min_thrust < t.max_thrust)) n.fail("min must be < max");
-  n.done();
+// The hover thrust defaults to the paper's scaling factor, "found by hovering" the vehicle.
+void read_thrust(Node& top, control::ThrustNormalizerParams& t, const sim::VehicleParams& v) {
+  t.hover_thrust = v.hover_thrust();
+  read_section(top, t);
 }
 
 Scenario read_scenario(const YAML::Node& root, const std::string& file) {
@@ -506,13 +466,13 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   long long seed = 1;
   top.integer("seed", seed, 0, std::numeric_limits<long long>::max());
   c.seed = static_cast<std::uint64_t>(seed);
-  top.number("duration", c.duration_s, positive(1e6));
-  read_rates(top.map("rates"), c.sim.rates);
-  read_vehicle(top.map("vehicle"), c.sim.vehicle);
-  read_rate_controller(top.map("rate_controller"), c.sim.rate);
-  read_sensors(top.map("sensors"), c.sim.sensors);
-  read_model(top.map("model"), c.controller.model, c.sim.vehicle);
-  read_observer(top.map("observer"), c.controller.observer);
+  ClosedLoopConfig::visit_fields(c, ReadFields(top));
+  read_section(top, c.sim.rates);
+  read_section(top, c.sim.vehicle);
+  read_section(top, c.sim.rate);
+  read_section(top, c.sim.sensors);
+  read_model(top, c.controller.model, c.sim.vehicle);
+  read_observer(top, c.controller.observer);
   if (top.has("controller") && !top.yaml()["controller"].IsScalar()) {
     top.fail_at(top.yaml()["controller"], "controller",
                 "must be one of stc-sto, stc-only, cascaded-pid, inertial-sto (the STC gains are under 'stc:')");
@@ -521,18 +481,18 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
              {std::pair{"stc-sto", control::ControllerKind::kStcSto}, std::pair{"stc-only", control::ControllerKind::kStcOnly},
               std::pair{"cascaded-pid", control::ControllerKind::kCascadedPid},
               std::pair{"inertial-sto", control::ControllerKind::kInertialSto}});
-  read_controller(top.map("stc"), c.controller.controller);
-  read_pid(top.map("pid"), c.pid);
+  read_controller(top, c.controller.controller);
+  read_section(top, c.pid);
   c.controller.controller.observer_alpha = c.controller.observer.alpha;
-  read_thrust(top.map("thrust"), c.controller.normalizer, c.sim.vehicle);
+  read_thrust(top, c.controller.normalizer, c.sim.vehicle);
   read_trajectory(top.map("trajectory"), s.trajectory);
-  read_initial(top.map("initial"), c.initial);
+  read_section(top, c.initial);
   read_fault(top.map("fault"), s);
   read_compensation(top.map("compensation"), c.compensation, c.duration_s);
   read_motor_faults(top, s, &file);
   read_phases(top, s);
-  Node log = top.map("log");
-  log.integer("decimation", c.log_decimation, 1, 1000000);
+  Node log = top.map(ClosedLoopConfig::kLogSection);
+  ClosedLoopConfig::visit_log_fields(c, ReadFields(log));
   log.done();
   top.done();
 
@@ -540,13 +500,17 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
   if (!c.initial.position.allFinite()) c.initial.position = traj->sample(0.0).position;
   if (!std::isfinite(c.initial.motor_thrust_N)) c.initial.motor_thrust_N = c.sim.vehicle.mass_kg * c.sim.vehicle.gravity / 4.0;
-  try {
-    c.validate();  // the components' own checks (names like sim.vehicle.mass)
-    control::FaultTolerantController check(c.controller);
-    (void)check;
-  } catch (const std::invalid_argument& e) {
-    throw ScenarioError(file + ": " + e.what());
-  }
+  checked(top, [&] {
+    try {
+      c.validate();  // every part's table and rules, and those across parts
+      control::FaultTolerantController check(c.controller);
+      (void)check;
+    } catch (const fields::FieldError&) {
+      throw;
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(file + ": " + e.what());
+    }
+  });
   return s;
 }
 
@@ -589,6 +553,31 @@ class Emitter {
  private:
   std::ostringstream os_;
 };
+
+/// Writes a struct's fields through its table, in its order, each in the unit its key names.
+class EmitFields {
+ public:
+  explicit EmitFields(Emitter& e, int indent = 2) : e_(e), indent_(indent) {}
+  void operator()(const Field& f, const Scalar& v) const { e_.num(f.key, v / f.scale, indent_); }
+  void operator()(const Field& f, const Vec3& v) const { e_.vec(f.key, v / f.scale, indent_); }
+  void operator()(const Field& f, const int& v) const {
+    e_.line(f.key, std::to_string(v), indent_);
+  }
+  void operator()(const Field& f, const Mat3& m) const {
+    e_.vec(f.key, m.diagonal() / f.scale, indent_);
+  }
+
+ private:
+  Emitter& e_;
+  int indent_;
+};
+
+/// A section written entirely through its table.
+template <class T>
+void emit_section(Emitter& e, const T& p) {
+  e.section(T::kSection);
+  T::visit_fields(p, EmitFields(e));
+}
 
 const char* fault_type_name(fault::FaultType t) {
   switch (t) {
@@ -633,84 +622,17 @@ std::string emit_scenario(const Scenario& s) {
   e.line("name", quoted(s.name), 0);
   e.line("description", quoted(s.description), 0);
   e.line("seed", std::to_string(c.seed), 0);
-  e.num("duration", c.duration_s, 0);
-  e.section("rates");
-  e.line("physics", std::to_string(c.sim.rates.physics_hz));
-  e.line("inner_loop", std::to_string(c.sim.rates.inner_loop_hz));
-  e.line("controller", std::to_string(c.sim.rates.controller_hz));
-  e.line("mocap", std::to_string(c.sim.rates.mocap_hz));
-  const sim::VehicleParams& v = c.sim.vehicle;
-  e.section("vehicle");
-  e.num("mass", v.mass_kg);
-  e.vec("inertia", v.inertia_kgm2.diagonal());
-  e.num("arm_length", v.arm_length_m);
-  e.num("motor_max_thrust", v.max_thrust_per_motor_N);
-  e.num("motor_time_constant", v.motor_time_constant_s);
-  e.num("yaw_moment_coefficient", v.yaw_moment_coefficient_m);
-  e.num("thrust_model_factor", v.thrust_model_factor);
-  e.num("gravity", v.gravity);
-  e.num("c_lift", v.aero.c_lift);
-  e.num("c_drag", v.aero.c_drag);
-  const sim::RateControllerParams& r = c.sim.rate;
-  e.section("rate_controller");
-  e.vec("p", r.p_gain);
-  e.vec("i", r.i_gain);
-  e.vec("d", r.d_gain);
-  e.vec("ff", r.ff_gain);
-  e.vec("k", r.k_gain);
-  e.vec("i_limit", r.i_limit);
-  e.num("d_cutoff", r.d_cutoff_hz);
-  const sim::SensorParams& sn = c.sim.sensors;
-  e.section("sensors");
-  e.num("position_noise", sn.mocap.position_sigma_m);
-  e.num("attitude_noise_deg", sn.mocap.attitude_sigma_rad / kDeg);
-  e.num("velocity_noise", sn.mocap.velocity_sigma_mps);
-  e.num("latency", sn.mocap.latency_s);
-  e.num("gyro_noise", sn.gyro.sigma_radps);
-  const control::VehicleModel& m = c.controller.model;
-  e.section("model");
-  e.num("mass", m.mass_kg);
-  e.num("gravity", m.gravity);
-  e.num("c_lift", m.aero.c_lift);
-  e.num("c_drag", m.aero.c_drag);
-  const control::ObserverParams& o = c.controller.observer;
-  e.section("observer");
-  e.num("alpha", o.alpha);
-  e.num("beta", o.beta);
-  e.num("v1_limit_ratio", o.v1_limit_ratio);
-  e.num("initial_loss", o.initial_loss_N);
+  ClosedLoopConfig::visit_fields(c, EmitFields(e, 0));
+  emit_section(e, c.sim.rates);
+  emit_section(e, c.sim.vehicle);
+  emit_section(e, c.sim.rate);
+  emit_section(e, c.sim.sensors);
+  emit_section(e, c.controller.model);
+  emit_section(e, c.controller.observer);
   e.line("controller", control::controller_kind_name(c.controller_kind), 0);
-  const control::PositionControllerParams& p = c.controller.controller;
-  e.section("stc");
-  e.vec("lambda", p.lambda);
-  e.num("lambda_omega", p.lambda_omega);
-  e.vec("k1", p.k1);
-  e.vec("k2", p.k2);
-  e.num("max_tilt_deg", p.max_tilt_rad / kDeg);
-  e.num("min_vertical_accel", p.min_vertical_accel);
-  e.num("thrust_min", p.thrust_min_N);
-  e.num("thrust_max", p.thrust_max_N);
-  e.num("w_limit", p.w_limit);
-  e.num("max_body_rate_deg", p.max_body_rate / kDeg);
-  const control::CascadedPidParams& pid = c.pid;
-  e.section("pid");
-  e.vec("pos_p", pid.pos_p);
-  e.vec("vel_p", pid.vel_p);
-  e.vec("vel_i", pid.vel_i);
-  e.vec("vel_d", pid.vel_d);
-  e.vec("att_p", pid.att_p);
-  e.num("max_vel_xy", pid.max_vel_xy);
-  e.num("max_vel_up", pid.max_vel_up);
-  e.num("max_vel_down", pid.max_vel_down);
-  e.num("max_tilt_deg", pid.max_tilt_rad / kDeg);
-  e.num("vel_deriv_cutoff", pid.vel_deriv_cutoff_hz);
-  e.num("integral_limit", pid.integral_limit);
-  e.num("max_body_rate_deg", pid.max_body_rate / kDeg);
-  const control::ThrustNormalizerParams& t = c.controller.normalizer;
-  e.section("thrust");
-  e.num("hover", t.hover_thrust);
-  e.num("min", t.min_thrust);
-  e.num("max", t.max_thrust);
+  emit_section(e, c.controller.controller);
+  emit_section(e, c.pid);
+  emit_section(e, c.controller.normalizer);
   e.section("trajectory");
   const TrajectorySpec& tr = s.trajectory;
   switch (tr.kind) {
@@ -735,13 +657,7 @@ std::string emit_scenario(const Scenario& s) {
       e.num("yaw", tr.hover_yaw);
       break;
   }
-  const InitialState& x0 = c.initial;
-  e.section("initial");
-  e.vec("position", x0.position);
-  e.vec("velocity", x0.velocity);
-  e.vec("euler_deg", x0.euler / kDeg);
-  e.vec("omega", x0.omega_B);
-  e.num("motor_thrust", x0.motor_thrust_N);
+  emit_section(e, c.initial);
   e.section("fault");
   e.line("type", fault_type_name(c.fault.type));
   e.line("shape", shape_name(s.fault_shape));
@@ -767,8 +683,8 @@ std::string emit_scenario(const Scenario& s) {
   if (!any_motor) e.line("motor_faults", "[]", 0);
   e.section("phases");
   for (const Phase& ph : s.phases) e.raw("  - [" + format_number(ph.t0) + ", " + format_number(ph.t1) + "]\n");
-  e.section("log");
-  e.line("decimation", std::to_string(c.log_decimation));
+  e.section(ClosedLoopConfig::kLogSection);
+  ClosedLoopConfig::visit_log_fields(c, EmitFields(e));
   return e.str();
 }
 

@@ -7,17 +7,7 @@
 
 namespace supertwist::sim {
 
-void RateControllerParams::validate() const {
-  for (int a = 0; a < 3; ++a) {
-    check::non_negative("sim.rate.p_gain", p_gain(a));
-    check::non_negative("sim.rate.i_gain", i_gain(a));
-    check::non_negative("sim.rate.d_gain", d_gain(a));
-    check::non_negative("sim.rate.ff_gain", ff_gain(a));
-    check::positive("sim.rate.k_gain", k_gain(a));
-    check::non_negative("sim.rate.i_limit", i_limit(a));
-  }
-  check::positive("sim.rate.d_cutoff_hz", d_cutoff_hz);
-}
+void RateControllerParams::validate() const { fields::check_fields(*this); }
 
 RateController::RateController(const RateControllerParams& p) : p_(p) { p_.validate(); }
 

@@ -19,6 +19,7 @@
 // feed-forward torque would make the rate overshoot permanently.
 #pragma once
 
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 #include "supertwist/sim/mixer.hpp"
 
@@ -32,7 +33,20 @@ struct RateControllerParams {
   Vec3 k_gain{1.0, 1.0, 1.0};       ///< Overall gain K (PX4 MC_*RATE_K), > 0.
   Vec3 i_limit{0.3, 0.3, 0.3};      ///< |I_state| limit (PX4 MC_RR_INT_LIM etc.), >= 0.
   Scalar d_cutoff_hz = 30.0;        ///< D-term low-pass cutoff [Hz] (PX4 IMU_DGYRO_CUTOFF), > 0.
-  void validate() const;            ///< Throws std::invalid_argument naming the bad field.
+  void validate() const;  ///< The table; throws fields::FieldError ("rate_controller.k[2]").
+
+  static constexpr const char* kSection = "rate_controller";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"p", "1/(rad/s)", Range::non_negative(100.0)}, p.p_gain);
+    v(Field{"i", "1/rad", Range::non_negative(100.0)}, p.i_gain);
+    v(Field{"d", "s/rad", Range::non_negative(100.0)}, p.d_gain);
+    v(Field{"ff", "1/(rad/s)", Range::non_negative(100.0)}, p.ff_gain);
+    v(Field{"k", "", Range::positive(100.0)}, p.k_gain);
+    v(Field{"i_limit", "", Range::non_negative(1.0)}, p.i_limit);
+    v(Field{"d_cutoff", "Hz", Range::positive(1e9)}, p.d_cutoff_hz);
+  }
 };
 
 class RateController {

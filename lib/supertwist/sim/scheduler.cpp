@@ -5,10 +5,22 @@
 namespace supertwist::sim {
 
 void Rates::validate() const {
-  check::in_range("sim.rates.physics_hz", physics_hz, 1.0, 1e6);
-  check::in_range("sim.rates.inner_loop_hz", inner_loop_hz, 1.0, physics_hz);
-  check::in_range("sim.rates.controller_hz", controller_hz, 1.0, physics_hz);
-  check::in_range("sim.rates.mocap_hz", mocap_hz, 1.0, physics_hz);
+  fields::check_fields(*this);
+  auto divides = [this](const char* key, int rate) {
+    if (rate > physics_hz || physics_hz % rate != 0) {
+      throw fields::FieldError(fields::full_key(kSection, key),
+                               std::to_string(rate) + " Hz does not divide the physics rate " +
+                                   std::to_string(physics_hz) +
+                                   " Hz (allowed: a divisor of rates.physics)");
+    }
+  };
+  divides("controller", controller_hz);
+  divides("inner_loop", inner_loop_hz);
+  if (mocap_hz > physics_hz) {
+    throw fields::FieldError(
+        fields::full_key(kSection, "mocap"),
+        "must not exceed rates.physics (" + std::to_string(physics_hz) + " Hz)");
+  }
 }
 
 }  // namespace supertwist::sim

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::sim {
@@ -18,7 +19,20 @@ struct Rates {
   int mocap_hz = 120;       ///< Motion capture (paper: 120 Hz), in (0, physics_hz].
 
   [[nodiscard]] Scalar physics_dt() const noexcept { return 1.0 / physics_hz; }
-  void validate() const;  ///< Throws std::invalid_argument naming the bad field.
+  /// The table, plus: inner_loop and controller divide physics, mocap <= physics. Throws
+  /// fields::FieldError (a std::invalid_argument) naming the key ("rates.controller").
+  void validate() const;
+
+  static constexpr const char* kSection = "rates";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    constexpr Range kHz = Range::closed(1, 1000000);
+    v(Field{"physics", "Hz", kHz}, p.physics_hz);
+    v(Field{"inner_loop", "Hz", kHz}, p.inner_loop_hz);
+    v(Field{"controller", "Hz", kHz}, p.controller_hz);
+    v(Field{"mocap", "Hz", kHz}, p.mocap_hz);
+  }
 };
 
 class RateDivider {

@@ -7,14 +7,9 @@
 
 namespace supertwist::sim {
 
-void MocapParams::validate() const {
-  check::non_negative("sim.sensors.mocap.position_sigma", position_sigma_m);
-  check::non_negative("sim.sensors.mocap.attitude_sigma", attitude_sigma_rad);
-  check::non_negative("sim.sensors.mocap.velocity_sigma", velocity_sigma_mps);
-  check::in_range("sim.sensors.mocap.latency", latency_s, 0.0, 1.0);
-}
+void MocapParams::validate() const { fields::check_fields(*this); }
 
-void GyroParams::validate() const { check::non_negative("sim.sensors.gyro.sigma", sigma_radps); }
+void GyroParams::validate() const { fields::check_fields(*this); }
 
 SensorParams SensorParams::noiseless() noexcept {
   SensorParams s;

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 #include "supertwist/sim/random.hpp"
 
@@ -24,12 +25,29 @@ struct MocapParams {
   Scalar attitude_sigma_rad = 0.2 * kPi / 180.0;   ///< Per body axis [rad], >= 0.
   Scalar velocity_sigma_mps = 0.01;                ///< Velocity estimate [m/s], >= 0.
   Scalar latency_s = 0.010;                        ///< Delivery delay [s], >= 0 (rounded to ticks).
-  void validate() const;
+  void validate() const;  ///< The table; throws fields::FieldError ("sensors.latency").
+
+  static constexpr const char* kSection = "sensors";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"position_noise", "m", Range::non_negative(1.0)}, p.position_sigma_m);
+    v(Field{"attitude_noise_deg", "deg", Range::non_negative(10.0), fields::kDegree},
+      p.attitude_sigma_rad);
+    v(Field{"velocity_noise", "m/s", Range::non_negative(10.0)}, p.velocity_sigma_mps);
+    v(Field{"latency", "s", Range::non_negative(0.25)}, p.latency_s);
+  }
 };
 
 struct GyroParams {
   Scalar sigma_radps = 0.005;  ///< White noise per sample [rad/s], >= 0. ASSUMED (see above).
-  void validate() const;
+  void validate() const;       ///< The table; throws fields::FieldError ("sensors.gyro_noise").
+
+  static constexpr const char* kSection = "sensors";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    v(fields::Field{"gyro_noise", "rad/s", fields::Range::non_negative(10.0)}, p.sigma_radps);
+  }
 };
 
 struct SensorParams {
@@ -38,6 +56,14 @@ struct SensorParams {
   /// All noise off (sigma 0), latency kept.
   static SensorParams noiseless() noexcept;
   void validate() const;
+
+  /// One section "sensors": the mocap's fields, then the gyro's.
+  static constexpr const char* kSection = "sensors";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    MocapParams::visit_fields(p.mocap, v);
+    GyroParams::visit_fields(p.gyro, v);
+  }
 };
 
 /// One motion-capture sample (with the estimator's velocity).

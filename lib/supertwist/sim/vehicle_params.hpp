@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "supertwist/math/aerodynamics.hpp"
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::sim {
@@ -32,7 +33,25 @@ struct VehicleParams {
   /// Normalised collective thrust that hovers this plant: M g / (4 F_max) (0.2803 by default).
   [[nodiscard]] Scalar hover_thrust() const noexcept { return mass_kg * gravity / max_total_thrust_N(); }
 
-  void validate() const;  ///< Throws std::invalid_argument naming the bad field and its range.
+  /// The table, plus: the inertia is symmetric positive definite, and the four motors lift the
+  /// weight (M g < 4 F_max). Throws fields::FieldError naming the key ("vehicle.mass").
+  void validate() const;
+
+  static constexpr const char* kSection = "vehicle";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"mass", "kg", Range::positive(1000.0)}, p.mass_kg);
+    v(Field{"inertia", "kg m^2", Range::positive(1000.0)}, p.inertia_kgm2);  // its diagonal
+    v(Field{"arm_length", "m", Range::positive(10.0)}, p.arm_length_m);
+    v(Field{"motor_max_thrust", "N", Range::positive(10000.0)}, p.max_thrust_per_motor_N);
+    v(Field{"motor_time_constant", "s", Range::positive(10.0)}, p.motor_time_constant_s);
+    v(Field{"yaw_moment_coefficient", "m", Range::non_negative(1.0)}, p.yaw_moment_coefficient_m);
+    v(Field{"thrust_model_factor", "", Range::closed(0.0, 1.0)}, p.thrust_model_factor);
+    v(Field{"gravity", "m/s^2", Range::non_negative(100.0)}, p.gravity);
+    v(Field{"c_lift", "N s^2/m^2", Range::non_negative(100.0)}, p.aero.c_lift);
+    v(Field{"c_drag", "N s^2/m^2", Range::non_negative(100.0)}, p.aero.c_drag);
+  }
 };
 
 /// The PX4 thrust curve (THR_MDL_FAC): relative thrust in [0, 1] of throttle u in [0, 1].

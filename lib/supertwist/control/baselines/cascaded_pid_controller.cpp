@@ -8,22 +8,7 @@
 
 namespace supertwist::control {
 
-void CascadedPidParams::validate() const {
-  for (int i = 0; i < 3; ++i) {
-    check::non_negative("pid.pos_p", pos_p(i));
-    check::non_negative("pid.vel_p", vel_p(i));
-    check::non_negative("pid.vel_i", vel_i(i));
-    check::non_negative("pid.vel_d", vel_d(i));
-    check::non_negative("pid.att_p", att_p(i));
-  }
-  check::positive("pid.max_vel_xy", max_vel_xy);
-  check::positive("pid.max_vel_up", max_vel_up);
-  check::positive("pid.max_vel_down", max_vel_down);
-  check::in_range("pid.max_tilt", max_tilt_rad, 1e-3, 0.5 * kPi - 1e-3);
-  check::positive("pid.vel_deriv_cutoff", vel_deriv_cutoff_hz);
-  check::positive("pid.integral_limit", integral_limit);
-  check::positive("pid.max_body_rate", max_body_rate);
-}
+void CascadedPidParams::validate() const { fields::check_fields(*this); }
 
 CascadedPidController::CascadedPidController(const FaultTolerantControllerParams& shared,
                                              const CascadedPidParams& p)

@@ -14,6 +14,7 @@
 #pragma once
 
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
+#include "supertwist/math/field_table.hpp"
 
 namespace supertwist::control {
 
@@ -30,7 +31,25 @@ struct CascadedPidParams {
   Scalar vel_deriv_cutoff_hz = 5.0;          ///< MPC_VELD_LP [Hz], > 0.
   Scalar integral_limit = 5.0;               ///< |∫e_v| term bound [m/s^2], > 0.
   Scalar max_body_rate = 220.0 * kPi / 180.0;  ///< [rad/s], > 0.
-  void validate() const;
+  void validate() const;  ///< The table; throws fields::FieldError ("pid.max_tilt_deg").
+
+  static constexpr const char* kSection = "pid";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range, fields::kDegree;
+    v(Field{"pos_p", "1/s", Range::non_negative(1e3)}, p.pos_p);
+    v(Field{"vel_p", "1/s", Range::non_negative(1e3)}, p.vel_p);
+    v(Field{"vel_i", "1/s^2", Range::non_negative(1e3)}, p.vel_i);
+    v(Field{"vel_d", "", Range::non_negative(1e3)}, p.vel_d);
+    v(Field{"att_p", "1/s", Range::non_negative(1e3)}, p.att_p);
+    v(Field{"max_vel_xy", "m/s", Range::positive(1e3)}, p.max_vel_xy);
+    v(Field{"max_vel_up", "m/s", Range::positive(1e3)}, p.max_vel_up);
+    v(Field{"max_vel_down", "m/s", Range::positive(1e3)}, p.max_vel_down);
+    v(Field{"max_tilt_deg", "deg", Range::positive(89.9), kDegree}, p.max_tilt_rad);
+    v(Field{"vel_deriv_cutoff", "Hz", Range::positive(1e4)}, p.vel_deriv_cutoff_hz);
+    v(Field{"integral_limit", "m/s^2", Range::positive(1e3)}, p.integral_limit);
+    v(Field{"max_body_rate_deg", "deg/s", Range::positive(1e5), kDegree}, p.max_body_rate);
+  }
 };
 
 class CascadedPidController final : public OuterLoopController {

@@ -214,7 +214,8 @@ TEST(ThrustLossObserver, ValidatesParametersNamingTheField) {
     ThrustLossObserver obs({}, p);
     FAIL() << "negative beta accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("observer.beta = -1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("observer.beta: -1 is out of range"), std::string::npos)
+        << e.what();
   }
   VehicleModel m;
   m.mass_kg = 0.0;

@@ -245,7 +245,7 @@ TEST(ClosedLoop, InvalidConfigThrowsNamingTheField) {
     ClosedLoop loop(c, hover);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("log_decimation"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("log.decimation"), std::string::npos);
   }
   ClosedLoopConfig d;
   d.sim.vehicle.mass_kg = 0.0;

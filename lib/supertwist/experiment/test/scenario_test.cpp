@@ -109,7 +109,7 @@ TEST(Scenario, RejectsBadInputNamingFileLineKeyAndRange) {
   const BadCase cases[] = {
       {"durration: 60\n", "test.yaml:1:1: durration: unknown key"},
       {"vehicle:\n  mass: -0.8\n",
-       "test.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed (0, 1000])"},
+       "test.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed (0, 1000] kg)"},
       {"vehicle: {mass: heavy}\n", "vehicle.mass: 'heavy' is not a number"},
       {"observer: {alpha: .nan}\n", "observer.alpha: '.nan' is not finite"},
       {"observer: {beta: .inf}\n", "observer.beta: '.inf' is not finite"},

@@ -162,7 +162,7 @@ TEST(QuadrotorModel, InvalidParamsThrowNamingTheField) {
     QuadrotorModel m(p);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("sim.vehicle.mass"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("vehicle.mass: "), std::string::npos);
   }
   VehicleParams q;
   q.inertia_kgm2(0, 1) = 1e-3;  // asymmetric
