@@ -37,7 +37,10 @@ PositionController::PositionController(const VehicleModel& model, const Position
   model_.validate();
   p_.validate();
   if (!(p_.min_vertical_accel < model_.gravity)) {
-    check::fail("controller.min_vertical_accel", p_.min_vertical_accel, "must be < model.gravity");
+    throw fields::FieldError(
+        fields::full_key(PositionControllerParams::kSection, "min_vertical_accel"),
+        check::format_value(p_.min_vertical_accel) + " m/s^2 must be < model.gravity (" +
+            check::format_value(model_.gravity) + " m/s^2)");
   }
   tan_max_tilt_ = std::tan(p_.max_tilt_rad);
   reset();

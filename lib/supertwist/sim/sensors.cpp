@@ -27,12 +27,20 @@ void SensorParams::validate() const {
 
 Mocap::Mocap(const MocapParams& p, int physics_hz, int mocap_hz) : p_(p) {
   p_.validate();
+  check_latency(p_, physics_hz, mocap_hz);
   latency_ticks_ = static_cast<std::int64_t>(std::llround(p_.latency_s * physics_hz));
+}
+
+void Mocap::check_latency(const MocapParams& p, int physics_hz, int mocap_hz) {
   // Samples in flight: at most latency * mocap rate + 1 (+1 for the one being queued).
-  const Scalar in_flight = static_cast<Scalar>(latency_ticks_) * mocap_hz / physics_hz + 2.0;
+  const auto ticks = static_cast<std::int64_t>(std::llround(p.latency_s * physics_hz));
+  const Scalar in_flight = static_cast<Scalar>(ticks) * mocap_hz / physics_hz + 2.0;
   if (in_flight > kCapacity) {
-    check::fail("sim.sensors.mocap.latency", p_.latency_s,
-                "latency * mocap_hz must stay below " + std::to_string(kCapacity - 2) + " samples");
+    throw fields::FieldError(
+        fields::full_key(MocapParams::kSection, "latency"),
+        check::format_value(p.latency_s) + " s at rates.mocap " + std::to_string(mocap_hz) +
+            " Hz holds too many samples (allowed: latency * rates.mocap below " +
+            std::to_string(kCapacity - 2) + ")");
   }
 }
 

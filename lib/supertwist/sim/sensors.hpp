@@ -81,6 +81,9 @@ class Mocap {
   static constexpr int kCapacity = 64;  ///< Samples in flight; latency * rate must stay below it.
 
   Mocap(const MocapParams& p, int physics_hz, int mocap_hz);
+  /// Throws fields::FieldError ("sensors.latency") if the latency at these rates would hold more
+  /// samples in flight than the queue has room for.
+  static void check_latency(const MocapParams& p, int physics_hz, int mocap_hz);
   /// Starts with `initial` already delivered (the stream is running before t = 0).
   void reset(const MocapSample& initial) noexcept;
   /// Observes the true state at `tick`, adds noise, queues it for delivery.

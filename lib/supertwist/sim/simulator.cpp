@@ -12,6 +12,7 @@ void SimulatorParams::validate() const {
   rate.validate();
   sensors.validate();
   rates.validate();
+  Mocap::check_latency(sensors.mocap, rates.physics_hz, rates.mocap_hz);
 }
 
 namespace {
