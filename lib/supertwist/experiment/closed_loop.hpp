@@ -25,7 +25,6 @@
 
 #include <cstdint>
 #include <limits>
-
 #include <memory>
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
@@ -35,6 +34,7 @@
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/fault/fault_profile.hpp"
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/record/flight_log.hpp"
 #include "supertwist/sim/scheduler.hpp"
 #include "supertwist/sim/simulator.hpp"

@@ -298,32 +298,25 @@ void read_controller(Node& top, control::PositionControllerParams& c) {
   checked(top, [&] { c.validate(); });
 }
 
-void read_trajectory(Node n, TrajectorySpec& t) {
-  n.choice("type", t.kind, {std::pair{"circle", TrajectoryKind::kCircle},
-                            std::pair{"lemniscate", TrajectoryKind::kLemniscate},
-                            std::pair{"hover", TrajectoryKind::kHover}});
-  const Range pos = closed(-1e5, 1e5);
+void read_trajectory(Node& top, TrajectorySpec& t) {
+  Node n = top.map(control::CircleParams::kSection);
+  n.choice("type", t.kind,
+           {std::pair{"circle", TrajectoryKind::kCircle},
+            std::pair{"lemniscate", TrajectoryKind::kLemniscate},
+            std::pair{"hover", TrajectoryKind::kHover}});
   switch (t.kind) {
     case TrajectoryKind::kCircle:
-      n.vec3("center", t.circle.center, pos);
-      n.number("radius", t.circle.radius, positive(1e4));
-      n.number("angular_rate", t.circle.angular_rate, closed(-100.0, 100.0));
-      if (t.circle.angular_rate == 0.0) n.fail_at(n.yaml()["angular_rate"], n.sub("angular_rate"), "must be non-zero");
-      n.number("phase", t.circle.phase, closed(-100.0, 100.0));
-      n.number("yaw", t.circle.yaw, closed(-10.0, 10.0));
+      control::CircleParams::visit_fields(t.circle, ReadFields(n));
       break;
     case TrajectoryKind::kLemniscate:
-      n.vec3("center", t.lemniscate.center, pos);
-      n.number("half_width", t.lemniscate.half_width, positive(1e4));
-      n.number("period", t.lemniscate.period, positive(1e6));
-      n.number("yaw", t.lemniscate.yaw, closed(-10.0, 10.0));
+      control::LemniscateParams::visit_fields(t.lemniscate, ReadFields(n));
       break;
     case TrajectoryKind::kHover:
-      n.vec3("position", t.hover_position, pos);
-      n.number("yaw", t.hover_yaw, closed(-10.0, 10.0));
+      TrajectorySpec::visit_hover_fields(t, ReadFields(n));
       break;
   }
   n.done();
+  checked(top, [&] { (void)t.make(); });
 }
 
 void read_profile(Node& n, fault::Profile& p, Scalar duration, FaultShape shape) {
@@ -485,7 +478,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   read_section(top, c.pid);
   c.controller.controller.observer_alpha = c.controller.observer.alpha;
   read_thrust(top, c.controller.normalizer, c.sim.vehicle);
-  read_trajectory(top.map("trajectory"), s.trajectory);
+  read_trajectory(top, s.trajectory);
   read_section(top, c.initial);
   read_fault(top.map("fault"), s);
   read_compensation(top.map("compensation"), c.compensation, c.duration_s);
@@ -633,28 +626,20 @@ std::string emit_scenario(const Scenario& s) {
   emit_section(e, c.controller.controller);
   emit_section(e, c.pid);
   emit_section(e, c.controller.normalizer);
-  e.section("trajectory");
+  e.section(control::CircleParams::kSection);
   const TrajectorySpec& tr = s.trajectory;
   switch (tr.kind) {
     case TrajectoryKind::kCircle:
       e.line("type", "circle");
-      e.vec("center", tr.circle.center);
-      e.num("radius", tr.circle.radius);
-      e.num("angular_rate", tr.circle.angular_rate);
-      e.num("phase", tr.circle.phase);
-      e.num("yaw", tr.circle.yaw);
+      control::CircleParams::visit_fields(tr.circle, EmitFields(e));
       break;
     case TrajectoryKind::kLemniscate:
       e.line("type", "lemniscate");
-      e.vec("center", tr.lemniscate.center);
-      e.num("half_width", tr.lemniscate.half_width);
-      e.num("period", tr.lemniscate.period);
-      e.num("yaw", tr.lemniscate.yaw);
+      control::LemniscateParams::visit_fields(tr.lemniscate, EmitFields(e));
       break;
     case TrajectoryKind::kHover:
       e.line("type", "hover");
-      e.vec("position", tr.hover_position);
-      e.num("yaw", tr.hover_yaw);
+      TrajectorySpec::visit_hover_fields(tr, EmitFields(e));
       break;
   }
   emit_section(e, c.initial);

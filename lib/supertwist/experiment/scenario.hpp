@@ -18,6 +18,7 @@
 
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/experiment/closed_loop.hpp"
+#include "supertwist/math/field_table.hpp"
 
 namespace supertwist::experiment {
 
@@ -36,6 +37,14 @@ struct TrajectorySpec {
   Vec3 hover_position{0.0, 0.0, 1.5};    ///< [m]
   Scalar hover_yaw = 0.0;                ///< [rad]
   [[nodiscard]] std::unique_ptr<control::Trajectory> make() const;
+
+  /// The fields of "type: hover" (circle and lemniscate have their params' tables).
+  template <class Self, class V>
+  static void visit_hover_fields(Self& t, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"position", "m", Range::closed(-1e5, 1e5)}, t.hover_position);
+    v(Field{"yaw", "rad", Range::closed(-10.0, 10.0)}, t.hover_yaw);
+  }
 };
 
 /// A reporting interval [t0, t1) [s].

@@ -18,14 +18,12 @@ TrajectoryPoint HoverTrajectory::sample(Scalar) const noexcept {
   return p;
 }
 
-CircleTrajectory::CircleTrajectory(const Params& p) : p_(p) {
-  for (int i = 0; i < 3; ++i) check::finite("trajectory.center", p.center(i));
-  check::positive("trajectory.radius", p.radius);
-  check::finite("trajectory.angular_rate", p.angular_rate);
-  if (p.angular_rate == 0.0) check::fail("trajectory.angular_rate", 0.0, "must be non-zero");
-  check::finite("trajectory.phase", p.phase);
-  check::finite("trajectory.yaw", p.yaw);
+void CircleParams::validate() const {
+  fields::check_fields(*this);
+  if (angular_rate == 0.0) throw fields::FieldError("trajectory.angular_rate", "must be non-zero");
 }
+
+CircleTrajectory::CircleTrajectory(const Params& p) : p_(p) { p_.validate(); }
 
 TrajectoryPoint CircleTrajectory::sample(Scalar t) const noexcept {
   const Scalar w = p_.angular_rate, r = p_.radius;
@@ -38,11 +36,10 @@ TrajectoryPoint CircleTrajectory::sample(Scalar t) const noexcept {
   return out;
 }
 
+void LemniscateParams::validate() const { fields::check_fields(*this); }
+
 LemniscateTrajectory::LemniscateTrajectory(const Params& p) : p_(p) {
-  for (int i = 0; i < 3; ++i) check::finite("trajectory.center", p.center(i));
-  check::positive("trajectory.half_width", p.half_width);
-  check::positive("trajectory.period", p.period);
-  check::finite("trajectory.yaw", p.yaw);
+  p_.validate();
   w_ = 2.0 * kPi / p.period;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "supertwist/control/measurement.hpp"
+#include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 
 namespace supertwist::control {
@@ -32,6 +33,19 @@ struct CircleParams {
   Scalar angular_rate = 0.5;   ///< w [rad/s], != 0 (sign sets the direction)
   Scalar phase = 0.0;          ///< [rad]
   Scalar yaw = 0.0;            ///< psi_d [rad]
+  /// The table, plus angular_rate != 0. Throws fields::FieldError ("trajectory.radius").
+  void validate() const;
+
+  static constexpr const char* kSection = "trajectory";  ///< With "type: circle".
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"center", "m", Range::closed(-1e5, 1e5)}, p.center);
+    v(Field{"radius", "m", Range::positive(1e4)}, p.radius);
+    v(Field{"angular_rate", "rad/s", Range::closed(-100.0, 100.0)}, p.angular_rate);
+    v(Field{"phase", "rad", Range::closed(-100.0, 100.0)}, p.phase);
+    v(Field{"yaw", "rad", Range::closed(-10.0, 10.0)}, p.yaw);
+  }
 };
 
 /// Horizontal circle: x_d = c + r [cos(w t + phase), sin(w t + phase), 0].
@@ -51,6 +65,17 @@ struct LemniscateParams {
   Scalar half_width = 1.0;     ///< a [m], > 0
   Scalar period = 20.0;        ///< [s], > 0
   Scalar yaw = 0.0;            ///< psi_d [rad]
+  void validate() const;       ///< The table; throws fields::FieldError ("trajectory.period").
+
+  static constexpr const char* kSection = "trajectory";  ///< With "type: lemniscate".
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"center", "m", Range::closed(-1e5, 1e5)}, p.center);
+    v(Field{"half_width", "m", Range::positive(1e4)}, p.half_width);
+    v(Field{"period", "s", Range::positive(1e6)}, p.period);
+    v(Field{"yaw", "rad", Range::closed(-10.0, 10.0)}, p.yaw);
+  }
 };
 
 /// Figure-eight (lemniscate of Gerono): x_d = c + [a sin(w t), (a/2) sin(2 w t), 0],

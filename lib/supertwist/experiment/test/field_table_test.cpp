@@ -32,24 +32,27 @@ struct Row {
   Field field;
   Kind kind;
   Scalar written;
+  std::string type;  ///< The section's "type:" that selects this table ("" if none).
 };
 
 class Collect {
  public:
-  Collect(std::string section, std::vector<Row>& out) : section_(std::move(section)), out_(out) {}
+  Collect(std::string section, std::vector<Row>& out, std::string type = "")
+      : section_(std::move(section)), out_(out), type_(std::move(type)) {}
   void operator()(const Field& f, const Scalar& v) const { add(f, Kind::kScalar, v); }
   void operator()(const Field& f, const Vec3& v) const { add(f, Kind::kVec3, v.x()); }
   void operator()(const Field& f, const Mat3& m) const { add(f, Kind::kVec3, m(0, 0)); }
   void operator()(const Field& f, const int& v) const {
-    out_.push_back({section_, f, Kind::kInt, Scalar(v)});
+    out_.push_back({section_, f, Kind::kInt, Scalar(v), type_});
   }
 
  private:
   void add(const Field& f, Kind k, Scalar stored) const {
-    out_.push_back({section_, f, k, stored / f.scale});
+    out_.push_back({section_, f, k, stored / f.scale, type_});
   }
   std::string section_;
   std::vector<Row>& out_;
+  std::string type_;
 };
 
 /// Every table the scenario file is made of, walked on the scenario s.
@@ -72,16 +75,24 @@ std::vector<Row> rows_of(const Scenario& s) {
   add(c.controller.normalizer);
   add(c.initial);
   ClosedLoopConfig::visit_log_fields(c, Collect(ClosedLoopConfig::kLogSection, rows));
+  control::CircleParams::visit_fields(s.trajectory.circle, Collect("trajectory", rows, "circle"));
+  control::LemniscateParams::visit_fields(s.trajectory.lemniscate,
+                                          Collect("trajectory", rows, "lemniscate"));
+  TrajectorySpec::visit_hover_fields(s.trajectory, Collect("trajectory", rows, "hover"));
   return rows;
 }
 
 std::string full_key(const Row& r) { return fields::full_key(r.section, r.field.key); }
 
-const Row& find(const std::vector<Row>& rows, const std::string& key) {
+std::string name_of(const Row& r) {
+  return full_key(r) + (r.type.empty() ? "" : " (type " + r.type + ")");
+}
+
+const Row& find(const std::vector<Row>& rows, const Row& like) {
   for (const Row& r : rows) {
-    if (full_key(r) == key) return r;
+    if (full_key(r) == full_key(like) && r.type == like.type) return r;
   }
-  ADD_FAILURE() << "no row " << key;
+  ADD_FAILURE() << "no row " << name_of(like);
   return rows.front();
 }
 
@@ -95,7 +106,8 @@ std::string yaml_with(const Row& r, Scalar w) {
   const std::string v = text_of(r, w);
   const std::string value = r.kind == Kind::kVec3 ? "[" + v + ", " + v + ", " + v + "]" : v;
   if (r.section.empty()) return std::string(r.field.key) + ": " + value + "\n";
-  return r.section + ":\n  " + r.field.key + ": " + value + "\n";
+  const std::string type = r.type.empty() ? "" : "  type: " + r.type + "\n";
+  return r.section + ":\n" + type + "  " + r.field.key + ": " + value + "\n";
 }
 /// "test.yaml:LINE:COL: key" of the value yaml_with() wrote (its first element for a vector).
 std::string where_of(const Row& r) {
@@ -103,8 +115,8 @@ std::string where_of(const Row& r) {
   const std::size_t indent = r.section.empty() ? 0 : 2;
   const std::size_t col =
       indent + std::string(r.field.key).size() + 2 + (r.kind == Kind::kVec3 ? 1 : 0) + 1;
-  return "test.yaml:" + std::string(r.section.empty() ? "1" : "2") + ":" + std::to_string(col) +
-         ": " + key + ": ";
+  const int line = r.section.empty() ? 1 : (r.type.empty() ? 2 : 3);
+  return "test.yaml:" + std::to_string(line) + ":" + std::to_string(col) + ": " + key + ": ";
 }
 
 bool is_located(const std::string& msg) {  // "test.yaml:LINE:COL: "
@@ -169,13 +181,16 @@ const std::vector<Row>& default_rows() {
 
 TEST(FieldTables, EveryKeyIsStatedOncePerSection) {
   std::set<std::string> keys;
-  for (const Row& r : default_rows()) EXPECT_TRUE(keys.insert(full_key(r)).second) << full_key(r);
-  EXPECT_EQ(keys.size(), 66u);  // the scenario's numeric fields outside trajectory, fault, phases
+  for (const Row& r : default_rows()) EXPECT_TRUE(keys.insert(name_of(r)).second) << name_of(r);
+  // The scenario's numbers outside fault, compensation, motor_faults and phases: 66, plus the
+  // trajectory's for type circle (5), lemniscate (4) and hover (2).
+  EXPECT_EQ(keys.size(), 66u + 5 + 4 + 2);
   // The emitted scenario writes each of them, as "key: value" in its section.
   const std::string yaml = emit_scenario(parse_scenario("{}", "test.yaml"));
   for (const Row& r : default_rows()) {
+    if (!r.type.empty() && r.type != "circle") continue;  // the default trajectory is a circle
     const std::string line = (r.section.empty() ? "\n" : "\n  ") + std::string(r.field.key) + ": ";
-    EXPECT_NE(yaml.find(line), std::string::npos) << full_key(r);
+    EXPECT_NE(yaml.find(line), std::string::npos) << name_of(r);
   }
 }
 
@@ -194,22 +209,22 @@ TEST(FieldTables, InRangeValuesRoundTripThroughReadAndEmit) {
       }
       ++loaded;
       const std::vector<Row> rows = rows_of(s);
-      const Row& read = find(rows, full_key(r));
+      const Row& read = find(rows, r);
       EXPECT_EQ(read.written * r.field.scale, w * r.field.scale) << yaml;
       const std::string emitted = emit_scenario(s);
       const Scenario again = parse_scenario(emitted, "emitted.yaml");
       EXPECT_EQ(emit_scenario(again), emitted) << yaml;
       const std::vector<Row> rows_again = rows_of(again);
-      EXPECT_EQ(find(rows_again, full_key(r)).written, read.written) << yaml;
+      EXPECT_EQ(find(rows_again, r).written, read.written) << yaml;
     }
-    EXPECT_GT(loaded, 0) << full_key(r) << ": no value other than the default loads";
+    EXPECT_GT(loaded, 0) << name_of(r) << ": no value other than the default loads";
   }
 }
 
 TEST(FieldTables, OutOfRangeValuesAreRefusedAtTheirLineAndColumn) {
   for (const Row& r : default_rows()) {
     const std::vector<Scalar> bad = outside(r);
-    EXPECT_FALSE(bad.empty()) << full_key(r) << " has no finite end";
+    EXPECT_FALSE(bad.empty()) << name_of(r) << " has no finite end";
     for (Scalar w : bad) {
       const std::string yaml = yaml_with(r, w);
       try {
