@@ -76,7 +76,7 @@ struct Range {
 
 /// One row of a field table.
 struct Field {
-  const char* key;        ///< As written ("max_tilt_deg"); the full key is "<kSection>.<key>".
+  const char* key = "";   ///< As written ("max_tilt_deg"); the full key is "<kSection>.<key>".
   const char* unit = "";  ///< Of the written value ("deg", "kg", "N"; "" when dimensionless).
   Range range{};          ///< Allowed written values. Every value must also be finite.
   Scalar scale = 1.0;     ///< stored = written * scale (> 0).
