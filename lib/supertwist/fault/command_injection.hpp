@@ -18,10 +18,10 @@ struct InjectedCommand {
 };
 
 /// f_loss and the throttle commanded at time t [s] for the controller's command `cmd`, normalised
-/// by `normalizer`, on a plant of mass plant_mass_kg [kg].
+/// by `normalizer`; an additive fault is sized with sizing_mass_kg [kg] (fault_profile.hpp).
 [[nodiscard]] InjectedCommand inject_command_fault(const ThrustFault& fault, Scalar t,
                                                    const control::Command& cmd,
                                                    const control::ThrustNormalizer& normalizer,
-                                                   Scalar plant_mass_kg) noexcept;
+                                                   Scalar sizing_mass_kg) noexcept;
 
 }  // namespace supertwist::fault

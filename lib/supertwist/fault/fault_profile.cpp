@@ -33,10 +33,10 @@ void Profile::validate(const char* field) const {
   check::positive(f + ".ramp", ramp_s);
 }
 
-Scalar ThrustFault::loss_N(Scalar t, Scalar f_th_N, Scalar plant_mass_kg) const noexcept {
+Scalar ThrustFault::loss_N(Scalar t, Scalar f_th_N, Scalar sizing_mass_kg) const noexcept {
   switch (type) {
     case FaultType::kAdditive:
-      return plant_mass_kg * profile.value(t);
+      return sizing_mass_kg * profile.value(t);
     case FaultType::kEffectiveness:
       return profile.value(t) * f_th_N;
     case FaultType::kNone:

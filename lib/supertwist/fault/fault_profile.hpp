@@ -5,7 +5,7 @@
 //   f_cmd = f_th - f_loss(t),
 // so that (1b) sees R [0, 0, f_th - f_loss]^T: the term R F_loss^B of (1b) enters only through the
 // reduced command. Two kinds (docs/design.md, "Frames and units"):
-//   additive       f_loss = M_plant a(t)          (a given in m/s^2, paper: 1.0 m/s^2)
+//   additive       f_loss = M a(t)                (a given in m/s^2, paper: 1.0 m/s^2)
 //   effectiveness  f_loss = Δk(t) f_th            (paper: Δk = 10 %)
 // Both follow one trapezoid profile (abrupt = a short ramp, gradual = a long one):
 //   value(t) = magnitude clamp(min((t - t0)/ramp, (t1 - t)/ramp), 0, 1)   for t in [t0, t1], else 0.
@@ -14,7 +14,9 @@
 // Beyond the paper: a per-motor effectiveness loss, motor i delivering (1 - Δk_i(t)) of its thrust,
 // applied in the plant; it breaks the paper's uniform-loss assumption (Assumption 1).
 //
-// The true loss is for the logger only; the observer never sees it.
+// M, the mass an additive fault is sized with, is the caller's: the simulated plant's in `run`
+// (the paper's "1 m/s^2" of the vehicle), the controller's model in `fly` (a real vehicle's true
+// mass is unknown). The true loss is for the logger only; the observer never sees it.
 #pragma once
 
 #include <array>
@@ -46,7 +48,7 @@ struct Profile {
 
 enum class FaultType {
   kNone,           ///< No command fault.
-  kAdditive,       ///< f_loss = M_plant * value(t), value in m/s^2.
+  kAdditive,       ///< f_loss = M * value(t), value in m/s^2 (M: the sizing mass).
   kEffectiveness,  ///< f_loss = value(t) * f_th, value = Δk in [0, 1].
 };
 
@@ -55,11 +57,12 @@ struct ThrustFault {
   FaultType type = FaultType::kNone;
   Profile profile;
 
-  /// True loss f_loss [N] at time t [s] for the computed thrust f_th [N] and plant mass [kg].
-  [[nodiscard]] Scalar loss_N(Scalar t, Scalar f_th_N, Scalar plant_mass_kg) const noexcept;
+  /// True loss f_loss [N] at time t [s] for the computed thrust f_th [N] and the mass an additive
+  /// fault is sized with [kg] (see the top of this file).
+  [[nodiscard]] Scalar loss_N(Scalar t, Scalar f_th_N, Scalar sizing_mass_kg) const noexcept;
   /// f_cmd = f_th - f_loss [N]: the thrust actually commanded.
-  [[nodiscard]] Scalar inject(Scalar t, Scalar f_th_N, Scalar plant_mass_kg) const noexcept {
-    return f_th_N - loss_N(t, f_th_N, plant_mass_kg);
+  [[nodiscard]] Scalar inject(Scalar t, Scalar f_th_N, Scalar sizing_mass_kg) const noexcept {
+    return f_th_N - loss_N(t, f_th_N, sizing_mass_kg);
   }
   [[nodiscard]] bool active(Scalar t) const noexcept {
     return type != FaultType::kNone && profile.active(t);
