@@ -1,7 +1,8 @@
 // BM_Campaign: Monte Carlo throughput. The paper's abrupt-additive 60 s flight, seeds
 // varied per run (the campaign's own per-run seeds), summaries only (no files), on 1 and 2 worker
 // threads. Counters: flights per second and per second per core; parallel efficiency at 2 jobs is
-// flights_per_s(2) / (2 * flights_per_s(1)). Target: 1000 flights in <= 15 s on this 2-core machine.
+// flights_per_s(2) / (2 * flights_per_s(1)). Target: 1000 flights in <= 15 s on this 2-core
+// machine.
 #include <benchmark/benchmark.h>
 
 #include <numeric>
@@ -15,9 +16,10 @@ using namespace supertwist::experiment;
 void BM_Campaign(benchmark::State& state) {
   const auto jobs = static_cast<unsigned>(state.range(0));
   const std::size_t runs = static_cast<std::size_t>(state.range(1));
-  const Campaign c = parse_campaign("base: " + std::string(SUPERTWIST_SOURCE_DIR) +
-                                        "/scenarios/paper/abrupt_additive.yaml\nruns: " + std::to_string(runs) + "\n",
-                                    "bench.yaml", ".");
+  const Campaign c = parse_campaign(
+      "base: " + std::string(SUPERTWIST_SOURCE_DIR) +
+          "/scenarios/paper/abrupt_additive.yaml\nruns: " + std::to_string(runs) + "\n",
+      "bench.yaml", ".");
   std::vector<std::size_t> idx(runs);
   std::iota(idx.begin(), idx.end(), 0);
   std::size_t flights = 0;
@@ -26,10 +28,15 @@ void BM_Campaign(benchmark::State& state) {
     benchmark::DoNotOptimize(rows.data());
     flights += rows.size();
   }
-  state.counters["flights_per_s"] = benchmark::Counter(static_cast<double>(flights), benchmark::Counter::kIsRate);
+  state.counters["flights_per_s"] =
+      benchmark::Counter(static_cast<double>(flights), benchmark::Counter::kIsRate);
   state.counters["flights_per_s_per_core"] =
       benchmark::Counter(static_cast<double>(flights) / jobs, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Campaign)->Args({1, 100})->Args({2, 100})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Campaign)
+    ->Args({1, 100})
+    ->Args({2, 100})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace

@@ -24,7 +24,8 @@ void BM_ControlStep(benchmark::State& state) {
   for (int i = 0; i < kN; ++i) {
     const Scalar t = i * dt;
     refs[i] = circle.sample(t);
-    ys[i].x_W = refs[i].position + Vec3(0.01 * std::sin(7.0 * t), 0.01 * std::cos(5.0 * t), 0.005 * std::sin(3.0 * t));
+    ys[i].x_W = refs[i].position +
+                Vec3(0.01 * std::sin(7.0 * t), 0.01 * std::cos(5.0 * t), 0.005 * std::sin(3.0 * t));
     ys[i].v_W = refs[i].velocity + Vec3(0.02 * std::cos(4.0 * t), 0.01, -0.01 * std::sin(9.0 * t));
     ys[i].euler = Vec3(0.02 * std::sin(t), 0.025 * std::cos(t), 0.001 * std::sin(2.0 * t));
     ys[i].omega_B = Vec3(0.05 * std::cos(3.0 * t), -0.04, 0.01);

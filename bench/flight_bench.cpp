@@ -1,7 +1,8 @@
 // BM_Flight60s: the paper's 60 s flight in the simulator -- circle x_d = [cos 0.5t, sin 0.5t, 1.5],
 // abrupt additive fault 1.0 m/s^2 from 15 to 45 s, compensation on until 30 s; 1 kHz physics (RK4)
 // and inner rate loop, 200 Hz observer + controller, 120 Hz mocap with the default noise and
-// latency, the 200 Hz log (12000 rows) kept in memory. Target: <= 20 ms median (>= 3000x real time).
+// latency, the 200 Hz log (12000 rows) kept in memory. Target: <= 20 ms median (>= 3000x real
+// time).
 #include <benchmark/benchmark.h>
 
 #include "supertwist/control/reference/trajectory.hpp"
@@ -31,8 +32,8 @@ void BM_Flight60s(benchmark::State& state) {
     benchmark::DoNotOptimize(log.rows.data());
   }
   state.counters["rows"] = static_cast<double>(rows);
-  state.counters["x_realtime"] =
-      benchmark::Counter(60.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["x_realtime"] = benchmark::Counter(60.0 * static_cast<double>(state.iterations()),
+                                                    benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Flight60s)->Unit(benchmark::kMillisecond);
 
@@ -40,8 +41,10 @@ BENCHMARK(BM_Flight60s)->Unit(benchmark::kMillisecond);
 void BM_SimulatorTick(benchmark::State& state) {
   sim::SimulatorParams p;
   const Scalar hover_f = p.vehicle.mass_kg * p.vehicle.gravity / 4.0;
-  sim::Simulator s(p, sim::make_state({0, 0, 1}, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec4::Constant(hover_f)),
-                   1);
+  sim::Simulator s(
+      p,
+      sim::make_state({0, 0, 1}, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec4::Constant(hover_f)),
+      1);
   s.set_setpoint({p.vehicle.hover_thrust(), Vec3::Zero()});
   for (auto _ : state) {
     s.step();

@@ -47,7 +47,8 @@ bool same(const Command& a, const Command& b) {
          a.euler_d == b.euler_d && a.omega_d_B == b.omega_d_B &&
          std::memcmp(&a.f_loss_hat_N, &b.f_loss_hat_N, sizeof a.f_loss_hat_N) == 0 &&
          std::memcmp(&a.e_v_Ns, &b.e_v_Ns, sizeof a.e_v_Ns) == 0 &&
-         std::memcmp(&a.dk_hat, &b.dk_hat, sizeof a.dk_hat) == 0 && a.compensation == b.compensation;
+         std::memcmp(&a.dk_hat, &b.dk_hat, sizeof a.dk_hat) == 0 &&
+         a.compensation == b.compensation;
 }
 
 Vec3 vec(supertwist::fuzz::FuzzInput& in, double scale) {
@@ -113,8 +114,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   static constexpr ControllerKind kKinds[] = {ControllerKind::kStcSto, ControllerKind::kStcOnly,
-                                              ControllerKind::kCascadedPid, ControllerKind::kInertialSto};
-  const std::unique_ptr<OuterLoopController> ctl = make_outer_loop_controller(kKinds[which - 1], params, pid);
+                                              ControllerKind::kCascadedPid,
+                                              ControllerKind::kInertialSto};
+  const std::unique_ptr<OuterLoopController> ctl =
+      make_outer_loop_controller(kKinds[which - 1], params, pid);
   drive(*ctl, params.normalizer, in);
   return 0;
 }

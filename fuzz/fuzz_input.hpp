@@ -30,16 +30,26 @@ class FuzzInput {
     const std::uint8_t sel = byte();
     constexpr double kInf = std::numeric_limits<double>::infinity();
     switch (sel) {
-      case 0: return std::numeric_limits<double>::quiet_NaN();
-      case 1: return kInf;
-      case 2: return -kInf;
-      case 3: return -0.0;
-      case 4: return std::numeric_limits<double>::denorm_min();
-      case 5: return std::numeric_limits<double>::max();
-      case 6: return -std::numeric_limits<double>::max();
-      case 7: return 1e300;
-      case 8: return -1e300;
-      case 9: return std::numeric_limits<double>::min();
+      case 0:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 1:
+        return kInf;
+      case 2:
+        return -kInf;
+      case 3:
+        return -0.0;
+      case 4:
+        return std::numeric_limits<double>::denorm_min();
+      case 5:
+        return std::numeric_limits<double>::max();
+      case 6:
+        return -std::numeric_limits<double>::max();
+      case 7:
+        return 1e300;
+      case 8:
+        return -1e300;
+      case 9:
+        return std::numeric_limits<double>::min();
       case 10: {
         std::uint64_t bits = 0;
         for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(byte()) << (8 * i);
@@ -47,7 +57,8 @@ class FuzzInput {
         std::memcpy(&d, &bits, sizeof d);
         return d;
       }
-      default: break;
+      default:
+        break;
     }
     // Plausible: uniform in [-scale, scale], sometimes 1000x larger (a glitch in a sensor).
     const double u = static_cast<double>(u16()) / 65535.0 * 2.0 - 1.0;

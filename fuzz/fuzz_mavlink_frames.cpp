@@ -64,8 +64,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     s.header = {next(), next(), next()};
     for (std::size_t i = 0; i < spec.length; ++i) s.payload[i] = next();
     std::array<std::uint8_t, kMaxFrameLength> buf{};
-    const std::size_t n = write_frame(s.header, spec.id, spec.crc_extra,
-                                      std::span<const std::uint8_t>(s.payload.data(), spec.length), buf);
+    const std::size_t n =
+        write_frame(s.header, spec.id, spec.crc_extra,
+                    std::span<const std::uint8_t>(s.payload.data(), spec.length), buf);
     if (n == 0) fail("write_frame refused a known message");
     s.bytes.assign(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
     if ((ctl & 0x10U) != 0) {  // noise before the frame: up to 8 bytes taken from the input
@@ -92,22 +93,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const MessageSpec* spec = find_message_spec(f.msgid);
     if (spec == nullptr) fail("unknown message delivered");
     std::array<std::uint8_t, kMaxFrameLength> buf{};
-    const std::size_t n = write_frame({f.seq, f.sysid, f.compid}, f.msgid, spec->crc_extra,
-                                      std::span<const std::uint8_t>(f.payload.data(), spec->length), buf);
+    const std::size_t n =
+        write_frame({f.seq, f.sysid, f.compid}, f.msgid, spec->crc_extra,
+                    std::span<const std::uint8_t>(f.payload.data(), spec->length), buf);
     bool found = false;
     for (const Sent& s : sent) {
-      if (s.bytes.size() == n && std::memcmp(s.bytes.data(), buf.data(), n) == 0) { found = true; break; }
+      if (s.bytes.size() == n && std::memcmp(s.bytes.data(), buf.data(), n) == 0) {
+        found = true;
+        break;
+      }
     }
     // Noise (or a corrupted length byte) can, rarely, hold a well-formed frame with a right
     // checksum: a valid frame, not a parser error. Then its exact bytes (length as received,
     // checksum recomputed here) must occur in the stream.
     if (!found) {
-      std::vector<std::uint8_t> raw = {kMagicV2, f.payload_length, f.incompat_flags, f.compat_flags, f.seq,
-                                       f.sysid, f.compid, static_cast<std::uint8_t>(f.msgid & 0xFFU),
+      std::vector<std::uint8_t> raw = {kMagicV2,
+                                       f.payload_length,
+                                       f.incompat_flags,
+                                       f.compat_flags,
+                                       f.seq,
+                                       f.sysid,
+                                       f.compid,
+                                       static_cast<std::uint8_t>(f.msgid & 0xFFU),
                                        static_cast<std::uint8_t>((f.msgid >> 8) & 0xFFU),
                                        static_cast<std::uint8_t>((f.msgid >> 16) & 0xFFU)};
       raw.insert(raw.end(), f.payload.begin(), f.payload.begin() + f.payload_length);
-      std::uint16_t crc = crc_calculate(std::span<const std::uint8_t>(raw.data() + 1, raw.size() - 1));
+      std::uint16_t crc =
+          crc_calculate(std::span<const std::uint8_t>(raw.data() + 1, raw.size() - 1));
       crc = crc_accumulate(spec->crc_extra, crc);
       raw.push_back(static_cast<std::uint8_t>(crc & 0xFFU));
       raw.push_back(static_cast<std::uint8_t>(crc >> 8));
@@ -127,7 +139,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::size_t i = 0;
     for (const std::uint8_t b : stream) {
       q.feed(std::span<const std::uint8_t>(&b, 1), [&](const Frame& f) {
-        if (i >= sent.size() || !matches(f, sent[i])) fail("clean stream byte by byte: frame differs");
+        if (i >= sent.size() || !matches(f, sent[i]))
+          fail("clean stream byte by byte: frame differs");
         ++i;
       });
     }

@@ -41,7 +41,8 @@ void check_as(const Frame& f) {
   if constexpr (std::is_same_v<M, Odometry>) {
     VehicleState s;
     if (state_from_odometry(msg, s) == StateStatus::kOk &&
-        !(s.x_W.allFinite() && s.v_W.allFinite() && s.omega_B.allFinite() && s.q_WB.coeffs().allFinite())) {
+        !(s.x_W.allFinite() && s.v_W.allFinite() && s.omega_B.allFinite() &&
+          s.q_WB.coeffs().allFinite())) {
       fail("state_from_odometry returned kOk with a non-finite state");
     }
   }
@@ -76,7 +77,8 @@ void check_frame(const Frame& f, std::vector<Seen>& seen) {
   check_as<Statustext>(f);
   check_as<Odometry>(f);
   std::uint16_t sum = 0;
-  for (std::size_t i = 0; i < f.payload_length; ++i) sum = static_cast<std::uint16_t>(sum * 31U + f.payload[i]);
+  for (std::size_t i = 0; i < f.payload_length; ++i)
+    sum = static_cast<std::uint16_t>(sum * 31U + f.payload[i]);
   seen.push_back({f.msgid, f.payload_length, f.seq, sum});
 }
 
@@ -105,7 +107,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     pos += n;
   }
 
-  if (n_whole != whole.size() || n_chunked != chunked.size()) fail("feed() count differs from callbacks");
+  if (n_whole != whole.size() || n_chunked != chunked.size())
+    fail("feed() count differs from callbacks");
   if (whole.size() != chunked.size()) fail("chunking changed the number of frames");
   for (std::size_t i = 0; i < whole.size(); ++i) {
     if (std::memcmp(&whole[i], &chunked[i], sizeof(Seen)) != 0) fail("chunking changed a frame");

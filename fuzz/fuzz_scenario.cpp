@@ -35,7 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     s.config.validate();
-    (void)control::make_outer_loop_controller(s.config.controller_kind, s.config.controller, s.config.pid);
+    (void)control::make_outer_loop_controller(s.config.controller_kind, s.config.controller,
+                                              s.config.pid);
     (void)s.trajectory.make();
   } catch (const std::exception& e) {
     fail("an accepted scenario does not build", e.what());

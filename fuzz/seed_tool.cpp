@@ -15,17 +15,20 @@ namespace {
 using namespace supertwist::mavlink;
 
 void write(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                              static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
 }
 
 std::vector<std::uint8_t> frame_of(const MessageSpec& spec, std::uint8_t seq, std::uint8_t fill) {
   std::array<std::uint8_t, kMaxPayloadLength> payload{};
-  for (std::size_t i = 0; i < spec.length; ++i) payload[i] = static_cast<std::uint8_t>(fill + 7 * i);
+  for (std::size_t i = 0; i < spec.length; ++i)
+    payload[i] = static_cast<std::uint8_t>(fill + 7 * i);
   if (spec.length > 4) payload[spec.length - 1] = 0;  // exercises the sender's truncation
   std::array<std::uint8_t, kMaxFrameLength> buf{};
-  const std::size_t n = write_frame({seq, 1, 1}, spec.id, spec.crc_extra,
-                                    std::span<const std::uint8_t>(payload.data(), spec.length), buf);
+  const std::size_t n =
+      write_frame({seq, 1, 1}, spec.id, spec.crc_extra,
+                  std::span<const std::uint8_t>(payload.data(), spec.length), buf);
   return {buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)};
 }
 }  // namespace
@@ -37,7 +40,8 @@ int main(int argc, char** argv) {
   std::vector<std::uint8_t> stream{0x11};  // first byte: the parser target's chunking seed
   for (std::size_t k = 0; k < kKnownMessages.size(); ++k) {
     const MessageSpec& spec = kKnownMessages[k];
-    std::vector<std::uint8_t> f = frame_of(spec, static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(3 * k));
+    std::vector<std::uint8_t> f =
+        frame_of(spec, static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(3 * k));
     std::vector<std::uint8_t> one{0x05};
     one.insert(one.end(), f.begin(), f.end());
     write(parser_dir + "/" + spec.name, one);
@@ -45,7 +49,8 @@ int main(int argc, char** argv) {
     stream.insert(stream.end(), f.begin(), f.end());
     // Frames target: control byte (message index), seq, sysid, compid, the payload.
     std::vector<std::uint8_t> rec{static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(k), 1, 1};
-    for (std::size_t i = 0; i < spec.length; ++i) rec.push_back(static_cast<std::uint8_t>(3 * k + 7 * i));
+    for (std::size_t i = 0; i < spec.length; ++i)
+      rec.push_back(static_cast<std::uint8_t>(3 * k + 7 * i));
     write(frames_dir + "/" + spec.name, rec);
   }
   write(parser_dir + "/stream_with_noise", stream);

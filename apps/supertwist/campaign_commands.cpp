@@ -217,8 +217,8 @@ void register_compare(CLI::App& app, int& exit_code) {
     }
     ex::ensure_directory(o->out);
     Progress bar(flights.size(), o->quiet, "flights");
-    const std::vector<ex::RunResult> results =
-        ex::run_scenarios(flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
+    const std::vector<ex::RunResult> results = ex::run_scenarios(
+        flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
     std::string names;
     for (std::size_t k = 0; k < kinds.size(); ++k) {
       names += (k == 0                  ? ""
@@ -230,7 +230,9 @@ void register_compare(CLI::App& app, int& exit_code) {
         (kinds.size() == 1 ? names + " alone on the flights" : names + " on the same flights") +
         " (RMS errors [m] per phase; observer RMS error / fault size)\n\n";
     std::vector<std::string> crashed;
-    std::string csv = "scenario,controller,phase_t0,phase_t1,rms_ez,rms_e,max_abs_ez,observer_rms_error_ratio,crashed\n";
+    std::string csv =
+        "scenario,controller,phase_t0,phase_t1,rms_ez,rms_e,max_abs_ez,observer_rms_error_ratio,"
+        "crashed\n";
     for (std::size_t i = 0; i < flights.size(); ++i) {
       const ex::Scenario& s = flights[i];
       const char* kind = control::controller_kind_name(s.config.controller_kind);
@@ -264,8 +266,9 @@ void register_compare(CLI::App& app, int& exit_code) {
       md += " " + (r < 0 ? std::string("n/a") : fmt(100.0 * r, "%.1f %%")) + " |\n";
       if ((i + 1) % kinds.size() == 0) md += "\n";
       for (const ex::PhaseMetrics& p : sum.phases) {
-        csv += s.name + "," + kind + "," + record::format_number(p.t0) + "," + record::format_number(p.t1) +
-               "," + (p.samples ? record::format_number(p.rms_ez) : std::string()) + "," +
+        csv += s.name + "," + kind + "," + record::format_number(p.t0) + "," +
+               record::format_number(p.t1) + "," +
+               (p.samples ? record::format_number(p.rms_ez) : std::string()) + "," +
                (p.samples ? record::format_number(p.rms_e) : std::string()) + "," +
                (p.samples ? record::format_number(p.max_abs_ez) : std::string()) + "," +
                (r < 0 ? std::string() : record::format_number(r)) + "," + (sum.crash ? "1" : "0") +

@@ -2,11 +2,10 @@
 // process exit code when run (kExitStatusHelp below, shown by `supertwist --help`).
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <exception>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 namespace supertwist::experiment {
 struct Summary;
@@ -42,7 +41,8 @@ void register_observe_demo(CLI::App& app, int& exit_code);
 void register_run(CLI::App& app, int& exit_code);
 /// `supertwist paper --out DIR`: the paper's four flights and Table I.
 void register_paper(CLI::App& app, int& exit_code);
-/// `supertwist fly --connect udp://HOST:PORT --scenario FILE --out DIR`: a PX4 vehicle over MAVLink.
+/// `supertwist fly --connect udp://HOST:PORT --scenario FILE --out DIR`: a PX4 vehicle over
+/// MAVLink.
 void register_fly(CLI::App& app, int& exit_code);
 /// `supertwist sitl --listen udp://HOST:PORT --scenario FILE`: the simulator as a MAVLink vehicle.
 void register_sitl(CLI::App& app, int& exit_code);

@@ -1,11 +1,10 @@
 // supertwist: thrust-loss fault-tolerant flight control for quadrotors.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "supertwist/bridge/offboard_runtime.hpp"
 #include "supertwist/commands.hpp"
@@ -106,10 +105,9 @@ void readable_help(CLI::App* app) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "supertwist " SUPERTWIST_VERSION
-      " - thrust-loss fault-tolerant flight control for quadrotors\n"
-      "(super-twisting observer + super-twisting position controller)"};
+  CLI::App app{"supertwist " SUPERTWIST_VERSION
+               " - thrust-loss fault-tolerant flight control for quadrotors\n"
+               "(super-twisting observer + super-twisting position controller)"};
   app.footer(supertwist::cli::kExitStatusHelp);
   app.set_version_flag("--version", "supertwist " SUPERTWIST_VERSION);
   app.require_subcommand(1);
@@ -134,7 +132,8 @@ int main(int argc, char** argv) {
     std::string what = e.what();
     if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
       what = std::string("'") + argv[1] + "' is not a subcommand (one of:";
-      for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) what += " " + sub->get_name();
+      for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+        what += " " + sub->get_name();
       what += ")";
     }
     for (char& c : what) c = c == '\n' ? ' ' : c;

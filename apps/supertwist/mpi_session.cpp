@@ -58,7 +58,8 @@ std::string MpiSession::gather_text(const std::string& mine) const {
       }
       all.resize(static_cast<std::size_t>(total));
     }
-    MPI_Gatherv(mine.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+    MPI_Gatherv(mine.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0,
+                MPI_COMM_WORLD);
     return all;
   }
 #endif

@@ -8,8 +8,9 @@
 // The figures follow the experiment summary's definitions (experiment/summary.hpp): an onset
 // faster than the observer's beta (size / ramp > beta) is abrupt, and converged at t_c when the
 // 0.25 s trailing mean of f_loss - f̂_loss stays within ±5 % of the loss from t_c to the end of the
-// flight, for at least 2 s and at least as long as it took to get there; a slower onset is gradual: convergence is not defined there (the
-// estimate tracks the loss from the start) and the tracking error from the onset is reported.
+// flight, for at least 2 s and at least as long as it took to get there; a slower onset is gradual:
+// convergence is not defined there (the estimate tracks the loss from the start) and the tracking
+// error from the onset is reported.
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -49,7 +50,9 @@ DemoResult run_demo(const DemoOptions& o, double ramp) {
   const int sub = 50;
   const double h = dt / sub;
   const double size = M * o.accel_loss;
-  auto loss = [&](double t) { return t < o.onset ? 0.0 : size * std::min(1.0, (t - o.onset) / ramp); };
+  auto loss = [&](double t) {
+    return t < o.onset ? 0.0 : size * std::min(1.0, (t - o.onset) / ramp);
+  };
   auto accel = [&](double t, double v, double f_th) {
     const Vec3 v_W(0.0, 0.0, v);
     return (f_th - loss(t) - math::aero_force_W(v_W, model.aero).z()) / M - model.gravity;
@@ -84,7 +87,8 @@ DemoResult run_demo(const DemoOptions& o, double ramp) {
     for (int j = 0; j < sub; ++j) {
       const double tj = t + j * h;
       const double k1 = accel(tj, v, f_th), k2 = accel(tj + h / 2, v + h / 2 * k1, f_th);
-      const double k3 = accel(tj + h / 2, v + h / 2 * k2, f_th), k4 = accel(tj + h, v + h * k3, f_th);
+      const double k3 = accel(tj + h / 2, v + h / 2 * k2, f_th),
+                   k4 = accel(tj + h, v + h * k3, f_th);
       v += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
     }
     f_prev = f_th;
@@ -132,7 +136,8 @@ void register_observe_demo(CLI::App& app, int& exit_code) {
       "and print its convergence time and accuracy (paper defaults: alpha 1.30, beta 0.825).\n"
       "Abrupt (the loss comes on faster than beta N/s): converged when the 0.25 s mean error "
       "stays\n"
-      "within 5 % of the loss until the end, for at least 2 s and as long as it took to get there.\n"
+      "within 5 % of the loss until the end, for at least 2 s and as long as it took to get "
+      "there.\n"
       "Gradual (ramp = loss / 0.5 N/s): tracked from the start, so no convergence time; the RMS\n"
       "and max error from the onset.\n"
       "Exit status 1 when the abrupt case does not converge.");

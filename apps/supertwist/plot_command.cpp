@@ -7,7 +7,8 @@
 // The package directory is looked up beside the executable: the build tree (<build>/apps/supertwist
 // -> <build>/python) or the install tree (<prefix>/bin -> <prefix>/SUPERTWIST_PYTHON_INSTALL_DIR),
 // then the source tree (the plotting code needs no compiled part). $SUPERTWIST_PYTHON overrides the
-// interpreter (default /usr/bin/python3, never the first python3 in PATH, which may lack matplotlib).
+// interpreter (default /usr/bin/python3, never the first python3 in PATH, which may lack
+// matplotlib).
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -60,10 +61,11 @@ std::string find_package_parent() {
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path bin = exe.parent_path();
-    candidates.push_back(bin.parent_path() / "python");                         // build tree
-    candidates.push_back(bin.parent_path() / SUPERTWIST_PYTHON_INSTALL_DIR);   // install tree
+    candidates.push_back(bin.parent_path() / "python");                       // build tree
+    candidates.push_back(bin.parent_path() / SUPERTWIST_PYTHON_INSTALL_DIR);  // install tree
   }
-  if (*SUPERTWIST_PYTHON_SOURCE_DIR) candidates.emplace_back(SUPERTWIST_PYTHON_SOURCE_DIR);  // source tree
+  if (*SUPERTWIST_PYTHON_SOURCE_DIR)
+    candidates.emplace_back(SUPERTWIST_PYTHON_SOURCE_DIR);  // source tree
   for (const fs::path& c : candidates) {
     if (fs::exists(c / "supertwist" / "plot.py", ec)) return fs::weakly_canonical(c, ec).string();
   }
@@ -85,7 +87,9 @@ void add_sanitizer_environment(std::vector<std::string>& env) {
     if (cxx.empty() && path.find("/libstdc++.so") != std::string::npos) cxx = path;
   }
   if (asan.empty()) return;
-  std::erase_if(env, [](const std::string& e) { return e.starts_with("LD_PRELOAD=") || e.starts_with("ASAN_OPTIONS="); });
+  std::erase_if(env, [](const std::string& e) {
+    return e.starts_with("LD_PRELOAD=") || e.starts_with("ASAN_OPTIONS=");
+  });
   env.push_back("LD_PRELOAD=" + asan + (cxx.empty() ? "" : ":" + cxx));
   env.emplace_back("ASAN_OPTIONS=detect_leaks=0:abort_on_error=1");
 }
@@ -102,7 +106,9 @@ PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, boo
   }
   const std::string package = find_package_parent();
   if (package.empty()) {
-    return {false, "the supertwist Python package (supertwist/plot.py) was not found beside this executable"};
+    return {
+        false,
+        "the supertwist Python package (supertwist/plot.py) was not found beside this executable"};
   }
   std::vector<std::string> args = {python, "-m", "supertwist.plot", dir};
   if (!fig_dir.empty()) args.insert(args.end(), {"--out", fig_dir});
@@ -113,9 +119,11 @@ PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, boo
   const char* old_path = std::getenv("PYTHONPATH");
   std::vector<std::string> env_strings;
   for (char** e = environ; *e; ++e) {
-    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0 && std::strncmp(*e, "MPLBACKEND=", 11) != 0) env_strings.emplace_back(*e);
+    if (std::strncmp(*e, "PYTHONPATH=", 11) != 0 && std::strncmp(*e, "MPLBACKEND=", 11) != 0)
+      env_strings.emplace_back(*e);
   }
-  env_strings.push_back("PYTHONPATH=" + package + ((old_path && *old_path) ? ":" + std::string(old_path) : ""));
+  env_strings.push_back("PYTHONPATH=" + package +
+                        ((old_path && *old_path) ? ":" + std::string(old_path) : ""));
   env_strings.emplace_back("MPLBACKEND=Agg");
 #if defined(__SANITIZE_ADDRESS__)
   add_sanitizer_environment(env_strings);
@@ -136,13 +144,15 @@ PlotOutcome draw_figures(const std::string& dir, const std::string& fig_dir, boo
   }
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return {false, std::string("waiting for Python failed: ") + std::strerror(errno)};
+    if (errno != EINTR)
+      return {false, std::string("waiting for Python failed: ") + std::strerror(errno)};
   }
   if (WIFEXITED(status)) {
     const int rc = WEXITSTATUS(status);
     if (rc == 0) return {true, {}};
     if (rc == kPlotExitNoMatplotlib) {
-      return {false, "matplotlib is not available for " + python + " (Debian: apt-get install python3-matplotlib)"};
+      return {false, "matplotlib is not available for " + python +
+                         " (Debian: apt-get install python3-matplotlib)"};
     }
     if (rc == kExitExecFailed) return {false, "Python could not be started (" + python + ")"};
     if (rc == kPlotExitBadInput) return {false, kPlotRejectedInput};

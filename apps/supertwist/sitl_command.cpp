@@ -117,7 +117,8 @@ void register_sitl(CLI::App& app, int& exit_code) {
                   "Link impairment: probability a datagram is sent twice")
       ->default_val(0.0)
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--delay", o->impair.delay_s, "Link impairment: extra delay of every datagram [s]")
+  cmd->add_option("--delay", o->impair.delay_s,
+                  "Link impairment: extra delay of every datagram [s]")
       ->default_val(0.0)
       ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--delay-jitter", o->impair.jitter_s,
@@ -162,10 +163,10 @@ void register_sitl(CLI::App& app, int& exit_code) {
       sitl::ImpairmentParams in = o->impair;
       in.garbage_rate_hz = 0;
       impaired_io = std::make_unique<sitl::ImpairedPacketIo>(io, clock, o->impair,
-                                                                o->impair_incoming ? &in : nullptr);
+                                                             o->impair_incoming ? &in : nullptr);
     }
-    sitl::SitlVehicle vehicle(vehicle_from_scenario(s), p, impaired ? static_cast<mavlink::PacketIo&>(*impaired_io) : io,
-                                 clock);
+    sitl::SitlVehicle vehicle(vehicle_from_scenario(s), p,
+                              impaired ? static_cast<mavlink::PacketIo&>(*impaired_io) : io, clock);
     std::signal(SIGINT, on_sitl_stop);
     std::signal(SIGTERM, on_sitl_stop);
     std::signal(SIGUSR1, on_sitl_pause);

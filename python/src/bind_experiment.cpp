@@ -1,17 +1,17 @@
 // Python bindings of the experiment layer: scenarios (the same parser and messages as the CLI),
 // override merging, one simulated flight, its summary (the very JSON text summary.json holds) and
 // its result files.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <yaml-cpp/yaml.h>
+
 #include <charconv>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <system_error>
-
-#include <pybind11/numpy.h>
-#include <pybind11/pybind11.h>
-#include <pybind11/stl.h>
-#include <yaml-cpp/yaml.h>
 
 #include "bindings.hpp"
 #include "supertwist/experiment/results_writer.hpp"
@@ -108,7 +108,8 @@ std::string merge_yaml(const std::string& base_text, const std::string& override
 py::array_t<double> log_array(const record::FlightLog& log) {
   constexpr std::size_t n_cols = record::LogRow::kColumnCount;
   py::array_t<double> a({log.rows.size(), n_cols});
-  if (!log.rows.empty()) std::memcpy(a.mutable_data(), log.rows.data(), log.rows.size() * sizeof(record::LogRow));
+  if (!log.rows.empty())
+    std::memcpy(a.mutable_data(), log.rows.data(), log.rows.size() * sizeof(record::LogRow));
   return a;
 }
 
@@ -121,22 +122,33 @@ void bind_experiment(py::module_& m) {
   py::register_exception<ex::OutputError>(m, "OutputError", PyExc_OSError).doc() =
       "Results could not be written (OSError); the message names the path and the OS error.";
 
-  py::class_<BoundScenario>(m, "Scenario",
+  py::class_<BoundScenario>(
+      m, "Scenario",
       "A validated, fully resolved scenario: everything one simulated flight needs (vehicle,\n"
-      "aerodynamics, gains, trajectory, faults and their schedule, sensors, rates, duration, seed,\n"
+      "aerodynamics, gains, trajectory, faults and their schedule, sensors, rates, duration, "
+      "seed,\n"
       "reporting phases). Create it with load_scenario(), parse_scenario() or paper_scenario().")
-      .def_property_readonly("name", [](const BoundScenario& s) { return s.scenario.name; }, "Scenario name.")
-      .def_property_readonly("description", [](const BoundScenario& s) { return s.scenario.description; },
-                             "Free-text description.")
-      .def_property_readonly("source", [](const BoundScenario& s) { return s.source; },
-                             "Where it came from (a path, '<dict>', '<string>', or 'scenarios/paper/NAME.yaml').")
-      .def_property_readonly("duration", [](const BoundScenario& s) { return s.scenario.config.duration_s; },
-                             "Flight duration [s].")
-      .def_property_readonly("yaml", [](const BoundScenario& s) { return ex::emit_scenario(s.scenario); },
-                             "The fully resolved scenario as YAML text (what the CLI writes to scenario.yaml).")
+      .def_property_readonly(
+          "name", [](const BoundScenario& s) { return s.scenario.name; }, "Scenario name.")
+      .def_property_readonly(
+          "description", [](const BoundScenario& s) { return s.scenario.description; },
+          "Free-text description.")
+      .def_property_readonly(
+          "source", [](const BoundScenario& s) { return s.source; },
+          "Where it came from (a path, '<dict>', '<string>', or 'scenarios/paper/NAME.yaml').")
+      .def_property_readonly(
+          "duration", [](const BoundScenario& s) { return s.scenario.config.duration_s; },
+          "Flight duration [s].")
+      .def_property_readonly(
+          "yaml", [](const BoundScenario& s) { return ex::emit_scenario(s.scenario); },
+          "The fully resolved scenario as YAML text (what the CLI writes to scenario.yaml).")
       .def(
-          "as_dict", [](const BoundScenario& s) { return yaml_to_py(YAML::Load(ex::emit_scenario(s.scenario))); },
-          "The resolved scenario as nested dicts/lists/numbers (units as in the YAML: SI, angles in\n"
+          "as_dict",
+          [](const BoundScenario& s) {
+            return yaml_to_py(YAML::Load(ex::emit_scenario(s.scenario)));
+          },
+          "The resolved scenario as nested dicts/lists/numbers (units as in the YAML: SI, angles "
+          "in\n"
           "the unit their key names, e.g. euler_deg [deg]).")
       .def("__repr__", [](const BoundScenario& s) {
         return "<supertwist.Scenario '" + s.scenario.name + "' from " + s.source + ", " +
@@ -145,7 +157,10 @@ void bind_experiment(py::module_& m) {
 
   m.def(
       "load_scenario",
-      [](const std::string& path) { return BoundScenario{ex::load_scenario(path), path}; }, "path"_a,
+      [](const std::string& path) {
+        return BoundScenario{ex::load_scenario(path), path};
+      },
+      "path"_a,
       "Reads and validates a scenario file exactly as `supertwist run` does.\n\n"
       "Args:\n"
       "    path: YAML file.\n"
@@ -155,7 +170,9 @@ void bind_experiment(py::module_& m) {
       "    ScenarioError: with the CLI's message (file, line, column, key path, allowed range).");
   m.def(
       "parse_scenario",
-      [](const std::string& text, const std::string& source) { return BoundScenario{ex::parse_scenario(text, source), source}; },
+      [](const std::string& text, const std::string& source) {
+        return BoundScenario{ex::parse_scenario(text, source), source};
+      },
       "text"_a, "source"_a = "<string>",
       "Parses and validates scenario YAML text; `source` names it in error messages.\n\n"
       "Raises:\n"
@@ -172,35 +189,47 @@ void bind_experiment(py::module_& m) {
   m.def("paper_scenario_names", &ex::paper_scenario_names,
         "Names of the paper's shipped scenarios, in Table I order (embedded in the library).");
   m.def("_merge_yaml", &merge_yaml, "base_text"_a, "overrides_text"_a,
-        "Deep-merges a YAML mapping of overrides into scenario YAML text and re-emits it (internal).");
+        "Deep-merges a YAML mapping of overrides into scenario YAML text and re-emits it "
+        "(internal).");
   m.def(
       "_yaml_to_py", [](const std::string& text) { return yaml_to_py(YAML::Load(text)); }, "text"_a,
-      "YAML text -> nested Python objects (internal; used for scenario.yaml of a results directory).");
+      "YAML text -> nested Python objects (internal; used for scenario.yaml of a results "
+      "directory).");
 
-  py::class_<BoundRun>(m, "_Run",
+  py::class_<BoundRun>(
+      m, "_Run",
       "One simulated flight (internal; wrapped by supertwist.Results): the scenario, the log rows\n"
       "and the summary, as the C++ runner produced them.")
-      .def_property_readonly("scenario", [](const BoundRun& r) { return r.scenario; }, "The Scenario flown.")
-      .def_property_readonly("log", [](const BoundRun& r) { return log_array(r.result.log); },
-                             "The log as an (N, 33) float64 array, columns in LOG_COLUMNS order (SI units).")
+      .def_property_readonly(
+          "scenario", [](const BoundRun& r) { return r.scenario; }, "The Scenario flown.")
+      .def_property_readonly(
+          "log", [](const BoundRun& r) { return log_array(r.result.log); },
+          "The log as an (N, 33) float64 array, columns in LOG_COLUMNS order (SI units).")
       .def(
           "summary_json",
-          [](const BoundRun& r, bool with_timing) { return ex::summary_json(r.result.summary, with_timing); },
+          [](const BoundRun& r, bool with_timing) {
+            return ex::summary_json(r.result.summary, with_timing);
+          },
           "with_timing"_a = true,
-          "summary.json text, exactly as the CLI writes it (with_timing=False: without the wall-clock\n"
+          "summary.json text, exactly as the CLI writes it (with_timing=False: without the "
+          "wall-clock\n"
           "'timing' block, like `supertwist run --no-timing`).")
-      .def("log_csv", [](const BoundRun& r) { return record::log_csv(r.result.log); },
-           "log.csv text, exactly as the CLI writes it.")
+      .def(
+          "log_csv", [](const BoundRun& r) { return record::log_csv(r.result.log); },
+          "log.csv text, exactly as the CLI writes it.")
       .def(
           "write",
           [](const BoundRun& r, const std::string& dir, bool with_timing) {
             ex::ensure_directory(dir);
-            ex::write_run_results(dir, r.scenario.scenario, r.result.log, r.result.summary, with_timing);
+            ex::write_run_results(dir, r.scenario.scenario, r.result.log, r.result.summary,
+                                  with_timing);
           },
           "dir"_a, "with_timing"_a = true,
-          "Writes DIR/log.csv, DIR/scenario.yaml and DIR/summary.json atomically, as `supertwist run`.")
-      .def_property_readonly("crashed", [](const BoundRun& r) { return r.result.log.crashed; },
-                             "Whether the vehicle crashed.");
+          "Writes DIR/log.csv, DIR/scenario.yaml and DIR/summary.json atomically, as `supertwist "
+          "run`.")
+      .def_property_readonly(
+          "crashed", [](const BoundRun& r) { return r.result.log.crashed; },
+          "Whether the vehicle crashed.");
 
   m.def(
       "_run",

@@ -11,12 +11,14 @@ namespace supertwist::experiment {
 namespace {
 
 Summary fly(const char* controller) {
-  const std::string yaml = embedded_scenario_text("abrupt_additive") + "controller: " + controller + "\n";
+  const std::string yaml =
+      embedded_scenario_text("abrupt_additive") + "controller: " + controller + "\n";
   return run_scenario(parse_scenario(yaml, controller)).summary;
 }
 
 TEST(Baselines, EveryControllerFliesThePaperFlight) {
-  const Summary sto = fly("stc-sto"), only = fly("stc-only"), pid = fly("cascaded-pid"), inertial = fly("inertial-sto");
+  const Summary sto = fly("stc-sto"), only = fly("stc-only"), pid = fly("cascaded-pid"),
+                inertial = fly("inertial-sto");
   for (const Summary* s : {&sto, &only, &pid, &inertial}) {
     ASSERT_FALSE(s->crashed()) << s->scenario;
     ASSERT_EQ(s->phases.size(), 4u);

@@ -32,7 +32,8 @@ const Flights& flights() {
     for (const Table1Row& row : paper_table1()) {
       out.scenarios.push_back(parse_scenario(embedded_scenario_text(row.scenario), row.scenario));
     }
-    for (std::size_t i = 0; i < 4; ++i) out.scenarios.push_back(noiseless_variant(out.scenarios[i]));
+    for (std::size_t i = 0; i < 4; ++i)
+      out.scenarios.push_back(noiseless_variant(out.scenarios[i]));
     out.results = run_scenarios(out.scenarios, 0);
     return out;
   }();
@@ -53,12 +54,14 @@ TEST(PaperReproduction, CompensatedFaultPhaseIsAtOrBelowTableOne) {
 
 TEST(PaperReproduction, SwitchingCompensationOffMattersAtLeastThreefold) {
   for (std::size_t i = 0; i < 4; ++i) {
-    EXPECT_GE(noisy(i).phases[2].rms_ez, 3.0 * noisy(i).phases[1].rms_ez) << paper_table1()[i].scenario;
+    EXPECT_GE(noisy(i).phases[2].rms_ez, 3.0 * noisy(i).phases[1].rms_ez)
+        << paper_table1()[i].scenario;
   }
 }
 
 TEST(PaperReproduction, FaultFreePhaseIsBelowTwoCentimetres) {
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_LT(noisy(i).phases[0].rms_ez, 0.02) << paper_table1()[i].scenario;
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_LT(noisy(i).phases[0].rms_ez, 0.02) << paper_table1()[i].scenario;
 }
 
 TEST(PaperReproduction, AbruptFaultsAreAbruptAndGradualFaultsGradual) {

@@ -44,17 +44,28 @@ std::string json_scalar(T v) {
 
 template <class T>
 const char* type_name() {
-  if constexpr (std::is_same_v<T, char>) return "char";
-  else if constexpr (std::is_same_v<T, std::uint8_t>) return "uint8_t";
-  else if constexpr (std::is_same_v<T, std::int8_t>) return "int8_t";
-  else if constexpr (std::is_same_v<T, std::uint16_t>) return "uint16_t";
-  else if constexpr (std::is_same_v<T, std::int16_t>) return "int16_t";
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return "uint32_t";
-  else if constexpr (std::is_same_v<T, std::int32_t>) return "int32_t";
-  else if constexpr (std::is_same_v<T, std::uint64_t>) return "uint64_t";
-  else if constexpr (std::is_same_v<T, std::int64_t>) return "int64_t";
-  else if constexpr (std::is_same_v<T, float>) return "float";
-  else return "?";
+  if constexpr (std::is_same_v<T, char>)
+    return "char";
+  else if constexpr (std::is_same_v<T, std::uint8_t>)
+    return "uint8_t";
+  else if constexpr (std::is_same_v<T, std::int8_t>)
+    return "int8_t";
+  else if constexpr (std::is_same_v<T, std::uint16_t>)
+    return "uint16_t";
+  else if constexpr (std::is_same_v<T, std::int16_t>)
+    return "int16_t";
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return "uint32_t";
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return "int32_t";
+  else if constexpr (std::is_same_v<T, std::uint64_t>)
+    return "uint64_t";
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return "int64_t";
+  else if constexpr (std::is_same_v<T, float>)
+    return "float";
+  else
+    return "?";
 }
 
 // Field values as a JSON object.
@@ -147,10 +158,10 @@ int schema() {
     using M = decltype(m);
     JsonSchema s;
     M::visit_fields(m, s);
-    std::cout << (first ? "" : ",") << "{\"name\":\"" << M::kSpec.name << "\",\"msgid\":" << M::kSpec.id
-              << ",\"crc_extra\":" << int(M::kSpec.crc_extra) << ",\"base_length\":"
-              << int(M::kSpec.base_length) << ",\"length\":" << int(M::kSpec.length)
-              << ",\"fields\":" << s.str() << "}\n";
+    std::cout << (first ? "" : ",") << "{\"name\":\"" << M::kSpec.name
+              << "\",\"msgid\":" << M::kSpec.id << ",\"crc_extra\":" << int(M::kSpec.crc_extra)
+              << ",\"base_length\":" << int(M::kSpec.base_length)
+              << ",\"length\":" << int(M::kSpec.length) << ",\"fields\":" << s.str() << "}\n";
     first = false;
   });
   std::cout << "]\n";
@@ -242,8 +253,8 @@ int encode(const char* path) {
     using M = std::decay_t<decltype(m)>;
     const mav::FrameHeader h{sender.next_seq(), sender.sysid(), sender.compid()};
     const auto frame = sender.pack(m);
-    records.push_back({M::kSpec.name, M::kSpec.id, h, stream.size(), frame.size(),
-                       frame[1], fields_json(m)});
+    records.push_back(
+        {M::kSpec.name, M::kSpec.id, h, stream.size(), frame.size(), frame[1], fields_json(m)});
     stream.insert(stream.end(), frame.begin(), frame.end());
   };
   int seed = 0;
@@ -323,7 +334,8 @@ int encode(const char* path) {
   add(odo);
 
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(stream.data()), static_cast<std::streamsize>(stream.size()));
+  out.write(reinterpret_cast<const char*>(stream.data()),
+            static_cast<std::streamsize>(stream.size()));
   if (!out) {
     std::cerr << "cannot write " << path << "\n";
     return 2;
@@ -355,17 +367,19 @@ int decode(const char* path) {
     std::cerr << "cannot read " << path << "\n";
     return 2;
   }
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
   mav::Parser parser;
   std::cout << "{\"frames\":[";
   bool first = true;
   parser.feed(bytes, [&](const mav::Frame& f) {
     std::string body;
-    const bool known = try_print<mav::Heartbeat>(f, body) || try_print<mav::AttitudeQuaternion>(f, body) ||
-                       try_print<mav::LocalPositionNed>(f, body) || try_print<mav::CommandLong>(f, body) ||
-                       try_print<mav::CommandAck>(f, body) || try_print<mav::SetAttitudeTarget>(f, body) ||
-                       try_print<mav::Timesync>(f, body) || try_print<mav::Statustext>(f, body) ||
-                       try_print<mav::Odometry>(f, body);
+    const bool known =
+        try_print<mav::Heartbeat>(f, body) || try_print<mav::AttitudeQuaternion>(f, body) ||
+        try_print<mav::LocalPositionNed>(f, body) || try_print<mav::CommandLong>(f, body) ||
+        try_print<mav::CommandAck>(f, body) || try_print<mav::SetAttitudeTarget>(f, body) ||
+        try_print<mav::Timesync>(f, body) || try_print<mav::Statustext>(f, body) ||
+        try_print<mav::Odometry>(f, body);
     if (!known) body = "\"name\":\"?\",\"fields\":{}";
     std::cout << (first ? "" : ",") << "{\"msgid\":" << f.msgid << ",\"seq\":" << int(f.seq)
               << ",\"sysid\":" << int(f.sysid) << ",\"compid\":" << int(f.compid)
@@ -374,8 +388,8 @@ int decode(const char* path) {
   });
   const mav::ParserStats& s = parser.stats();
   std::cout << "],\"stats\":{\"frames\":" << s.frames << ",\"bad_crc\":" << s.bad_crc
-            << ",\"unknown_message\":" << s.unknown_message << ",\"unsupported_flags\":"
-            << s.unsupported_flags << ",\"v1_frames\":" << s.v1_frames
+            << ",\"unknown_message\":" << s.unknown_message
+            << ",\"unsupported_flags\":" << s.unsupported_flags << ",\"v1_frames\":" << s.v1_frames
             << ",\"discarded_bytes\":" << s.discarded_bytes << ",\"buffered\":" << parser.buffered()
             << "}}\n";
   return 0;

@@ -32,7 +32,8 @@ class FaultTolerantController {
 
   void reset() noexcept;
   /// One step; dt [s] > 0. Returns false (keeping the last command) on non-finite input.
-  bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept;
+  bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
+              Scalar dt) noexcept;
 
   [[nodiscard]] const Command& command() const noexcept { return cmd_; }
   [[nodiscard]] const ThrustLossObserver& observer() const noexcept { return observer_; }

@@ -35,7 +35,7 @@ struct Command {
   /// Δk̂ = f̂_loss / f_th, the paper's estimate of the effectiveness loss at one instant: this
   /// step's f̂_loss over this step's f_th (0 when |f_th| < 1e-6 N).
   Scalar dk_hat = 0.0;
-  bool compensation = true;       ///< Whether (13a) included the compensation terms.
+  bool compensation = true;  ///< Whether (13a) included the compensation terms.
 };
 
 }  // namespace supertwist::control

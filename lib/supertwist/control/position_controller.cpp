@@ -65,8 +65,8 @@ bool PositionController::update(const ControllerInput& in, Scalar dt) noexcept {
 bool PositionController::update(const ControllerInput& in, const math::EulerTrig& trig,
                                 Scalar dt) noexcept {
   const TrajectoryPoint& ref = in.reference;
-  if (!(dt > 0.0) || !math::all_finite_values(dt, in.x_W, in.v_W, in.euler, ref.position, ref.velocity,
-                                               ref.acceleration, ref.yaw, in.v1_N)) {
+  if (!(dt > 0.0) || !math::all_finite_values(dt, in.x_W, in.v_W, in.euler, ref.position,
+                                              ref.velocity, ref.acceleration, ref.yaw, in.v1_N)) {
     return false;
   }
   const Scalar M = model_.mass_kg;
@@ -78,8 +78,8 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
   out.sigma = e_v + p_.lambda.cwiseProduct(e_x);
 
   // (12) feed-forward; T_z = D_z + L_z + M g so that f_z carries gravity and lift.
-  Vec3 ff = ref.acceleration + math::aero_force_W(in.v_W, model_.aero) / M -
-            p_.lambda.cwiseProduct(e_v);
+  Vec3 ff =
+      ref.acceleration + math::aero_force_W(in.v_W, model_.aero) / M - p_.lambda.cwiseProduct(e_v);
   ff.z() += model_.gravity;
 
   // (11a) super-twisting law with the integrators of this step.
@@ -95,7 +95,8 @@ bool PositionController::update(const ControllerInput& in, const math::EulerTrig
   }
   // Guard: tilt limit. Scale the horizontal demand so that atan(|u_xy| / u_z) <= max_tilt;
   // altitude keeps priority over horizontal tracking, as in PX4's limitTilt.
-  const Scalar u_xy = std::sqrt(u.x() * u.x() + u.y() * u.y());  // no hypot: hot path, no overflow risk here
+  const Scalar u_xy =
+      std::sqrt(u.x() * u.x() + u.y() * u.y());  // no hypot: hot path, no overflow risk here
   const Scalar u_xy_max = tan_max_tilt_ * u.z();
   if (u_xy > u_xy_max) {
     const Scalar s = u_xy_max / u_xy;

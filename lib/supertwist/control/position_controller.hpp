@@ -1,7 +1,8 @@
 // Super-twisting position controller (STC) of the paper, eq. (10)-(14):
 //   sliding surfaces   sigma_i = (v_i - v_d,i) + lambda_i (x_i - x_d,i)                     (10)
 //   super-twisting     u_i = -k1_i sig(sigma_i) + w_i + f_i,   dw_i/dt = -k2_i sign(sigma_i)  (11)
-//   feed-forward       f_x,y = a_d + D/M - lambda (v - v_d),  f_z = a_d,z + T_z/M - lambda_z (v_z - v_d,z),
+//   feed-forward       f_x,y = a_d + D/M - lambda (v - v_d),  f_z = a_d,z + T_z/M - lambda_z (v_z -
+//   v_d,z),
 //                      T_z = D_z + L_z + M g                                                (12)
 //   thrust             f_th = M f_nom + [f̂_loss - alpha sig(e_v)]   (bracket: compensation)  (13a)
 //                           = M f_nom + [v1]                          (the observer's v1, (8))
@@ -55,11 +56,12 @@ struct PositionControllerParams {
   Vec3 k1{1.5 * 0.31622776601683794, 1.5 * 0.31622776601683794, 1.5 * 0.22360679774997896};
   /// k2 of (11) per axis [m/s^3], > 0. Default: Remark 1, d1 = [0.1, 0.1, 0.05].
   Vec3 k2{1.1 * 0.1, 1.1 * 0.1, 1.1 * 0.05};
-  Scalar max_tilt_rad = 45.0 * kPi / 180.0;  ///< Tilt limit (PX4 MPC_TILTMAX_AIR default) (0, pi/2).
-  Scalar min_vertical_accel = 1.0;           ///< Lower bound of u_z [m/s^2], (0, g).
-  Scalar thrust_min_N = 0.5;                 ///< Lower limit of f_th [N], >= 0.
-  Scalar thrust_max_N = 25.0;                ///< Upper limit of f_th [N], > thrust_min_N.
-  Scalar w_limit = 5.0;                      ///< Bound on |w_i| of (11b) [m/s^2], > 0.
+  Scalar max_tilt_rad =
+      45.0 * kPi / 180.0;           ///< Tilt limit (PX4 MPC_TILTMAX_AIR default) (0, pi/2).
+  Scalar min_vertical_accel = 1.0;  ///< Lower bound of u_z [m/s^2], (0, g).
+  Scalar thrust_min_N = 0.5;        ///< Lower limit of f_th [N], >= 0.
+  Scalar thrust_max_N = 25.0;       ///< Upper limit of f_th [N], > thrust_min_N.
+  Scalar w_limit = 5.0;             ///< Bound on |w_i| of (11b) [m/s^2], > 0.
   Scalar max_body_rate = 220.0 * kPi / 180.0;  ///< |omega_d,i| limit [rad/s] (PX4 MC_ROLLRATE_MAX).
 
   /// Sets k1, k2 from d1 per axis by Remark 1.
@@ -88,32 +90,33 @@ struct PositionControllerParams {
 };
 
 struct ControllerInput {
-  Vec3 x_W = Vec3::Zero();      ///< Measured position [m] (inertial, z up).
-  Vec3 v_W = Vec3::Zero();      ///< Measured velocity [m/s].
-  Vec3 euler = Vec3::Zero();    ///< Measured attitude Phi [rad].
-  TrajectoryPoint reference;    ///< x_d, v_d, a_d, psi_d.
+  Vec3 x_W = Vec3::Zero();    ///< Measured position [m] (inertial, z up).
+  Vec3 v_W = Vec3::Zero();    ///< Measured velocity [m/s].
+  Vec3 euler = Vec3::Zero();  ///< Measured attitude Phi [rad].
+  TrajectoryPoint reference;  ///< x_d, v_d, a_d, psi_d.
   /// The observer's integral part v1 of (8) [N], = f̂_loss - alpha sig(e_v): the compensation of
   /// (13a). ThrustLossObserver::output().v1_N.
   Scalar v1_N = 0.0;
-  bool compensation = true;     ///< Adds v1 to (13a) when true.
+  bool compensation = true;  ///< Adds v1 to (13a) when true.
 };
 
 struct ControllerOutput {
-  Scalar f_th_N = 0.0;             ///< Commanded thrust (13a) after limits [N].
-  Scalar f_nom = 0.0;              ///< f_nom = |u| of (13b) [m/s^2].
-  Vec3 u_W = Vec3::Zero();         ///< u_nom of (11a) after the u_z and tilt guards [m/s^2].
-  Vec3 euler_d = Vec3::Zero();     ///< Phi_d [rad] of (13c), (13d) and psi_d.
-  Vec3 omega_d_B = Vec3::Zero();   ///< omega_d [rad/s] of (14), after the rate limit.
-  Vec3 sigma = Vec3::Zero();       ///< Sliding variables (10) [m/s].
-  Vec3 w = Vec3::Zero();           ///< Super-twisting integrators w_i used in this step [m/s^2].
-  bool thrust_limited = false;     ///< f_th hit thrust_min_N or thrust_max_N.
-  bool tilt_limited = false;       ///< |u_xy| was scaled down to the tilt limit.
-  bool vertical_limited = false;   ///< u_z was raised to min_vertical_accel.
+  Scalar f_th_N = 0.0;            ///< Commanded thrust (13a) after limits [N].
+  Scalar f_nom = 0.0;             ///< f_nom = |u| of (13b) [m/s^2].
+  Vec3 u_W = Vec3::Zero();        ///< u_nom of (11a) after the u_z and tilt guards [m/s^2].
+  Vec3 euler_d = Vec3::Zero();    ///< Phi_d [rad] of (13c), (13d) and psi_d.
+  Vec3 omega_d_B = Vec3::Zero();  ///< omega_d [rad/s] of (14), after the rate limit.
+  Vec3 sigma = Vec3::Zero();      ///< Sliding variables (10) [m/s].
+  Vec3 w = Vec3::Zero();          ///< Super-twisting integrators w_i used in this step [m/s^2].
+  bool thrust_limited = false;    ///< f_th hit thrust_min_N or thrust_max_N.
+  bool tilt_limited = false;      ///< |u_xy| was scaled down to the tilt limit.
+  bool vertical_limited = false;  ///< u_z was raised to min_vertical_accel.
 };
 
 class PositionController {
  public:
-  explicit PositionController(const VehicleModel& model = {}, const PositionControllerParams& p = {});
+  explicit PositionController(const VehicleModel& model = {},
+                              const PositionControllerParams& p = {});
 
   /// Zeroes the integrators w and restores the hover command.
   void reset() noexcept;

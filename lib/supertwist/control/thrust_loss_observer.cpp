@@ -32,7 +32,8 @@ void ThrustLossObserver::reset() noexcept {
 }
 
 Scalar ThrustLossObserver::known_acceleration_z(const VehicleModel& m, const ObserverInput& in,
-                                                const math::EulerTrig& trig, Scalar* v_z_B) noexcept {
+                                                const math::EulerTrig& trig,
+                                                Scalar* v_z_B) noexcept {
   const Mat3 R_WB = math::rotation_from_euler(trig);
   const Vec3 v_B = R_WB.transpose() * in.v_W;
   const Vec3 aero_B = math::aero_force_B(R_WB, in.v_W, m.aero);  // D^B + L^B
@@ -48,7 +49,8 @@ bool ThrustLossObserver::update(const ObserverInput& in, Scalar dt) noexcept {
 
 bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& trig,
                                 Scalar dt) noexcept {
-  if (!(dt > 0.0) || !math::all_finite_values(dt, in.v_W, in.euler, in.omega_B, in.f_th_N)) return false;
+  if (!(dt > 0.0) || !math::all_finite_values(dt, in.v_W, in.euler, in.omega_B, in.f_th_N))
+    return false;
   const Scalar M = model_.mass_kg;
   Scalar v_z_B = 0.0;
   const Scalar a_known = known_acceleration_z(model_, in, trig, &v_z_B);

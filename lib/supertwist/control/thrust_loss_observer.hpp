@@ -35,7 +35,7 @@ namespace supertwist::control {
 struct ObserverParams {
   /// alpha [N^(1/2) s^(-1/2)], > 0: f̂ = alpha sig(e_v) with e_v in N s.
   Scalar alpha = 1.30;
-  Scalar beta = 0.825;         ///< beta [N/s], > 0.
+  Scalar beta = 0.825;  ///< beta [N/s], > 0.
   /// Guard: |v1| <= v1_limit_ratio * M g. The integrator of (8b) cannot grow without bound
   /// while e_v is stuck (e.g. when the vehicle sits on the ground); a loss larger than the
   /// hover weight is not recoverable anyway. > 0.

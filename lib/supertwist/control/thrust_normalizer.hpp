@@ -14,8 +14,8 @@ struct ThrustNormalizerParams {
   /// Normalised thrust that hovers the vehicle, in (0, 1). The default is the assumed
   /// QAV250-class vehicle of docs/design.md: 0.80 kg * 9.81 / (4 * 7.0 N) = 0.2803.
   Scalar hover_thrust = 0.80 * kGravity / 28.0;
-  Scalar min_thrust = 0.02;     ///< Lower limit [0..1]: keeps the motors spinning (idle).
-  Scalar max_thrust = 0.95;     ///< Upper limit [0..1]: leaves headroom for attitude control.
+  Scalar min_thrust = 0.02;  ///< Lower limit [0..1]: keeps the motors spinning (idle).
+  Scalar max_thrust = 0.95;  ///< Upper limit [0..1]: leaves headroom for attitude control.
   /// The table, plus min < max. Throws fields::FieldError ("thrust.hover").
   void validate() const;
 
@@ -35,7 +35,9 @@ class ThrustNormalizer {
   /// Newtons -> normalised thrust, clamped. A non-finite input gives min_thrust.
   [[nodiscard]] Scalar normalize(Scalar f_N) const noexcept;
   /// Normalised thrust -> newtons (no clamp).
-  [[nodiscard]] Scalar to_newtons(Scalar thrust_norm) const noexcept { return thrust_norm / scale_; }
+  [[nodiscard]] Scalar to_newtons(Scalar thrust_norm) const noexcept {
+    return thrust_norm / scale_;
+  }
   /// Thrust limits in newtons corresponding to [min_thrust, max_thrust].
   [[nodiscard]] Scalar min_newtons() const noexcept { return to_newtons(p_.min_thrust); }
   [[nodiscard]] Scalar max_newtons() const noexcept { return to_newtons(p_.max_thrust); }

@@ -93,8 +93,8 @@ struct RunRow {
   bool valid = true;  ///< false: the sample gave an invalid scenario (error kept)
   std::string error;
   bool crashed = false;
-  bool diverged = false;      ///< crashed, or max |e| above 2 m
-  double max_abs_e = 0.0;     ///< max |x - x_d| over the flight [m]
+  bool diverged = false;   ///< crashed, or max |e| above 2 m
+  double max_abs_e = 0.0;  ///< max |x - x_d| over the flight [m]
   std::vector<PhaseMetrics> phases;
   std::optional<double>
       convergence_time;                   ///< summary.hpp's observer.convergence_time (empty: null)

@@ -94,8 +94,8 @@ bool ClosedLoop::step() noexcept {
     // On failure the last command is kept.
     ctrl_->update(to_measurement(sim_.measurement()), ref, comp, ctrl_dt_);
     const control::Command& cmd = ctrl_->command();
-    const fault::InjectedCommand inj =
-        fault::inject_command_fault(cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
+    const fault::InjectedCommand inj = fault::inject_command_fault(
+        cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
     const Scalar f_loss_cmd = inj.f_loss_N;
     const Scalar throttle = inj.throttle;
     sim_.set_setpoint({throttle, cmd.omega_d_B});
@@ -107,7 +107,8 @@ bool ClosedLoop::step() noexcept {
     last_f_loss_ = f_loss;
     last_throttle_ = throttle;
     if (ctrl_steps_ % cfg_.log_decimation == 0) {
-      const bool fault_active = cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t));
+      const bool fault_active =
+          cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t));
       log_row(t, ref, throttle, f_loss, fault_active, comp);
     }
     ++ctrl_steps_;
@@ -144,12 +145,13 @@ bool ClosedLoop::check_crash() noexcept {
   return true;
 }
 
-void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
-                         bool fault_active, bool comp_active) noexcept {
+void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle,
+                         Scalar f_loss, bool fault_active, bool comp_active) noexcept {
   const sim::State& s = sim_.state();
-  log_.rows.push_back(make_log_row(t, s.segment<3>(sim::kPos), s.segment<3>(sim::kVel), sim_.euler(),
-                                   s.segment<3>(sim::kOmega), ref, ctrl_->command(), throttle, f_loss,
-                                   fault_active, comp_active));  // capacity reserved in reset()
+  log_.rows.push_back(make_log_row(t, s.segment<3>(sim::kPos), s.segment<3>(sim::kVel),
+                                   sim_.euler(), s.segment<3>(sim::kOmega), ref, ctrl_->command(),
+                                   throttle, f_loss, fault_active,
+                                   comp_active));  // capacity reserved in reset()
 }
 
 record::FlightLog ClosedLoop::run() {

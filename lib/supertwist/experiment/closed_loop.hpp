@@ -45,10 +45,11 @@ namespace supertwist::experiment {
 /// Initial plant state. NaN means "default": position = trajectory(0), motors at hover thrust.
 struct InitialState {
   Vec3 position = Vec3::Constant(std::numeric_limits<Scalar>::quiet_NaN());  ///< [m]
-  Vec3 velocity = Vec3::Zero();  ///< [m/s]
-  Vec3 euler = Vec3::Zero();     ///< Phi [rad]
-  Vec3 omega_B = Vec3::Zero();   ///< [rad/s]
-  Scalar motor_thrust_N = std::numeric_limits<Scalar>::quiet_NaN();  ///< Each motor [N]; NaN: M g / 4.
+  Vec3 velocity = Vec3::Zero();                                              ///< [m/s]
+  Vec3 euler = Vec3::Zero();                                                 ///< Phi [rad]
+  Vec3 omega_B = Vec3::Zero();                                               ///< [rad/s]
+  Scalar motor_thrust_N =
+      std::numeric_limits<Scalar>::quiet_NaN();  ///< Each motor [N]; NaN: M g / 4.
 
   static constexpr const char* kSection = "initial";
   template <class Self, class V>
@@ -77,18 +78,18 @@ struct InitialState {
 using record::make_log_row;
 
 struct ClosedLoopConfig {
-  sim::SimulatorParams sim;                        ///< Plant, rate loop, sensors, rates.
+  sim::SimulatorParams sim;                           ///< Plant, rate loop, sensors, rates.
   control::FaultTolerantControllerParams controller;  ///< Model, observer, STC gains, normaliser.
   /// Which outer controller flies: the paper's stc-sto by default, or a baseline.
   control::ControllerKind controller_kind = control::ControllerKind::kStcSto;
-  control::CascadedPidParams pid;                  ///< Gains of the cascaded-pid baseline.
-  fault::ThrustFault fault;                        ///< Uniform command fault (paper). Default none.
-  fault::CompensationWindow compensation;          ///< Paper: on from 0 s until 30 s.
-  fault::MotorFaults motor_faults;                 ///< Per-motor loss (beyond the paper). Default none.
+  control::CascadedPidParams pid;          ///< Gains of the cascaded-pid baseline.
+  fault::ThrustFault fault;                ///< Uniform command fault (paper). Default none.
+  fault::CompensationWindow compensation;  ///< Paper: on from 0 s until 30 s.
+  fault::MotorFaults motor_faults;         ///< Per-motor loss (beyond the paper). Default none.
   InitialState initial;
-  Scalar duration_s = 60.0;                        ///< [s], > 0.
-  std::uint64_t seed = 1;                          ///< Seed of the run's one generator.
-  int log_decimation = 1;                          ///< Log every n-th controller step, >= 1.
+  Scalar duration_s = 60.0;  ///< [s], > 0.
+  std::uint64_t seed = 1;    ///< Seed of the run's one generator.
+  int log_decimation = 1;    ///< Log every n-th controller step, >= 1.
   /// Every part's validate(), the top-level and log tables below, and initial.motor_thrust within
   /// the motors' range. Throws std::invalid_argument (a fields::FieldError naming the key).
   void validate() const;

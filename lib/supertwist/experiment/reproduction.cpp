@@ -15,8 +15,8 @@ Scenario noiseless_variant(const Scenario& s) {
 }
 
 namespace {
-ReproductionCheck make(const std::string& scenario, const std::string& what, double measured, double bound,
-                       bool upper) {
+ReproductionCheck make(const std::string& scenario, const std::string& what, double measured,
+                       double bound, bool upper) {
   ReproductionCheck c{scenario, what, measured, {}, bound, upper, false};
   c.pass = upper ? measured <= bound : measured >= bound;
   return c;
@@ -44,7 +44,8 @@ std::vector<ReproductionCheck> check_reproduction(const Table1Row& row, const Su
                          noisy.crashed() ? buf : "too few phases", 1.0, false));
     return out;
   }
-  const double p0 = noisy.phases[0].rms_ez, p1 = noisy.phases[1].rms_ez, p2 = noisy.phases[2].rms_ez;
+  const double p0 = noisy.phases[0].rms_ez, p1 = noisy.phases[1].rms_ez,
+               p2 = noisy.phases[2].rms_ez;
   out.push_back(make(n, "RMS e_z 0-15 s < 0.02 m", p0, 0.02, true));
   out.push_back(make(n, "RMS e_z 15-30 s <= paper's Table I", p1, row.paper[1], true));
   out.push_back(make(n, "RMS e_z 30-45 s >= 3x the 15-30 s value", p2, 3.0 * p1, false));

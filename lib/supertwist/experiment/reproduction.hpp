@@ -21,13 +21,13 @@ namespace supertwist::experiment {
 
 struct ReproductionCheck {
   std::string scenario;
-  std::string what;      ///< e.g. "RMS e_z 15-30 s <= paper"
+  std::string what;       ///< e.g. "RMS e_z 15-30 s <= paper"
   double measured = 0.0;  ///< Meaningful only when measured_text is empty
   /// What was measured when it is not a number ("not converged", "crashed at 23.62 s"); such a
   /// check fails.
   std::string measured_text;
   double bound = 0.0;
-  bool upper = true;     ///< measured <= bound (else measured >= bound)
+  bool upper = true;  ///< measured <= bound (else measured >= bound)
   bool pass = false;
 };
 

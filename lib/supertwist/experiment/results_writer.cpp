@@ -43,7 +43,8 @@ void write_whole_file(const std::string& path, const std::string& text) {
     p += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw OutputError(path + ": cannot flush (" + os_error() + ")");
+  if (::fsync(fd) != 0 || ::close(fd) != 0)
+    throw OutputError(path + ": cannot flush (" + os_error() + ")");
 }
 
 // Removes DIR/.NAME.tmp.PID left by a writer that was killed (PID no longer exists), so that
@@ -81,7 +82,8 @@ void write_files_atomically(const std::string& dir,
     // replaced: a writer killed between two renames then leaves an incomplete set without a
     // marker, never new files beside an old marker that vouches for them.
     if (staged.size() > 1 && std::remove(staged.back().second.c_str()) != 0 && errno != ENOENT) {
-      throw OutputError(staged.back().second + ": cannot remove the previous result (" + os_error() + ")");
+      throw OutputError(staged.back().second + ": cannot remove the previous result (" +
+                        os_error() + ")");
     }
     for (const auto& [tmp, final_path] : staged) {
       if (std::rename(tmp.c_str(), final_path.c_str()) != 0) {

@@ -31,7 +31,8 @@ std::vector<RunResult> run_scenarios(const std::vector<Scenario>& scenarios, uns
                                      const ProgressFn& progress) {
   std::vector<RunResult> results(scenarios.size());
   if (jobs == 0) jobs = default_jobs();
-  jobs = std::min<unsigned>(jobs, static_cast<unsigned>(std::max<std::size_t>(1, scenarios.size())));
+  jobs =
+      std::min<unsigned>(jobs, static_cast<unsigned>(std::max<std::size_t>(1, scenarios.size())));
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex mu;

@@ -51,18 +51,22 @@ class Node {
       : n_(n), path_(std::move(path)), file_(file) {}
 
   [[noreturn]] void fail(const std::string& msg) const { fail_at(n_, path_, msg); }
-  [[noreturn]] void fail_at(const YAML::Node& at, const std::string& path, const std::string& msg) const {
+  [[noreturn]] void fail_at(const YAML::Node& at, const std::string& path,
+                            const std::string& msg) const {
     const YAML::Mark m = at.Mark();
     std::string where = *file_;
     if (m.line >= 0) where += ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-    throw ScenarioError(where + ": " + (path.empty() ? std::string("(top level)") : path) + ": " + msg);
+    throw ScenarioError(where + ": " + (path.empty() ? std::string("(top level)") : path) + ": " +
+                        msg);
   }
 
   void require_map() const {
     if (!n_.IsMap()) fail("must be a mapping of keys to values");
   }
   [[nodiscard]] bool has(const char* key) const { return n_.IsMap() && n_[key].IsDefined(); }
-  [[nodiscard]] std::string sub(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+  [[nodiscard]] std::string sub(const char* key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
 
   /// The child mapping `key` (marked as read); an absent key gives an empty mapping.
   Node map(const char* key) {
@@ -116,7 +120,8 @@ class Node {
   void vec3(const char* key, Vec3& out, const Field& f) {
     YAML::Node c = take(key);
     if (!c.IsDefined() || c.IsNull()) return;
-    if (!c.IsSequence() || c.size() != 3) fail_at(c, sub(key), "must be a list of 3 numbers [x, y, z]");
+    if (!c.IsSequence() || c.size() != 3)
+      fail_at(c, sub(key), "must be a list of 3 numbers [x, y, z]");
     for (std::size_t i = 0; i < 3; ++i) {
       const std::string p = sub(key) + "[" + std::to_string(i) + "]";
       const Scalar v = parse_number(c[i], p);
@@ -143,8 +148,9 @@ class Node {
       }
       allowed += (allowed.empty() ? "" : ", ") + std::string(name);
     }
-    fail_at(c, sub(key), "'" + (c.IsScalar() ? c.Scalar() : std::string("<not a string>")) +
-                             "' is not one of: " + allowed);
+    fail_at(c, sub(key),
+            "'" + (c.IsScalar() ? c.Scalar() : std::string("<not a string>")) +
+                "' is not one of: " + allowed);
   }
 
   /// Rejects any key that no reader asked for.
@@ -170,7 +176,8 @@ class Node {
     const std::string& s = c.Scalar();
     const std::string low = [&] {
       std::string l = s;
-      std::transform(l.begin(), l.end(), l.begin(), [](unsigned char ch) { return std::tolower(ch); });
+      std::transform(l.begin(), l.end(), l.begin(),
+                     [](unsigned char ch) { return std::tolower(ch); });
       return l;
     }();
     if (low == ".inf" || low == "+.inf" || low == "-.inf" || low == ".nan" || low == "inf" ||
@@ -272,12 +279,13 @@ void read_observer(Node& top, control::ObserverParams& o) {
   }
   Scalar f1 = -1.0;
   n.number(f1_bar.key, f1, f1_bar);
-  if (f1 > 0) o = [&] {
-    control::ObserverParams d = control::ObserverParams::from_fault_rate_bound(f1);
-    d.v1_limit_ratio = o.v1_limit_ratio;
-    d.initial_loss_N = o.initial_loss_N;
-    return d;
-  }();
+  if (f1 > 0)
+    o = [&] {
+      control::ObserverParams d = control::ObserverParams::from_fault_rate_bound(f1);
+      d.v1_limit_ratio = o.v1_limit_ratio;
+      d.initial_loss_N = o.initial_loss_N;
+      return d;
+    }();
   control::ObserverParams::visit_fields(o, ReadFields(n));
   n.done();
   checked(top, [&] { o.validate(); });
@@ -335,11 +343,15 @@ void read_profile(Node& n, fault::Profile& p, Scalar duration, FaultShape shape)
 
 void read_fault(Node n, Scenario& s) {
   fault::ThrustFault& f = s.config.fault;
-  n.choice("type", f.type, {std::pair{"none", fault::FaultType::kNone},
-                            std::pair{"additive", fault::FaultType::kAdditive},
-                            std::pair{"effectiveness", fault::FaultType::kEffectiveness}});
-  n.choice("shape", s.fault_shape, {std::pair{"abrupt", FaultShape::kAbrupt}, std::pair{"gradual", FaultShape::kGradual}});
-  f.profile.magnitude = f.type == fault::FaultType::kEffectiveness ? 0.10 : (f.type == fault::FaultType::kNone ? 0.0 : 1.0);
+  n.choice("type", f.type,
+           {std::pair{"none", fault::FaultType::kNone},
+            std::pair{"additive", fault::FaultType::kAdditive},
+            std::pair{"effectiveness", fault::FaultType::kEffectiveness}});
+  n.choice("shape", s.fault_shape,
+           {std::pair{"abrupt", FaultShape::kAbrupt}, std::pair{"gradual", FaultShape::kGradual}});
+  f.profile.magnitude = f.type == fault::FaultType::kEffectiveness
+                            ? 0.10
+                            : (f.type == fault::FaultType::kNone ? 0.0 : 1.0);
   n.number("magnitude", f.profile.magnitude,
            f.type == fault::FaultType::kEffectiveness ? closed(0.0, 1.0) : closed(-50.0, 50.0));
   read_profile(n, f.profile, s.config.duration_s, s.fault_shape);
@@ -357,7 +369,8 @@ void read_fault(Node n, Scenario& s) {
 void read_motor_faults(Node& parent, Scenario& s, const std::string* file) {
   YAML::Node list = parent.take("motor_faults");
   if (!list.IsDefined() || list.IsNull()) return;
-  if (!list.IsSequence()) parent.fail_at(list, "motor_faults", "must be a list of {motor, dk, start, end, ramp}");
+  if (!list.IsSequence())
+    parent.fail_at(list, "motor_faults", "must be a list of {motor, dk, start, end, ramp}");
   std::set<long long> seen;
   for (std::size_t i = 0; i < list.size(); ++i) {
     Node n(list[i], "motor_faults[" + std::to_string(i) + "]", file);
@@ -370,9 +383,13 @@ void read_motor_faults(Node& parent, Scenario& s, const std::string* file) {
           "needs 'motor' (1 to 4, PX4 quad-X numbering: 1 front-right, 2 rear-left, 3 front-left, "
           "4 rear-right)");
     n.integer("motor", motor, 1, 4);
-    if (!seen.insert(motor).second) n.fail_at(n.yaml()["motor"], n.sub("motor"), "motor " + std::to_string(motor) + " listed twice");
+    if (!seen.insert(motor).second)
+      n.fail_at(n.yaml()["motor"], n.sub("motor"),
+                "motor " + std::to_string(motor) + " listed twice");
     FaultShape shape = FaultShape::kAbrupt;
-    n.choice("shape", shape, {std::pair{"abrupt", FaultShape::kAbrupt}, std::pair{"gradual", FaultShape::kGradual}});
+    n.choice(
+        "shape", shape,
+        {std::pair{"abrupt", FaultShape::kAbrupt}, std::pair{"gradual", FaultShape::kGradual}});
     fault::Profile& p = s.config.motor_faults.dk[static_cast<std::size_t>(motor - 1)];
     p.magnitude = 0.2;
     n.number("dk", p.magnitude, closed(0.0, 1.0));
@@ -392,7 +409,8 @@ void read_compensation(Node n, fault::CompensationWindow& c, Scalar duration) {
   } else {
     n.number("off", c.t_off_s, closed(0.0, duration));
   }
-  if (c.t_off_s < c.t_on_s) n.fail("off (" + format_number(c.t_off_s) + ") is before on (" + format_number(c.t_on_s) + ")");
+  if (c.t_off_s < c.t_on_s)
+    n.fail("off (" + format_number(c.t_off_s) + ") is before on (" + format_number(c.t_on_s) + ")");
   n.done();
 }
 
@@ -402,17 +420,20 @@ void read_phases(Node& parent, Scenario& s) {
     // Default: the paper's four phases, clipped to the duration.
     std::vector<Phase> clipped;
     for (const Phase& p : s.phases) {
-      if (p.t0 < s.config.duration_s) clipped.push_back({p.t0, std::min(p.t1, s.config.duration_s)});
+      if (p.t0 < s.config.duration_s)
+        clipped.push_back({p.t0, std::min(p.t1, s.config.duration_s)});
     }
     s.phases = clipped;
     return;
   }
-  if (!list.IsSequence() || list.size() == 0) parent.fail_at(list, "phases", "must be a non-empty list of [t0, t1] pairs");
+  if (!list.IsSequence() || list.size() == 0)
+    parent.fail_at(list, "phases", "must be a non-empty list of [t0, t1] pairs");
   s.phases.clear();
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string path = "phases[" + std::to_string(i) + "]";
     const YAML::Node item = list[i];
-    if (!item.IsSequence() || item.size() != 2) parent.fail_at(item, path, "must be a pair [t0, t1] in seconds");
+    if (!item.IsSequence() || item.size() != 2)
+      parent.fail_at(item, path, "must be a pair [t0, t1] in seconds");
     Scalar t[2];
     for (std::size_t j = 0; j < 2; ++j) {
       if (quoted(item[j]))
@@ -420,15 +441,17 @@ void read_phases(Node& parent, Scenario& s) {
       const std::string txt = item[j].IsScalar() ? item[j].Scalar() : std::string();
       Scalar v = 0.0;
       const auto res = std::from_chars(txt.data(), txt.data() + txt.size(), v);
-      if (txt.empty() || res.ec != std::errc() || res.ptr != txt.data() + txt.size() || !std::isfinite(v)) {
+      if (txt.empty() || res.ec != std::errc() || res.ptr != txt.data() + txt.size() ||
+          !std::isfinite(v)) {
         parent.fail_at(item[j], path, "'" + txt + "' is not a finite number");
       }
       t[j] = v;
     }
     if (!(t[0] >= 0.0 && t[1] <= s.config.duration_s && t[0] < t[1])) {
-      parent.fail_at(item, path, "[" + format_number(t[0]) + ", " + format_number(t[1]) +
-                                     "] must satisfy 0 <= t0 < t1 <= duration (" +
-                                     format_number(s.config.duration_s) + " s)");
+      parent.fail_at(item, path,
+                     "[" + format_number(t[0]) + ", " + format_number(t[1]) +
+                         "] must satisfy 0 <= t0 < t1 <= duration (" +
+                         format_number(s.config.duration_s) + " s)");
     }
     s.phases.push_back({t[0], t[1]});
   }
@@ -450,7 +473,8 @@ void read_thrust(Node& top, control::ThrustNormalizerParams& t, const sim::Vehic
 
 Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   Node top(root, "", &file);
-  if (!root.IsDefined() || root.IsNull()) top.fail("the scenario is empty (expected a mapping of keys)");
+  if (!root.IsDefined() || root.IsNull())
+    top.fail("the scenario is empty (expected a mapping of keys)");
   top.require_map();
   Scenario s;
   ClosedLoopConfig& c = s.config;
@@ -468,10 +492,12 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   read_observer(top, c.controller.observer);
   if (top.has("controller") && !top.yaml()["controller"].IsScalar()) {
     top.fail_at(top.yaml()["controller"], "controller",
-                "must be one of stc-sto, stc-only, cascaded-pid, inertial-sto (the STC gains are under 'stc:')");
+                "must be one of stc-sto, stc-only, cascaded-pid, inertial-sto (the STC gains are "
+                "under 'stc:')");
   }
   top.choice("controller", c.controller_kind,
-             {std::pair{"stc-sto", control::ControllerKind::kStcSto}, std::pair{"stc-only", control::ControllerKind::kStcOnly},
+             {std::pair{"stc-sto", control::ControllerKind::kStcSto},
+              std::pair{"stc-only", control::ControllerKind::kStcOnly},
               std::pair{"cascaded-pid", control::ControllerKind::kCascadedPid},
               std::pair{"inertial-sto", control::ControllerKind::kInertialSto}});
   read_controller(top, c.controller.controller);
@@ -491,7 +517,8 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   // Resolve the defaults that depend on other fields, so that the emitted scenario is explicit.
   const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
   if (!c.initial.position.allFinite()) c.initial.position = traj->sample(0.0).position;
-  if (!std::isfinite(c.initial.motor_thrust_N)) c.initial.motor_thrust_N = c.sim.vehicle.mass_kg * c.sim.vehicle.gravity / 4.0;
+  if (!std::isfinite(c.initial.motor_thrust_N))
+    c.initial.motor_thrust_N = c.sim.vehicle.mass_kg * c.sim.vehicle.gravity / 4.0;
   checked(top, [&] {
     try {
       c.validate();  // every part's table and rules, and those across parts
@@ -573,9 +600,12 @@ void emit_section(Emitter& e, const T& p) {
 
 const char* fault_type_name(fault::FaultType t) {
   switch (t) {
-    case fault::FaultType::kAdditive: return "additive";
-    case fault::FaultType::kEffectiveness: return "effectiveness";
-    default: return "none";
+    case fault::FaultType::kAdditive:
+      return "additive";
+    case fault::FaultType::kEffectiveness:
+      return "effectiveness";
+    default:
+      return "none";
   }
 }
 const char* shape_name(FaultShape s) { return s == FaultShape::kGradual ? "gradual" : "abrupt"; }
@@ -589,28 +619,33 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   } catch (const YAML::Exception& e) {
     const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
     const int col = e.mark.column >= 0 ? e.mark.column + 1 : 0;
-    throw ScenarioError(source + ":" + std::to_string(line) + ":" + std::to_string(col) + ": not valid YAML: " + e.msg);
+    throw ScenarioError(source + ":" + std::to_string(line) + ":" + std::to_string(col) +
+                        ": not valid YAML: " + e.msg);
   }
   return read_scenario(root, source);
 }
 
 Scenario load_scenario(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ScenarioError(path + ": is a directory, not a scenario file");
+  if (std::filesystem::is_directory(path, ec))
+    throw ScenarioError(path + ": is a directory, not a scenario file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path + ": cannot open the scenario file (missing or unreadable)");
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw ScenarioError(path + ": cannot read the scenario file");
   const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw ScenarioError(path + ": is not a text file (contains NUL bytes)");
+  if (text.find('\0') != std::string::npos)
+    throw ScenarioError(path + ": is not a text file (contains NUL bytes)");
   return parse_scenario(text, path);
 }
 
 std::string emit_scenario(const Scenario& s) {
   const ClosedLoopConfig& c = s.config;
   Emitter e;
-  e.raw("# supertwist scenario, fully resolved: every field explicit (units: SI, angles as named).\n");
+  e.raw(
+      "# supertwist scenario, fully resolved: every field explicit (units: SI, angles as "
+      "named).\n");
   e.line("name", quoted(s.name), 0);
   e.line("description", quoted(s.description), 0);
   e.line("seed", std::to_string(c.seed), 0);
@@ -651,7 +686,8 @@ std::string emit_scenario(const Scenario& s) {
   e.num("ramp", c.fault.profile.ramp_s);
   e.section("compensation");
   e.num("on", c.compensation.t_on_s);
-  e.line("off", std::isinf(c.compensation.t_off_s) ? "never" : format_number(c.compensation.t_off_s));
+  e.line("off",
+         std::isinf(c.compensation.t_off_s) ? "never" : format_number(c.compensation.t_off_s));
   bool any_motor = false;
   for (std::size_t i = 0; i < 4; ++i) {
     const fault::Profile& mp = c.motor_faults.dk[i];
@@ -666,7 +702,8 @@ std::string emit_scenario(const Scenario& s) {
   }
   if (!any_motor) e.line("motor_faults", "[]", 0);
   e.section("phases");
-  for (const Phase& ph : s.phases) e.raw("  - [" + format_number(ph.t0) + ", " + format_number(ph.t1) + "]\n");
+  for (const Phase& ph : s.phases)
+    e.raw("  - [" + format_number(ph.t0) + ", " + format_number(ph.t1) + "]\n");
   e.section(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, EmitFields(e));
   return e.str();

@@ -1,14 +1,15 @@
 // A scenario: everything one simulated flight needs (vehicle, aerodynamics, observer and
 // controller gains, trajectory, faults and their schedule, sensors, rates, duration, seed and the
-// phases to report), loaded strictly from YAML. Every field has the paper's value (or docs/design.md's
-// assumed vehicle) as its default, so a file only states what differs.
+// phases to report), loaded strictly from YAML. Every field has the paper's value (or
+// docs/design.md's assumed vehicle) as its default, so a file only states what differs.
 //
 // Strictness: an unknown key, a wrong type, a non-finite or out-of-range value, or inconsistent
-// fields (a controller rate that does not divide the physics rate, phases outside the duration, ...)
-// raise ScenarioError whose message names the file, line, column, key path and allowed range.
+// fields (a controller rate that does not divide the physics rate, phases outside the duration,
+// ...) raise ScenarioError whose message names the file, line, column, key path and allowed range.
 //
-// The schema, its units and defaults are listed in README.md ("Writing a scenario"); emit_scenario()
-// writes the fully resolved scenario, which loads back to the same scenario byte for byte.
+// The schema, its units and defaults are listed in README.md ("Writing a scenario");
+// emit_scenario() writes the fully resolved scenario, which loads back to the same scenario byte
+// for byte.
 #pragma once
 
 #include <memory>
@@ -32,10 +33,10 @@ enum class TrajectoryKind { kHover, kCircle, kLemniscate };
 
 struct TrajectorySpec {
   TrajectoryKind kind = TrajectoryKind::kCircle;
-  control::CircleParams circle;          ///< Paper: r = 1 m, w = 0.5 rad/s, centre [0, 0, 1.5] m.
+  control::CircleParams circle;  ///< Paper: r = 1 m, w = 0.5 rad/s, centre [0, 0, 1.5] m.
   control::LemniscateParams lemniscate;
-  Vec3 hover_position{0.0, 0.0, 1.5};    ///< [m]
-  Scalar hover_yaw = 0.0;                ///< [rad]
+  Vec3 hover_position{0.0, 0.0, 1.5};  ///< [m]
+  Scalar hover_yaw = 0.0;              ///< [rad]
   [[nodiscard]] std::unique_ptr<control::Trajectory> make() const;
 
   /// The fields of "type: hover" (circle and lemniscate have their params' tables).
@@ -58,7 +59,7 @@ enum class FaultShape { kAbrupt, kGradual };
 struct Scenario {
   std::string name = "scenario";
   std::string description;
-  ClosedLoopConfig config;               ///< Plant, inner loop, sensors, controller, faults, seed.
+  ClosedLoopConfig config;  ///< Plant, inner loop, sensors, controller, faults, seed.
   FaultShape fault_shape = FaultShape::kAbrupt;
   TrajectorySpec trajectory;
   std::vector<Phase> phases{{0, 15}, {15, 30}, {30, 45}, {45, 60}};  ///< Paper's Table I phases.

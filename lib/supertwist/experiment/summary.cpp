@@ -1,23 +1,23 @@
 #include "supertwist/experiment/summary.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 namespace supertwist::experiment {
 
 namespace {
 
-constexpr Scalar kWindow = 0.25;    // moving-average window [s]
-constexpr Scalar kBand = 0.05;      // ±5 % of the fault's size
+constexpr Scalar kWindow = 0.25;  // moving-average window [s]
+constexpr Scalar kBand = 0.05;    // ±5 % of the fault's size
 
 // Median of |f_loss| where the fault's profile is on its plateau (>= 99 % of its magnitude): the
 // fault's size, robust to the thrust transients that make an effectiveness loss jitter.
 Scalar fault_size(const std::vector<record::LogRow>& rows, const fault::Profile& p) {
   std::vector<Scalar> v;
   for (const record::LogRow& r : rows) {
-    if (r.t >= p.t_start_s && r.t < p.t_end_s && std::abs(p.value(r.t)) >= 0.99 * std::abs(p.magnitude)) {
+    if (r.t >= p.t_start_s && r.t < p.t_end_s &&
+        std::abs(p.value(r.t)) >= 0.99 * std::abs(p.magnitude)) {
       v.push_back(std::abs(r.f_loss));
     }
   }
@@ -82,7 +82,8 @@ FaultWindowMetrics window_metrics(const std::vector<record::LogRow>& rows, const
   }
   if (idx.empty()) return w;
   // Trailing moving average of e_f = f_loss - f̂_loss over kWindow.
-  const std::size_t n_avg = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kWindow / dt_log)));
+  const std::size_t n_avg =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kWindow / dt_log)));
   std::vector<Scalar> avg(idx.size());
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const std::size_t i = idx[k];
@@ -117,10 +118,14 @@ FaultWindowMetrics window_metrics(const std::vector<record::LogRow>& rows, const
 
 const char* to_string(FlightStatus s) noexcept {
   switch (s) {
-    case FlightStatus::kCompleted: return "completed";
-    case FlightStatus::kCrashed: return "crashed";
-    case FlightStatus::kNotFlown: return "not_flown";
-    case FlightStatus::kAborted: return "aborted";
+    case FlightStatus::kCompleted:
+      return "completed";
+    case FlightStatus::kCrashed:
+      return "crashed";
+    case FlightStatus::kNotFlown:
+      return "not_flown";
+    case FlightStatus::kAborted:
+      return "aborted";
   }
   return "completed";
 }
@@ -160,11 +165,13 @@ Summary summarize(const Scenario& s, const record::FlightLog& log) {
   }
 
   // Fault windows: the paper's uniform fault and each per-motor fault.
-  const Scalar dt_log = static_cast<Scalar>(s.config.log_decimation) / s.config.sim.rates.controller_hz;
+  const Scalar dt_log =
+      static_cast<Scalar>(s.config.log_decimation) / s.config.sim.rates.controller_hz;
   std::vector<std::pair<const fault::Profile*, bool>> profiles;  // (profile, uniform)
   // A controller without a thrust-loss estimate (cascaded-pid) has no observer figures.
   const bool has_observer = s.config.controller_kind != control::ControllerKind::kCascadedPid;
-  if (has_observer && s.config.fault.type != fault::FaultType::kNone && s.config.fault.profile.magnitude != 0.0) {
+  if (has_observer && s.config.fault.type != fault::FaultType::kNone &&
+      s.config.fault.profile.magnitude != 0.0) {
     profiles.emplace_back(&s.config.fault.profile, true);
   }
   for (const fault::Profile& p : s.config.motor_faults.dk) {

@@ -57,10 +57,10 @@ namespace supertwist::experiment {
 
 struct PhaseMetrics {
   Scalar t0 = 0.0, t1 = 0.0;  ///< [s]
-  Scalar rms_ez = 0.0;        ///< RMS of z - z_d [m] (meaningless, and null in JSON, when samples == 0)
-  Scalar rms_e = 0.0;         ///< RMS of |x - x_d| [m]
-  Scalar max_abs_ez = 0.0;    ///< max |z - z_d| [m]
-  std::size_t samples = 0;    ///< Log rows in [t0, t1); 0: nothing was flown in the phase
+  Scalar rms_ez = 0.0;  ///< RMS of z - z_d [m] (meaningless, and null in JSON, when samples == 0)
+  Scalar rms_e = 0.0;   ///< RMS of |x - x_d| [m]
+  Scalar max_abs_ez = 0.0;  ///< max |z - z_d| [m]
+  std::size_t samples = 0;  ///< Log rows in [t0, t1); 0: nothing was flown in the phase
 };
 
 /// How fast a fault came on, relative to what the observer can follow (see the top of the file).
@@ -77,12 +77,12 @@ inline constexpr Scalar kMinHold = 2.0;
 }
 
 struct FaultWindowMetrics {
-  Scalar onset = 0.0, end = 0.0;   ///< Window [s]
-  Scalar ramp = 0.0;               ///< Onset ramp of the profile [s]
+  Scalar onset = 0.0, end = 0.0;  ///< Window [s]
+  Scalar ramp = 0.0;              ///< Onset ramp of the profile [s]
   OnsetKind onset_kind = OnsetKind::kAbrupt;
   Scalar horizon = 0.0;  ///< End of the convergence interval [s] (see the top of the file)
-  Scalar rms_end = 0.0;            ///< End of the accuracy interval [s] (see rms_error)
-  Scalar size_N = 0.0;             ///< Median |f_loss| on the profile's plateau [N]; 0: not reached
+  Scalar rms_end = 0.0;  ///< End of the accuracy interval [s] (see rms_error)
+  Scalar size_N = 0.0;   ///< Median |f_loss| on the profile's plateau [N]; 0: not reached
   /// [s] after onset; abrupt windows only, empty when the estimate did not converge (and always
   /// empty for a gradual window: convergence is not defined there).
   std::optional<Scalar> convergence_time;

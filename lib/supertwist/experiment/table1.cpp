@@ -31,7 +31,8 @@ std::string table1_markdown(const std::vector<Table1Measured>& rows) {
       "RMS altitude error e_z [m] per phase: measured in simulation (paper's Table I)\n\n"
       "| Loss type | 0-15 s | 15-30 s | 30-45 s | 45-60 s |\n"
       "| --- | --- | --- | --- | --- |\n"
-      "| | comp. on, fault off | comp. on, fault on | comp. off, fault on | comp. off, fault off |\n";
+      "| | comp. on, fault off | comp. on, fault on | comp. off, fault on | comp. off, fault off "
+      "|\n";
   for (const Table1Measured& m : rows) {
     out += "| " + m.row->label;
     for (std::size_t p = 0; p < 4; ++p) {

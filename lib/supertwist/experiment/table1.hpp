@@ -11,9 +11,9 @@
 namespace supertwist::experiment {
 
 struct Table1Row {
-  std::string scenario;                 ///< e.g. "abrupt_additive"
-  std::string label;                    ///< e.g. "Abrupt additive"
-  std::array<double, 4> paper{};        ///< Paper's RMS e_z [m], phases 0-15, 15-30, 30-45, 45-60 s
+  std::string scenario;           ///< e.g. "abrupt_additive"
+  std::string label;              ///< e.g. "Abrupt additive"
+  std::array<double, 4> paper{};  ///< Paper's RMS e_z [m], phases 0-15, 15-30, 30-45, 45-60 s
 };
 
 /// The paper's Table I, in its row order.

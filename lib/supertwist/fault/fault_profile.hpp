@@ -8,7 +8,8 @@
 //   additive       f_loss = M a(t)                (a given in m/s^2, paper: 1.0 m/s^2)
 //   effectiveness  f_loss = Δk(t) f_th            (paper: Δk = 10 %)
 // Both follow one trapezoid profile (abrupt = a short ramp, gradual = a long one):
-//   value(t) = magnitude clamp(min((t - t0)/ramp, (t1 - t)/ramp), 0, 1)   for t in [t0, t1], else 0.
+//   value(t) = magnitude clamp(min((t - t0)/ramp, (t1 - t)/ramp), 0, 1)   for t in [t0, t1], else
+//   0.
 // The paper's gradual fault (window 15-45 s, ramp 15 s) rises 15-30 s and falls 30-45 s.
 //
 // Beyond the paper: a per-motor effectiveness loss, motor i delivering (1 - Δk_i(t)) of its thrust,
@@ -27,10 +28,10 @@ namespace supertwist::fault {
 
 /// Trapezoid time profile. Default: the paper's abrupt window (15-45 s, 0.1 s ramp), magnitude 0.
 struct Profile {
-  Scalar magnitude = 0.0;  ///< Plateau value (unit set by the user: m/s^2, or Δk in [0, 1]).
-  Scalar t_start_s = 15.0; ///< t0 [s], finite.
-  Scalar t_end_s = 45.0;   ///< t1 [s], >= t0.
-  Scalar ramp_s = 0.1;     ///< Ramp time [s], > 0 (the paper keeps df_loss/dt bounded).
+  Scalar magnitude = 0.0;   ///< Plateau value (unit set by the user: m/s^2, or Δk in [0, 1]).
+  Scalar t_start_s = 15.0;  ///< t0 [s], finite.
+  Scalar t_end_s = 45.0;    ///< t1 [s], >= t0.
+  Scalar ramp_s = 0.1;      ///< Ramp time [s], > 0 (the paper keeps df_loss/dt bounded).
 
   /// Abrupt fault: a short linear ramp (default 0.1 s) up at t0 and down before t1.
   static Profile abrupt(Scalar magnitude, Scalar t0, Scalar t1, Scalar ramp_s = 0.1) noexcept;
@@ -79,7 +80,8 @@ struct CompensationWindow {
 };
 
 /// Per-motor effectiveness loss (beyond the paper): motor i delivers (1 - Δk_i(t)) of its thrust.
-/// Motor order is the simulator's (PX4 quad X: 1 front-right, 2 rear-left, 3 front-left, 4 rear-right).
+/// Motor order is the simulator's (PX4 quad X: 1 front-right, 2 rear-left, 3 front-left, 4
+/// rear-right).
 struct MotorFaults {
   std::array<Profile, 4> dk{};  ///< Δk_i profiles; magnitudes in [0, 1]. Default: none.
 

@@ -19,8 +19,8 @@ inline std::string format_value(Scalar v) {
 }
 
 [[noreturn]] inline void fail(std::string_view field, Scalar value, std::string_view range) {
-  throw std::invalid_argument(std::string(field) + " = " + format_value(value) + " is out of range (" +
-                              std::string(range) + ")");
+  throw std::invalid_argument(std::string(field) + " = " + format_value(value) +
+                              " is out of range (" + std::string(range) + ")");
 }
 
 inline void finite(std::string_view field, Scalar v) {

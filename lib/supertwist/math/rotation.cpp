@@ -12,7 +12,9 @@ EulerTrig::EulerTrig(const Vec3& euler) noexcept
       cos_psi(std::cos(euler.z())),
       sin_psi(std::sin(euler.z())) {}
 
-Mat3 rotation_from_euler(const Vec3& euler) noexcept { return rotation_from_euler(EulerTrig(euler)); }
+Mat3 rotation_from_euler(const Vec3& euler) noexcept {
+  return rotation_from_euler(EulerTrig(euler));
+}
 
 Mat3 euler_rate_matrix(const Vec3& euler) noexcept { return euler_rate_matrix(EulerTrig(euler)); }
 
@@ -31,7 +33,7 @@ Mat3 rotation_from_euler(const EulerTrig& t) noexcept {
 Mat3 euler_rate_matrix(const EulerTrig& t) noexcept {
   const Scalar cf = t.cos_phi, sf = t.sin_phi, ct = t.cos_theta, st = t.sin_theta;  // as in (2a)
   Mat3 Rq;
-  Rq << 1.0, 0.0, -st,  //
+  Rq << 1.0, 0.0, -st,   //
       0.0, cf, ct * sf,  //
       0.0, -sf, ct * cf;
   return Rq;
@@ -49,8 +51,8 @@ Quat quaternion_from_euler(const Vec3& euler) noexcept {
   const Scalar ct = std::cos(ht), st = std::sin(ht);
   const Scalar cp = std::cos(hp), sp = std::sin(hp);
   // q = qz(psi) * qy(theta) * qx(phi), written out.
-  return Quat(cp * ct * cf + sp * st * sf, cp * ct * sf - sp * st * cf,
-              cp * st * cf + sp * ct * sf, sp * ct * cf - cp * st * sf);
+  return Quat(cp * ct * cf + sp * st * sf, cp * ct * sf - sp * st * cf, cp * st * cf + sp * ct * sf,
+              sp * ct * cf - cp * st * sf);
 }
 
 Vec3 euler_from_quaternion(const Quat& q) noexcept {

@@ -7,7 +7,8 @@
 namespace supertwist::mavlink {
 
 std::size_t write_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t crc_extra,
-                        std::span<const std::uint8_t> payload, std::span<std::uint8_t> out) noexcept {
+                        std::span<const std::uint8_t> payload,
+                        std::span<std::uint8_t> out) noexcept {
   if (payload.size() > kMaxPayloadLength) return 0;
   // Trailing zero bytes are not sent (MAVLink 2 truncation); the first byte always is.
   std::size_t len = payload.size();
@@ -35,11 +36,16 @@ std::size_t write_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t 
 
 const char* to_string(RejectReason r) noexcept {
   switch (r) {
-    case RejectReason::kNone: return "none";
-    case RejectReason::kBadCrc: return "bad checksum";
-    case RejectReason::kUnknownMessage: return "unknown message id";
-    case RejectReason::kUnsupportedFlags: return "unsupported incompat_flags (signing)";
-    case RejectReason::kMavlinkV1: return "MAVLink v1 frame";
+    case RejectReason::kNone:
+      return "none";
+    case RejectReason::kBadCrc:
+      return "bad checksum";
+    case RejectReason::kUnknownMessage:
+      return "unknown message id";
+    case RejectReason::kUnsupportedFlags:
+      return "unsupported incompat_flags (signing)";
+    case RejectReason::kMavlinkV1:
+      return "MAVLink v1 frame";
   }
   return "?";
 }
@@ -52,11 +58,20 @@ void Parser::drop(std::size_t n) noexcept {
 void Parser::reject(RejectReason r, std::size_t n) noexcept {
   last_reject_ = r;
   switch (r) {
-    case RejectReason::kBadCrc: ++stats_.bad_crc; break;
-    case RejectReason::kUnknownMessage: ++stats_.unknown_message; break;
-    case RejectReason::kUnsupportedFlags: ++stats_.unsupported_flags; break;
-    case RejectReason::kMavlinkV1: ++stats_.v1_frames; break;
-    case RejectReason::kNone: break;
+    case RejectReason::kBadCrc:
+      ++stats_.bad_crc;
+      break;
+    case RejectReason::kUnknownMessage:
+      ++stats_.unknown_message;
+      break;
+    case RejectReason::kUnsupportedFlags:
+      ++stats_.unsupported_flags;
+      break;
+    case RejectReason::kMavlinkV1:
+      ++stats_.v1_frames;
+      break;
+    case RejectReason::kNone:
+      break;
   }
   drop(n);
 }
@@ -64,11 +79,12 @@ void Parser::reject(RejectReason r, std::size_t n) noexcept {
 namespace {
 bool is_magic(std::uint8_t b) noexcept { return b == kMagicV2 || b == kMagicV1; }
 
-bool checksum_ok(const std::uint8_t* frame, std::size_t checked_length, std::uint8_t crc_extra) noexcept {
+bool checksum_ok(const std::uint8_t* frame, std::size_t checked_length,
+                 std::uint8_t crc_extra) noexcept {
   std::uint16_t crc = crc_calculate(std::span<const std::uint8_t>(frame + 1, checked_length - 1));
   crc = crc_accumulate(crc_extra, crc);
-  const std::uint16_t sent = static_cast<std::uint16_t>(frame[checked_length] |
-                                                        (frame[checked_length + 1] << 8));
+  const std::uint16_t sent =
+      static_cast<std::uint16_t>(frame[checked_length] | (frame[checked_length + 1] << 8));
   return crc == sent;
 }
 }  // namespace

@@ -22,7 +22,7 @@ namespace supertwist::mavlink {
 
 inline constexpr std::uint8_t kMagicV2 = 0xFD;
 inline constexpr std::uint8_t kMagicV1 = 0xFE;
-inline constexpr std::size_t kHeaderLength = 10;       ///< v2 header including the magic.
+inline constexpr std::size_t kHeaderLength = 10;  ///< v2 header including the magic.
 inline constexpr std::size_t kHeaderLengthV1 = 6;
 inline constexpr std::size_t kChecksumLength = 2;
 inline constexpr std::size_t kSignatureLength = 13;
@@ -54,7 +54,8 @@ struct Frame {
 /// zero bytes (at least one byte stays) and appending the checksum. Returns the frame length
 /// [bytes], or 0 if `out` is too small or the payload longer than 255 bytes.
 std::size_t write_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t crc_extra,
-                        std::span<const std::uint8_t> payload, std::span<std::uint8_t> out) noexcept;
+                        std::span<const std::uint8_t> payload,
+                        std::span<std::uint8_t> out) noexcept;
 
 /// Encodes `msg` as a v2 frame into `out` (kMaxFrameLength bytes always suffice). Returns the
 /// frame length [bytes], 0 if `out` is too small.
@@ -69,9 +70,8 @@ std::size_t encode_frame(const M& msg, const FrameHeader& h, std::span<std::uint
 template <class M>
 bool decode(const Frame& frame, M& out) noexcept {
   if (frame.msgid != M::kSpec.id) return false;
-  decode_payload(std::span<const std::uint8_t, M::kSpec.length>(frame.payload.data(),
-                                                                M::kSpec.length),
-                 out);
+  decode_payload(
+      std::span<const std::uint8_t, M::kSpec.length>(frame.payload.data(), M::kSpec.length), out);
   return true;
 }
 
@@ -103,10 +103,10 @@ class Sender {
 /// Why the parser dropped a candidate frame.
 enum class RejectReason : std::uint8_t {
   kNone = 0,
-  kBadCrc,              ///< Known message, checksum wrong: the magic byte is skipped, bytes rescanned.
-  kUnknownMessage,      ///< Message id not in kKnownMessages: the whole frame is skipped.
-  kUnsupportedFlags,    ///< incompat_flags set (signing or unknown): checked, then skipped.
-  kMavlinkV1,           ///< A v1 frame (0xFE): skipped whole.
+  kBadCrc,          ///< Known message, checksum wrong: the magic byte is skipped, bytes rescanned.
+  kUnknownMessage,  ///< Message id not in kKnownMessages: the whole frame is skipped.
+  kUnsupportedFlags,  ///< incompat_flags set (signing or unknown): checked, then skipped.
+  kMavlinkV1,         ///< A v1 frame (0xFE): skipped whole.
 };
 
 /// Human-readable name of a reject reason.
@@ -114,12 +114,12 @@ const char* to_string(RejectReason r) noexcept;
 
 /// Counters of everything the parser met, by outcome.
 struct ParserStats {
-  std::uint64_t frames = 0;             ///< Valid v2 frames of known messages delivered.
+  std::uint64_t frames = 0;  ///< Valid v2 frames of known messages delivered.
   std::uint64_t bad_crc = 0;
   std::uint64_t unknown_message = 0;
   std::uint64_t unsupported_flags = 0;  ///< Signed (or otherwise flagged) frames we cannot check.
   std::uint64_t v1_frames = 0;
-  std::uint64_t discarded_bytes = 0;    ///< Bytes dropped while hunting for a frame start.
+  std::uint64_t discarded_bytes = 0;  ///< Bytes dropped while hunting for a frame start.
   [[nodiscard]] std::uint64_t rejected() const noexcept {
     return bad_crc + unknown_message + unsupported_flags + v1_frames;
   }

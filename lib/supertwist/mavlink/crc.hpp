@@ -13,7 +13,8 @@ namespace supertwist::mavlink {
 inline constexpr std::uint16_t kCrcInit = 0xFFFF;
 
 /// Folds one byte into a running CRC-16/MCRF4XX.
-[[nodiscard]] constexpr std::uint16_t crc_accumulate(std::uint8_t byte, std::uint16_t crc) noexcept {
+[[nodiscard]] constexpr std::uint16_t crc_accumulate(std::uint8_t byte,
+                                                     std::uint16_t crc) noexcept {
   crc = static_cast<std::uint16_t>(crc ^ byte);
   for (int bit = 0; bit < 8; ++bit) {
     crc = (crc & 1U) ? static_cast<std::uint16_t>((crc >> 1) ^ 0x8408U)

@@ -40,8 +40,8 @@ Vec3 euler_enu_flu_from_ned_frd(const Vec3& euler_NED_FRD) noexcept {
 }
 
 Quat quat_from_wxyz(const std::array<float, 4>& wxyz) noexcept {
-  return Quat(static_cast<Scalar>(wxyz[0]), static_cast<Scalar>(wxyz[1]), static_cast<Scalar>(wxyz[2]),
-              static_cast<Scalar>(wxyz[3]));
+  return Quat(static_cast<Scalar>(wxyz[0]), static_cast<Scalar>(wxyz[1]),
+              static_cast<Scalar>(wxyz[2]), static_cast<Scalar>(wxyz[3]));
 }
 std::array<float, 4> wxyz_from_quat(const Quat& q) noexcept {
   return {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()),

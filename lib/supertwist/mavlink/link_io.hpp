@@ -1,7 +1,7 @@
 // The two things a real-time MAVLink endpoint needs from the outside world, behind interfaces so
-// that the bridge (bridge/offboard_bridge.hpp) and the simulated vehicle (sitl/sitl_vehicle.hpp) run
-// the same code against real UDP and a monotonic clock, or against in-memory queues and a manual
-// clock in tests.
+// that the bridge (bridge/offboard_bridge.hpp) and the simulated vehicle (sitl/sitl_vehicle.hpp)
+// run the same code against real UDP and a monotonic clock, or against in-memory queues and a
+// manual clock in tests.
 //   Clock:    now_ns() on one monotonic time base [ns].
 //   PacketIo: datagrams in and out, non-blocking; each received one carries its sender.
 #pragma once

@@ -53,9 +53,9 @@ class PayloadWriter {
  private:
   template <class T>
   void put(T v) noexcept {
-    using U = std::make_unsigned_t<std::conditional_t<std::is_same_v<T, float>, std::int32_t,
-                                                      std::conditional_t<std::is_same_v<T, double>,
-                                                                         std::int64_t, T>>>;
+    using U = std::make_unsigned_t<
+        std::conditional_t<std::is_same_v<T, float>, std::int32_t,
+                           std::conditional_t<std::is_same_v<T, double>, std::int64_t, T>>>;
     U u = std::bit_cast<U>(v);
     for (std::size_t i = 0; i < sizeof(T); ++i) {
       p_[n_++] = static_cast<std::uint8_t>(u & 0xFFU);
@@ -84,9 +84,9 @@ class PayloadReader {
  private:
   template <class T>
   void get(T& v) noexcept {
-    using U = std::make_unsigned_t<std::conditional_t<std::is_same_v<T, float>, std::int32_t,
-                                                      std::conditional_t<std::is_same_v<T, double>,
-                                                                         std::int64_t, T>>>;
+    using U = std::make_unsigned_t<
+        std::conditional_t<std::is_same_v<T, float>, std::int32_t,
+                           std::conditional_t<std::is_same_v<T, double>, std::int64_t, T>>>;
     U u = 0;
     for (std::size_t i = 0; i < sizeof(T); ++i) {
       u = static_cast<U>(u | (static_cast<U>(p_[n_++]) << (8 * i)));
@@ -130,11 +130,11 @@ inline constexpr std::uint8_t kMavSeverityInfo = 6;
 /// HEARTBEAT (minimal.xml, id 0).
 struct Heartbeat {
   static constexpr MessageSpec kSpec{0, "HEARTBEAT", 50, 9, 9};
-  std::uint32_t custom_mode = 0;  ///< Autopilot-specific mode (PX4: main mode in bits 16..23).
-  std::uint8_t type = 0;          ///< MAV_TYPE.
-  std::uint8_t autopilot = 0;     ///< MAV_AUTOPILOT.
-  std::uint8_t base_mode = 0;     ///< MAV_MODE_FLAG bits (128 = armed).
-  std::uint8_t system_status = 0; ///< MAV_STATE.
+  std::uint32_t custom_mode = 0;   ///< Autopilot-specific mode (PX4: main mode in bits 16..23).
+  std::uint8_t type = 0;           ///< MAV_TYPE.
+  std::uint8_t autopilot = 0;      ///< MAV_AUTOPILOT.
+  std::uint8_t base_mode = 0;      ///< MAV_MODE_FLAG bits (128 = armed).
+  std::uint8_t system_status = 0;  ///< MAV_STATE.
   std::uint8_t mavlink_version = 3;
 
   template <class Self, class V>
@@ -151,10 +151,10 @@ struct Heartbeat {
 /// ATTITUDE_QUATERNION (id 31): attitude q_NED_FRD (w, x, y, z) and body rates FRD.
 struct AttitudeQuaternion {
   static constexpr MessageSpec kSpec{31, "ATTITUDE_QUATERNION", 246, 32, 48};
-  std::uint32_t time_boot_ms = 0;  ///< [ms]
-  float q1 = 1, q2 = 0, q3 = 0, q4 = 0;  ///< w, x, y, z of q_NED_FRD.
+  std::uint32_t time_boot_ms = 0;                     ///< [ms]
+  float q1 = 1, q2 = 0, q3 = 0, q4 = 0;               ///< w, x, y, z of q_NED_FRD.
   float rollspeed = 0, pitchspeed = 0, yawspeed = 0;  ///< [rad/s] FRD.
-  std::array<float, 4> repr_offset_q{};  ///< Extension. Zero = no offset.
+  std::array<float, 4> repr_offset_q{};               ///< Extension. Zero = no offset.
 
   template <class Self, class V>
   static void visit_fields(Self& m, V& v) {
@@ -218,11 +218,11 @@ struct CommandLong {
 /// COMMAND_ACK (id 77).
 struct CommandAck {
   static constexpr MessageSpec kSpec{77, "COMMAND_ACK", 143, 3, 10};
-  std::uint16_t command = 0;  ///< MAV_CMD being acknowledged.
-  std::uint8_t result = 0;    ///< MAV_RESULT (0 = accepted).
-  std::uint8_t progress = 0;  ///< Extension [%].
-  std::int32_t result_param2 = 0;  ///< Extension.
-  std::uint8_t target_system = 0;  ///< Extension.
+  std::uint16_t command = 0;          ///< MAV_CMD being acknowledged.
+  std::uint8_t result = 0;            ///< MAV_RESULT (0 = accepted).
+  std::uint8_t progress = 0;          ///< Extension [%].
+  std::int32_t result_param2 = 0;     ///< Extension.
+  std::uint8_t target_system = 0;     ///< Extension.
   std::uint8_t target_component = 0;  ///< Extension.
 
   template <class Self, class V>
@@ -240,13 +240,13 @@ struct CommandAck {
 /// SET_ATTITUDE_TARGET (id 82): attitude q_NED_FRD, body rates FRD [rad/s], thrust 0..1.
 struct SetAttitudeTarget {
   static constexpr MessageSpec kSpec{82, "SET_ATTITUDE_TARGET", 49, 39, 51};
-  std::uint32_t time_boot_ms = 0;  ///< [ms]
-  std::array<float, 4> q{1, 0, 0, 0};  ///< w, x, y, z of q_NED_FRD.
+  std::uint32_t time_boot_ms = 0;                                    ///< [ms]
+  std::array<float, 4> q{1, 0, 0, 0};                                ///< w, x, y, z of q_NED_FRD.
   float body_roll_rate = 0, body_pitch_rate = 0, body_yaw_rate = 0;  ///< [rad/s] FRD.
   float thrust = 0;  ///< Normalised collective thrust, 0..1.
   std::uint8_t target_system = 0;
   std::uint8_t target_component = 0;
-  std::uint8_t type_mask = 0;  ///< ATTITUDE_TARGET_TYPEMASK bits (128 = ignore attitude).
+  std::uint8_t type_mask = 0;          ///< ATTITUDE_TARGET_TYPEMASK bits (128 = ignore attitude).
   std::array<float, 3> thrust_body{};  ///< Extension: thrust vector in FRD, normalised.
 
   template <class Self, class V>
@@ -268,8 +268,8 @@ struct SetAttitudeTarget {
 /// TIMESYNC (id 111): tc1 = 0 asks the peer to answer with tc1 = its time, ts1 echoed.
 struct Timesync {
   static constexpr MessageSpec kSpec{111, "TIMESYNC", 34, 16, 18};
-  std::int64_t tc1 = 0;  ///< [ns]
-  std::int64_t ts1 = 0;  ///< [ns]
+  std::int64_t tc1 = 0;               ///< [ns]
+  std::int64_t ts1 = 0;               ///< [ns]
   std::uint8_t target_system = 0;     ///< Extension (0 = broadcast).
   std::uint8_t target_component = 0;  ///< Extension.
 
@@ -317,15 +317,15 @@ struct Statustext {
 /// frame_conversion.hpp for PX4's choices).
 struct Odometry {
   static constexpr MessageSpec kSpec{331, "ODOMETRY", 91, 230, 233};
-  std::uint64_t time_usec = 0;     ///< [us]
-  float x = 0, y = 0, z = 0;       ///< [m]
-  std::array<float, 4> q{1, 0, 0, 0};  ///< w, x, y, z.
-  float vx = 0, vy = 0, vz = 0;    ///< [m/s]
+  std::uint64_t time_usec = 0;                        ///< [us]
+  float x = 0, y = 0, z = 0;                          ///< [m]
+  std::array<float, 4> q{1, 0, 0, 0};                 ///< w, x, y, z.
+  float vx = 0, vy = 0, vz = 0;                       ///< [m/s]
   float rollspeed = 0, pitchspeed = 0, yawspeed = 0;  ///< [rad/s]
-  std::array<float, 21> pose_covariance{};      ///< Upper triangle; NaN in [0] = unknown.
-  std::array<float, 21> velocity_covariance{};  ///< Upper triangle; NaN in [0] = unknown.
-  std::uint8_t frame_id = 0;        ///< MAV_FRAME of the pose.
-  std::uint8_t child_frame_id = 0;  ///< MAV_FRAME of velocity and rates.
+  std::array<float, 21> pose_covariance{};            ///< Upper triangle; NaN in [0] = unknown.
+  std::array<float, 21> velocity_covariance{};        ///< Upper triangle; NaN in [0] = unknown.
+  std::uint8_t frame_id = 0;                          ///< MAV_FRAME of the pose.
+  std::uint8_t child_frame_id = 0;                    ///< MAV_FRAME of velocity and rates.
   std::uint8_t reset_counter = 0;   ///< Extension: changes when the estimator jumps.
   std::uint8_t estimator_type = 0;  ///< Extension: MAV_ESTIMATOR_TYPE.
   std::int8_t quality = 0;          ///< Extension [%], -1 = failed, 0 = unknown.
@@ -356,9 +356,9 @@ struct Odometry {
 
 /// Every message the codec knows, for the parser's CRC_EXTRA look-up.
 inline constexpr std::array<MessageSpec, 9> kKnownMessages{
-    Heartbeat::kSpec,        AttitudeQuaternion::kSpec, LocalPositionNed::kSpec,
-    CommandLong::kSpec,      CommandAck::kSpec,         SetAttitudeTarget::kSpec,
-    Timesync::kSpec,         Statustext::kSpec,         Odometry::kSpec};
+    Heartbeat::kSpec,   AttitudeQuaternion::kSpec, LocalPositionNed::kSpec,
+    CommandLong::kSpec, CommandAck::kSpec,         SetAttitudeTarget::kSpec,
+    Timesync::kSpec,    Statustext::kSpec,         Odometry::kSpec};
 
 /// The spec of `msgid`, or nullptr if the codec does not know it.
 [[nodiscard]] constexpr const MessageSpec* find_message_spec(std::uint32_t msgid) noexcept {

@@ -47,7 +47,8 @@ UdpAddress bind_socket(int fd, const UdpAddress& local) {
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&s), sizeof s) != 0) {
     const int e = errno;
     ::close(fd);
-    throw std::runtime_error("cannot bind UDP socket to " + local.to_string() + ": " + errno_text(e));
+    throw std::runtime_error("cannot bind UDP socket to " + local.to_string() + ": " +
+                             errno_text(e));
   }
   sockaddr_in bound{};
   socklen_t len = sizeof bound;
@@ -81,7 +82,8 @@ UdpAddress parse_udp_url(std::string_view url) {
   if (host.find('/') != std::string_view::npos) bad_url(url, "a path is not allowed");
   if (port_text.empty()) bad_url(url, "missing port number");
   unsigned long port = 0;
-  const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  const auto [end, ec] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
   if (ec != std::errc() || end != port_text.data() + port_text.size()) {
     bad_url(url, "port '" + std::string(port_text) + "' is not a number");
   }
@@ -141,8 +143,13 @@ UdpLink UdpLink::connect(const UdpAddress& remote, std::uint16_t local_port) {
 }
 
 UdpLink::UdpLink(UdpLink&& o) noexcept
-    : fd_(std::exchange(o.fd_, -1)), listener_(o.listener_), has_peer_(o.has_peer_),
-      local_(o.local_), peer_(o.peer_), last_sender_(o.last_sender_), stats_(o.stats_) {}
+    : fd_(std::exchange(o.fd_, -1)),
+      listener_(o.listener_),
+      has_peer_(o.has_peer_),
+      local_(o.local_),
+      peer_(o.peer_),
+      last_sender_(o.last_sender_),
+      stats_(o.stats_) {}
 
 UdpLink& UdpLink::operator=(UdpLink&& o) noexcept {
   if (this != &o) {
@@ -179,7 +186,8 @@ bool UdpLink::send(std::span<const std::uint8_t> datagram) noexcept {
   return true;
 }
 
-UdpReceive UdpLink::recv(std::span<std::uint8_t> buffer, std::chrono::microseconds timeout) noexcept {
+UdpReceive UdpLink::recv(std::span<std::uint8_t> buffer,
+                         std::chrono::microseconds timeout) noexcept {
   UdpReceive r;
   if (fd_ < 0) {
     r.error = EBADF;

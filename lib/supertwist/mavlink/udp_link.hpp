@@ -34,10 +34,10 @@ UdpAddress parse_udp_url(std::string_view url);
 
 /// Outcome of one recv().
 struct UdpReceive {
-  std::size_t size = 0;     ///< Bytes received; 0 on timeout (or on an error, see error).
-  UdpAddress from{};        ///< Sender of the datagram.
-  bool truncated = false;   ///< The datagram was larger than the buffer; the rest is lost.
-  int error = 0;            ///< errno of a failed poll/recvfrom, 0 otherwise.
+  std::size_t size = 0;    ///< Bytes received; 0 on timeout (or on an error, see error).
+  UdpAddress from{};       ///< Sender of the datagram.
+  bool truncated = false;  ///< The datagram was larger than the buffer; the rest is lost.
+  int error = 0;           ///< errno of a failed poll/recvfrom, 0 otherwise.
 };
 
 /// Counters of the link.
@@ -46,14 +46,14 @@ struct UdpStats {
   std::uint64_t datagrams_received = 0;
   std::uint64_t bytes_sent = 0;
   std::uint64_t bytes_received = 0;
-  std::uint64_t send_errors = 0;   ///< Refused by the OS (would block, unreachable) or no peer.
+  std::uint64_t send_errors = 0;  ///< Refused by the OS (would block, unreachable) or no peer.
   std::uint64_t truncated = 0;
 };
 
 class UdpLink {
  public:
-  /// Binds to `local` (the vehicle side; port 0 = ephemeral, see local()). Throws std::runtime_error if the socket cannot be
-  /// opened or bound (e.g. the port is taken).
+  /// Binds to `local` (the vehicle side; port 0 = ephemeral, see local()). Throws
+  /// std::runtime_error if the socket cannot be opened or bound (e.g. the port is taken).
   static UdpLink listen(const UdpAddress& local);
   /// Sends to `remote` (whose address must not be 0.0.0.0) from `local_port` (0 = ephemeral).
   static UdpLink connect(const UdpAddress& remote, std::uint16_t local_port = 0);

@@ -81,7 +81,8 @@ Odometry odometry_from_state(const VehicleState& s, std::uint64_t time_usec,
   return m;
 }
 
-LocalPositionNed local_position_from_state(const VehicleState& s, std::uint32_t time_boot_ms) noexcept {
+LocalPositionNed local_position_from_state(const VehicleState& s,
+                                           std::uint32_t time_boot_ms) noexcept {
   LocalPositionNed m;
   m.time_boot_ms = time_boot_ms;
   const Vec3 x = ned_from_enu(s.x_W), v = ned_from_enu(s.v_W);

@@ -18,10 +18,10 @@ namespace supertwist::mavlink {
 
 /// Kinematic state in our frames.
 struct VehicleState {
-  Vec3 x_W = Vec3::Zero();        ///< Position [m], world ENU.
-  Vec3 v_W = Vec3::Zero();        ///< Velocity [m/s], world ENU.
-  Quat q_WB = Quat::Identity();   ///< Attitude, body FLU -> world ENU.
-  Vec3 omega_B = Vec3::Zero();    ///< Body rates [rad/s], FLU.
+  Vec3 x_W = Vec3::Zero();       ///< Position [m], world ENU.
+  Vec3 v_W = Vec3::Zero();       ///< Velocity [m/s], world ENU.
+  Quat q_WB = Quat::Identity();  ///< Attitude, body FLU -> world ENU.
+  Vec3 omega_B = Vec3::Zero();   ///< Body rates [rad/s], FLU.
 };
 
 enum class StateStatus : std::uint8_t {
@@ -45,7 +45,8 @@ Odometry odometry_from_state(const VehicleState& s, std::uint64_t time_usec,
                              std::uint8_t child_frame_id = kMavFrameBodyFrd) noexcept;
 
 /// Our state -> LOCAL_POSITION_NED.
-LocalPositionNed local_position_from_state(const VehicleState& s, std::uint32_t time_boot_ms) noexcept;
+LocalPositionNed local_position_from_state(const VehicleState& s,
+                                           std::uint32_t time_boot_ms) noexcept;
 /// Our state -> ATTITUDE_QUATERNION.
 AttitudeQuaternion attitude_from_state(const VehicleState& s, std::uint32_t time_boot_ms) noexcept;
 

@@ -15,32 +15,32 @@
 namespace supertwist::record {
 
 struct LogRow {
-  Scalar t = 0.0;                                ///< [s]
-  Scalar x = 0.0, y = 0.0, z = 0.0;              ///< True position [m]
-  Scalar vx = 0.0, vy = 0.0, vz = 0.0;           ///< True velocity [m/s]
-  Scalar phi = 0.0, theta = 0.0, psi = 0.0;      ///< True Euler angles (2a) [rad]
-  Scalar p = 0.0, q = 0.0, r = 0.0;              ///< True body rates [rad/s]
-  Scalar xd = 0.0, yd = 0.0, zd = 0.0;           ///< Reference x_d [m]
-  Scalar ex = 0.0, ey = 0.0, ez = 0.0;           ///< x - x_d [m]
-  Scalar f_th = 0.0;                             ///< Command::f_th_N, pre-fault [N]
-  Scalar throttle = 0.0;                         ///< Normalised thrust after the fault [0, 1]
-  Scalar f_loss = 0.0;                           ///< True loss [N]
-  Scalar f_loss_hat = 0.0;                       ///< Observer estimate [N]
-  Scalar dk_hat = 0.0;                           ///< Command::dk_hat
-  Scalar e_v = 0.0;                              ///< Observer innovation [N]
+  Scalar t = 0.0;                                  ///< [s]
+  Scalar x = 0.0, y = 0.0, z = 0.0;                ///< True position [m]
+  Scalar vx = 0.0, vy = 0.0, vz = 0.0;             ///< True velocity [m/s]
+  Scalar phi = 0.0, theta = 0.0, psi = 0.0;        ///< True Euler angles (2a) [rad]
+  Scalar p = 0.0, q = 0.0, r = 0.0;                ///< True body rates [rad/s]
+  Scalar xd = 0.0, yd = 0.0, zd = 0.0;             ///< Reference x_d [m]
+  Scalar ex = 0.0, ey = 0.0, ez = 0.0;             ///< x - x_d [m]
+  Scalar f_th = 0.0;                               ///< Command::f_th_N, pre-fault [N]
+  Scalar throttle = 0.0;                           ///< Normalised thrust after the fault [0, 1]
+  Scalar f_loss = 0.0;                             ///< True loss [N]
+  Scalar f_loss_hat = 0.0;                         ///< Observer estimate [N]
+  Scalar dk_hat = 0.0;                             ///< Command::dk_hat
+  Scalar e_v = 0.0;                                ///< Observer innovation [N]
   Scalar phi_d = 0.0, theta_d = 0.0, psi_d = 0.0;  ///< Phi_d [rad]
-  Scalar p_d = 0.0, q_d = 0.0, r_d = 0.0;        ///< omega_d (14) [rad/s]
-  Scalar fault_active = 0.0;                     ///< 1 while a fault window is open
-  Scalar comp_active = 0.0;                      ///< 1 while compensation is on
+  Scalar p_d = 0.0, q_d = 0.0, r_d = 0.0;          ///< omega_d (14) [rad/s]
+  Scalar fault_active = 0.0;                       ///< 1 while a fault window is open
+  Scalar comp_active = 0.0;                        ///< 1 while compensation is on
 
   static constexpr std::size_t kColumnCount = 33;
   /// Column names, in order (docs/design.md).
   static constexpr std::array<std::string_view, kColumnCount> kColumns = {
-      "t",      "x",       "y",       "z",     "vx",         "vy",           "vz",
-      "phi",    "theta",   "psi",     "p",     "q",          "r",            "xd",
-      "yd",     "zd",      "ex",      "ey",    "ez",         "f_th",         "throttle",
-      "f_loss", "f_loss_hat", "dk_hat", "e_v", "phi_d",      "theta_d",      "psi_d",
-      "p_d",    "q_d",     "r_d",     "fault_active", "comp_active"};
+      "t",          "x",     "y",       "z",     "vx",       "vy",     "vz",         "phi",
+      "theta",      "psi",   "p",       "q",     "r",        "xd",     "yd",         "zd",
+      "ex",         "ey",    "ez",      "f_th",  "throttle", "f_loss", "f_loss_hat", "dk_hat",
+      "e_v",        "phi_d", "theta_d", "psi_d", "p_d",      "q_d",    "r_d",        "fault_active",
+      "comp_active"};
   static constexpr const std::array<std::string_view, kColumnCount>& column_names() noexcept {
     return kColumns;
   }
@@ -52,21 +52,24 @@ struct LogRow {
 
  private:
   static constexpr std::array<Scalar LogRow::*, kColumnCount> kMembers = {
-      &LogRow::t,        &LogRow::x,          &LogRow::y,       &LogRow::z,     &LogRow::vx,
-      &LogRow::vy,       &LogRow::vz,         &LogRow::phi,     &LogRow::theta, &LogRow::psi,
-      &LogRow::p,        &LogRow::q,          &LogRow::r,       &LogRow::xd,    &LogRow::yd,
-      &LogRow::zd,       &LogRow::ex,         &LogRow::ey,      &LogRow::ez,    &LogRow::f_th,
-      &LogRow::throttle, &LogRow::f_loss,     &LogRow::f_loss_hat, &LogRow::dk_hat, &LogRow::e_v,
-      &LogRow::phi_d,    &LogRow::theta_d,    &LogRow::psi_d,   &LogRow::p_d,   &LogRow::q_d,
-      &LogRow::r_d,      &LogRow::fault_active, &LogRow::comp_active};
+      &LogRow::t,          &LogRow::x,      &LogRow::y,          &LogRow::z,
+      &LogRow::vx,         &LogRow::vy,     &LogRow::vz,         &LogRow::phi,
+      &LogRow::theta,      &LogRow::psi,    &LogRow::p,          &LogRow::q,
+      &LogRow::r,          &LogRow::xd,     &LogRow::yd,         &LogRow::zd,
+      &LogRow::ex,         &LogRow::ey,     &LogRow::ez,         &LogRow::f_th,
+      &LogRow::throttle,   &LogRow::f_loss, &LogRow::f_loss_hat, &LogRow::dk_hat,
+      &LogRow::e_v,        &LogRow::phi_d,  &LogRow::theta_d,    &LogRow::psi_d,
+      &LogRow::p_d,        &LogRow::q_d,    &LogRow::r_d,        &LogRow::fault_active,
+      &LogRow::comp_active};
 };
 
-static_assert(sizeof(LogRow) == LogRow::kColumnCount * sizeof(Scalar), "LogRow must be 33 packed doubles");
+static_assert(sizeof(LogRow) == LogRow::kColumnCount * sizeof(Scalar),
+              "LogRow must be 33 packed doubles");
 
 struct FlightLog {
   std::vector<LogRow> rows;  ///< Reserved before the run; one per logged controller step.
   bool crashed = false;
-  Scalar crash_time_s = 0.0;       ///< Time of the crash [s] when crashed.
+  Scalar crash_time_s = 0.0;  ///< Time of the crash [s] when crashed.
   /// "hit the ground" (the centre below z = 0), "tipped over (tilt > 90 deg)", "non-finite state".
   const char* crash_reason = "";
   Scalar crash_z_m = 0.0;     ///< Position z at the crash [m] (NaN for a non-finite state).

@@ -55,8 +55,10 @@ const MixerOutput& Mixer::mix(Scalar thrust, const Vec3& torque) noexcept {
   Vec4 t = Vec4::Constant(T) + rp;
   const Scalar hi = t.maxCoeff(), lo = t.minCoeff();
   Scalar shift = 0.0;
-  if (hi > 1.0) shift = 1.0 - hi;
-  else if (lo < 0.0) shift = -lo;
+  if (hi > 1.0)
+    shift = 1.0 - hi;
+  else if (lo < 0.0)
+    shift = -lo;
   t.array() += shift;
 
   // 3. yaw, clipped to the remaining headroom: 0 <= t_i + s_i yaw <= 1 for every motor.

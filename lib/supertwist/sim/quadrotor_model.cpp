@@ -48,9 +48,9 @@ void QuadrotorModel::derivative(const State& x, const PlantInput& u, State& xdot
   Vec3 accel = (thrust_N * inv_mass_) * z_B_W - (p_.aero.c_drag * speed * inv_mass_) * v;
   accel.z() -= p_.aero.c_lift * speed2 * inv_mass_ + p_.gravity;
 
-  xdot.segment<3>(kPos) = v;                                  // (1a)
-  xdot.segment<3>(kVel) = accel;                              // (1b)
-  const Scalar p = w.x(), q = w.y(), r = w.z();               // (1c), quaternion form
+  xdot.segment<3>(kPos) = v;                     // (1a)
+  xdot.segment<3>(kVel) = accel;                 // (1b)
+  const Scalar p = w.x(), q = w.y(), r = w.z();  // (1c), quaternion form
   xdot(kQuat) = -0.5 * (qx * p + qy * q + qz * r);
   xdot(kQuat + 1) = 0.5 * (qw * p + qy * r - qz * q);
   xdot(kQuat + 2) = 0.5 * (qw * q + qz * p - qx * r);

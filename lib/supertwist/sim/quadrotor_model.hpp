@@ -5,8 +5,8 @@
 //   (1b)  dv/dt     = (R [0, 0, sum_i e_i F_i]^T - L - D - M g) / M,  L = C_L [0, 0, |v|^2]^T,
 //                     D = C_D |v| v, g = [0, 0, g]^T (inertial frame, z up)
 //   (1c)  attitude as a unit quaternion q_WB (body FLU -> inertial): dq/dt = 1/2 q ⊗ [0, omega_B];
-//         Euler angles per (2a) are derived from it (math::euler_from_quaternion), never integrated,
-//         so the representation has no singularity.
+//         Euler angles per (2a) are derived from it (math::euler_from_quaternion), never
+//         integrated, so the representation has no singularity.
 //   (1d)  domega_B/dt = J^-1 (tau_B - omega_B x J omega_B)
 //   motor dF_i/dt   = (F_cmd,i - F_i) / tau_m                      (first-order thrust lag)
 // e_i in [0, 1] is the effectiveness of motor i (per-motor fault: motor i delivers e_i F_i).
@@ -14,8 +14,8 @@
 // X frame, PX4 "quad X" numbering, in body FLU with a = arm / sqrt(2):
 //   motor 1 front-right (+a, -a), CCW;  motor 2 rear-left (-a, +a), CCW;
 //   motor 3 front-left (+a, +a), CW;    motor 4 rear-right (-a, -a), CW.
-// tau_x = sum y_i e_i F_i, tau_y = -sum x_i e_i F_i, tau_z = sum s_i c e_i F_i with s_i = -1 for the
-// CCW rotors (their reaction torque turns the body clockwise seen from above) and +1 for CW.
+// tau_x = sum y_i e_i F_i, tau_y = -sum x_i e_i F_i, tau_z = sum s_i c e_i F_i with s_i = -1 for
+// the CCW rotors (their reaction torque turns the body clockwise seen from above) and +1 for CW.
 #pragma once
 
 #include "supertwist/math/types.hpp"

@@ -46,7 +46,8 @@ const Vec3& RateController::update(const Vec3& omega_sp, const Vec3& omega, Scal
     // Anti-windup: do not integrate further into a saturation the mixer reported.
     bool block = false;
     if (sat != nullptr) {
-      block = (e(a) > 0.0 && sat->saturated_positive(a)) || (e(a) < 0.0 && sat->saturated_negative(a));
+      block =
+          (e(a) > 0.0 && sat->saturated_positive(a)) || (e(a) < 0.0 && sat->saturated_negative(a));
     }
     if (!block) {
       // PX4: reduce the I gain for large errors (e.g. during a flip), zero beyond 400 deg/s.

@@ -26,13 +26,14 @@
 namespace supertwist::sim {
 
 struct RateControllerParams {
-  Vec3 p_gain{0.15, 0.15, 0.4};     ///< P [1/(rad/s)] (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P), >= 0.
-  Vec3 i_gain{0.2, 0.2, 0.1};       ///< I [1/rad] (PX4 MC_*RATE_I), >= 0.
-  Vec3 d_gain{0.003, 0.003, 0.005}; ///< D [s/rad] (PX4 MC_*RATE_D), >= 0.
-  Vec3 ff_gain{0.0, 0.0, 0.0};      ///< Feed-forward [1/(rad/s)] (PX4 MC_*RATE_FF), >= 0.
-  Vec3 k_gain{1.0, 1.0, 1.0};       ///< Overall gain K (PX4 MC_*RATE_K), > 0.
-  Vec3 i_limit{0.3, 0.3, 0.3};      ///< |I_state| limit (PX4 MC_RR_INT_LIM etc.), >= 0.
-  Scalar d_cutoff_hz = 30.0;        ///< D-term low-pass cutoff [Hz] (PX4 IMU_DGYRO_CUTOFF), > 0.
+  Vec3 p_gain{0.15, 0.15,
+              0.4};  ///< P [1/(rad/s)] (PX4 MC_ROLLRATE_P, MC_PITCHRATE_P, MC_YAWRATE_P), >= 0.
+  Vec3 i_gain{0.2, 0.2, 0.1};        ///< I [1/rad] (PX4 MC_*RATE_I), >= 0.
+  Vec3 d_gain{0.003, 0.003, 0.005};  ///< D [s/rad] (PX4 MC_*RATE_D), >= 0.
+  Vec3 ff_gain{0.0, 0.0, 0.0};       ///< Feed-forward [1/(rad/s)] (PX4 MC_*RATE_FF), >= 0.
+  Vec3 k_gain{1.0, 1.0, 1.0};        ///< Overall gain K (PX4 MC_*RATE_K), > 0.
+  Vec3 i_limit{0.3, 0.3, 0.3};       ///< |I_state| limit (PX4 MC_RR_INT_LIM etc.), >= 0.
+  Scalar d_cutoff_hz = 30.0;         ///< D-term low-pass cutoff [Hz] (PX4 IMU_DGYRO_CUTOFF), > 0.
   void validate() const;  ///< The table; throws fields::FieldError ("rate_controller.k[2]").
 
   static constexpr const char* kSection = "rate_controller";

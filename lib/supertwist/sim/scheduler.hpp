@@ -13,8 +13,8 @@ namespace supertwist::sim {
 
 /// Rates of the simulation loop [Hz], integers so that the schedule is exact.
 struct Rates {
-  int physics_hz = 1000;    ///< RK4 step rate, > 0 (e.g. 2000 or 4000 for a smaller step).
-  int inner_loop_hz = 1000; ///< Gyro + rate controller + mixer, in (0, physics_hz].
+  int physics_hz = 1000;     ///< RK4 step rate, > 0 (e.g. 2000 or 4000 for a smaller step).
+  int inner_loop_hz = 1000;  ///< Gyro + rate controller + mixer, in (0, physics_hz].
   int controller_hz = 200;  ///< Observer + position controller (paper: 200 Hz), in (0, physics_hz].
   int mocap_hz = 120;       ///< Motion capture (paper: 120 Hz), in (0, physics_hz].
 

@@ -6,9 +6,9 @@
 // with its IMU delivers); gyro white noise sigma 0.005 rad/s per sample at 1 kHz (ASSUMED; an
 // ICM-42688/BMI088-class MEMS gyro has a noise density of ~0.004-0.014 deg/s/sqrt(Hz), i.e.
 // 0.002-0.008 rad/s at a 1 kHz sample rate with ~500 Hz bandwidth). No gyro bias.
-// Attitude noise is a small random rotation: q_meas = q_true ⊗ exp(delta/2), delta ~ N(0, sigma^2 I)
-// in the body frame. Every sigma may be 0 (noise off, and then no random number is drawn).
-// The latency is implemented by a fixed-capacity ring buffer: no heap in a step.
+// Attitude noise is a small random rotation: q_meas = q_true ⊗ exp(delta/2), delta ~ N(0, sigma^2
+// I) in the body frame. Every sigma may be 0 (noise off, and then no random number is drawn). The
+// latency is implemented by a fixed-capacity ring buffer: no heap in a step.
 #pragma once
 
 #include <array>
@@ -21,10 +21,10 @@
 namespace supertwist::sim {
 
 struct MocapParams {
-  Scalar position_sigma_m = 1e-3;                  ///< [m], >= 0.
-  Scalar attitude_sigma_rad = 0.2 * kPi / 180.0;   ///< Per body axis [rad], >= 0.
-  Scalar velocity_sigma_mps = 0.01;                ///< Velocity estimate [m/s], >= 0.
-  Scalar latency_s = 0.010;                        ///< Delivery delay [s], >= 0 (rounded to ticks).
+  Scalar position_sigma_m = 1e-3;                 ///< [m], >= 0.
+  Scalar attitude_sigma_rad = 0.2 * kPi / 180.0;  ///< Per body axis [rad], >= 0.
+  Scalar velocity_sigma_mps = 0.01;               ///< Velocity estimate [m/s], >= 0.
+  Scalar latency_s = 0.010;                       ///< Delivery delay [s], >= 0 (rounded to ticks).
   void validate() const;  ///< The table; throws fields::FieldError ("sensors.latency").
 
   static constexpr const char* kSection = "sensors";
@@ -68,11 +68,11 @@ struct SensorParams {
 
 /// One motion-capture sample (with the estimator's velocity).
 struct MocapSample {
-  std::int64_t tick = 0;       ///< Physics tick at which the vehicle was observed.
-  Vec3 x_W = Vec3::Zero();     ///< [m]
-  Vec3 v_W = Vec3::Zero();     ///< [m/s]
+  std::int64_t tick = 0;    ///< Physics tick at which the vehicle was observed.
+  Vec3 x_W = Vec3::Zero();  ///< [m]
+  Vec3 v_W = Vec3::Zero();  ///< [m/s]
   Quat q_WB = Quat::Identity();
-  Vec3 euler = Vec3::Zero();   ///< Phi of (2a) from q_WB [rad] (filled on delivery).
+  Vec3 euler = Vec3::Zero();  ///< Phi of (2a) from q_WB [rad] (filled on delivery).
 };
 
 /// Motion capture with noise and latency. sample() at mocap ticks, deliver() every tick.
@@ -87,7 +87,8 @@ class Mocap {
   /// Starts with `initial` already delivered (the stream is running before t = 0).
   void reset(const MocapSample& initial) noexcept;
   /// Observes the true state at `tick`, adds noise, queues it for delivery.
-  void sample(std::int64_t tick, const Vec3& x_W, const Vec3& v_W, const Quat& q_WB, Random& rng) noexcept;
+  void sample(std::int64_t tick, const Vec3& x_W, const Vec3& v_W, const Quat& q_WB,
+              Random& rng) noexcept;
   /// Delivers every queued sample whose latency has elapsed at `tick`. Returns true if one did.
   bool deliver(std::int64_t tick) noexcept;
   /// The latest delivered sample (held until the next one).
@@ -98,7 +99,7 @@ class Mocap {
   MocapParams p_;
   std::int64_t latency_ticks_;
   std::array<MocapSample, kCapacity> queue_{};
-  int head_ = 0;   // oldest queued
+  int head_ = 0;  // oldest queued
   int size_ = 0;
   MocapSample latest_{};
 };

@@ -91,7 +91,8 @@ void Simulator::advance() noexcept {
     const Vec3& tau = rate_.update(sp_.omega_B, gyro_, dt_inner, &mixer_.output());
     const MixerOutput& m = mixer_.mix(sp_.thrust, tau);
     const Scalar f = p_.vehicle.thrust_model_factor, f_max = p_.vehicle.max_thrust_per_motor_N;
-    for (int i = 0; i < 4; ++i) input_.motor_thrust_cmd_N(i) = f_max * thrust_curve(m.throttle(i), f);
+    for (int i = 0; i < 4; ++i)
+      input_.motor_thrust_cmd_N(i) = f_max * thrust_curve(m.throttle(i), f);
   }
   rk4_step(model_, x_, input_, dt_);
   QuadrotorModel::normalize(x_);

@@ -10,8 +10,8 @@
 //                      sample older than the latency; gyro sample (if an inner-loop tick).
 //   [caller: read measurement(), set_setpoint(...)]
 //   advance():         rate controller on the latest gyro sample -> mixer -> throttles -> motor
-//                      thrust commands F_max * curve(u_i) (if an inner-loop tick); then one RK4 step
-//                      t_n -> t_n+1 with the inputs held; quaternion renormalised; tick n+1.
+//                      thrust commands F_max * curve(u_i) (if an inner-loop tick); then one RK4
+//                      step t_n -> t_n+1 with the inputs held; quaternion renormalised; tick n+1.
 // step() does both with the setpoint held. Nothing allocates after construction.
 #pragma once
 
@@ -29,17 +29,17 @@
 namespace supertwist::sim {
 
 struct SimulatorParams {
-  VehicleParams vehicle;       ///< The true plant.
-  RateControllerParams rate;   ///< PX4-like body-rate loop.
-  SensorParams sensors;        ///< Mocap and gyro.
-  Rates rates;                 ///< Physics, inner loop, controller, mocap [Hz].
-  void validate() const;       ///< Throws std::invalid_argument naming the bad field.
+  VehicleParams vehicle;      ///< The true plant.
+  RateControllerParams rate;  ///< PX4-like body-rate loop.
+  SensorParams sensors;       ///< Mocap and gyro.
+  Rates rates;                ///< Physics, inner loop, controller, mocap [Hz].
+  void validate() const;      ///< Throws std::invalid_argument naming the bad field.
 };
 
 /// What the outer controller sends (PX4 SET_ATTITUDE_TARGET with body rates + thrust).
 struct RateSetpoint {
-  Scalar thrust = 0.0;               ///< Normalised collective thrust [0, 1].
-  Vec3 omega_B = Vec3::Zero();       ///< Body-rate setpoint [rad/s], paper frame (FLU).
+  Scalar thrust = 0.0;          ///< Normalised collective thrust [0, 1].
+  Vec3 omega_B = Vec3::Zero();  ///< Body-rate setpoint [rad/s], paper frame (FLU).
 };
 
 /// What a controller reads at a tick: the held mocap sample (position, velocity, attitude as

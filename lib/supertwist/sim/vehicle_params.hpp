@@ -16,22 +16,27 @@ namespace supertwist::sim {
 
 struct VehicleParams {
   Scalar mass_kg = 0.80;  ///< M [kg], > 0. ASSUMED.
-  /// J [kg m^2] in the body frame (FLU), symmetric positive definite. ASSUMED diag(2.8e-3, 2.8e-3, 5.0e-3).
+  /// J [kg m^2] in the body frame (FLU), symmetric positive definite. ASSUMED
+  /// diag(2.8e-3, 2.8e-3, 5.0e-3).
   Mat3 inertia_kgm2 = Vec3(2.8e-3, 2.8e-3, 5.0e-3).asDiagonal();
-  Scalar arm_length_m = 0.125;            ///< Centre-to-motor distance [m], > 0. ASSUMED.
-  Scalar max_thrust_per_motor_N = 7.0;    ///< Thrust at full throttle [N], > 0. ASSUMED.
-  Scalar motor_time_constant_s = 0.025;   ///< First-order thrust lag tau [s], > 0. ASSUMED.
-  /// Yaw reaction torque per unit thrust [m] (torque = c F, sign by rotor direction), >= 0. ASSUMED.
+  Scalar arm_length_m = 0.125;           ///< Centre-to-motor distance [m], > 0. ASSUMED.
+  Scalar max_thrust_per_motor_N = 7.0;   ///< Thrust at full throttle [N], > 0. ASSUMED.
+  Scalar motor_time_constant_s = 0.025;  ///< First-order thrust lag tau [s], > 0. ASSUMED.
+  /// Yaw reaction torque per unit thrust [m] (torque = c F, sign by rotor direction), >= 0.
+  /// ASSUMED.
   Scalar yaw_moment_coefficient_m = 0.016;
-  /// PX4 THR_MDL_FAC f: rel_thrust = f u^2 + (1 - f) u for throttle u in [0, 1]; f in [0, 1]. ASSUMED 0.3.
+  /// PX4 THR_MDL_FAC f: rel_thrust = f u^2 + (1 - f) u for throttle u in [0, 1]; f in [0, 1].
+  /// ASSUMED 0.3.
   Scalar thrust_model_factor = 0.3;
-  Scalar gravity = kGravity;     ///< g [m/s^2], >= 0 (0 allowed for analytic tests).
-  math::AeroCoefficients aero;   ///< C_L = 1.2, C_D = 0.04 [N s^2/m^2] (paper, Section IV), >= 0.
+  Scalar gravity = kGravity;    ///< g [m/s^2], >= 0 (0 allowed for analytic tests).
+  math::AeroCoefficients aero;  ///< C_L = 1.2, C_D = 0.04 [N s^2/m^2] (paper, Section IV), >= 0.
 
   /// Total thrust at full throttle of all four motors [N].
   [[nodiscard]] Scalar max_total_thrust_N() const noexcept { return 4.0 * max_thrust_per_motor_N; }
   /// Normalised collective thrust that hovers this plant: M g / (4 F_max) (0.2803 by default).
-  [[nodiscard]] Scalar hover_thrust() const noexcept { return mass_kg * gravity / max_total_thrust_N(); }
+  [[nodiscard]] Scalar hover_thrust() const noexcept {
+    return mass_kg * gravity / max_total_thrust_N();
+  }
 
   /// The table, plus: the inertia is symmetric positive definite, and the four motors lift the
   /// weight (M g < 4 F_max). Throws fields::FieldError naming the key ("vehicle.mass").

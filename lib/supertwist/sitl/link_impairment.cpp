@@ -41,11 +41,7 @@ void ImpairmentParams::validate() const {
 // ---- LinkImpairment ----
 
 LinkImpairment::LinkImpairment(const ImpairmentParams& p)
-    : p_(p),
-      rng_(p.seed),
-      slots_(kQueueCapacity),
-      free_(kQueueCapacity),
-      heap_(kQueueCapacity) {
+    : p_(p), rng_(p.seed), slots_(kQueueCapacity), free_(kQueueCapacity), heap_(kQueueCapacity) {
   p_.validate();
   for (std::size_t i = 0; i < kQueueCapacity; ++i)
     free_[i] = static_cast<std::uint16_t>(kQueueCapacity - 1 - i);
@@ -134,8 +130,7 @@ bool LinkImpairment::submit(std::span<const std::uint8_t> datagram, const UdpAdd
 }
 
 std::int64_t LinkImpairment::next_release_ns() const noexcept {
-  return heap_size_ == 0 ? std::numeric_limits<std::int64_t>::max()
-                         : slots_[heap_[0]].release_ns;
+  return heap_size_ == 0 ? std::numeric_limits<std::int64_t>::max() : slots_[heap_[0]].release_ns;
 }
 
 std::size_t LinkImpairment::pop_due(std::int64_t now_ns, std::span<std::uint8_t> out,
@@ -201,7 +196,8 @@ UdpReceive ImpairedPacketIo::poll(std::span<std::uint8_t> buffer) noexcept {
   for (int guard = 0; guard < 256; ++guard) {
     const UdpReceive r = inner_->poll(rx_);
     if (r.size == 0) break;
-    if (r.truncated || !in_.submit(std::span<const std::uint8_t>(rx_.data(), r.size), r.from, now)) {
+    if (r.truncated ||
+        !in_.submit(std::span<const std::uint8_t>(rx_.data(), r.size), r.from, now)) {
       // Too long to queue: on undelayed.
       UdpReceive pass = r;
       pass.size = std::min(buffer.size(), r.size);
@@ -228,7 +224,8 @@ void ImpairedPacketIo::send_garbage() noexcept {
     std::copy_n(last_real_.begin(), n, garbage_.begin());
   } else {  // random bytes
     n = out_.params().garbage_bytes;
-    for (std::size_t i = 0; i < n; ++i) garbage_[i] = static_cast<std::uint8_t>(garbage_rng_.bits());
+    for (std::size_t i = 0; i < n; ++i)
+      garbage_[i] = static_cast<std::uint8_t>(garbage_rng_.bits());
     if (garbage_rng_.uniform() < 0.5) garbage_[0] = 0xFD;
   }
   if (inner_->send(std::span<const std::uint8_t>(garbage_.data(), n))) {
@@ -245,8 +242,8 @@ void ImpairedPacketIo::service() noexcept {
   const double rate = out_.params().garbage_rate_hz;
   if (rate <= 0) return;
   if (garbage_t0_ns_ < 0) garbage_t0_ns_ = now;
-  const auto due = static_cast<std::uint64_t>(static_cast<double>(now - garbage_t0_ns_) * 1e-9 *
-                                              rate);
+  const auto due =
+      static_cast<std::uint64_t>(static_cast<double>(now - garbage_t0_ns_) * 1e-9 * rate);
   constexpr std::uint64_t kMaxBurst = 64;  // a stalled loop skips garbage rather than bursting
   if (due > garbage_due_sent_ + kMaxBurst) {
     garbage_stats_.garbage_skipped += due - garbage_due_sent_ - kMaxBurst;

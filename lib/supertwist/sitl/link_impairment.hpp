@@ -23,8 +23,8 @@
 // kMaxDatagram bytes (allocated once, in the constructor) ordered by a binary heap of slot
 // indices. A datagram that finds the pool full is counted in `overflow` and dropped (so is a
 // duplicate that finds it full); a datagram longer than kMaxDatagram (MAVLink v2 frames are at
-// most 280 bytes) is counted in `oversize` and passed through undelayed. Capacity 256 holds e.g. 2 s of `sitl`'s ~125 datagrams/s, far beyond
-// any delay used here.
+// most 280 bytes) is counted in `oversize` and passed through undelayed. Capacity 256 holds e.g. 2
+// s of `sitl`'s ~125 datagrams/s, far beyond any delay used here.
 //
 // Garbage flood (ImpairedPacketIo::service): garbage_rate_hz datagrams a second, sent through the
 // inner PacketIo (so from the vehicle's own address, to its peer: they reach the bridge's parser,
@@ -49,15 +49,16 @@
 namespace supertwist::sitl {
 
 struct ImpairmentParams {
-  double drop = 0.0;           ///< Probability a datagram is dropped, [0, 1].
-  double duplicate = 0.0;      ///< Probability a datagram is sent twice, [0, 1].
-  double delay_s = 0.0;        ///< Fixed extra delay [s], [0, 10].
-  double jitter_s = 0.0;       ///< Uniform jitter ±jitter_s [s], [0, 10].
-  double reorder = 0.0;        ///< Probability a datagram is held back, [0, 1].
+  double drop = 0.0;             ///< Probability a datagram is dropped, [0, 1].
+  double duplicate = 0.0;        ///< Probability a datagram is sent twice, [0, 1].
+  double delay_s = 0.0;          ///< Fixed extra delay [s], [0, 10].
+  double jitter_s = 0.0;         ///< Uniform jitter ±jitter_s [s], [0, 10].
+  double reorder = 0.0;          ///< Probability a datagram is held back, [0, 1].
   double reorder_hold_s = 0.02;  ///< How long a reordered datagram is held [s], (0, 10].
   std::uint64_t seed = 1;
   double garbage_rate_hz = 0.0;  ///< Garbage datagrams a second, [0, 100000].
-  std::size_t garbage_bytes = 64;  ///< Length of a random-bytes garbage datagram, [1, kMaxDatagram].
+  std::size_t garbage_bytes =
+      64;  ///< Length of a random-bytes garbage datagram, [1, kMaxDatagram].
   /// Throws std::invalid_argument naming the field and its range.
   void validate() const;
   /// True if any datagram can be changed (the garbage flood aside).
@@ -67,15 +68,15 @@ struct ImpairmentParams {
 };
 
 struct ImpairmentStats {
-  std::uint64_t offered = 0;     ///< Datagrams submitted.
-  std::uint64_t dropped = 0;     ///< By the drop rate.
-  std::uint64_t duplicated = 0;  ///< Extra copies queued.
-  std::uint64_t delayed = 0;     ///< Copies queued with a delay > 0.
-  std::uint64_t reordered = 0;   ///< Copies held back by reorder_hold.
-  std::uint64_t overflow = 0;    ///< Copies dropped because the queue was full.
-  std::uint64_t oversize = 0;    ///< Longer than kMaxDatagram: passed through undelayed.
-  std::uint64_t released = 0;    ///< Copies handed on by pop_due.
-  std::uint64_t max_queued = 0;  ///< Deepest the queue has been.
+  std::uint64_t offered = 0;          ///< Datagrams submitted.
+  std::uint64_t dropped = 0;          ///< By the drop rate.
+  std::uint64_t duplicated = 0;       ///< Extra copies queued.
+  std::uint64_t delayed = 0;          ///< Copies queued with a delay > 0.
+  std::uint64_t reordered = 0;        ///< Copies held back by reorder_hold.
+  std::uint64_t overflow = 0;         ///< Copies dropped because the queue was full.
+  std::uint64_t oversize = 0;         ///< Longer than kMaxDatagram: passed through undelayed.
+  std::uint64_t released = 0;         ///< Copies handed on by pop_due.
+  std::uint64_t max_queued = 0;       ///< Deepest the queue has been.
   std::uint64_t garbage_sent = 0;     ///< Garbage datagrams sent (ImpairedPacketIo only).
   std::uint64_t garbage_bytes = 0;    ///< Their bytes.
   std::uint64_t garbage_skipped = 0;  ///< Not sent: the loop fell behind by > 64 or no peer yet.
@@ -131,9 +132,9 @@ class LinkImpairment {
 
   ImpairmentParams p_;
   ImpairmentRng rng_;
-  std::vector<Slot> slots_;                  // kQueueCapacity, allocated once
-  std::vector<std::uint16_t> free_;          // free slot indices (a stack)
-  std::vector<std::uint16_t> heap_;          // min-heap of queued slot indices
+  std::vector<Slot> slots_;          // kQueueCapacity, allocated once
+  std::vector<std::uint16_t> free_;  // free slot indices (a stack)
+  std::vector<std::uint16_t> heap_;  // min-heap of queued slot indices
   std::size_t heap_size_ = 0;
   std::size_t free_size_ = 0;
   std::uint64_t order_ = 0;

@@ -19,9 +19,9 @@ std::string sitl_event_json(const SitlEvent& e) {
 namespace {
 
 nlohmann::ordered_json stats_json(const ImpairmentStats& s) {
-  return {{"offered", s.offered},       {"dropped", s.dropped},     {"duplicated", s.duplicated},
-          {"delayed", s.delayed},       {"reordered", s.reordered}, {"overflow", s.overflow},
-          {"oversize", s.oversize},     {"released", s.released},   {"max_queued", s.max_queued}};
+  return {{"offered", s.offered},   {"dropped", s.dropped},     {"duplicated", s.duplicated},
+          {"delayed", s.delayed},   {"reordered", s.reordered}, {"overflow", s.overflow},
+          {"oversize", s.oversize}, {"released", s.released},   {"max_queued", s.max_queued}};
 }
 
 }  // namespace
@@ -30,27 +30,24 @@ std::string impairment_event_json(const ImpairedPacketIo& io, std::int64_t mono_
   const ImpairmentStats& o = io.outgoing().stats();
   const ImpairmentStats& g = io.garbage_stats();
   char text[256];
-  std::snprintf(text, sizeof text,
-                "out: %llu offered, %llu dropped, %llu duplicated, %llu delayed, %llu reordered, "
-                "%llu overflow; garbage: %llu sent",
-                static_cast<unsigned long long>(o.offered),
-                static_cast<unsigned long long>(o.dropped),
-                static_cast<unsigned long long>(o.duplicated),
-                static_cast<unsigned long long>(o.delayed),
-                static_cast<unsigned long long>(o.reordered),
-                static_cast<unsigned long long>(o.overflow),
-                static_cast<unsigned long long>(g.garbage_sent));
+  std::snprintf(
+      text, sizeof text,
+      "out: %llu offered, %llu dropped, %llu duplicated, %llu delayed, %llu reordered, "
+      "%llu overflow; garbage: %llu sent",
+      static_cast<unsigned long long>(o.offered), static_cast<unsigned long long>(o.dropped),
+      static_cast<unsigned long long>(o.duplicated), static_cast<unsigned long long>(o.delayed),
+      static_cast<unsigned long long>(o.reordered), static_cast<unsigned long long>(o.overflow),
+      static_cast<unsigned long long>(g.garbage_sent));
   nlohmann::ordered_json j;
   j["mono_s"] = static_cast<double>(mono_ns) * 1e-9;
   j["sim_t"] = sim_t;
   j["event"] = "link_impairment";
   j["text"] = text;
   j["outgoing"] = stats_json(o);
-  j["incoming"] =
-      io.incoming() != nullptr ? stats_json(io.incoming()->stats()) : nlohmann::ordered_json(nullptr);
-  j["garbage"] = {{"sent", g.garbage_sent},
-                  {"bytes", g.garbage_bytes},
-                  {"skipped", g.garbage_skipped}};
+  j["incoming"] = io.incoming() != nullptr ? stats_json(io.incoming()->stats())
+                                           : nlohmann::ordered_json(nullptr);
+  j["garbage"] = {
+      {"sent", g.garbage_sent}, {"bytes", g.garbage_bytes}, {"skipped", g.garbage_skipped}};
   j["send_failures"] = io.send_failures();
   return j.dump();
 }

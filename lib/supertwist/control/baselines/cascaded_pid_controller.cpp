@@ -30,9 +30,10 @@ void CascadedPidController::reset() noexcept {
   cmd_.compensation = false;
 }
 
-bool CascadedPidController::update(const Measurement& y, const TrajectoryPoint& ref, bool, Scalar dt) noexcept {
-  if (!(dt > 0.0) ||
-      !math::all_finite_values(dt, y.x_W, y.v_W, y.euler, ref.position, ref.velocity, ref.acceleration, ref.yaw)) {
+bool CascadedPidController::update(const Measurement& y, const TrajectoryPoint& ref, bool,
+                                   Scalar dt) noexcept {
+  if (!(dt > 0.0) || !math::all_finite_values(dt, y.x_W, y.v_W, y.euler, ref.position, ref.velocity,
+                                              ref.acceleration, ref.yaw)) {
     return false;
   }
   const Scalar g = model_.gravity;
@@ -76,7 +77,8 @@ bool CascadedPidController::update(const Measurement& y, const TrajectoryPoint& 
     } else {
       blocked = tilt_limited && e_v(i) * a_sp(i) > 0;
     }
-    if (!blocked) integral_(i) = math::clamp(integral_(i) + e_v(i) * dt, -p_.integral_limit, p_.integral_limit);
+    if (!blocked)
+      integral_(i) = math::clamp(integral_(i) + e_v(i) * dt, -p_.integral_limit, p_.integral_limit);
   }
 
   // Attitude: thrust along body_z with the desired yaw (PX4 bodyzToAttitude), then attitude P.

@@ -8,7 +8,8 @@
 
 namespace supertwist::control {
 
-InertialDisturbanceObserver::InertialDisturbanceObserver(const VehicleModel& model, const ObserverParams& p)
+InertialDisturbanceObserver::InertialDisturbanceObserver(const VehicleModel& model,
+                                                         const ObserverParams& p)
     : model_(model), p_(p) {
   model_.validate();
   p_.validate();
@@ -24,7 +25,8 @@ void InertialDisturbanceObserver::reset() noexcept {
   a_known_.setZero();
 }
 
-bool InertialDisturbanceObserver::update(const Vec3& v_W, const Vec3& euler, Scalar f_th_N, Scalar dt) noexcept {
+bool InertialDisturbanceObserver::update(const Vec3& v_W, const Vec3& euler, Scalar f_th_N,
+                                         Scalar dt) noexcept {
   if (!(dt > 0.0) || !math::all_finite_values(dt, v_W, euler, f_th_N)) return false;
   const Scalar M = model_.mass_kg;
   Vec3 v_hat = v_hat_, v1 = v1_;
@@ -68,8 +70,8 @@ void InertialStoController::reset() noexcept {
   cmd_.thrust_norm = normalizer_.normalize(cmd_.f_th_N);
 }
 
-bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
-                                   Scalar dt) noexcept {
+bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& ref,
+                                   bool compensation, Scalar dt) noexcept {
   if (!observer_.update(y.v_W, y.euler, cmd_.f_th_N, dt)) return false;
   ControllerInput in;
   in.x_W = y.x_W;
@@ -78,7 +80,8 @@ bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& 
   in.reference = ref;
   // The compensation (header): M u + v1, i.e. the reference acceleration shifted by v1 / M, which
   // (12) carries into u; the paper's body-z compensation of (13a) stays off.
-  if (compensation) in.reference.acceleration += observer_.integral_N() / controller_.model().mass_kg;
+  if (compensation)
+    in.reference.acceleration += observer_.integral_N() / controller_.model().mass_kg;
   in.compensation = false;
   if (!controller_.update(in, dt)) return false;
   const ControllerOutput& u = controller_.output();

@@ -39,11 +39,14 @@ class InertialStoController final : public OuterLoopController {
  public:
   explicit InertialStoController(const FaultTolerantControllerParams& p);
   void reset() noexcept override;
-  bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept override;
+  bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
+              Scalar dt) noexcept override;
   [[nodiscard]] const Command& command() const noexcept override { return cmd_; }
   [[nodiscard]] const ThrustNormalizer& normalizer() const noexcept override { return normalizer_; }
   [[nodiscard]] bool estimates_thrust_loss() const noexcept override { return true; }
-  [[nodiscard]] ControllerKind kind() const noexcept override { return ControllerKind::kInertialSto; }
+  [[nodiscard]] ControllerKind kind() const noexcept override {
+    return ControllerKind::kInertialSto;
+  }
   [[nodiscard]] const InertialDisturbanceObserver& observer() const noexcept { return observer_; }
 
  private:

@@ -27,7 +27,8 @@ class OuterLoopController {
   virtual void reset() noexcept = 0;
   /// One step at the controller rate; `compensation` is the schedule's flag (ignored by
   /// controllers without compensation). Returns false and keeps the last command on bad input.
-  virtual bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept = 0;
+  virtual bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
+                      Scalar dt) noexcept = 0;
   [[nodiscard]] virtual const Command& command() const noexcept = 0;
   /// Newtons <-> normalised thrust, as the autopilot is fed.
   [[nodiscard]] virtual const ThrustNormalizer& normalizer() const noexcept = 0;
@@ -41,8 +42,7 @@ struct CascadedPidParams;  // cascaded_pid_controller.hpp
 /// Builds the outer controller of the given kind from the shared parameters (model, observer
 /// gains, STC gains, normaliser) and the PID gains (cascaded-pid only). The switch over the kinds
 /// has no default, so a kind added to ControllerKind without a case here is a -Wswitch warning.
-std::unique_ptr<OuterLoopController> make_outer_loop_controller(ControllerKind kind,
-                                                                const FaultTolerantControllerParams& p,
-                                                                const CascadedPidParams& pid);
+std::unique_ptr<OuterLoopController> make_outer_loop_controller(
+    ControllerKind kind, const FaultTolerantControllerParams& p, const CascadedPidParams& pid);
 
 }  // namespace supertwist::control

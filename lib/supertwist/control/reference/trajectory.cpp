@@ -6,7 +6,8 @@
 
 namespace supertwist::control {
 
-HoverTrajectory::HoverTrajectory(const Vec3& position, Scalar yaw) : position_(position), yaw_(yaw) {
+HoverTrajectory::HoverTrajectory(const Vec3& position, Scalar yaw)
+    : position_(position), yaw_(yaw) {
   for (int i = 0; i < 3; ++i) check::finite("trajectory.position", position(i));
   check::finite("trajectory.yaw", yaw);
 }

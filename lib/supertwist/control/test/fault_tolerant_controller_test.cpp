@@ -94,8 +94,9 @@ TEST(FaultTolerantController, NeverEmitsANonFiniteCommand) {
     if (pick(rng) == 0) y.euler(pick(rng) % 3) = specials[pick(rng) % 5];
     if (!ftc.update(y, circle.sample(k * kDt), pick(rng) < 5, kDt)) ++rejected;
     const Command& c = ftc.command();
-    ASSERT_TRUE(std::isfinite(c.f_th_N) && std::isfinite(c.thrust_norm) && c.omega_d_B.allFinite() &&
-                c.euler_d.allFinite() && std::isfinite(c.f_loss_hat_N) && std::isfinite(c.dk_hat))
+    ASSERT_TRUE(std::isfinite(c.f_th_N) && std::isfinite(c.thrust_norm) &&
+                c.omega_d_B.allFinite() && c.euler_d.allFinite() && std::isfinite(c.f_loss_hat_N) &&
+                std::isfinite(c.dk_hat))
         << "step " << k;
     ASSERT_GE(c.thrust_norm, 0.0);
     ASSERT_LE(c.thrust_norm, 1.0);

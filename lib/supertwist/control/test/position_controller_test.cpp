@@ -88,8 +88,10 @@ TEST(PositionController, SlidingSurfaceFeedForwardAndLawMatchEquations10To12) {
   const Vec3 D = 0.04 * speed * in.v_W;
   const Scalar Lz = 1.2 * speed * speed;
   Vec3 u;
-  u.x() = -p.k1.x() * math::sig(sigma.x()) + 0.2 * 0 + in.reference.acceleration.x() + D.x() / 0.8 - 4 * ev.x();
-  u.y() = -p.k1.y() * math::sig(sigma.y()) + in.reference.acceleration.y() + D.y() / 0.8 - 4 * ev.y();
+  u.x() = -p.k1.x() * math::sig(sigma.x()) + 0.2 * 0 + in.reference.acceleration.x() + D.x() / 0.8 -
+          4 * ev.x();
+  u.y() =
+      -p.k1.y() * math::sig(sigma.y()) + in.reference.acceleration.y() + D.y() / 0.8 - 4 * ev.y();
   u.z() = -p.k1.z() * math::sig(sigma.z()) + (D.z() + Lz + 0.8 * 9.81) / 0.8 - 4 * ev.z();
   EXPECT_LT((c.output().u_W - u).norm(), 1e-12);
   // (11b) explicit Euler: w_1 = -dt k2 sign(sigma_0).
@@ -177,11 +179,21 @@ TEST(PositionController, NonFiniteInputIsRejectedAndTheLastCommandKept) {
   for (int field = 0; field < 5; ++field) {
     ControllerInput bad = in;
     switch (field) {
-      case 0: bad.x_W.y() = nan; break;
-      case 1: bad.v_W.z() = std::numeric_limits<Scalar>::infinity(); break;
-      case 2: bad.euler.x() = nan; break;
-      case 3: bad.reference.acceleration.z() = nan; break;
-      default: bad.v1_N = nan; break;
+      case 0:
+        bad.x_W.y() = nan;
+        break;
+      case 1:
+        bad.v_W.z() = std::numeric_limits<Scalar>::infinity();
+        break;
+      case 2:
+        bad.euler.x() = nan;
+        break;
+      case 3:
+        bad.reference.acceleration.z() = nan;
+        break;
+      default:
+        bad.v1_N = nan;
+        break;
     }
     EXPECT_FALSE(c.update(bad, kDt)) << "field " << field;
     EXPECT_EQ(c.output().f_th_N, last.f_th_N);

@@ -31,21 +31,23 @@ struct Manoeuvre {
   Vec3 omega_B(Scalar t) const { return math::euler_rate_matrix(euler(t)) * euler_rate(t); }
   Scalar thrust(Scalar t, const Vec3& v, Scalar loss, const VehicleModel& m) const {
     const Mat3 R = math::rotation_from_euler(euler(t));
-    const Scalar vertical = m.mass_kg * (m.gravity - 2.0 * v.z()) + math::aero_force_W(v, m.aero).z();
+    const Scalar vertical =
+        m.mass_kg * (m.gravity - 2.0 * v.z()) + math::aero_force_W(v, m.aero).z();
     return (vertical / R(2, 2) + loss) * (1.0 + 0.05 * std::sin(0.7 * t));
   }
 };
 
 struct ObserverRun {
   Scalar convergence_time = std::numeric_limits<Scalar>::infinity();  // |e_f| <= tol from here on
-  Scalar max_err_after = 0.0;   // max |f_loss - f̂| after convergence_time + 1 s
+  Scalar max_err_after = 0.0;  // max |f_loss - f̂| after convergence_time + 1 s
   Scalar max_abs_estimate = 0.0;
   Scalar max_speed = 0.0;
 };
 
 // Integrates (1b) for the true velocity and runs the observer; tol is the band of |e_f| [N].
-ObserverRun run_observer(const std::function<Scalar(Scalar)>& f_loss, const Manoeuvre& m, Scalar horizon,
-                 Scalar tol, const VehicleModel& truth = {}, const VehicleModel& model = {}) {
+ObserverRun run_observer(const std::function<Scalar(Scalar)>& f_loss, const Manoeuvre& m,
+                         Scalar horizon, Scalar tol, const VehicleModel& truth = {},
+                         const VehicleModel& model = {}) {
   ThrustLossObserver obs(model);
   const Scalar M = truth.mass_kg;
   const int substeps = 50;  // 0.1 ms truth steps
@@ -135,7 +137,8 @@ TEST(ThrustLossObserver, DoesNotMistakeLiftAndDragForAFault) {
   // Control case (Remark 5): an observer that ignores lift reads it as a thrust loss.
   VehicleModel no_lift;
   no_lift.aero.c_lift = 0.0;
-  const ObserverRun wrong = run_observer([](Scalar) { return 0.0; }, hard, 20.0, 0.01 * kLoss, {}, no_lift);
+  const ObserverRun wrong =
+      run_observer([](Scalar) { return 0.0; }, hard, 20.0, 0.01 * kLoss, {}, no_lift);
   EXPECT_GT(wrong.max_abs_estimate, 1.0);
 }
 

@@ -65,8 +65,8 @@ ErrorStats fly(const control::Trajectory& traj, Scalar lambda_omega, bool noise,
 }
 
 void print(const char* name, const ErrorStats& s) {
-  std::printf("%s: max|e| %.4f m, max|e_xy| %.4f, max|e_z| %.4f, rms|e| %.4f (t >= 5 s)\n", name, s.max_e,
-              s.max_exy, s.max_ez, s.rms_e);
+  std::printf("%s: max|e| %.4f m, max|e_xy| %.4f, max|e_z| %.4f, rms|e| %.4f (t >= 5 s)\n", name,
+              s.max_e, s.max_exy, s.max_ez, s.rms_e);
 }
 
 TEST(ClosedLoop, HoverWithPaperGainsKeepsAltitudeErrorBelow5cmAfter5s) {
@@ -154,7 +154,8 @@ TEST(ClosedLoop, NoNonFiniteValueEverAppearsInTheLog) {
     ASSERT_FALSE(log.crashed);
     for (const record::LogRow& r : log.rows) {
       for (std::size_t i = 0; i < record::LogRow::kColumnCount; ++i) {
-        ASSERT_TRUE(std::isfinite(r.value(i))) << record::LogRow::column_names()[i] << " at t = " << r.t;
+        ASSERT_TRUE(std::isfinite(r.value(i)))
+            << record::LogRow::column_names()[i] << " at t = " << r.t;
       }
     }
   }
@@ -196,7 +197,8 @@ TEST(ClosedLoop, CrashIsTheCentreBelowTheGroundAndTheLogEndsThere) {
   const control::HoverTrajectory hover({0.0, 0.0, 1.5});
   ClosedLoopConfig c = paper_config(20.0);
   c.fault.type = fault::FaultType::kAdditive;
-  c.fault.profile = fault::Profile::abrupt(30.0, 1.0, 20.0);  // loses more than the vehicle can lift
+  c.fault.profile =
+      fault::Profile::abrupt(30.0, 1.0, 20.0);  // loses more than the vehicle can lift
   ClosedLoop loop(c, hover);
   const record::FlightLog log = loop.run();
   ASSERT_TRUE(log.crashed);

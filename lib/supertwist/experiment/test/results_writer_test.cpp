@@ -22,7 +22,8 @@ std::string read(const fs::path& p) {
 }
 
 fs::path scratch(const char* name) {
-  const fs::path dir = fs::temp_directory_path() / ("supertwist_writer_" + std::to_string(::getpid()) + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("supertwist_writer_" + std::to_string(::getpid()) + name);
   fs::remove_all(dir);
   return dir;
 }
@@ -49,7 +50,8 @@ TEST(ResultsWriter, FailureKeepsThePreviousCompleteResult) {
   fs::create_directories(dir);
   write_files_atomically(dir.string(), {{"summary.json", "old"}});
   // A name that cannot be created (a directory is in the way of the rename target's parent).
-  EXPECT_THROW(write_files_atomically(dir.string(), {{"summary.json", "new"}, {"sub/x.txt", "y"}}), OutputError);
+  EXPECT_THROW(write_files_atomically(dir.string(), {{"summary.json", "new"}, {"sub/x.txt", "y"}}),
+               OutputError);
   EXPECT_EQ(read(dir / "summary.json"), "old");
   for (const auto& e : fs::directory_iterator(dir)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
@@ -66,7 +68,8 @@ TEST(ResultsWriter, StopBetweenRenamesLeavesNoMarkerBesideNewFiles) {
   fs::create_directories(dir);
   write_files_atomically(dir.string(), {{"log.csv", "old log"}, {"summary.json", "old summary"}});
   fs::create_directories(dir / "scenario.yaml" / "in_the_way");
-  EXPECT_THROW(write_files_atomically(dir.string(), {{"log.csv", "new log"}, {"scenario.yaml", "new"},
+  EXPECT_THROW(write_files_atomically(dir.string(), {{"log.csv", "new log"},
+                                                     {"scenario.yaml", "new"},
                                                      {"summary.json", "new summary"}}),
                OutputError);
   EXPECT_FALSE(fs::exists(dir / "summary.json")) << "an old marker beside a replaced log.csv";

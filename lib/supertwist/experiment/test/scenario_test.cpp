@@ -38,7 +38,8 @@ TEST(Scenario, EmptyMappingGivesThePapersDefaults) {
 }
 
 TEST(Scenario, ShippedScenariosLoadWithThePapersFaults) {
-  const Scenario a = parse_scenario(embedded_scenario_text("abrupt_additive"), "abrupt_additive.yaml");
+  const Scenario a =
+      parse_scenario(embedded_scenario_text("abrupt_additive"), "abrupt_additive.yaml");
   EXPECT_EQ(a.config.fault.type, fault::FaultType::kAdditive);
   EXPECT_DOUBLE_EQ(a.config.fault.profile.magnitude, 1.0);
   EXPECT_DOUBLE_EQ(a.config.fault.profile.ramp_s, 0.1);
@@ -49,9 +50,12 @@ TEST(Scenario, ShippedScenariosLoadWithThePapersFaults) {
   const Scenario n = parse_scenario(embedded_scenario_text("nominal"), "n.yaml");
   EXPECT_EQ(n.config.fault.type, fault::FaultType::kNone);
   // And the files on disk are the embedded ones.
-  for (const char* name : {"abrupt_additive", "gradual_additive", "abrupt_effectiveness", "gradual_effectiveness", "nominal"}) {
-    const Scenario from_file = load_scenario(std::string(SUPERTWIST_SOURCE_DIR) + "/scenarios/paper/" + name + ".yaml");
-    EXPECT_EQ(emit_scenario(from_file), emit_scenario(parse_scenario(embedded_scenario_text(name), "x")));
+  for (const char* name : {"abrupt_additive", "gradual_additive", "abrupt_effectiveness",
+                           "gradual_effectiveness", "nominal"}) {
+    const Scenario from_file =
+        load_scenario(std::string(SUPERTWIST_SOURCE_DIR) + "/scenarios/paper/" + name + ".yaml");
+    EXPECT_EQ(emit_scenario(from_file),
+              emit_scenario(parse_scenario(embedded_scenario_text(name), "x")));
   }
 }
 
@@ -87,7 +91,8 @@ sensors: {velocity_noise: 0.02, latency: 0.02}
   EXPECT_DOUBLE_EQ(again.config.controller.model.aero.c_lift, 1.0);
   EXPECT_DOUBLE_EQ(again.config.fault.profile.ramp_s, 5.0);  // gradual default: half the window
   EXPECT_EQ(again.trajectory.kind, TrajectoryKind::kLemniscate);
-  const std::string shipped = emit_scenario(parse_scenario(embedded_scenario_text("abrupt_additive"), "a"));
+  const std::string shipped =
+      emit_scenario(parse_scenario(embedded_scenario_text("abrupt_additive"), "a"));
   EXPECT_EQ(emit_scenario(parse_scenario(shipped, "b")), shipped);
 }
 
@@ -171,8 +176,9 @@ TEST(Scenario, QuotedWordsStillChooseTheirOption) {
 // Regression (found by fuzz/fuzz_scenario): a motor fault whose `motor` key is present
 // but empty passed the "needs 'motor'" check, kept motor = 0 and wrote dk[-1] (out of bounds).
 TEST(Scenario, MotorFaultWithAnEmptyMotorKeyIsRejected) {
-  for (const char* yaml : {"motor_faults: [{motor: , dk: 0.3, start: 12, end: 25}]\n",
-                           "motor_faults: [{motor: ~, dk: 0.3}]\n", "motor_faults:\n  - motor:\n    dk: 0.3\n"}) {
+  for (const char* yaml :
+       {"motor_faults: [{motor: , dk: 0.3, start: 12, end: 25}]\n",
+        "motor_faults: [{motor: ~, dk: 0.3}]\n", "motor_faults:\n  - motor:\n    dk: 0.3\n"}) {
     const std::string msg = error_of(yaml);
     EXPECT_NE(msg.find("motor_faults[0]: needs 'motor' (1 to 4"), std::string::npos) << yaml << msg;
   }
@@ -183,7 +189,8 @@ TEST(Scenario, MissingAndBinaryFilesAreScenarioErrors) {
   try {
     load_scenario("/nonexistent/dir/x.yaml");
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.yaml: cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.yaml: cannot open"),
+              std::string::npos);
   }
   EXPECT_THROW(parse_scenario(std::string("a: \x01\x02", 6), "bin"), ScenarioError);
 }

@@ -2,9 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 namespace supertwist::experiment {
@@ -76,7 +75,8 @@ TEST(Summary, ConvergenceIsWhenTheQuarterSecondMeanStaysWithinFivePercent) {
 
 TEST(Summary, NoFaultMeansNullObserverFiguresInJson) {
   const Scenario s = parse_scenario("{}", "none.yaml");
-  const nlohmann::json j = nlohmann::json::parse(summary_json(summarize(s, synthetic_log()), false));
+  const nlohmann::json j =
+      nlohmann::json::parse(summary_json(summarize(s, synthetic_log()), false));
   EXPECT_TRUE(j["observer"]["rms_error"].is_null());
   EXPECT_TRUE(j["observer"]["convergence_time"].is_null());
   EXPECT_TRUE(j["observer"]["converged"].is_null());
@@ -84,13 +84,15 @@ TEST(Summary, NoFaultMeansNullObserverFiguresInJson) {
   EXPECT_EQ(j["crashed"], false);
   EXPECT_FALSE(j.contains("timing"));
   EXPECT_EQ(j["phases"].size(), 4u);
-  for (const char* key : {"t0", "t1", "rms_ez", "rms_e", "max_abs_ez"}) EXPECT_TRUE(j["phases"][0].contains(key));
+  for (const char* key : {"t0", "t1", "rms_ez", "rms_e", "max_abs_ez"})
+    EXPECT_TRUE(j["phases"][0].contains(key));
 }
 
 TEST(Summary, EstimateThatNeverSettlesHasNoConvergenceTime) {
   record::FlightLog log = synthetic_log();
   for (record::LogRow& r : log.rows) {
-    if (r.t > 20 && r.t < 29) r.f_loss_hat = 0.5;  // wrong for a long time before the horizon (30 s)
+    if (r.t > 20 && r.t < 29)
+      r.f_loss_hat = 0.5;  // wrong for a long time before the horizon (30 s)
     if (r.t >= 29 && r.t < 30) r.f_loss_hat = 0.0;
   }
   const Summary s = summarize(synthetic_scenario(), log);

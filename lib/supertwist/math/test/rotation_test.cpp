@@ -66,7 +66,8 @@ TEST(Rotation, EulerRateMatrixMapsEulerRatesToBodyRates) {
   const Vec3 omega_B(0.7, -0.4, 1.3);
   const Scalar h = 1e-6;
   const Vec3 e_dot = euler_rate_matrix(e0).inverse() * omega_B;
-  const Mat3 R_fd = (rotation_from_euler(e0 + h * e_dot) - rotation_from_euler(e0 - h * e_dot)) / (2 * h);
+  const Mat3 R_fd =
+      (rotation_from_euler(e0 + h * e_dot) - rotation_from_euler(e0 - h * e_dot)) / (2 * h);
   const Mat3 R_exact = rotation_from_euler(e0) * skew(omega_B);
   EXPECT_LT((R_fd - R_exact).norm(), 1e-8);
 }

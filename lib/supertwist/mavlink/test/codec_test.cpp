@@ -23,10 +23,18 @@ Bytes frame_of(const M& m, FrameHeader h = {0, 1, 1}) {
 
 Bytes raw_frame(std::uint32_t msgid, std::uint8_t crc_extra, const Bytes& payload,
                 std::uint8_t incompat = 0, std::size_t signature = 0) {
-  Bytes f{kMagicV2, static_cast<std::uint8_t>(payload.size()), incompat, 0, 3, 1, 1,
-          static_cast<std::uint8_t>(msgid), static_cast<std::uint8_t>(msgid >> 8),
+  Bytes f{kMagicV2,
+          static_cast<std::uint8_t>(payload.size()),
+          incompat,
+          0,
+          3,
+          1,
+          1,
+          static_cast<std::uint8_t>(msgid),
+          static_cast<std::uint8_t>(msgid >> 8),
           static_cast<std::uint8_t>(msgid >> 16)};
-  for (const std::uint8_t b : payload) f.push_back(b);  // (insert() trips a GCC 12 false -Warray-bounds)
+  for (const std::uint8_t b : payload)
+    f.push_back(b);  // (insert() trips a GCC 12 false -Warray-bounds)
   std::uint16_t c = crc_calculate(std::span<const std::uint8_t>(f).subspan(1));
   c = crc_accumulate(crc_extra, c);
   f.push_back(static_cast<std::uint8_t>(c & 0xFF));
@@ -37,7 +45,8 @@ Bytes raw_frame(std::uint32_t msgid, std::uint8_t crc_extra, const Bytes& payloa
 
 Bytes v1_frame(std::uint8_t msgid, std::uint8_t crc_extra, const Bytes& payload) {
   Bytes f{kMagicV1, static_cast<std::uint8_t>(payload.size()), 5, 1, 1, msgid};
-  for (const std::uint8_t b : payload) f.push_back(b);  // (insert() trips a GCC 12 false -Warray-bounds)
+  for (const std::uint8_t b : payload)
+    f.push_back(b);  // (insert() trips a GCC 12 false -Warray-bounds)
   std::uint16_t c = crc_calculate(std::span<const std::uint8_t>(f).subspan(1));
   c = crc_accumulate(crc_extra, c);
   f.push_back(static_cast<std::uint8_t>(c & 0xFF));
@@ -66,11 +75,11 @@ Heartbeat heartbeat(std::uint32_t custom_mode) {
 // Recorded from node-mavlink 2.3.0 (an independent implementation), see tests/mavlink_interop.
 const Bytes kNodeHeartbeat{0xfd, 0x09, 0x00, 0x00, 0x07, 0x01, 0x01, 0x00, 0x00, 0x00, 0x00,
                            0x00, 0x06, 0x00, 0x02, 0x0c, 0x9d, 0x04, 0x03, 0x04, 0x77};
-const Bytes kNodeSetAttitudeTarget{
-    0xfd, 0x27, 0x00, 0x00, 0x2a, 0xff, 0xbe, 0x52, 0x00, 0x00, 0xd2, 0x04, 0x00, 0x00, 0x00,
-    0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
-    0x00, 0x00, 0x00, 0x3f, 0x00, 0x00, 0x80, 0xbe, 0x00, 0x00, 0x00, 0x3e, 0x00, 0x00, 0xc0,
-    0x3e, 0x01, 0x01, 0x80, 0x3c, 0xc4};
+const Bytes kNodeSetAttitudeTarget{0xfd, 0x27, 0x00, 0x00, 0x2a, 0xff, 0xbe, 0x52, 0x00, 0x00, 0xd2,
+                                   0x04, 0x00, 0x00, 0x00, 0x00, 0x80, 0x3f, 0x00, 0x00, 0x00, 0x00,
+                                   0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+                                   0x3f, 0x00, 0x00, 0x80, 0xbe, 0x00, 0x00, 0x00, 0x3e, 0x00, 0x00,
+                                   0xc0, 0x3e, 0x01, 0x01, 0x80, 0x3c, 0xc4};
 
 TEST(Codec, EncodesARecordedHeartbeatByteForByte) {
   EXPECT_EQ(frame_of(heartbeat(6u << 16), {7, 1, 1}), kNodeHeartbeat);
@@ -183,16 +192,16 @@ TEST(Codec, ResynchronisesAfterRandomGarbageInAnyChunking) {
   const int n_frames = 300;
   for (int i = 0; i < n_frames; ++i) {
     for (int g = gap(rng); g > 0; --g) stream.push_back(static_cast<std::uint8_t>(byte(rng)));
-    const auto f = (i % 3 == 0) ? s.pack(heartbeat(static_cast<std::uint32_t>(i)))
-                   : (i % 3 == 1)
-                       ? s.pack(testing::distinct_message<Odometry>(i))
-                       : s.pack(testing::distinct_message<SetAttitudeTarget>(i));
+    const auto f = (i % 3 == 0)   ? s.pack(heartbeat(static_cast<std::uint32_t>(i)))
+                   : (i % 3 == 1) ? s.pack(testing::distinct_message<Odometry>(i))
+                                  : s.pack(testing::distinct_message<SetAttitudeTarget>(i));
     stream.insert(stream.end(), f.begin(), f.end());
   }
   Parser p;
   std::vector<int> seqs;
   for (std::size_t at = 0; at < stream.size();) {
-    const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(chunk(rng)), stream.size() - at);
+    const std::size_t n =
+        std::min<std::size_t>(static_cast<std::size_t>(chunk(rng)), stream.size() - at);
     p.feed(std::span<const std::uint8_t>(stream.data() + at, n),
            [&](const Frame& f) { seqs.push_back(f.seq); });
     at += n;

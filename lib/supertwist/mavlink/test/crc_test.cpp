@@ -17,15 +17,14 @@ TEST(Crc, CheckValueOfCrc16Mcrf4xx) {
   EXPECT_EQ(crc_calculate(bytes("123456789")), 0x6F91);
 }
 
-TEST(Crc, EmptyInputLeavesTheInitialValue) {
-  EXPECT_EQ(crc_calculate(bytes("")), kCrcInit);
-}
+TEST(Crc, EmptyInputLeavesTheInitialValue) { EXPECT_EQ(crc_calculate(bytes("")), kCrcInit); }
 
 TEST(Crc, AccumulatingInPiecesEqualsOneCall) {
   const std::uint16_t part = crc_calculate(bytes("12345"));
   EXPECT_EQ(crc_calculate(bytes("6789"), part), 0x6F91);
   std::uint16_t c = kCrcInit;
-  for (const char ch : std::string_view("123456789")) c = crc_accumulate(static_cast<std::uint8_t>(ch), c);
+  for (const char ch : std::string_view("123456789"))
+    c = crc_accumulate(static_cast<std::uint8_t>(ch), c);
   EXPECT_EQ(c, 0x6F91);
 }
 

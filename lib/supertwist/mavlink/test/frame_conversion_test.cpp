@@ -15,8 +15,9 @@ constexpr Scalar kTol = 1e-12;
 ::testing::AssertionResult same_rotation(const Quat& a, const Quat& b, Scalar tol = kTol) {
   const Scalar d = std::min((a.coeffs() - b.coeffs()).norm(), (a.coeffs() + b.coeffs()).norm());
   if (d <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "quaternions differ by " << d << ": (" << a.coeffs().transpose()
-                                       << ") vs (" << b.coeffs().transpose() << ")";
+  return ::testing::AssertionFailure()
+         << "quaternions differ by " << d << ": (" << a.coeffs().transpose() << ") vs ("
+         << b.coeffs().transpose() << ")";
 }
 
 Quat from_euler(Scalar roll, Scalar pitch, Scalar yaw) {
@@ -47,12 +48,13 @@ TEST(FrameConversion, VectorRoundTripsAreExact) {
 }
 
 TEST(FrameConversion, YawKnownValues) {
-  EXPECT_NEAR(yaw_ned_from_enu(0.0), kPi / 2, kTol);          // facing east
-  EXPECT_NEAR(yaw_ned_from_enu(kPi / 2), 0.0, kTol);          // facing north
+  EXPECT_NEAR(yaw_ned_from_enu(0.0), kPi / 2, kTol);             // facing east
+  EXPECT_NEAR(yaw_ned_from_enu(kPi / 2), 0.0, kTol);             // facing north
   EXPECT_NEAR(std::abs(yaw_ned_from_enu(-kPi / 2)), kPi, kTol);  // facing south
-  EXPECT_NEAR(yaw_ned_from_enu(kPi), -kPi / 2, kTol);         // facing west
+  EXPECT_NEAR(yaw_ned_from_enu(kPi), -kPi / 2, kTol);            // facing west
   EXPECT_NEAR(yaw_enu_from_ned(0.0), kPi / 2, kTol);
-  for (Scalar y = -3.1; y < 3.1; y += 0.1) EXPECT_NEAR(yaw_enu_from_ned(yaw_ned_from_enu(y)), y, kTol);
+  for (Scalar y = -3.1; y < 3.1; y += 0.1)
+    EXPECT_NEAR(yaw_enu_from_ned(yaw_ned_from_enu(y)), y, kTol);
 }
 
 TEST(FrameConversion, LevelFacingEastIsNedYawNinety) {

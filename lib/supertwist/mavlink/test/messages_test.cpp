@@ -20,17 +20,28 @@ using testing::same_bits;
 
 template <class T>
 constexpr std::string_view wire_type_name() {
-  if constexpr (std::is_same_v<T, char>) return "char";
-  else if constexpr (std::is_same_v<T, std::uint8_t>) return "uint8_t";
-  else if constexpr (std::is_same_v<T, std::int8_t>) return "int8_t";
-  else if constexpr (std::is_same_v<T, std::uint16_t>) return "uint16_t";
-  else if constexpr (std::is_same_v<T, std::int16_t>) return "int16_t";
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return "uint32_t";
-  else if constexpr (std::is_same_v<T, std::int32_t>) return "int32_t";
-  else if constexpr (std::is_same_v<T, std::uint64_t>) return "uint64_t";
-  else if constexpr (std::is_same_v<T, std::int64_t>) return "int64_t";
-  else if constexpr (std::is_same_v<T, float>) return "float";
-  else if constexpr (std::is_same_v<T, double>) return "double";
+  if constexpr (std::is_same_v<T, char>)
+    return "char";
+  else if constexpr (std::is_same_v<T, std::uint8_t>)
+    return "uint8_t";
+  else if constexpr (std::is_same_v<T, std::int8_t>)
+    return "int8_t";
+  else if constexpr (std::is_same_v<T, std::uint16_t>)
+    return "uint16_t";
+  else if constexpr (std::is_same_v<T, std::int16_t>)
+    return "int16_t";
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return "uint32_t";
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return "int32_t";
+  else if constexpr (std::is_same_v<T, std::uint64_t>)
+    return "uint64_t";
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return "int64_t";
+  else if constexpr (std::is_same_v<T, float>)
+    return "float";
+  else if constexpr (std::is_same_v<T, double>)
+    return "double";
 }
 
 // Recomputes CRC_EXTRA as the MAVLink generator defines it: CRC-16/MCRF4XX over
@@ -157,7 +168,7 @@ TEST(Messages, FieldsLandAtTheirWireOffsets) {
   encode_payload(m, std::span<std::uint8_t, 51>(p));
   EXPECT_EQ(p[0], 0x01);
   EXPECT_EQ(p[3], 0x04);
-  EXPECT_EQ(p[7], 0x3f);  // 1.0f = 0x3f800000, little-endian
+  EXPECT_EQ(p[7], 0x3f);   // 1.0f = 0x3f800000, little-endian
   EXPECT_EQ(p[35], 0x3f);  // thrust 0.5f = 0x3f000000 at offset 32
   EXPECT_EQ(p[36], 7);
   EXPECT_EQ(p[37], 8);

@@ -54,7 +54,7 @@ TEST(VehicleState, BodyVelocityIsRotatedIntoTheWorld) {
   m.frame_id = kMavFrameLocalNed;
   m.child_frame_id = kMavFrameBodyFrd;
   m.q = wxyz_from_quat(math::quaternion_from_euler(Vec3(0, 0, kPi / 2)));  // facing east (NED)
-  m.vx = 2.0f;  // forward
+  m.vx = 2.0f;                                                             // forward
   VehicleState s;
   ASSERT_EQ(state_from_odometry(m, s), StateStatus::kOk);
   EXPECT_NEAR(s.v_W.x(), 2.0, 1e-6);  // east in ENU
@@ -86,7 +86,8 @@ TEST(VehicleState, NonFiniteOrUnnormalisedStateIsFlagged) {
 TEST(VehicleState, LocalPositionAndAttitudeRoundTrip) {
   const VehicleState in = sample_state();
   VehicleState out;
-  ASSERT_EQ(state_from_local_position(local_position_from_state(in, 10), attitude_from_state(in, 10), out),
+  ASSERT_EQ(state_from_local_position(local_position_from_state(in, 10),
+                                      attitude_from_state(in, 10), out),
             StateStatus::kOk);
   expect_near(in, out, 1e-6);
 }

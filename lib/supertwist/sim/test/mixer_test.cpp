@@ -76,16 +76,16 @@ TEST(Mixer, RollPitchKeepPriorityOverYaw) {
   EXPECT_GT(got.z(), 0.0);           // but still as much as fits
   EXPECT_TRUE(o.saturated_positive(2));
   EXPECT_FALSE(o.saturated_positive(0));
-  EXPECT_NEAR(got.z(), 0.5 - 0.6 * kS, 1e-12);        // yaw used the headroom: motor 1 reaches 0
+  EXPECT_NEAR(got.z(), 0.5 - 0.6 * kS, 1e-12);  // yaw used the headroom: motor 1 reaches 0
   EXPECT_NEAR(o.rel_thrust.minCoeff(), 0.0, 1e-12);
-  EXPECT_NEAR(o.rel_thrust.mean(), 0.5, 1e-12);      // yaw never changes the collective
+  EXPECT_NEAR(o.rel_thrust.mean(), 0.5, 1e-12);  // yaw never changes the collective
 }
 
 TEST(Mixer, RollPitchBeyondRangeAreScaledKeepingDirection) {
   Mixer m(0.3);
   const MixerOutput& o = m.mix(0.5, {1.0, 0.5, 0.5});
   const Vec3 got = recovered(o.rel_thrust);
-  EXPECT_NEAR(got.x() / got.y(), 2.0, 1e-12);  // direction kept
+  EXPECT_NEAR(got.x() / got.y(), 2.0, 1e-12);                                  // direction kept
   EXPECT_NEAR(o.rel_thrust.maxCoeff() - o.rel_thrust.minCoeff(), 1.0, 1e-12);  // full range used
   EXPECT_NEAR(got.z(), 0.0, 1e-12);  // no room left for yaw
   EXPECT_TRUE(o.saturated_positive(0));

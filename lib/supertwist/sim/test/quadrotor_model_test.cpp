@@ -30,7 +30,8 @@ TEST(QuadrotorModel, FreeFallFromRestMatchesHalfGTSquared) {
   p.aero.c_lift = 0.0;
   p.aero.c_drag = 0.0;
   const QuadrotorModel m(p);
-  State x = make_state({0.3, -0.2, 10.0}, Vec3::Zero(), {0.1, -0.2, 0.3}, Vec3::Zero(), Vec4::Zero());
+  State x =
+      make_state({0.3, -0.2, 10.0}, Vec3::Zero(), {0.1, -0.2, 0.3}, Vec3::Zero(), Vec4::Zero());
   integrate(m, x, PlantInput{}, 1e-3, 1000);  // 1 s, motors off
   const Scalar t = 1.0;
   EXPECT_NEAR(x(kPos + 2), 10.0 - 0.5 * kGravity * t * t, 1e-10);
@@ -60,7 +61,8 @@ TEST(QuadrotorModel, LiftIsSubtractedAlongInertialZ) {
   VehicleParams p = vacuum_no_gravity();
   p.aero.c_lift = 1.2;
   const QuadrotorModel m(p);
-  const State x = make_state(Vec3::Zero(), {1.0, 2.0, 0.0}, {0.3, 0.2, 0.1}, Vec3::Zero(), Vec4::Zero());
+  const State x =
+      make_state(Vec3::Zero(), {1.0, 2.0, 0.0}, {0.3, 0.2, 0.1}, Vec3::Zero(), Vec4::Zero());
   State dx;
   m.derivative(x, PlantInput{}, dx);
   EXPECT_NEAR(dx(kVel + 2), -1.2 * 5.0 / 0.8, 1e-12);
@@ -106,7 +108,7 @@ TEST(QuadrotorModel, MotorsFollowFirstOrderLag) {
 TEST(QuadrotorModel, TorqueFreeRotationConservesAngularMomentumAndEnergy) {
   VehicleParams p = vacuum_no_gravity();
   p.inertia_kgm2 << 2.8e-3, 1.0e-4, 0.0,  //
-      1.0e-4, 3.6e-3, -2.0e-4,             //
+      1.0e-4, 3.6e-3, -2.0e-4,            //
       0.0, -2.0e-4, 5.0e-3;
   const QuadrotorModel m(p);
   State x = make_state(Vec3::Zero(), Vec3::Zero(), {0.1, 0.2, 0.3}, {1.5, -1.0, 2.0}, Vec4::Zero());
@@ -130,8 +132,8 @@ TEST(QuadrotorModel, TorqueFreeRotationConservesAngularMomentumAndEnergy) {
 
 TEST(QuadrotorModel, Rk4ErrorFallsAboutSixteenfoldWhenStepHalves) {
   const QuadrotorModel m;  // full model: gravity, lift, drag, motors, gyroscopic term
-  const State x0 =
-      make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5}, {2.0, -1.5, 1.0}, Vec4(1.6, 2.4, 2.0, 1.8));
+  const State x0 = make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5}, {2.0, -1.5, 1.0},
+                              Vec4(1.6, 2.4, 2.0, 1.8));
   const PlantInput u{Vec4(2.05, 1.9, 2.1, 1.95), Vec4::Ones()};
   // (The paper's lift C_L |v|^2 is subtracted along -z: with large speeds dv_z/dt = -1.5 v^2 blows
   // up in finite time once the vehicle falls faster than ~2.5 m/s, so the case is kept short.)
@@ -147,8 +149,8 @@ TEST(QuadrotorModel, Rk4ErrorFallsAboutSixteenfoldWhenStepHalves) {
   const Scalar e4 = (solve(h / 4.0) - ref).norm();
   RecordProperty("rk4_ratio_h_h2", std::to_string(e1 / e2));
   RecordProperty("rk4_ratio_h2_h4", std::to_string(e2 / e4));
-  std::printf("RK4 error h=%.4f: %.3e, h/2: %.3e, h/4: %.3e, ratios %.2f %.2f\n", h, e1, e2, e4, e1 / e2,
-              e2 / e4);
+  std::printf("RK4 error h=%.4f: %.3e, h/2: %.3e, h/4: %.3e, ratios %.2f %.2f\n", h, e1, e2, e4,
+              e1 / e2, e2 / e4);
   EXPECT_GT(e1 / e2, 12.0);
   EXPECT_LT(e1 / e2, 20.0);
   EXPECT_GT(e2 / e4, 12.0);

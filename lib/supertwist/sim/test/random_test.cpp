@@ -40,7 +40,7 @@ TEST(Random, NormalHasZeroMeanUnitVariance) {
     s4 += x * x * x * x;
   }
   const Scalar mean = s / n, var = s2 / n - mean * mean;
-  EXPECT_NEAR(mean, 0.0, 0.01);   // 4.5 standard errors
+  EXPECT_NEAR(mean, 0.0, 0.01);  // 4.5 standard errors
   EXPECT_NEAR(var, 1.0, 0.015);
   EXPECT_NEAR(s4 / n, 3.0, 0.1);  // Gaussian kurtosis
   EXPECT_EQ(r.normal(0.0), 0.0);

@@ -12,9 +12,9 @@ namespace supertwist::sim {
 namespace {
 
 struct StepMetrics {
-  Scalar overshoot = 0.0;      // (max - step) / step
-  Scalar settling_s = 0.0;     // last time outside the +-5 % band
-  Scalar settling2_s = 0.0;    // last time outside the +-2 % band
+  Scalar overshoot = 0.0;    // (max - step) / step
+  Scalar settling_s = 0.0;   // last time outside the +-5 % band
+  Scalar settling2_s = 0.0;  // last time outside the +-2 % band
 };
 
 // Rate step of `amplitude` on one axis with the vehicle hovering in the full simulator
@@ -23,7 +23,8 @@ StepMetrics rate_step(int axis, Scalar amplitude) {
   SimulatorParams p;
   p.sensors = SensorParams::noiseless();
   const Scalar hover_f = p.vehicle.mass_kg * p.vehicle.gravity / 4.0;
-  const State x0 = make_state({0, 0, 10}, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec4::Constant(hover_f));
+  const State x0 =
+      make_state({0, 0, 10}, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec4::Constant(hover_f));
   Simulator sim(p, x0, 1);
   RateSetpoint sp;
   sp.thrust = p.vehicle.hover_thrust();
@@ -47,8 +48,10 @@ TEST(RateController, RollAndPitchStepSettleWithin100msWithOvershootBelow20Percen
   for (int axis : {0, 1}) {
     for (Scalar amp : {1.0, -2.0}) {
       const StepMetrics m = rate_step(axis, amp);
-      std::printf("axis %d step %.1f rad/s: overshoot %.1f %%, settling(5%%) %.3f s, settling(2%%) %.3f s\n",
-                  axis, amp, 100.0 * m.overshoot, m.settling_s, m.settling2_s);
+      std::printf(
+          "axis %d step %.1f rad/s: overshoot %.1f %%, settling(5%%) %.3f s, settling(2%%) %.3f "
+          "s\n",
+          axis, amp, 100.0 * m.overshoot, m.settling_s, m.settling2_s);
       EXPECT_LE(m.overshoot, 0.20);
       EXPECT_LE(m.settling_s, 0.100);
     }
@@ -58,8 +61,9 @@ TEST(RateController, RollAndPitchStepSettleWithin100msWithOvershootBelow20Percen
 TEST(RateController, YawStepSettlesWithin100msWithOvershootBelow20Percent) {
   for (Scalar amp : {1.0, -1.0}) {
     const StepMetrics m = rate_step(2, amp);
-    std::printf("yaw step %.1f rad/s: overshoot %.1f %%, settling(5%%) %.3f s, settling(2%%) %.3f s\n", amp,
-                100.0 * m.overshoot, m.settling_s, m.settling2_s);
+    std::printf(
+        "yaw step %.1f rad/s: overshoot %.1f %%, settling(5%%) %.3f s, settling(2%%) %.3f s\n", amp,
+        100.0 * m.overshoot, m.settling_s, m.settling2_s);
     EXPECT_LE(m.overshoot, 0.20);
     EXPECT_LE(m.settling_s, 0.100);
   }

@@ -49,7 +49,8 @@ TEST(Simulator, MocapDeliversSamplesAfterTheLatency) {
     }
     sim.advance();
   }
-  EXPECT_EQ(delivered, 119);  // 120 samples taken in ticks 0..999, the last (tick 992) not yet delivered
+  EXPECT_EQ(delivered,
+            119);  // 120 samples taken in ticks 0..999, the last (tick 992) not yet delivered
 }
 
 TEST(Simulator, SensorNoiseHasTheConfiguredStandardDeviations) {

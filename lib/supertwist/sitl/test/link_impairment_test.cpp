@@ -235,7 +235,8 @@ TEST(ImpairedPacketIo, DelaysOutgoingAndFloodsPeerWithGarbageTheParserRejects) {
     for (UdpReceive r = bridge.poll(buf); r.size > 0; r = bridge.poll(buf)) {
       ++datagrams;
       parser.reset();
-      parser.feed(std::span<const std::uint8_t>(buf.data(), r.size), [&](const Frame&) { ++frames; });
+      parser.feed(std::span<const std::uint8_t>(buf.data(), r.size),
+                  [&](const Frame&) { ++frames; });
     }
     clock.advance(kMs);
   }

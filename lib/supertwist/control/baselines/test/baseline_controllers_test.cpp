@@ -76,9 +76,11 @@ TEST(InertialObserver, EstimatesATiltedThrustLossAsAVectorAlongTheThrustAxis) {
   Scalar f_prev = m.mass_kg * m.gravity / R(2, 2);
   for (int k = 0; k < 800; ++k) {
     ASSERT_TRUE(obs.update(v, euler, f_prev, kDt)) << "t = " << k * kDt << " v = " << v.transpose();
-    const Scalar f_th = (m.mass_kg * (m.gravity - 2.0 * v.z()) + math::aero_force_W(v, m.aero).z()) / R(2, 2);
+    const Scalar f_th =
+        (m.mass_kg * (m.gravity - 2.0 * v.z()) + math::aero_force_W(v, m.aero).z()) / R(2, 2);
     for (int j = 0; j < 50; ++j) {  // fine Euler of the truth
-      const Vec3 a = (R.col(2) * (f_th - f_loss) - math::aero_force_W(v, m.aero)) / m.mass_kg - Vec3(0, 0, m.gravity);
+      const Vec3 a = (R.col(2) * (f_th - f_loss) - math::aero_force_W(v, m.aero)) / m.mass_kg -
+                     Vec3(0, 0, m.gravity);
       v += kDt / 50 * a;
     }
     f_prev = f_th;
@@ -90,8 +92,8 @@ TEST(InertialObserver, EstimatesATiltedThrustLossAsAVectorAlongTheThrustAxis) {
 
 TEST(OuterLoopControllers, FactoryBuildsEveryKindAndNoneAllocatesInAStep) {
   const CircleTrajectory circle;
-  for (ControllerKind k : {ControllerKind::kStcSto, ControllerKind::kStcOnly, ControllerKind::kCascadedPid,
-                           ControllerKind::kInertialSto}) {
+  for (ControllerKind k : {ControllerKind::kStcSto, ControllerKind::kStcOnly,
+                           ControllerKind::kCascadedPid, ControllerKind::kInertialSto}) {
     const std::unique_ptr<OuterLoopController> c = make_outer_loop_controller(k, {}, {});
     EXPECT_EQ(c->kind(), k);
     Measurement y;
@@ -110,7 +112,8 @@ TEST(OuterLoopControllers, FactoryBuildsEveryKindAndNoneAllocatesInAStep) {
 }
 
 TEST(OuterLoopControllers, StcOnlyNeverCompensates) {
-  const std::unique_ptr<OuterLoopController> c = make_outer_loop_controller(ControllerKind::kStcOnly, {}, {});
+  const std::unique_ptr<OuterLoopController> c =
+      make_outer_loop_controller(ControllerKind::kStcOnly, {}, {});
   Measurement y;
   y.x_W = Vec3(0, 0, 1.5);
   const HoverTrajectory hover(y.x_W);
