@@ -24,12 +24,12 @@ Scalar Profile::value(Scalar t) const noexcept {
   return magnitude * math::clamp(std::min(up, down), 0.0, 1.0);
 }
 
-void Profile::validate(const char* field) const {
-  const std::string f(field);
-  check::finite(f + ".magnitude", magnitude);
-  check::finite(f + ".t_start", t_start_s);
-  check::finite(f + ".t_end", t_end_s);
-  if (t_end_s < t_start_s) check::fail(f + ".t_end", t_end_s, "must be >= " + f + ".t_start");
+void Profile::validate(const char* section, const char* magnitude_key) const {
+  const std::string f(section);
+  check::finite(f + "." + magnitude_key, magnitude);
+  check::finite(f + ".start", t_start_s);
+  check::finite(f + ".end", t_end_s);
+  if (t_end_s < t_start_s) check::fail(f + ".end", t_end_s, "must be >= " + f + ".start");
   check::positive(f + ".ramp", ramp_s);
 }
 
@@ -46,16 +46,16 @@ Scalar ThrustFault::loss_N(Scalar t, Scalar f_th_N, Scalar sizing_mass_kg) const
 }
 
 void ThrustFault::validate() const {
-  profile.validate("fault.profile");
+  profile.validate("fault");
   if (type == FaultType::kEffectiveness) {
-    check::in_range("fault.profile.magnitude", profile.magnitude, 0.0, 1.0);
+    check::in_range("fault.magnitude", profile.magnitude, 0.0, 1.0);
   }
 }
 
 void CompensationWindow::validate() const {
-  check::finite("compensation.t_on", t_on_s);
+  check::finite("compensation.on", t_on_s);
   if (std::isnan(t_off_s) || t_off_s < t_on_s) {
-    check::fail("compensation.t_off", t_off_s, "must be >= compensation.t_on");
+    check::fail("compensation.off", t_off_s, "must be >= compensation.on");
   }
 }
 
@@ -73,9 +73,9 @@ bool MotorFaults::active(Scalar t) const noexcept {
 
 void MotorFaults::validate() const {
   for (std::size_t i = 0; i < dk.size(); ++i) {
-    const std::string f = "motor_faults.dk[" + std::to_string(i) + "]";
-    dk[i].validate(f.c_str());
-    check::in_range(f + ".magnitude", dk[i].magnitude, 0.0, 1.0);
+    const std::string f = "motor_faults[motor " + std::to_string(i + 1) + "]";
+    dk[i].validate(f.c_str(), "dk");
+    check::in_range(f + ".dk", dk[i].magnitude, 0.0, 1.0);
   }
 }
 

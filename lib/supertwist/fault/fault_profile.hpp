@@ -44,7 +44,10 @@ struct Profile {
   [[nodiscard]] bool active(Scalar t) const noexcept {
     return magnitude != 0.0 && t >= t_start_s && t < t_end_s;
   }
-  void validate(const char* field) const;  ///< Throws std::invalid_argument naming field.*.
+  /// Throws std::invalid_argument naming the scenario key: SECTION.start, .end, .ramp and
+  /// SECTION.MAGNITUDE_KEY (the YAML names; the loader's ranges, which depend on the duration and
+  /// the fault type, are stricter, so whatever it accepts passes here).
+  void validate(const char* section, const char* magnitude_key = "magnitude") const;
 };
 
 enum class FaultType {

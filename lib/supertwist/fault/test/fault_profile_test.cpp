@@ -99,7 +99,7 @@ TEST(FaultProfile, ValidateRejectsBadValuesNamingTheField) {
     f.validate();
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("fault.profile.ramp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fault.ramp"), std::string::npos) << e.what();
   }
   ThrustFault g{FaultType::kEffectiveness, Profile::abrupt(1.5, 15.0, 45.0)};
   EXPECT_THROW(g.validate(), std::invalid_argument);
