@@ -1,9 +1,8 @@
 // Super-twisting position controller (STC) of the paper, eq. (10)-(14):
 //   sliding surfaces   sigma_i = (v_i - v_d,i) + lambda_i (x_i - x_d,i)                     (10)
 //   super-twisting     u_i = -k1_i sig(sigma_i) + w_i + f_i,   dw_i/dt = -k2_i sign(sigma_i)  (11)
-//   feed-forward       f_x,y = a_d + D/M - lambda (v - v_d),  f_z = a_d,z + T_z/M - lambda_z (v_z -
-//   v_d,z),
-//                      T_z = D_z + L_z + M g                                                (12)
+//   feed-forward       f_x,y = a_d + D/M - lambda (v - v_d),
+//                      f_z = a_d,z + T_z/M - lambda_z (v_z - v_d,z),  T_z = D_z + L_z + M g   (12)
 //   thrust             f_th = M f_nom + [f̂_loss - alpha sig(e_v)]   (bracket: compensation)  (13a)
 //                           = M f_nom + [v1]                          (the observer's v1, (8))
 //                      f_nom = |u|                                                          (13b)

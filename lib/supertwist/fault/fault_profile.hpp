@@ -8,8 +8,8 @@
 //   additive       f_loss = M a(t)                (a given in m/s^2, paper: 1.0 m/s^2)
 //   effectiveness  f_loss = Δk(t) f_th            (paper: Δk = 10 %)
 // Both follow one trapezoid profile (abrupt = a short ramp, gradual = a long one):
-//   value(t) = magnitude clamp(min((t - t0)/ramp, (t1 - t)/ramp), 0, 1)   for t in [t0, t1], else
-//   0.
+//   value(t) = magnitude clamp(min((t - t0)/ramp, (t1 - t)/ramp), 0, 1)  for t in [t0, t1],
+//   value(t) = 0 otherwise.
 // The paper's gradual fault (window 15-45 s, ramp 15 s) rises 15-30 s and falls 30-45 s.
 //
 // Beyond the paper: a per-motor effectiveness loss, motor i delivering (1 - Δk_i(t)) of its thrust,

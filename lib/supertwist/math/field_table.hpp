@@ -3,9 +3,9 @@
 // to the stored one (an angle written in degrees and stored in radians has scale kDegree). A struct
 // states its table as
 //
-//   static constexpr const char* kSection = "stc";       // where its keys live
-//   ("stc.max_tilt_deg") template <class Self, class V> static void visit_fields(Self& p, V&& v) {
-//   // Self: the struct, const or not
+//   static constexpr const char* kSection = "stc";  // its keys are "stc.<key>"
+//   template <class Self, class V>                    // Self: the struct, const or not
+//   static void visit_fields(Self& p, V&& v) {
 //     v(Field{"max_tilt_deg", "deg", Range::left_open(0.0, 89.9), kDegree}, p.max_tilt_rad);
 //     ...
 //   }

@@ -23,8 +23,8 @@
 // kMaxDatagram bytes (allocated once, in the constructor) ordered by a binary heap of slot
 // indices. A datagram that finds the pool full is counted in `overflow` and dropped (so is a
 // duplicate that finds it full); a datagram longer than kMaxDatagram (MAVLink v2 frames are at
-// most 280 bytes) is counted in `oversize` and passed through undelayed. Capacity 256 holds e.g. 2
-// s of `sitl`'s ~125 datagrams/s, far beyond any delay used here.
+// most 280 bytes) is counted in `oversize` and passed through undelayed. Capacity 256 holds e.g.
+// 2 s of `sitl`'s ~125 datagrams/s, far beyond any delay used here.
 //
 // Garbage flood (ImpairedPacketIo::service): garbage_rate_hz datagrams a second, sent through the
 // inner PacketIo (so from the vehicle's own address, to its peer: they reach the bridge's parser,

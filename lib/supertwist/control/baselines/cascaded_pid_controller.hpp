@@ -2,8 +2,7 @@
 // PositionControl + mc_att_control's attitude P), on the same simulator and inner loop:
 //   v_sp  = v_d + K_pos (x_d - x)                          (P on position, velocity limits)
 //   a_sp  = a_d + K_p e_v + K_i ∫e_v - K_d d(v)/dt          (PID on velocity, e_v = v_sp - v,
-//                                                           D on the low-passed measured
-//                                                           acceleration)
+//                                                           D on the low-passed acceleration)
 //   thrust direction b = normalise(a_sp,x, a_sp,y, g), tilt-limited; collective thrust
 //   T = (a_sp,z + g) * hover_thrust / g / b_z                (PX4's hover-thrust normalisation)
 //   omega_d = 2 K_att sign(q_e,w) q_e,xyz, q_e = q^-1 q_d   (attitude P, PX4 MC_*_P)
