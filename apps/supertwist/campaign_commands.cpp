@@ -137,12 +137,12 @@ int fly_one_run(const SweepOptions& o, const ex::Campaign& c) {
     std::fwrite(yaml.data(), 1, yaml.size(), stdout);
     if (o.out.empty()) return kExitOk;
   }
-  ex::ensure_directory(o.out);
+  ex::StreamedLogFile log(o.out);
   if (!o.quiet)
     std::fprintf(stderr, "flying run %zu of campaign %s (%.0f s)...\n", o.run, c.name.c_str(),
                  s.config.duration_s);
-  const ex::RunResult r = ex::run_scenario(s);
-  ex::write_run_results(o.out, s, r.log, r.summary, !o.no_timing);
+  const ex::RunResult r = ex::run_scenario(s, {&log});
+  ex::write_run_results(log, s, r.summary, !o.no_timing);
   if (!o.quiet && !o.print_scenario) {
     print_run_summary(r.summary);
     std::printf(

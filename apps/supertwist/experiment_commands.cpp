@@ -121,11 +121,13 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code]() {
     const ex::Scenario s =
         ex::load_scenario(o->scenario);  // ScenarioError -> exit 2, nothing written
-    ex::ensure_directory(o->out);
+    // log.csv is streamed to a temporary in --out while flying (constant memory at any duration)
+    // and put in place with the other two files at the end.
+    ex::StreamedLogFile log(o->out);
     if (!o->quiet)
       std::fprintf(stderr, "flying %s (%.0f s)...\n", s.name.c_str(), s.config.duration_s);
-    const ex::RunResult r = ex::run_scenario(s);
-    ex::write_run_results(o->out, s, r.log, r.summary, !o->no_timing);
+    const ex::RunResult r = ex::run_scenario(s, {&log});
+    ex::write_run_results(log, s, r.summary, !o->no_timing);
     if (!o->quiet) {
       print_run_summary(r.summary);
       std::printf("  results in %s/\n", o->out.c_str());

@@ -396,11 +396,9 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
     row.error = e.what();
     return row;
   }
-  const RunResult r = run_scenario(s);
+  const RunResult r = run_scenario(s, {nullptr, false});  // metrics only: no log kept
   row.crashed = r.summary.crashed();
-  for (const record::LogRow& l : r.log.rows) {
-    row.max_abs_e = std::max(row.max_abs_e, std::sqrt(l.ex * l.ex + l.ey * l.ey + l.ez * l.ez));
-  }
+  row.max_abs_e = r.summary.max_abs_e;
   row.diverged = row.crashed || row.max_abs_e > 2.0;
   row.phases = r.summary.phases;
   for (PhaseMetrics& p : row.phases) {  // nothing flown in the phase (a crash before it): n/a

@@ -1,5 +1,6 @@
 #include "supertwist/experiment/closed_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -69,9 +70,17 @@ void ClosedLoop::reset() {
   finished_ = false;
   last_f_loss_ = 0.0;
   log_.rows.clear();
-  const std::int64_t n_ctrl = ctrl_div_.count(total_ticks_);
-  // + 1 for the rounding, + 1 for the row at a crash.
-  log_.rows.reserve(static_cast<std::size_t>(n_ctrl / cfg_.log_decimation + 2));
+  if (log_sink_ == nullptr) {
+    const std::int64_t n_ctrl = ctrl_div_.count(total_ticks_);
+    // + 1 for the rounding, + 1 for the row at a crash.
+    log_.rows.reserve(
+        std::min(kMaxReservedRows, static_cast<std::size_t>(n_ctrl / cfg_.log_decimation + 2)));
+  } else {
+    log_.rows.shrink_to_fit();
+  }
+  last_row_t_ = 0.0;
+  last_logged_t_ = -std::numeric_limits<Scalar>::infinity();
+  logged_rows_ = 0;
   log_.crashed = false;
   log_.crash_time_s = 0.0;
   log_.crash_reason = "";
@@ -106,10 +115,11 @@ bool ClosedLoop::step() noexcept {
     }
     last_f_loss_ = f_loss;
     last_throttle_ = throttle;
-    if (ctrl_steps_ % cfg_.log_decimation == 0) {
+    const bool logged = ctrl_steps_ % cfg_.log_decimation == 0;
+    if (logged || step_sink_ != nullptr) {
       const bool fault_active =
           cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t));
-      log_row(t, ref, throttle, f_loss, fault_active, comp);
+      emit_row(t, ref, throttle, f_loss, fault_active, comp, true, logged);
     }
     ++ctrl_steps_;
   }
@@ -137,21 +147,34 @@ bool ClosedLoop::check_crash() noexcept {
   log_.crash_z_m = finite ? x(sim::kPos + 2) : std::numeric_limits<Scalar>::quiet_NaN();
   log_.crash_vz_mps = finite ? x(sim::kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
   // The last row, at the crash instant (a non-finite state is not logged: the log stays finite).
-  if (finite && (log_.rows.empty() || log_.rows.back().t < t)) {
-    log_row(t, traj_->sample(t), last_throttle_, last_f_loss_,
-            cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t)),
-            cfg_.compensation.active(t));
+  // Each consumer gets it unless its last row is already at this instant.
+  const bool to_log = finite && last_logged_t_ < t;
+  const bool to_steps = finite && step_sink_ != nullptr && (ctrl_steps_ == 0 || last_row_t_ < t);
+  if (to_log || to_steps) {
+    emit_row(t, traj_->sample(t), last_throttle_, last_f_loss_,
+             cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t)),
+             cfg_.compensation.active(t), to_steps, to_log);
   }
   return true;
 }
 
-void ClosedLoop::log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle,
-                         Scalar f_loss, bool fault_active, bool comp_active) noexcept {
+void ClosedLoop::emit_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle,
+                          Scalar f_loss, bool fault_active, bool comp_active, bool step,
+                          bool logged) noexcept {
   const sim::State& s = sim_.state();
-  log_.rows.push_back(make_log_row(t, s.segment<3>(sim::kPos), s.segment<3>(sim::kVel),
-                                   sim_.euler(), s.segment<3>(sim::kOmega), ref, ctrl_->command(),
-                                   throttle, f_loss, fault_active,
-                                   comp_active));  // capacity reserved in reset()
+  const record::LogRow row = make_log_row(
+      t, s.segment<3>(sim::kPos), s.segment<3>(sim::kVel), sim_.euler(), s.segment<3>(sim::kOmega),
+      ref, ctrl_->command(), throttle, f_loss, fault_active, comp_active);
+  last_row_t_ = t;
+  if (step && step_sink_ != nullptr) step_sink_->on_row(row);
+  if (!logged) return;
+  last_logged_t_ = t;
+  ++logged_rows_;
+  if (log_sink_ != nullptr) {
+    log_sink_->on_row(row);
+  } else {
+    log_.rows.push_back(row);  // capacity reserved in reset() (up to kMaxReservedRows)
+  }
 }
 
 record::FlightLog ClosedLoop::run() {

@@ -20,6 +20,10 @@
 //   * its state is not finite ("non-finite state");
 // the log then gets one last row at the crash instant (state after that tick, the command in
 // force), so that it shows where the flight ended; FlightLog keeps the time, reason, z and v_z.
+//
+// Rows: every controller step makes one (record::LogRow). Every log.decimation-th goes to the log
+// (kept in log(), or streamed to a record::LogSink: set_log_sink), and every one of them to the
+// step sink if there is one (set_step_sink: the metrics, which so never depend on the decimation).
 // The observer sees only the measurement and the thrust the controller computed, never f_loss.
 #pragma once
 
@@ -114,8 +118,18 @@ class ClosedLoop {
   ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& trajectory);
 
   /// Back to t = 0: plant at the initial state, controller reset, generator reseeded, log cleared
-  /// and reserved for the whole run.
+  /// and reserved for the whole run (up to kMaxReservedRows; a longer in-memory log grows as it
+  /// flies, so stream long flights to a sink instead).
   void reset();
+  /// Logged rows go to `sink` as they are flown instead of into log() (which then keeps only the
+  /// crash fields): a flight of any length in constant memory. nullptr: back to the in-memory log.
+  /// The sink must outlive the runs; takes effect at the next reset().
+  void set_log_sink(record::LogSink* sink) noexcept { log_sink_ = sink; }
+  /// Every controller step's row (whatever the log decimation), and the crash row, also goes to
+  /// `sink`: what the metrics are computed from (experiment/summary.hpp's SummaryBuilder).
+  void set_step_sink(record::LogSink* sink) noexcept { step_sink_ = sink; }
+  /// The largest in-memory log reset() reserves [rows] (264 MB).
+  static constexpr std::size_t kMaxReservedRows = std::size_t{1} << 20;
   /// One physics tick (see the order above). Returns false once the run is over (duration reached
   /// or crashed) and then does nothing. Allocation-free.
   bool step() noexcept;
@@ -132,10 +146,15 @@ class ClosedLoop {
   [[nodiscard]] const sim::State& initial_state() const noexcept { return x0_; }
   /// True loss [N] applied at the last controller step (uniform fault + per-motor deficit).
   [[nodiscard]] Scalar last_f_loss() const noexcept { return last_f_loss_; }
+  /// Time of the last row produced (a controller step or the crash row) [s]; 0 before the first.
+  [[nodiscard]] Scalar last_row_time() const noexcept { return last_row_t_; }
+  /// Rows logged so far (in log() or handed to the log sink).
+  [[nodiscard]] std::size_t logged_rows() const noexcept { return logged_rows_; }
 
  private:
-  void log_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
-               bool fault_active, bool comp_active) noexcept;
+  /// The row of the state now; to the step sink if `step`, to the log if `logged`.
+  void emit_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
+                bool fault_active, bool comp_active, bool step, bool logged) noexcept;
   bool check_crash() noexcept;
 
   ClosedLoopConfig cfg_;
@@ -152,6 +171,11 @@ class ClosedLoop {
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
   record::FlightLog log_;
+  record::LogSink* log_sink_ = nullptr;
+  record::LogSink* step_sink_ = nullptr;
+  Scalar last_row_t_ = 0.0;
+  Scalar last_logged_t_ = -std::numeric_limits<Scalar>::infinity();
+  std::size_t logged_rows_ = 0;
 };
 
 }  // namespace supertwist::experiment

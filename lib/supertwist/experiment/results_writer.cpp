@@ -66,17 +66,33 @@ void remove_stale_temporaries(const std::string& dir, const std::string& name) {
 
 }  // namespace
 
-void write_files_atomically(const std::string& dir,
-                            const std::vector<std::pair<std::string, std::string>>& files) {
+namespace {
+
+// A file to put in place: its text, or a temporary already written (streamed) to rename.
+struct Entry {
+  std::string name;
+  const std::string* text = nullptr;
+  std::string staged;  ///< The temporary's path when already written
+};
+
+void commit_atomically(const std::string& dir, const std::vector<Entry>& files, bool scan_stale) {
   ensure_directory(dir);
   const std::string suffix = ".tmp." + std::to_string(::getpid());
   std::vector<std::pair<std::string, std::string>> staged;  // temp, final
-  for (const auto& [name, text] : files) remove_stale_temporaries(dir, name);
+  if (scan_stale) {
+    for (const Entry& f : files) {
+      if (f.staged.empty()) remove_stale_temporaries(dir, f.name);
+    }
+  }
   try {
-    for (const auto& [name, text] : files) {
-      const std::string tmp = dir + "/." + name + suffix;
-      staged.emplace_back(tmp, dir + "/" + name);
-      write_whole_file(tmp, text);
+    for (const Entry& f : files) {
+      if (!f.staged.empty()) {
+        staged.emplace_back(f.staged, dir + "/" + f.name);
+        continue;
+      }
+      const std::string tmp = dir + "/." + f.name + suffix;
+      staged.emplace_back(tmp, dir + "/" + f.name);
+      write_whole_file(tmp, *f.text);
     }
     // The last file marks a complete set. Take the old marker away before the other files are
     // replaced: a writer killed between two renames then leaves an incomplete set without a
@@ -102,6 +118,72 @@ void write_files_atomically(const std::string& dir,
   }
 }
 
+constexpr std::size_t kStreamBuffer = std::size_t{1} << 20;  // [bytes]
+constexpr std::size_t kMaxRowText = 33 * 32;                 // a row's text at most [bytes]
+
+}  // namespace
+
+void write_files_atomically(const std::string& dir,
+                            const std::vector<std::pair<std::string, std::string>>& files,
+                            bool scan_stale) {
+  std::vector<Entry> entries;
+  for (const auto& [name, text] : files) entries.push_back(Entry{name, &text, {}});
+  commit_atomically(dir, entries, scan_stale);
+}
+
+StreamedLogFile::StreamedLogFile(const std::string& dir) : dir_(dir) {
+  ensure_directory(dir);
+  remove_stale_temporaries(dir, "log.csv");
+  tmp_ = dir + "/.log.csv.tmp." + std::to_string(::getpid());
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    const std::string err = os_error();
+    tmp_.clear();
+    throw OutputError(dir + "/log.csv: cannot create (" + err + ")");
+  }
+  buf_.reserve(kStreamBuffer);
+  record::append_log_csv_header(buf_);
+  buf_ += '\n';
+}
+
+StreamedLogFile::~StreamedLogFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) std::remove(tmp_.c_str());
+}
+
+void StreamedLogFile::flush() noexcept {
+  const char* p = buf_.data();
+  std::size_t left = buf_.size();
+  while (left > 0 && error_ == 0) {
+    const ssize_t n = ::write(fd_, p, left);
+    if (n < 0) {
+      if (errno != EINTR) error_ = errno;
+      continue;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  buf_.clear();
+}
+
+void StreamedLogFile::on_row(const record::LogRow& row) noexcept {
+  if (fd_ < 0) return;
+  if (buf_.size() + kMaxRowText > kStreamBuffer) flush();
+  record::append_log_csv_row(buf_, row);
+  buf_ += '\n';
+}
+
+void StreamedLogFile::close() {
+  if (fd_ < 0) return;
+  flush();
+  if (error_ == 0 && ::fsync(fd_) != 0) error_ = errno;
+  if (::close(fd_) != 0 && error_ == 0) error_ = errno;
+  fd_ = -1;
+  if (error_ != 0) {
+    throw OutputError(dir_ + "/log.csv: write failed (" + std::string(std::strerror(error_)) + ")");
+  }
+}
+
 void write_run_results(const std::string& dir, const Scenario& s, const record::FlightLog& log,
                        const Summary& summary, bool with_timing, bool with_log) {
   if (!with_log) {
@@ -118,6 +200,18 @@ void write_run_results(const std::string& dir, const Scenario& s, const record::
   write_files_atomically(dir, {{"log.csv", record::log_csv(log)},
                                {"scenario.yaml", emit_scenario(s)},
                                {"summary.json", summary_json(summary, with_timing)}});
+}
+
+void write_run_results(StreamedLogFile& log, const Scenario& s, const Summary& summary,
+                       bool with_timing) {
+  log.close();
+  const std::string scenario = emit_scenario(s);
+  const std::string sum = summary_json(summary, with_timing);
+  commit_atomically(log.dir(),
+                    {Entry{"log.csv", nullptr, log.temp_path()},
+                     Entry{"scenario.yaml", &scenario, {}}, Entry{"summary.json", &sum, {}}},
+                    true);
+  log.release();
 }
 
 }  // namespace supertwist::experiment

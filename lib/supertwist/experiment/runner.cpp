@@ -8,16 +8,27 @@
 
 namespace supertwist::experiment {
 
-RunResult run_scenario(const Scenario& s) {
+namespace {
+class DropRows final : public record::LogSink {
+ public:
+  void on_row(const record::LogRow&) noexcept override {}
+};
+}  // namespace
+
+RunResult run_scenario(const Scenario& s, const LogOutput& log) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
   ClosedLoop loop(s.config, *traj);
+  SummaryBuilder metrics(s);
+  DropRows drop;
+  loop.set_step_sink(&metrics);
+  loop.set_log_sink(log.sink != nullptr ? log.sink : log.keep ? nullptr : &drop);
   RunResult r;
   r.log = loop.run();
-  r.summary = summarize(s, r.log);
+  r.summary = metrics.finish(r.log, loop.logged_rows());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.summary.wall_time_s = wall;
-  const double flown = r.log.rows.empty() ? 0.0 : r.log.rows.back().t;
+  const double flown = loop.logged_rows() == 0 ? 0.0 : loop.last_row_time();
   r.summary.real_time_factor = wall > 0 ? flown / wall : 0.0;
   return r;
 }

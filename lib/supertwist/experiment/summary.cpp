@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 namespace supertwist::experiment {
 
@@ -10,17 +11,11 @@ namespace {
 
 constexpr Scalar kWindow = 0.25;  // moving-average window [s]
 constexpr Scalar kBand = 0.05;    // ±5 % of the fault's size
+// Reserved up front per fault window [values]; a longer window grows as it flies.
+constexpr std::size_t kMaxReserved = std::size_t{1} << 20;
 
-// Median of |f_loss| where the fault's profile is on its plateau (>= 99 % of its magnitude): the
-// fault's size, robust to the thrust transients that make an effectiveness loss jitter.
-Scalar fault_size(const std::vector<record::LogRow>& rows, const fault::Profile& p) {
-  std::vector<Scalar> v;
-  for (const record::LogRow& r : rows) {
-    if (r.t >= p.t_start_s && r.t < p.t_end_s &&
-        std::abs(p.value(r.t)) >= 0.99 * std::abs(p.magnitude)) {
-      v.push_back(std::abs(r.f_loss));
-    }
-  }
+// Median of the |f_loss| values on the fault profile's plateau: the fault's size.
+Scalar median(std::vector<Scalar> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
   return v[v.size() / 2];
@@ -37,59 +32,134 @@ Scalar planned_size(const Scenario& s, const fault::Profile& p, bool uniform) {
   return std::abs(p.magnitude) * weight;
 }
 
-// RMS of f_loss - f̂_loss over the rows with from <= t < to, accumulated into sq / n.
-void accumulate(const std::vector<record::LogRow>& rows, Scalar from, Scalar to, Scalar& sq,
-                std::size_t& n) {
-  for (const record::LogRow& r : rows) {
+}  // namespace
+
+// Sum of squares of the estimate error over the steps with from <= t < to, in step order,
+// accumulated into sq / n.
+void SummaryBuilder::Window::accumulate(Scalar from, Scalar to, Scalar& sq, std::size_t& n) const {
+  for (const Step& r : steps) {
     if (r.t >= from && r.t < to) {
-      const Scalar e = r.f_loss - r.f_loss_hat;
-      sq += e * e;
+      sq += r.e * r.e;
       ++n;
     }
   }
 }
 
-// horizon: the end of the interval over which an abrupt window's estimate must stay in the band
-// (the next event after the onset: the fault's removal begins, or the compensation is switched).
-FaultWindowMetrics window_metrics(const std::vector<record::LogRow>& rows, const fault::Profile& p,
-                                  Scalar horizon, Scalar dt_log, Scalar observer_beta,
-                                  Scalar planned) {
+SummaryBuilder::SummaryBuilder(const Scenario& s)
+    : s_(&s),
+      dt_(1.0 / s.config.sim.rates.controller_hz),
+      n_avg_(std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kWindow / dt_)))),
+      recent_(n_avg_ - 1) {
+  for (const Phase& ph : s.phases) phases_.push_back(PhaseAcc{ph.t0, ph.t1});
+  // Fault windows: the paper's uniform fault and each per-motor fault. A controller without a
+  // thrust-loss estimate (cascaded-pid) has no observer figures.
+  const bool has_observer = s.config.controller_kind != control::ControllerKind::kCascadedPid;
+  const fault::CompensationWindow& comp = s.config.compensation;
+  auto add_window = [&](const fault::Profile& p, bool uniform) {
+    Window w;
+    w.profile = &p;
+    w.planned = planned_size(s, p, uniform);
+    // horizon: the end of the interval over which an abrupt window's estimate must stay in the
+    // band (the next event after the onset: the fault's removal begins, or the compensation is
+    // switched).
+    w.horizon = std::max(p.t_start_s, p.t_end_s - p.ramp_s);
+    for (Scalar switch_t : {comp.t_on_s, comp.t_off_s}) {
+      if (switch_t > p.t_start_s && switch_t < w.horizon) w.horizon = switch_t;
+    }
+    const Scalar n_steps =
+        std::ceil((std::min(p.t_end_s, s.config.duration_s) - p.t_start_s) / dt_) +
+        static_cast<Scalar>(n_avg_) + 2.0;
+    const auto reserve =
+        static_cast<std::size_t>(std::clamp(n_steps, 0.0, static_cast<Scalar>(kMaxReserved)));
+    w.steps.reserve(reserve);
+    w.plateau.reserve(reserve);
+    windows_.push_back(std::move(w));
+  };
+  if (has_observer && s.config.fault.type != fault::FaultType::kNone &&
+      s.config.fault.profile.magnitude != 0.0) {
+    add_window(s.config.fault.profile, true);
+  }
+  for (const fault::Profile& p : s.config.motor_faults.dk) {
+    if (has_observer && p.magnitude != 0.0) add_window(p, false);
+  }
+}
+
+void SummaryBuilder::on_row(const record::LogRow& r) noexcept {
+  ++steps_;
+  last_t_ = r.t;
+  for (PhaseAcc& a : phases_) {
+    if (r.t < a.m.t0 || r.t >= a.m.t1) continue;
+    a.sz += r.ez * r.ez;
+    a.se += r.ex * r.ex + r.ey * r.ey + r.ez * r.ez;
+    a.m.max_abs_ez = std::max(a.m.max_abs_ez, std::abs(r.ez));
+    ++a.m.samples;
+  }
+  max_abs_e_ = std::max(max_abs_e_, std::sqrt(r.ex * r.ex + r.ey * r.ey + r.ez * r.ez));
+  const Step step{r.t, r.f_loss - r.f_loss_hat};
+  try {
+    for (Window& w : windows_) {
+      const fault::Profile& p = *w.profile;
+      if (r.t < p.t_start_s || r.t >= p.t_end_s) continue;
+      if (w.steps.empty()) {  // the trailing mean at the onset reaches back before it
+        for (std::size_t k = 0; k < recent_count_; ++k) {
+          w.steps.push_back(
+              recent_[(recent_next_ + recent_.size() - recent_count_ + k) % recent_.size()]);
+        }
+      }
+      w.steps.push_back(step);
+      if (std::abs(p.value(r.t)) >= 0.99 * std::abs(p.magnitude)) {
+        w.plateau.push_back(std::abs(r.f_loss));
+      }
+    }
+  } catch (...) {  // std::bad_alloc: reported by finish()
+    out_of_memory_ = true;
+  }
+  if (!recent_.empty()) {
+    recent_[recent_next_] = step;
+    recent_next_ = (recent_next_ + 1) % recent_.size();
+    recent_count_ = std::min(recent_count_ + 1, recent_.size());
+  }
+}
+
+FaultWindowMetrics SummaryBuilder::window_metrics(const Window& win) const {
+  const fault::Profile& p = *win.profile;
+  const std::vector<Step>& rows = win.steps;
   FaultWindowMetrics w;
   w.onset = p.t_start_s;
   w.end = p.t_end_s;
   w.ramp = p.ramp_s;
-  w.horizon = horizon;
-  w.size_N = fault_size(rows, p);
-  const Scalar size_for_kind = w.size_N > 0.0 ? w.size_N : planned;
+  w.horizon = win.horizon;
+  // The median of |f_loss| where the profile is on its plateau (>= 99 % of its magnitude): the
+  // fault's size, robust to the thrust transients that make an effectiveness loss jitter.
+  w.size_N = median(win.plateau);
+  const Scalar size_for_kind = w.size_N > 0.0 ? w.size_N : win.planned;
+  const Scalar beta = s_->config.controller.observer.beta;
   // An onset faster than beta [N/s] breaks Assumption 1 (|df_loss/dt| <= f̄1 < beta) while it lasts.
-  w.onset_kind =
-      size_for_kind / p.ramp_s > observer_beta ? OnsetKind::kAbrupt : OnsetKind::kGradual;
+  w.onset_kind = size_for_kind / p.ramp_s > beta ? OnsetKind::kAbrupt : OnsetKind::kGradual;
   // So does a removal that fast: the accuracy figure stops where such a removal begins.
-  w.rms_end =
-      (size_for_kind / p.ramp_s > observer_beta) ? std::max(w.onset, w.end - p.ramp_s) : w.end;
+  w.rms_end = (size_for_kind / p.ramp_s > beta) ? std::max(w.onset, w.end - p.ramp_s) : w.end;
   if (w.size_N <= 0.0) return w;
   if (w.onset_kind == OnsetKind::kGradual) {
     // Tracked from the start: no convergence time; the error over the whole accuracy interval.
     Scalar sq = 0.0;
     std::size_t n = 0;
-    accumulate(rows, w.onset, w.rms_end, sq, n);
+    win.accumulate(w.onset, w.rms_end, sq, n);
     if (n > 0) w.rms_error_N = std::sqrt(sq / static_cast<Scalar>(n));
     return w;
   }
-  std::vector<std::size_t> idx;  // samples in [onset, horizon)
+  const Scalar horizon = win.horizon;
+  std::vector<std::size_t> idx;  // steps in [onset, horizon)
   for (std::size_t i = 0; i < rows.size(); ++i) {
     if (rows[i].t >= w.onset && rows[i].t < horizon) idx.push_back(i);
   }
   if (idx.empty()) return w;
   // Trailing moving average of e_f = f_loss - f̂_loss over kWindow.
-  const std::size_t n_avg =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kWindow / dt_log)));
   std::vector<Scalar> avg(idx.size());
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const std::size_t i = idx[k];
-    const std::size_t first = i + 1 >= n_avg ? i + 1 - n_avg : 0;
+    const std::size_t first = i + 1 >= n_avg_ ? i + 1 - n_avg_ : 0;
     Scalar acc = 0.0;
-    for (std::size_t j = first; j <= i; ++j) acc += rows[j].f_loss - rows[j].f_loss_hat;
+    for (std::size_t j = first; j <= i; ++j) acc += rows[j].e;
     avg[k] = acc / static_cast<Scalar>(i - first + 1);
   }
   // The last sample outside the band decides: convergence means staying inside until the horizon.
@@ -104,17 +174,81 @@ FaultWindowMetrics window_metrics(const std::vector<record::LogRow>& rows, const
   const Scalar t_c = rows[idx[from]].t;
   if (!held_long_enough(t_c - w.onset, horizon - t_c)) return w;  // held only for a moment
   // A flight that ended (crashed) before the horizon has not shown that the band holds up to it.
-  if (rows.back().t < horizon - dt_log * 1.5) return w;
+  if (last_t_ < horizon - dt_ * 1.5) return w;
   w.convergence_time = t_c - w.onset;
   // RMS over the rest of the fault window (not only up to the horizon).
   Scalar sq = 0.0;
   std::size_t n = 0;
-  accumulate(rows, t_c, w.rms_end, sq, n);
+  win.accumulate(t_c, w.rms_end, sq, n);
   if (n > 0) w.rms_error_N = std::sqrt(sq / static_cast<Scalar>(n));
   return w;
 }
 
-}  // namespace
+Summary SummaryBuilder::finish(const record::FlightLog& flight, std::size_t logged_rows) const {
+  if (out_of_memory_)
+    throw std::runtime_error(s_->name + ": out of memory for the observer metrics");
+  Summary out;
+  out.scenario = s_->name;
+  out.duration = s_->config.duration_s;
+  out.rows = logged_rows;
+  out.steps = steps_;
+  out.max_abs_e = max_abs_e_;
+  if (flight.crashed) {
+    out.status = FlightStatus::kCrashed;
+    out.crash =
+        CrashInfo{flight.crash_time_s, flight.crash_reason, flight.crash_z_m, flight.crash_vz_mps};
+  }
+  for (const PhaseAcc& a : phases_) {
+    PhaseMetrics m = a.m;
+    if (m.samples > 0) {
+      m.rms_ez = std::sqrt(a.sz / static_cast<Scalar>(m.samples));
+      m.rms_e = std::sqrt(a.se / static_cast<Scalar>(m.samples));
+    }
+    out.phases.push_back(m);
+  }
+
+  ObserverMetrics& om = out.observer;
+  Scalar sq = 0.0, size = 0.0;
+  std::size_t n = 0;
+  bool all_accurate = !windows_.empty();
+  for (const Window& win : windows_) {
+    const FaultWindowMetrics w = window_metrics(win);
+    size = std::max(size, w.size_N);
+    if (w.onset_kind == OnsetKind::kAbrupt) {
+      if (!om.converged.has_value()) om.converged = true;
+      if (!w.convergence_time) {
+        om.converged = false;
+      } else {
+        om.convergence_time = std::max(om.convergence_time.value_or(0.0), *w.convergence_time);
+      }
+    }
+    if (w.rms_error_N) {
+      win.accumulate(w.convergence_time ? w.onset + *w.convergence_time : w.onset, w.rms_end, sq,
+                     n);
+    } else {
+      all_accurate = false;
+    }
+    om.windows.push_back(w);
+  }
+  if (om.converged == false) om.convergence_time.reset();
+  if (all_accurate && n > 0) {
+    om.rms_error_N = std::sqrt(sq / static_cast<Scalar>(n));
+    if (size > 0) om.rms_error_ratio = *om.rms_error_N / size;
+  }
+  // Also the error over the whole window, defined whether or not the estimate converged.
+  Scalar sq_all = 0.0;
+  std::size_t n_all = 0;
+  for (const Window& win : windows_)
+    win.accumulate(win.profile->t_start_s, win.profile->t_end_s, sq_all, n_all);
+  if (n_all > 0 && size > 0) om.rms_error_window_N = std::sqrt(sq_all / static_cast<Scalar>(n_all));
+  return out;
+}
+
+Summary summarize(const Scenario& s, const record::FlightLog& log) {
+  SummaryBuilder b(s);
+  for (const record::LogRow& r : log.rows) b.on_row(r);
+  return b.finish(log, log.rows.size());
+}
 
 const char* to_string(FlightStatus s) noexcept {
   switch (s) {
@@ -132,92 +266,6 @@ const char* to_string(FlightStatus s) noexcept {
 
 const char* to_string(OnsetKind k) noexcept {
   return k == OnsetKind::kGradual ? "gradual" : "abrupt";
-}
-
-Summary summarize(const Scenario& s, const record::FlightLog& log) {
-  Summary out;
-  out.scenario = s.name;
-  out.duration = s.config.duration_s;
-  out.rows = log.rows.size();
-  if (log.crashed) {
-    out.status = FlightStatus::kCrashed;
-    out.crash = CrashInfo{log.crash_time_s, log.crash_reason, log.crash_z_m, log.crash_vz_mps};
-  }
-  const std::vector<record::LogRow>& rows = log.rows;
-
-  for (const Phase& ph : s.phases) {
-    PhaseMetrics m;
-    m.t0 = ph.t0;
-    m.t1 = ph.t1;
-    Scalar sz = 0.0, se = 0.0;
-    for (const record::LogRow& r : rows) {
-      if (r.t < ph.t0 || r.t >= ph.t1) continue;
-      sz += r.ez * r.ez;
-      se += r.ex * r.ex + r.ey * r.ey + r.ez * r.ez;
-      m.max_abs_ez = std::max(m.max_abs_ez, std::abs(r.ez));
-      ++m.samples;
-    }
-    if (m.samples > 0) {
-      m.rms_ez = std::sqrt(sz / static_cast<Scalar>(m.samples));
-      m.rms_e = std::sqrt(se / static_cast<Scalar>(m.samples));
-    }
-    out.phases.push_back(m);
-  }
-
-  // Fault windows: the paper's uniform fault and each per-motor fault.
-  const Scalar dt_log =
-      static_cast<Scalar>(s.config.log_decimation) / s.config.sim.rates.controller_hz;
-  std::vector<std::pair<const fault::Profile*, bool>> profiles;  // (profile, uniform)
-  // A controller without a thrust-loss estimate (cascaded-pid) has no observer figures.
-  const bool has_observer = s.config.controller_kind != control::ControllerKind::kCascadedPid;
-  if (has_observer && s.config.fault.type != fault::FaultType::kNone &&
-      s.config.fault.profile.magnitude != 0.0) {
-    profiles.emplace_back(&s.config.fault.profile, true);
-  }
-  for (const fault::Profile& p : s.config.motor_faults.dk) {
-    if (has_observer && p.magnitude != 0.0) profiles.emplace_back(&p, false);
-  }
-  ObserverMetrics& om = out.observer;
-  Scalar sq = 0.0, size = 0.0;
-  std::size_t n = 0;
-  bool all_accurate = !profiles.empty();
-  const fault::CompensationWindow& comp = s.config.compensation;
-  for (const auto& [p, uniform] : profiles) {
-    Scalar horizon = std::max(p->t_start_s, p->t_end_s - p->ramp_s);  // removal begins
-    for (Scalar switch_t : {comp.t_on_s, comp.t_off_s}) {
-      if (switch_t > p->t_start_s && switch_t < horizon) horizon = switch_t;
-    }
-    const FaultWindowMetrics w = window_metrics(
-        rows, *p, horizon, dt_log, s.config.controller.observer.beta, planned_size(s, *p, uniform));
-    size = std::max(size, w.size_N);
-    if (w.onset_kind == OnsetKind::kAbrupt) {
-      if (!om.converged.has_value()) om.converged = true;
-      if (!w.convergence_time) {
-        om.converged = false;
-      } else {
-        om.convergence_time = std::max(om.convergence_time.value_or(0.0), *w.convergence_time);
-      }
-    }
-    if (w.rms_error_N) {
-      accumulate(rows, w.convergence_time ? w.onset + *w.convergence_time : w.onset, w.rms_end, sq,
-                 n);
-    } else {
-      all_accurate = false;
-    }
-    om.windows.push_back(w);
-  }
-  if (om.converged == false) om.convergence_time.reset();
-  if (all_accurate && n > 0) {
-    om.rms_error_N = std::sqrt(sq / static_cast<Scalar>(n));
-    if (size > 0) om.rms_error_ratio = *om.rms_error_N / size;
-  }
-  // Also the error over the whole window, defined whether or not the estimate converged.
-  Scalar sq_all = 0.0;
-  std::size_t n_all = 0;
-  for (const auto& pu : profiles)
-    accumulate(rows, pu.first->t_start_s, pu.first->t_end_s, sq_all, n_all);
-  if (n_all > 0 && size > 0) om.rms_error_window_N = std::sqrt(sq_all / static_cast<Scalar>(n_all));
-  return out;
 }
 
 std::string summary_json(const Summary& s, bool with_timing) {

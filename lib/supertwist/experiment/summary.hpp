@@ -1,6 +1,7 @@
 // Metrics of one flight, as written to summary.json (docs/design.md contract):
-//   phases[]: t0, t1, rms_ez, rms_e, max_abs_ez over the samples with t0 <= t < t1 (null errors and
-//             samples = 0 for a phase that was not flown, e.g. after a crash);
+//   phases[]: t0, t1, rms_ez, rms_e, max_abs_ez over the controller steps with t0 <= t < t1 (every
+//             step, not only the logged ones; null errors and samples = 0 for a phase that was not
+//             flown, e.g. after a crash);
 //   observer.faults[]: one window per fault onset (the uniform fault, then each per-motor fault):
 //     start, end, ramp the fault's window and onset ramp [s];
 //     fault_size      the median |f_loss| on the profile's plateau [N];
@@ -60,7 +61,9 @@ struct PhaseMetrics {
   Scalar rms_ez = 0.0;  ///< RMS of z - z_d [m] (meaningless, and null in JSON, when samples == 0)
   Scalar rms_e = 0.0;   ///< RMS of |x - x_d| [m]
   Scalar max_abs_ez = 0.0;  ///< max |z - z_d| [m]
-  std::size_t samples = 0;  ///< Log rows in [t0, t1); 0: nothing was flown in the phase
+  /// Controller steps in [t0, t1) (every step, whatever the log's decimation); 0: nothing was
+  /// flown in the phase.
+  std::size_t samples = 0;
 };
 
 /// How fast a fault came on, relative to what the observer can follow (see the top of the file).
@@ -122,7 +125,9 @@ const char* to_string(FlightStatus s) noexcept;
 struct Summary {
   std::string scenario;
   Scalar duration = 0.0;
-  std::size_t rows = 0;
+  std::size_t rows = 0;    ///< Rows in log.csv.
+  std::size_t steps = 0;   ///< Controller steps the metrics were computed from (not in the JSON).
+  Scalar max_abs_e = 0.0;  ///< max |x - x_d| over every step [m] (campaigns; not in the JSON).
   FlightStatus status = FlightStatus::kCompleted;
   std::string failure;  ///< Why the mission did not fly or was cut short (kNotFlown, kAborted).
   std::optional<CrashInfo> crash;  ///< Set exactly when status == kCrashed.
@@ -133,7 +138,61 @@ struct Summary {
   [[nodiscard]] bool crashed() const noexcept { return crash.has_value(); }
 };
 
-/// Computes the metrics from a flight's log (pure function of scenario and log).
+/// The metrics of one flight, computed as it flies: fed every controller step's row in time order
+/// (experiment::ClosedLoop::set_step_sink), whatever the log's decimation, so that a phase or a
+/// fault window shorter than a log interval is still measured. Memory: the phases are sums; each
+/// fault window keeps 24 bytes per controller step inside it (the estimate error and |f_loss| on
+/// the plateau: the fault's size is their median, and the convergence instant is found looking
+/// back from the horizon once that size is known), reserved up front; nothing outside the windows.
+/// The numbers are those of the whole-log computation, to the bit (the same sums in the same
+/// order).
+class SummaryBuilder final : public record::LogSink {
+ public:
+  /// `s` must outlive the builder.
+  explicit SummaryBuilder(const Scenario& s);
+  /// One controller step's row (or the crash row). Never throws; an allocation failure inside is
+  /// reported by finish().
+  void on_row(const record::LogRow& row) noexcept override;
+  /// The summary: the crash fields of `flight` (its rows are not read), `logged_rows` rows in
+  /// log.csv. Throws std::runtime_error if the metrics ran out of memory.
+  [[nodiscard]] Summary finish(const record::FlightLog& flight, std::size_t logged_rows) const;
+
+ private:
+  struct Step {
+    Scalar t, e;  ///< [s], f_loss - f̂_loss [N]
+  };
+  struct PhaseAcc {
+    PhaseAcc(Scalar t0, Scalar t1) { m.t0 = t0, m.t1 = t1; }
+    PhaseMetrics m;
+    Scalar sz = 0.0, se = 0.0;
+  };
+  struct Window {
+    const fault::Profile* profile = nullptr;
+    Scalar planned = 0.0;  ///< The size as planned [N] (onset kind when the plateau is not reached)
+    Scalar horizon = 0.0;
+    /// The steps in [start, end), after the ones just before start that the first trailing mean
+    /// reaches back to.
+    std::vector<Step> steps;
+    std::vector<Scalar> plateau;  ///< |f_loss| on the plateau [N]
+    void accumulate(Scalar from, Scalar to, Scalar& sq, std::size_t& n) const;
+  };
+  [[nodiscard]] FaultWindowMetrics window_metrics(const Window& w) const;
+
+  const Scenario* s_;
+  Scalar dt_;          ///< Controller period [s]
+  std::size_t n_avg_;  ///< Steps in the trailing mean
+  std::vector<PhaseAcc> phases_;
+  std::vector<Window> windows_;
+  std::vector<Step> recent_;  ///< Ring of the last n_avg - 1 steps
+  std::size_t recent_next_ = 0, recent_count_ = 0;
+  std::size_t steps_ = 0;
+  Scalar last_t_ = 0.0;
+  Scalar max_abs_e_ = 0.0;
+  bool out_of_memory_ = false;
+};
+
+/// The metrics of a log that holds every controller step (log.decimation 1, as `fly` records):
+/// SummaryBuilder fed its rows.
 Summary summarize(const Scenario& s, const record::FlightLog& log);
 
 /// summary.json text (pretty, 2-space indent, keys in a fixed order, trailing newline). Values that

@@ -66,8 +66,24 @@ struct LogRow {
 static_assert(sizeof(LogRow) == LogRow::kColumnCount * sizeof(Scalar),
               "LogRow must be 33 packed doubles");
 
+/// Receives rows as a flight produces them (experiment::ClosedLoop hands every logged row, or every
+/// controller step's row, to one), so that a flight of any length needs no memory for its log.
+/// Called from inside the control step: an implementation must not throw and should not allocate
+/// (buffer, and report a failure after the flight).
+class LogSink {
+ public:
+  virtual ~LogSink() = default;
+  virtual void on_row(const LogRow& row) noexcept = 0;
+
+ protected:
+  LogSink() = default;
+  LogSink(const LogSink&) = default;
+  LogSink& operator=(const LogSink&) = default;
+};
+
 struct FlightLog {
-  std::vector<LogRow> rows;  ///< Reserved before the run; one per logged controller step.
+  /// One per logged controller step (empty when the rows went to a LogSink instead).
+  std::vector<LogRow> rows;
   bool crashed = false;
   Scalar crash_time_s = 0.0;  ///< Time of the crash [s] when crashed.
   /// "hit the ground" (the centre below z = 0), "tipped over (tilt > 90 deg)", "non-finite state".

@@ -9,6 +9,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "supertwist/experiment/runner.hpp"
+#include "supertwist/record/log_csv.hpp"
+
 namespace supertwist::experiment {
 namespace {
 
@@ -110,6 +113,34 @@ TEST(ResultsWriter, UncreatableDirectoryIsAnOutputErrorNamingIt) {
   } catch (const OutputError& e) {
     EXPECT_NE(std::string(e.what()).find("/proc/supertwist_cannot_be_here"), std::string::npos);
   }
+}
+
+// A streamed log.csv is the same file, byte for byte, as the one written from the log in memory,
+// and nothing of it is left when the run is abandoned before the commit.
+TEST(ResultsWriter, StreamedLogIsTheInMemoryLogByteForByteAndAbandonedLeavesNothing) {
+  const fs::path dir = scratch("stream");
+  const Scenario s = parse_scenario(
+      "duration: 8\nfault: {type: additive, start: 2, end: 6}\nlog: {decimation: 3}\n", "s.yaml");
+  const RunResult kept = run_scenario(s);
+  {
+    StreamedLogFile log(dir.string());
+    const RunResult streamed = run_scenario(s, {&log});
+    EXPECT_TRUE(streamed.log.rows.empty());
+    EXPECT_EQ(streamed.summary.rows, kept.log.rows.size());
+    write_run_results(log, s, streamed.summary, false);
+  }
+  EXPECT_EQ(read(dir / "log.csv"), record::log_csv(kept.log));
+  EXPECT_EQ(read(dir / "summary.json"), summary_json(kept.summary, false));
+  {
+    StreamedLogFile abandoned(dir.string());
+    for (const record::LogRow& r : kept.log.rows) abandoned.on_row(r);
+    EXPECT_TRUE(fs::exists(abandoned.temp_path()));
+  }  // e.g. the flight threw
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(read(dir / "log.csv"), record::log_csv(kept.log));  // the earlier result stands
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "supertwist/experiment/runner.hpp"
+
 namespace supertwist::experiment {
 namespace {
 
@@ -203,6 +205,50 @@ TEST(Summary, CrashIsAnObjectWithTimeReasonAndWhereTheVehicleWas) {
   EXPECT_EQ(j["phases"][2]["samples"], 0);
   // The estimate was in the band from 15.88 s, but the flight ended before the horizon (30 s).
   EXPECT_TRUE(j["observer"]["faults"][0]["convergence_time"].is_null());
+}
+
+// The metrics come from every controller step, not from the log: a decimated log (here one row in
+// 10^6, i.e. the first step only) gives the same summary to the bit, and a phase shorter than a log
+// interval is measured.
+TEST(Summary, MetricsComeFromEveryControllerStepWhateverTheLogDecimation) {
+  const std::string base =
+      "duration: 20\n"
+      "fault: {type: additive, magnitude: 1.0, start: 5, end: 16}\n"
+      "compensation: {off: 12}\n"
+      "phases: [[0, 5], [4.99, 5], [5, 12], [12, 20]]\n";
+  const Scenario every = parse_scenario(base, "every.yaml");
+  const Scenario sparse = parse_scenario(base + "log: {decimation: 1000000}\n", "sparse.yaml");
+  const RunResult a = run_scenario(every);
+  const RunResult b = run_scenario(sparse);
+  EXPECT_EQ(a.log.rows.size(), 4000u);
+  EXPECT_EQ(b.log.rows.size(), 1u);
+  EXPECT_EQ(b.summary.rows, 1u);
+  Summary b_as_a = b.summary;
+  b_as_a.rows = a.summary.rows;
+  EXPECT_EQ(summary_json(b_as_a, false), summary_json(a.summary, false));
+  ASSERT_EQ(b.summary.phases.size(), 4u);
+  EXPECT_EQ(b.summary.phases[1].samples, 2u);  // the steps at 4.990 and 4.995 s
+  EXPECT_GT(b.summary.phases[1].rms_ez, 0.0);
+  ASSERT_EQ(b.summary.observer.windows.size(), 1u);
+  EXPECT_GT(b.summary.observer.windows[0].size_N, 0.5);  // M a = 0.8 N, measured on every step
+  ASSERT_TRUE(b.summary.observer.rms_error_window_N.has_value());
+  // Logs dropped altogether: the same metrics again.
+  const RunResult c = run_scenario(every, {nullptr, false});
+  EXPECT_TRUE(c.log.rows.empty());
+  EXPECT_EQ(summary_json(c.summary, false), summary_json(a.summary, false));
+}
+
+// A phase that contains no controller step, and a flight that logged nothing there, report null
+// errors, never a perfect 0.
+TEST(Summary, APhaseWithoutAControllerStepHasNoErrors) {
+  const Scenario s =
+      parse_scenario("duration: 6\nphases: [[4.999, 5]]\nlog: {decimation: 1000000}\n", "p.yaml");
+  const RunResult r = run_scenario(s);
+  ASSERT_EQ(r.summary.phases.size(), 1u);
+  EXPECT_EQ(r.summary.phases[0].samples, 0u);
+  const nlohmann::json j = nlohmann::json::parse(summary_json(r.summary, false));
+  EXPECT_TRUE(j["phases"][0]["rms_ez"].is_null());
+  EXPECT_TRUE(j["phases"][0]["max_abs_ez"].is_null());
 }
 
 }  // namespace
