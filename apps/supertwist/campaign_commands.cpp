@@ -376,34 +376,41 @@ void register_sweep(CLI::App& app, int& exit_code) {
     const bool root = rank == 0;
     const bool quiet = o->quiet || !root;
     ex::prepare_campaign_dir(o->out, c);
-    const std::vector<std::size_t> mine = ex::campaign_indices(c, shard_k, shard_n, rank, ranks);
-    std::vector<bool> done_before(c.runs, false);
-    for (const ex::RunRow& r : ex::read_completed_runs(o->out, c))
-      done_before[r.sample.index] = true;
-    std::vector<std::size_t> todo;
-    for (std::size_t i : mine) {
-      if (!done_before[i]) todo.push_back(i);
+    // Constant memory and time per run, however many: no list of the runs, one bit per run for
+    // those already done (one pass over DIR/runs/).
+    const ex::RunSelection sel{shard_k, shard_n, rank, ranks};
+    const std::vector<bool> done_before = ex::completed_run_set(o->out, c);
+    std::size_t owned = 0, todo = 0;
+    for (std::size_t i = shard_k; i < c.runs; i += shard_n) {
+      if (!sel.owns(i)) continue;
+      ++owned;
+      todo += done_before[i] ? 0 : 1;
+      if (c.runs - i <= shard_n) break;
     }
     const unsigned jobs = o->jobs != 0 ? o->jobs : (mpi.active() ? 1u : ex::default_jobs());
     if (!quiet) {
       std::fprintf(stderr,
                    "campaign %s: %zu runs%s; %zu to fly here (%zu already done) on %u thread%s%s\n",
                    c.name.c_str(), c.runs, shard_n > 1 ? (" (shard " + o->shard + ")").c_str() : "",
-                   todo.size(), mine.size() - todo.size(), jobs, jobs == 1 ? "" : "s",
+                   todo, owned - todo, jobs, jobs == 1 ? "" : "s",
                    mpi.active() ? (" x " + std::to_string(ranks) + " MPI ranks").c_str() : "");
     }
     const auto t0 = std::chrono::steady_clock::now();
-    Progress bar(todo.size(), quiet, "runs");
-    const std::vector<ex::RunRow> rows =
-        ex::run_campaign(o->out, c, todo, jobs, [&](std::size_t d, std::size_t) { bar.update(d); });
+    Progress bar(todo, quiet, "runs");
+    // Under MPI the rows also travel to rank 0 (nodes need not share a file system).
+    const bool gather = mpi.active() && ranks > 1;
+    std::string gathered;
+    std::size_t flown_here = 0;
+    const std::size_t flown =
+        ex::run_campaign(o->out, c, sel, done_before, jobs, [&](const ex::RunRow& r) {
+          bar.update(++flown_here);
+          if (gather) gathered += ex::runs_csv_row(c, r);
+        });
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (mpi.active() && ranks > 1) {
-      // Gather every rank's rows at rank 0, which writes the ones it does not have (nodes need
-      // not share a file system).
-      std::string text;
-      for (const ex::RunRow& r : rows) text += ex::runs_csv_row(c, r);
-      const std::string all = mpi.gather_text(text);
+    if (gather) {
+      // Rank 0 writes the rows it does not have.
+      const std::string all = mpi.gather_text(gathered);
       if (root) {
         std::istringstream in(all);
         for (std::string line; std::getline(in, line);) {
@@ -414,14 +421,14 @@ void register_sweep(CLI::App& app, int& exit_code) {
       }
     }
     if (root) {
-      const std::size_t missing = ex::finalize_campaign(o->out, c);
+      ex::CampaignCounts k;
+      const std::size_t missing = ex::finalize_campaign(o->out, c, &k);
       const std::vector<std::size_t> beyond = ex::runs_beyond(o->out, c);
       if (!o->quiet) {
         std::fprintf(
-            stderr, "%zu runs flown in %.2f s (%.1f flights/s, %.1f flights/s per core)\n",
-            rows.size(), wall, wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0,
-            wall > 0 ? static_cast<double>(rows.size()) / wall / static_cast<double>(jobs * ranks)
-                     : 0.0);
+            stderr, "%zu runs flown in %.2f s (%.1f flights/s, %.1f flights/s per core)\n", flown,
+            wall, wall > 0 ? static_cast<double>(flown) / wall : 0.0,
+            wall > 0 ? static_cast<double>(flown) / wall / static_cast<double>(jobs * ranks) : 0.0);
         if (missing == 0) {
           std::ifstream agg(o->out + "/aggregate.md");
           std::printf(
@@ -438,9 +445,6 @@ void register_sweep(CLI::App& app, int& exit_code) {
                 c.runs - 1, c.runs, beyond.size(), beyond.size() == 1 ? "" : "s",
                 index_ranges(beyond).c_str(), beyond.size() == 1 ? "is" : "are", o->out.c_str());
           }
-          std::vector<ex::RunRow> counted = ex::read_completed_runs(o->out, c);
-          std::erase_if(counted, [&](const ex::RunRow& r) { return r.sample.index >= c.runs; });
-          const ex::CampaignCounts k = ex::count_outcomes(counted);
           if (k.crashed + k.diverged_only > 0) {
             std::printf(
                 "\n%zu of %zu runs CRASHED, %zu more diverged without crashing (max |e| > 2 m): "

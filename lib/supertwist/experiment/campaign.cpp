@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -476,15 +477,28 @@ std::string runs_csv_header(const Campaign& c) {
 }
 
 std::string runs_csv_row(const Campaign& c, const RunRow& r) {
-  std::string line = std::to_string(r.sample.index) + "," + std::to_string(r.sample.seed);
-  for (const std::string& v : r.sample.values) line += "," + csv_field(v);
-  line += std::string(",") + (r.valid ? "1" : "0") + "," + (r.crashed ? "1" : "0") + "," +
-          (r.diverged ? "1" : "0");
+  // Appended piece by piece: `"," + string` trips GCC 12's -Wrestrict false positive at -O3.
+  std::string line = std::to_string(r.sample.index);
+  line += ',';
+  line += std::to_string(r.sample.seed);
+  for (const std::string& v : r.sample.values) {
+    line += ',';
+    line += csv_field(v);
+  }
+  for (const bool flag : {r.valid, r.crashed, r.diverged}) {
+    line += ',';
+    line += flag ? '1' : '0';
+  }
   const std::size_t n_metrics = metric_names(c).size();
   const std::size_t n_phases = (n_metrics - 3) / 3;
-  const std::vector<double> v = metric_values(r, n_phases);
-  for (double x : v) line += "," + (r.valid ? opt_number(x) : std::string());
-  return line + "," + csv_field(r.error) + "\n";
+  for (double x : metric_values(r, n_phases)) {
+    line += ',';
+    if (r.valid) line += opt_number(x);
+  }
+  line += ',';
+  line += csv_field(r.error);
+  line += '\n';
+  return line;
 }
 
 bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out) {
@@ -548,38 +562,56 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
 }
 
 namespace {
-struct Stat {
-  double mean = 0, p50 = 0, p95 = 0, max = 0;
-  std::size_t count = 0, failures = 0;
-};
-
 double percentile(std::vector<double> v, double q) {  // nearest-rank on sorted values
   std::sort(v.begin(), v.end());
   const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
   return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
+}  // namespace
 
-std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c,
-                                                    const std::vector<RunRow>& rows) {
-  const std::vector<std::string>& names = metric_names(c);
+void CampaignCounts::add(const RunRow& r) noexcept {
+  crashed += r.crashed ? 1 : 0;
+  diverged_only += r.diverged_only() ? 1 : 0;
+  invalid += r.valid ? 0 : 1;
+}
+
+CampaignCounts count_outcomes(const std::vector<RunRow>& rows) {
+  CampaignCounts k;
+  for (const RunRow& r : rows) k.add(r);
+  return k;
+}
+
+CampaignAggregate::CampaignAggregate(const Campaign& c)
+    : c_(&c), values_(metric_names(c).size()), failures_(metric_names(c).size(), 0) {}
+
+void CampaignAggregate::add(const RunRow& r) {
+  ++runs_;
+  counts_.add(r);
+  const std::vector<std::string>& names = metric_names(*c_);
   const std::size_t n_phases = (names.size() - 3) / 3;
+  const std::vector<double> v = metric_values(r, n_phases);
+  for (std::size_t m = 0; m < names.size(); ++m) {
+    // A gradual fault has no convergence time (not a failure): its error is defined without one.
+    if (names[m] == "convergence_time" && r.valid && !r.diverged && !r.convergence_time &&
+        r.rms_error_ratio) {
+      continue;
+    }
+    const double x = r.valid ? v[m] : -1.0;
+    if (!r.valid || r.diverged || x < 0 || !std::isfinite(x)) {
+      ++failures_[m];
+      continue;
+    }
+    values_[m].push_back(x);
+  }
+}
+
+std::vector<std::pair<std::string, CampaignAggregate::Stat>> CampaignAggregate::stats() const {
+  const std::vector<std::string>& names = metric_names(*c_);
   std::vector<std::pair<std::string, Stat>> out;
   for (std::size_t m = 0; m < names.size(); ++m) {
-    std::vector<double> v;
+    const std::vector<double>& v = values_[m];
     Stat s;
-    for (const RunRow& r : rows) {
-      // A gradual fault has no convergence time (not a failure): its error is defined without one.
-      if (names[m] == "convergence_time" && r.valid && !r.diverged && !r.convergence_time &&
-          r.rms_error_ratio) {
-        continue;
-      }
-      const double x = r.valid ? metric_values(r, n_phases)[m] : -1.0;
-      if (!r.valid || r.diverged || x < 0 || !std::isfinite(x)) {
-        ++s.failures;
-        continue;
-      }
-      v.push_back(x);
-    }
+    s.failures = failures_[m];
     s.count = v.size();
     if (!v.empty()) {
       double sum = 0;
@@ -593,11 +625,10 @@ std::vector<std::pair<std::string, Stat>> aggregate(const Campaign& c,
   }
   return out;
 }
-}  // namespace
 
-std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
+std::string CampaignAggregate::csv() const {
   std::string out = "metric,mean,p50,p95,max,count,failures\n";
-  for (const auto& [name, s] : aggregate(c, rows)) {
+  for (const auto& [name, s] : stats()) {
     // No value at all: empty cells, not a mean of 0.
     // (has_values, not s: clang 14 cannot capture a structured binding in a lambda)
     const bool has_values = s.count > 0;
@@ -608,19 +639,9 @@ std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
   return out;
 }
 
-CampaignCounts count_outcomes(const std::vector<RunRow>& rows) {
-  CampaignCounts k;
-  for (const RunRow& r : rows) {
-    k.crashed += r.crashed ? 1 : 0;
-    k.diverged_only += r.diverged_only() ? 1 : 0;
-    k.invalid += r.valid ? 0 : 1;
-  }
-  return k;
-}
-
-std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows) {
-  const CampaignCounts k = count_outcomes(rows);
-  std::string out = "Campaign " + c.name + ": " + std::to_string(rows.size()) +
+std::string CampaignAggregate::markdown() const {
+  const CampaignCounts& k = counts_;
+  std::string out = "Campaign " + c_->name + ": " + std::to_string(runs_) +
                     " runs: " + std::to_string(k.crashed) + " crashed, " +
                     std::to_string(k.diverged_only) +
                     " diverged without crashing (max |e| > 2 m), " + std::to_string(k.invalid) +
@@ -633,7 +654,7 @@ std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& row
                     "| metric | mean | p50 | p95 | max | count | failures |\n"
                     "| --- | --- | --- | --- | --- | --- | --- |\n";
   char buf[256];
-  for (const auto& [name, s] : aggregate(c, rows)) {
+  for (const auto& [name, s] : stats()) {
     if (s.count == 0) {
       std::snprintf(buf, sizeof buf, "| %s | n/a | n/a | n/a | n/a | 0 | %zu |\n", name.c_str(),
                     s.failures);
@@ -644,6 +665,22 @@ std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& row
     out += buf;
   }
   return out;
+}
+
+namespace {
+CampaignAggregate aggregate_of(const Campaign& c, const std::vector<RunRow>& rows) {
+  CampaignAggregate a(c);
+  for (const RunRow& r : rows) a.add(r);
+  return a;
+}
+}  // namespace
+
+std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows) {
+  return aggregate_of(c, rows).csv();
+}
+
+std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows) {
+  return aggregate_of(c, rows).markdown();
 }
 
 }  // namespace supertwist::experiment
@@ -701,6 +738,8 @@ std::string first_difference(const std::string& stored, const std::string& now,
 
 void prepare_campaign_dir(const std::string& dir, const Campaign& c) {
   ensure_directory(dir + "/runs");
+  // Once here, not at each of the thousands of run writes (each would list the whole folder).
+  remove_dead_temporaries(dir + "/runs");
   const std::string path = dir + "/campaign.txt";
   std::ifstream in(path, std::ios::binary);
   const std::string text = c.canonical();
@@ -735,57 +774,91 @@ std::vector<std::size_t> runs_beyond(const std::string& dir, const Campaign& c) 
   return out;
 }
 
+namespace {
+// Run i's row from DIR/runs/<i>.csv; false if it is missing or not run i's.
+bool read_run_file(const std::string& dir, const Campaign& c, std::size_t i, RunRow& r,
+                   std::string& line) {
+  std::string path = dir;  // appended piece by piece: GCC 12's -Wrestrict false positive
+  path += "/runs/";
+  path += std::to_string(i);
+  path += ".csv";
+  std::ifstream in(path);
+  return std::getline(in, line) && parse_runs_csv_row(c, line, r) && r.sample.index == i;
+}
+}  // namespace
+
 std::vector<RunRow> read_completed_runs(const std::string& dir, const Campaign& c) {
+  const std::vector<bool> done = completed_run_set(dir, c);
   std::vector<RunRow> rows;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(dir + "/runs", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.empty() || name[0] == '.' || e.path().extension() != ".csv") continue;
-    std::ifstream in(e.path());
-    std::string line;
+  std::string line;
+  for (std::size_t i = 0; i < done.size(); ++i) {
     RunRow r;
-    if (std::getline(in, line) && parse_runs_csv_row(c, line, r) && r.sample.index < c.runs &&
-        name == std::to_string(r.sample.index) + ".csv") {
-      rows.push_back(std::move(r));
-    }
+    if (done[i] && read_run_file(dir, c, i, r, line)) rows.push_back(std::move(r));
   }
-  std::sort(rows.begin(), rows.end(),
-            [](const RunRow& a, const RunRow& b) { return a.sample.index < b.sample.index; });
   return rows;
 }
 
-void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r) {
-  write_files_atomically(dir + "/runs",
-                         {{std::to_string(r.sample.index) + ".csv", runs_csv_row(c, r)}});
+std::vector<bool> completed_run_set(const std::string& dir, const Campaign& c) {
+  std::vector<bool> done(c.runs, false);
+  std::string line;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir + "/runs", ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string stem = it->path().stem().string();
+    if (it->path().extension() != ".csv" || stem.empty() || stem.size() > 19 ||
+        stem.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    std::size_t i = 0;
+    const auto [end_ptr, err] = std::from_chars(stem.data(), stem.data() + stem.size(), i);
+    if (err != std::errc() || end_ptr != stem.data() + stem.size() || i >= c.runs ||
+        stem != std::to_string(i)) {
+      continue;
+    }
+    RunRow r;
+    if (read_run_file(dir, c, i, r, line)) done[i] = true;
+  }
+  return done;
 }
 
-std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
-                                 const std::vector<std::size_t>& indices, unsigned jobs,
-                                 const std::function<void(std::size_t, std::size_t)>& progress) {
-  std::vector<RunRow> rows(indices.size());
+void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r) {
+  // No scan for dead temporaries here: prepare_campaign_dir() cleaned the folder once.
+  write_files_atomically(dir + "/runs",
+                         {{std::to_string(r.sample.index) + ".csv", runs_csv_row(c, r)}}, false);
+}
+
+namespace {
+
+// Flies runs on `jobs` threads: next(slot, index) hands out the next run (false: none left),
+// done(slot, row) takes it back; both are called under one lock. Each finished run is written to
+// DIR/runs/ (unless dir is empty) before done() sees it. Returns the number flown.
+std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs,
+                     const std::function<bool(std::size_t&, std::size_t&)>& next,
+                     const std::function<void(std::size_t, RunRow&&)>& done) {
   if (jobs == 0) jobs = default_jobs();
-  jobs = std::max(1u, std::min<unsigned>(
-                          jobs, static_cast<unsigned>(std::max<std::size_t>(1, indices.size()))));
-  std::atomic<std::size_t> next{0};
   std::mutex mu;
-  std::size_t done = 0;
+  std::size_t flown = 0;
+  bool stop = false;
   std::exception_ptr error;
   auto worker = [&] {
     for (;;) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= indices.size()) return;
+      std::size_t slot = 0, index = 0;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (stop || !next(slot, index)) return;
+      }
       try {
-        rows[k] = run_campaign_run(c, indices[k]);
-        if (!dir.empty()) write_completed_run(dir, c, rows[k]);
+        RunRow row = run_campaign_run(c, index);
+        if (!dir.empty()) write_completed_run(dir, c, row);
+        std::lock_guard<std::mutex> lock(mu);
+        ++flown;
+        done(slot, std::move(row));
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);
         if (!error) error = std::current_exception();
-        next = indices.size();
+        stop = true;
         return;
       }
-      std::lock_guard<std::mutex> lock(mu);
-      ++done;
-      if (progress) progress(done, indices.size());
     }
   };
   std::vector<std::thread> pool;
@@ -793,17 +866,84 @@ std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
   worker();
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+  return flown;
+}
+
+}  // namespace
+
+std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
+                                 const std::vector<std::size_t>& indices, unsigned jobs,
+                                 const std::function<void(std::size_t, std::size_t)>& progress) {
+  std::vector<RunRow> rows(indices.size());
+  std::size_t k = 0, finished = 0;
+  fly_runs(
+      dir, c,
+      std::min<unsigned>(jobs == 0 ? default_jobs() : jobs,
+                         static_cast<unsigned>(std::max<std::size_t>(1, indices.size()))),
+      [&](std::size_t& slot, std::size_t& index) {
+        if (k >= indices.size()) return false;
+        slot = k;
+        index = indices[k++];
+        return true;
+      },
+      [&](std::size_t slot, RunRow&& row) {
+        rows[slot] = std::move(row);
+        if (progress) progress(++finished, indices.size());
+      });
   return rows;
 }
 
-std::size_t finalize_campaign(const std::string& dir, const Campaign& c) {
-  const std::vector<RunRow> rows = read_completed_runs(dir, c);
-  if (rows.size() < c.runs) return c.runs - rows.size();
-  std::string csv = runs_csv_header(c);
-  for (const RunRow& r : rows) csv += runs_csv_row(c, r);
-  write_files_atomically(dir, {{"runs.csv", csv},
-                               {"aggregate.csv", aggregate_csv(c, rows)},
-                               {"aggregate.md", aggregate_markdown(c, rows)}});
+std::size_t run_campaign(const std::string& dir, const Campaign& c, const RunSelection& sel,
+                         const std::vector<bool>& done, unsigned jobs,
+                         const std::function<void(const RunRow&)>& on_row) {
+  // The owned indices in order: shard_k, shard_k + shard_n, ..., each kept if its rank matches.
+  std::size_t cursor = sel.shard_k;
+  bool exhausted = sel.shard_k >= c.runs;
+  return fly_runs(
+      dir, c, jobs,
+      [&](std::size_t&, std::size_t& index) {
+        while (!exhausted) {
+          const std::size_t i = cursor;
+          if (c.runs - i <= sel.shard_n) {
+            exhausted = true;  // the next one would be past the end (and never overflows)
+          } else {
+            cursor = i + sel.shard_n;
+          }
+          if (sel.owns(i) && !(i < done.size() && done[i])) {
+            index = i;
+            return true;
+          }
+        }
+        return false;
+      },
+      [&](std::size_t, RunRow&& row) {
+        if (on_row) on_row(row);
+      });
+}
+
+std::size_t finalize_campaign(const std::string& dir, const Campaign& c, CampaignCounts* counts) {
+  const std::vector<bool> done = completed_run_set(dir, c);
+  const auto present = static_cast<std::size_t>(std::count(done.begin(), done.end(), true));
+  if (present < c.runs) return c.runs - present;
+  // runs.csv is streamed, one run file read at a time, in index order.
+  StreamedFile csv(dir, "runs.csv");
+  csv.append(runs_csv_header(c));
+  CampaignAggregate agg(c);
+  std::string line;
+  for (std::size_t i = 0; i < c.runs; ++i) {
+    RunRow r;
+    if (!read_run_file(dir, c, i, r, line)) {
+      std::string what = dir;
+      what += "/runs/";
+      what += std::to_string(i);
+      what += ".csv: changed while the campaign was being gathered";
+      throw OutputError(what);
+    }
+    csv.append(runs_csv_row(c, r));
+    agg.add(r);
+  }
+  write_files_atomically({&csv}, {{"aggregate.csv", agg.csv()}, {"aggregate.md", agg.markdown()}});
+  if (counts != nullptr) *counts = agg.counts();
   return 0;
 }
 

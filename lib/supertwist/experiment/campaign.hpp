@@ -46,6 +46,8 @@
 
 namespace supertwist::experiment {
 
+struct CampaignCounts;
+
 struct Distribution {
   enum class Kind { kUniform, kNormal, kChoice, kGrid };
   std::string path;  ///< e.g. "vehicle.mass", "vehicle.inertia[2]"
@@ -119,6 +121,13 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
 std::vector<std::size_t> campaign_indices(const Campaign& c, std::size_t shard_k,
                                           std::size_t shard_n, std::size_t rank = 0,
                                           std::size_t ranks = 1);
+/// The runs a process owns, the set campaign_indices() lists, without listing it.
+struct RunSelection {
+  std::size_t shard_k = 0, shard_n = 1, rank = 0, ranks = 1;
+  [[nodiscard]] bool owns(std::size_t i) const noexcept {
+    return i % shard_n == shard_k && (i / shard_n) % ranks == rank;
+  }
+};
 /// Creates DIR and DIR/runs/, and records the campaign in DIR/campaign.txt; a DIR that already
 /// holds a different campaign (any difference but `runs`) is a ScenarioError naming the first
 /// difference (resuming must not mix campaigns).
@@ -128,6 +137,9 @@ void prepare_campaign_dir(const std::string& dir, const Campaign& c);
 std::vector<std::size_t> runs_beyond(const std::string& dir, const Campaign& c);
 /// Completed runs found in DIR/runs/ (one file per run, written atomically) with index < c.runs.
 std::vector<RunRow> read_completed_runs(const std::string& dir, const Campaign& c);
+/// Which of runs 0 .. c.runs-1 are complete in DIR/runs/: one pass over the folder, one bit per
+/// run (a campaign of 10^8 runs: 12.5 MB).
+std::vector<bool> completed_run_set(const std::string& dir, const Campaign& c);
 /// Writes one run's row to DIR/runs/<index>.csv atomically.
 void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r);
 /// Flies the given runs on `jobs` threads, writing each to DIR/runs/ as it completes (so a killed
@@ -135,21 +147,54 @@ void write_completed_run(const std::string& dir, const Campaign& c, const RunRow
 std::vector<RunRow> run_campaign(
     const std::string& dir, const Campaign& c, const std::vector<std::size_t>& indices,
     unsigned jobs, const std::function<void(std::size_t, std::size_t)>& progress = {});
-/// When runs 0 .. c.runs-1 are all in DIR/runs/, writes DIR/runs.csv (those runs, sorted), and
-/// DIR/aggregate.csv / aggregate.md over them; returns the number of runs still missing (0:
-/// written).
-std::size_t finalize_campaign(const std::string& dir, const Campaign& c);
-
-/// Aggregate table over rows (sorted by index): per metric mean, p50, p95, max, count, failures.
-std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows);
-std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows);
+/// Flies the runs of `sel` that are not `done` (completed_run_set()), in increasing index order,
+/// on `jobs` threads, writing each to DIR/runs/ as it completes; on_row(row) after each
+/// (serialised; may be empty). Memory does not depend on the number of runs; each run costs the
+/// same whatever the number already in DIR/runs/. Returns the number flown.
+std::size_t run_campaign(const std::string& dir, const Campaign& c, const RunSelection& sel,
+                         const std::vector<bool>& done, unsigned jobs,
+                         const std::function<void(const RunRow&)>& on_row = {});
+/// When runs 0 .. c.runs-1 are all in DIR/runs/, writes DIR/runs.csv (those runs, in order:
+/// streamed, one run file read at a time), and DIR/aggregate.csv / aggregate.md over them;
+/// returns the number of runs still missing (0: written), and how the runs ended in *counts.
+/// Memory: 8 bytes per run and metric for the percentiles (10^5 runs of 14 metrics: 11 MB).
+std::size_t finalize_campaign(const std::string& dir, const Campaign& c,
+                              CampaignCounts* counts = nullptr);
 
 /// How the runs ended: each run is counted once (a crashed run is not also counted as diverged).
 struct CampaignCounts {
   std::size_t crashed = 0;        ///< The simulated vehicle crashed.
   std::size_t diverged_only = 0;  ///< Did not crash, but max |e| went above 2 m.
   std::size_t invalid = 0;        ///< The sample gave an invalid scenario.
+  void add(const RunRow& r) noexcept;
 };
 CampaignCounts count_outcomes(const std::vector<RunRow>& rows);
+
+/// The aggregate over runs fed one by one (in index order): per metric mean, p50, p95, max,
+/// count, failures. Keeps the metric values only (8 bytes per run and metric).
+class CampaignAggregate {
+ public:
+  explicit CampaignAggregate(const Campaign& c);
+  void add(const RunRow& r);
+  [[nodiscard]] std::string csv() const;
+  [[nodiscard]] std::string markdown() const;
+  [[nodiscard]] const CampaignCounts& counts() const noexcept { return counts_; }
+
+ private:
+  struct Stat {
+    double mean = 0, p50 = 0, p95 = 0, max = 0;
+    std::size_t count = 0, failures = 0;
+  };
+  [[nodiscard]] std::vector<std::pair<std::string, Stat>> stats() const;
+  const Campaign* c_;
+  std::vector<std::vector<double>> values_;  ///< Per metric, the runs that count
+  std::vector<std::size_t> failures_;        ///< Per metric
+  CampaignCounts counts_;
+  std::size_t runs_ = 0;
+};
+
+/// Aggregate table over rows (sorted by index): CampaignAggregate fed the rows.
+std::string aggregate_csv(const Campaign& c, const std::vector<RunRow>& rows);
+std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& rows);
 
 }  // namespace supertwist::experiment

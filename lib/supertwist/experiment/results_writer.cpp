@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 
 #include "supertwist/record/log_csv.hpp"
 
@@ -50,13 +51,22 @@ void write_whole_file(const std::string& path, const std::string& text) {
 // Removes DIR/.NAME.tmp.PID left by a writer that was killed (PID no longer exists), so that
 // repeated killed runs do not pile up temporaries. A live PID's file (another writer, or a
 // recycled PID) is left alone; nothing but these temporaries of `name` is touched.
+// An empty name: the temporaries of any name.
 void remove_stale_temporaries(const std::string& dir, const std::string& name) {
   const std::string prefix = "." + name + ".tmp.";
   std::error_code ec;
   for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string file = it->path().filename().string();
-    if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string digits = file.substr(prefix.size());
+    std::size_t digits_at = prefix.size();
+    if (name.empty()) {  // ".ANY.tmp.PID"
+      const std::size_t at = file.rfind(".tmp.");
+      if (file.empty() || file[0] != '.' || at == std::string::npos || at == 0) continue;
+      digits_at = at + 5;
+    } else if (file.size() <= prefix.size() || file.compare(0, prefix.size(), prefix) != 0) {
+      continue;
+    }
+    const std::string digits = file.substr(digits_at);
+    if (digits.empty()) continue;
     if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
     const auto pid = static_cast<pid_t>(std::stol(digits));
     if (pid <= 0 || pid == ::getpid()) continue;
@@ -65,6 +75,8 @@ void remove_stale_temporaries(const std::string& dir, const std::string& name) {
 }
 
 }  // namespace
+
+void remove_dead_temporaries(const std::string& dir) { remove_stale_temporaries(dir, ""); }
 
 namespace {
 
@@ -131,29 +143,26 @@ void write_files_atomically(const std::string& dir,
   commit_atomically(dir, entries, scan_stale);
 }
 
-StreamedLogFile::StreamedLogFile(const std::string& dir) : dir_(dir) {
+StreamedFile::StreamedFile(const std::string& dir, const std::string& name)
+    : dir_(dir), name_(name) {
   ensure_directory(dir);
-  remove_stale_temporaries(dir, "log.csv");
-  tmp_ = dir + "/.log.csv.tmp." + std::to_string(::getpid());
+  remove_stale_temporaries(dir, name);
+  tmp_ = dir + "/." + name + ".tmp." + std::to_string(::getpid());
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) {
     const std::string err = os_error();
     tmp_.clear();
-    throw OutputError(dir + "/log.csv: cannot create (" + err + ")");
+    throw OutputError(dir + "/" + name + ": cannot create (" + err + ")");
   }
   buf_.reserve(kStreamBuffer);
-  record::append_log_csv_header(buf_);
-  buf_ += '\n';
 }
 
-StreamedLogFile::~StreamedLogFile() {
+StreamedFile::~StreamedFile() {
   if (fd_ >= 0) ::close(fd_);
   if (!tmp_.empty()) std::remove(tmp_.c_str());
 }
 
-void StreamedLogFile::flush() noexcept {
-  const char* p = buf_.data();
-  std::size_t left = buf_.size();
+void StreamedFile::write_all(const char* p, std::size_t left) noexcept {
   while (left > 0 && error_ == 0) {
     const ssize_t n = ::write(fd_, p, left);
     if (n < 0) {
@@ -163,25 +172,62 @@ void StreamedLogFile::flush() noexcept {
     p += n;
     left -= static_cast<std::size_t>(n);
   }
+}
+
+void StreamedFile::flush() noexcept {
+  write_all(buf_.data(), buf_.size());
   buf_.clear();
 }
 
-void StreamedLogFile::on_row(const record::LogRow& row) noexcept {
-  if (fd_ < 0) return;
-  if (buf_.size() + kMaxRowText > kStreamBuffer) flush();
-  record::append_log_csv_row(buf_, row);
-  buf_ += '\n';
+void StreamedFile::room(std::size_t bytes) noexcept {
+  if (buf_.size() + bytes > kStreamBuffer) flush();
 }
 
-void StreamedLogFile::close() {
+void StreamedFile::append(std::string_view text) noexcept {
+  if (fd_ < 0) return;
+  room(text.size());
+  if (text.size() > kStreamBuffer) {  // larger than the buffer: straight through
+    write_all(text.data(), text.size());
+    return;
+  }
+  buf_.append(text);
+}
+
+void StreamedFile::close() {
   if (fd_ < 0) return;
   flush();
   if (error_ == 0 && ::fsync(fd_) != 0) error_ = errno;
   if (::close(fd_) != 0 && error_ == 0) error_ = errno;
   fd_ = -1;
   if (error_ != 0) {
-    throw OutputError(dir_ + "/log.csv: write failed (" + std::string(std::strerror(error_)) + ")");
+    throw OutputError(dir_ + "/" + name_ + ": write failed (" + std::string(std::strerror(error_)) +
+                      ")");
   }
+}
+
+StreamedLogFile::StreamedLogFile(const std::string& dir) : StreamedFile(dir, "log.csv") {
+  record::append_log_csv_header(buffer());
+  buffer() += '\n';
+}
+
+void StreamedLogFile::on_row(const record::LogRow& row) noexcept {
+  room(kMaxRowText);
+  record::append_log_csv_row(buffer(), row);
+  buffer() += '\n';
+}
+
+void write_files_atomically(const std::vector<StreamedFile*>& streamed,
+                            const std::vector<std::pair<std::string, std::string>>& files) {
+  if (streamed.empty()) throw std::invalid_argument("write_files_atomically: no streamed file");
+  const std::string& dir = streamed.front()->dir();
+  std::vector<Entry> entries;
+  for (StreamedFile* f : streamed) {
+    f->close();
+    entries.push_back(Entry{f->name(), nullptr, f->temp_path()});
+  }
+  for (const auto& [name, text] : files) entries.push_back(Entry{name, &text, {}});
+  commit_atomically(dir, entries, true);
+  for (StreamedFile* f : streamed) f->release();
 }
 
 void write_run_results(const std::string& dir, const Scenario& s, const record::FlightLog& log,
@@ -204,14 +250,8 @@ void write_run_results(const std::string& dir, const Scenario& s, const record::
 
 void write_run_results(StreamedLogFile& log, const Scenario& s, const Summary& summary,
                        bool with_timing) {
-  log.close();
-  const std::string scenario = emit_scenario(s);
-  const std::string sum = summary_json(summary, with_timing);
-  commit_atomically(log.dir(),
-                    {Entry{"log.csv", nullptr, log.temp_path()},
-                     Entry{"scenario.yaml", &scenario, {}}, Entry{"summary.json", &sum, {}}},
-                    true);
-  log.release();
+  write_files_atomically({&log}, {{"scenario.yaml", emit_scenario(s)},
+                                  {"summary.json", summary_json(summary, with_timing)}});
 }
 
 }  // namespace supertwist::experiment

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -37,35 +38,58 @@ void write_files_atomically(const std::string& dir,
                             const std::vector<std::pair<std::string, std::string>>& files,
                             bool scan_stale = true);
 
-/// DIR/log.csv written while the flight flies, in constant memory: the header at construction,
-/// then each row (on_row) into a 1 MB buffer appended to the hidden temporary DIR/.log.csv.tmp.PID.
-/// write_run_results() puts it in place with the other two files (the same protocol: a killed run
-/// leaves only the temporary, which the next write removes). Destroyed without being committed,
-/// the temporary is removed.
-class StreamedLogFile final : public record::LogSink {
+/// A file of DIR written piece by piece in constant memory: appended (append()) into a 1 MB buffer
+/// that goes to the hidden temporary DIR/.NAME.tmp.PID, and put in place with the other files of
+/// its set by write_files_atomically() (the same protocol: a killed writer leaves only the
+/// temporary, which the next write removes). Destroyed without being committed, the temporary is
+/// removed.
+class StreamedFile {
  public:
   /// Creates DIR if needed and the temporary; throws OutputError naming it when it cannot.
-  explicit StreamedLogFile(const std::string& dir);
-  ~StreamedLogFile() override;
-  StreamedLogFile(const StreamedLogFile&) = delete;
-  StreamedLogFile& operator=(const StreamedLogFile&) = delete;
-  /// Appends one row (no allocation; a write failure is kept and reported by close()).
-  void on_row(const record::LogRow& row) noexcept override;
+  StreamedFile(const std::string& dir, const std::string& name);
+  virtual ~StreamedFile();
+  StreamedFile(const StreamedFile&) = delete;
+  StreamedFile& operator=(const StreamedFile&) = delete;
+  /// Appends text (no allocation; a write failure is kept and reported by close()).
+  void append(std::string_view text) noexcept;
   /// Writes what is buffered, fsyncs and closes; throws OutputError naming the file on any
   /// failure since the start. Idempotent.
   void close();
   [[nodiscard]] const std::string& dir() const noexcept { return dir_; }
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] const std::string& temp_path() const noexcept { return tmp_; }
   /// The temporary is now the final file (or was removed): nothing to clean up.
   void release() noexcept { tmp_.clear(); }
 
+ protected:
+  std::string& buffer() noexcept { return buf_; }  ///< For appending in place (see room()).
+  void room(std::size_t bytes) noexcept;  ///< Flushes unless `bytes` more fit in the buffer.
+
  private:
   void flush() noexcept;
-  std::string dir_, tmp_;
+  void write_all(const char* p, std::size_t n) noexcept;
+  std::string dir_, name_, tmp_;
   int fd_ = -1;
   int error_ = 0;  ///< errno of the first failed write
   std::string buf_;
 };
+
+/// Removes every temporary DIR/.NAME.tmp.PID whose writer PID is dead (write_files_atomically()
+/// does so for its own names unless told not to).
+void remove_dead_temporaries(const std::string& dir);
+
+/// DIR/log.csv written while the flight flies (a record::LogSink): the header at construction,
+/// then one line per row, formatted in place (no allocation).
+class StreamedLogFile final : public StreamedFile, public record::LogSink {
+ public:
+  explicit StreamedLogFile(const std::string& dir);
+  void on_row(const record::LogRow& row) noexcept override;
+};
+
+/// Closes the streamed files and puts them in place, then the texts, as write_files_atomically()
+/// does (the last text is the marker of a complete set).
+void write_files_atomically(const std::vector<StreamedFile*>& streamed,
+                            const std::vector<std::pair<std::string, std::string>>& files);
 
 /// The three files of one run; summary.json last. with_log = false writes scenario.yaml and
 /// summary.json only, and removes a log.csv left there by an earlier run (it would not match).
