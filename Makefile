@@ -8,7 +8,7 @@ OUT ?= out/paper
 CMAKE_FLAGS ?=
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps test-deps lint-deps configure build run test bench install clean fuzz sanitize lint \
+.PHONY: all deps test-deps lint-deps configure build run test bench bench-campaign install clean fuzz sanitize lint \
         format format-check
 
 all: build
@@ -38,6 +38,11 @@ test: test-deps build
 
 bench: build
 	@./$(BUILD_DIR)/bench/supertwist_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# Campaign time per run and peak RSS against the number of runs (CAMPAIGN_SIZES short flights each).
+CAMPAIGN_SIZES ?= 1000 10000
+bench-campaign: build
+	@/usr/bin/python3 bench/campaign_scaling.py ./$(BUILD_DIR)/apps/supertwist $(CAMPAIGN_SIZES)
 
 install: build
 	@cmake --install $(BUILD_DIR) --prefix $(or $(PREFIX),/usr/local)

@@ -59,6 +59,15 @@ if(TARGET supertwist_cli)
   if(_mpirun)
     set_tests_properties(cli.sweep PROPERTIES PASS_REGULAR_EXPRESSION "mpi: identical")
   endif()
+  # Memory does not grow with a flight's length or a campaign's size (peak RSS of the children).
+  # Not in sanitizer builds: their allocator's quarantine and shadow memory are not the binary's.
+  find_program(SUPERTWIST_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(SUPERTWIST_TEST_PYTHON AND NOT SUPERTWIST_SANITIZE)
+    add_test(NAME cli.constant_memory
+             COMMAND ${SUPERTWIST_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/constant_memory.py
+                     $<TARGET_FILE:supertwist_cli> ${PROJECT_BINARY_DIR}/cli_constant_memory)
+    set_tests_properties(cli.constant_memory PROPERTIES LABELS integration TIMEOUT 300)
+  endif()
   # campaigns/quick.yaml flies all its runs without a failure and leaves the documented files.
   add_test(NAME cli.quick_campaign
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/quick_campaign.sh $<TARGET_FILE:supertwist_cli>

@@ -822,9 +822,11 @@ std::vector<bool> completed_run_set(const std::string& dir, const Campaign& c) {
 }
 
 void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r) {
-  // No scan for dead temporaries here: prepare_campaign_dir() cleaned the folder once.
+  // No scan for dead temporaries here (prepare_campaign_dir() cleaned the folder once), and no
+  // fsync: a run file torn by a power cut does not parse when read back, and is flown again.
   write_files_atomically(dir + "/runs",
-                         {{std::to_string(r.sample.index) + ".csv", runs_csv_row(c, r)}}, false);
+                         {{std::to_string(r.sample.index) + ".csv", runs_csv_row(c, r)}},
+                         WriteMode{false, false});
 }
 
 namespace {

@@ -28,7 +28,7 @@ namespace {
 
 std::string os_error() { return std::strerror(errno); }
 
-void write_whole_file(const std::string& path, const std::string& text) {
+void write_whole_file(const std::string& path, const std::string& text, bool durable) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw OutputError(path + ": cannot create (" + os_error() + ")");
   const char* p = text.data();
@@ -44,7 +44,7 @@ void write_whole_file(const std::string& path, const std::string& text) {
     p += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0)
+  if ((durable && ::fsync(fd) != 0) || ::close(fd) != 0)
     throw OutputError(path + ": cannot flush (" + os_error() + ")");
 }
 
@@ -87,11 +87,11 @@ struct Entry {
   std::string staged;  ///< The temporary's path when already written
 };
 
-void commit_atomically(const std::string& dir, const std::vector<Entry>& files, bool scan_stale) {
+void commit_atomically(const std::string& dir, const std::vector<Entry>& files, WriteMode mode) {
   ensure_directory(dir);
   const std::string suffix = ".tmp." + std::to_string(::getpid());
   std::vector<std::pair<std::string, std::string>> staged;  // temp, final
-  if (scan_stale) {
+  if (mode.scan_stale) {
     for (const Entry& f : files) {
       if (f.staged.empty()) remove_stale_temporaries(dir, f.name);
     }
@@ -104,7 +104,7 @@ void commit_atomically(const std::string& dir, const std::vector<Entry>& files, 
       }
       const std::string tmp = dir + "/." + f.name + suffix;
       staged.emplace_back(tmp, dir + "/" + f.name);
-      write_whole_file(tmp, *f.text);
+      write_whole_file(tmp, *f.text, mode.durable);
     }
     // The last file marks a complete set. Take the old marker away before the other files are
     // replaced: a writer killed between two renames then leaves an incomplete set without a
@@ -122,6 +122,7 @@ void commit_atomically(const std::string& dir, const std::vector<Entry>& files, 
     for (const auto& [tmp, final_path] : staged) std::remove(tmp.c_str());
     throw;
   }
+  if (!mode.durable) return;
   // Make the renames durable too.
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
@@ -137,10 +138,10 @@ constexpr std::size_t kMaxRowText = 33 * 32;                 // a row's text at 
 
 void write_files_atomically(const std::string& dir,
                             const std::vector<std::pair<std::string, std::string>>& files,
-                            bool scan_stale) {
+                            WriteMode mode) {
   std::vector<Entry> entries;
   for (const auto& [name, text] : files) entries.push_back(Entry{name, &text, {}});
-  commit_atomically(dir, entries, scan_stale);
+  commit_atomically(dir, entries, mode);
 }
 
 StreamedFile::StreamedFile(const std::string& dir, const std::string& name)
@@ -226,7 +227,7 @@ void write_files_atomically(const std::vector<StreamedFile*>& streamed,
     entries.push_back(Entry{f->name(), nullptr, f->temp_path()});
   }
   for (const auto& [name, text] : files) entries.push_back(Entry{name, &text, {}});
-  commit_atomically(dir, entries, true);
+  commit_atomically(dir, entries, WriteMode{});
   for (StreamedFile* f : streamed) f->release();
 }
 

@@ -30,13 +30,21 @@ class OutputError : public std::runtime_error {
 /// Creates DIR (and parents) if needed; throws OutputError naming it when it cannot.
 void ensure_directory(const std::string& dir);
 
+/// How write_files_atomically() writes.
+struct WriteMode {
+  /// Remove dead writers' temporaries of these names first (a campaign writes thousands of files
+  /// into one folder and cleans it once, not at each write: each scan lists the whole folder).
+  bool scan_stale = true;
+  /// fsync the files and the folder (durable across a power cut). A campaign's per-run files skip
+  /// it: each is checked when read back, and a torn one is flown again.
+  bool durable = true;
+};
+
 /// Writes files atomically, in the given order, as described above; the last file is the marker
 /// of a complete set (removed first when there are several files, renamed last).
-/// scan_stale = false skips the removal of dead writers' temporaries (a campaign writes thousands
-/// of files into one folder and cleans it once, not at each write).
 void write_files_atomically(const std::string& dir,
                             const std::vector<std::pair<std::string, std::string>>& files,
-                            bool scan_stale = true);
+                            WriteMode mode = {});
 
 /// A file of DIR written piece by piece in constant memory: appended (append()) into a 1 MB buffer
 /// that goes to the hidden temporary DIR/.NAME.tmp.PID, and put in place with the other files of
