@@ -216,9 +216,23 @@ void register_compare(CLI::App& app, int& exit_code) {
       }
     }
     ex::ensure_directory(o->out);
+    // Each flight's log.csv is streamed to its folder as it flies (memory does not grow with the
+    // flights' length), or dropped with --no-logs.
+    std::vector<std::unique_ptr<ex::StreamedLogFile>> logs;
+    std::vector<ex::LogOutput> outputs;
+    for (const ex::Scenario& s : flights) {
+      if (o->no_logs) {
+        outputs.push_back({nullptr, false});
+        continue;
+      }
+      logs.push_back(std::make_unique<ex::StreamedLogFile>(
+          o->out + "/" + s.name + "/" + control::controller_kind_name(s.config.controller_kind)));
+      outputs.push_back({logs.back().get()});
+    }
     Progress bar(flights.size(), o->quiet, "flights");
     const std::vector<ex::RunResult> results = ex::run_scenarios(
-        flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
+        flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); },
+        outputs);
     std::string names;
     for (std::size_t k = 0; k < kinds.size(); ++k) {
       names += (k == 0                  ? ""
@@ -236,8 +250,12 @@ void register_compare(CLI::App& app, int& exit_code) {
     for (std::size_t i = 0; i < flights.size(); ++i) {
       const ex::Scenario& s = flights[i];
       const char* kind = control::controller_kind_name(s.config.controller_kind);
-      ex::write_run_results(o->out + "/" + s.name + "/" + kind, s, results[i].log,
-                            results[i].summary, !o->no_timing, !o->no_logs);
+      if (o->no_logs) {
+        ex::write_run_results(o->out + "/" + s.name + "/" + kind, s, results[i].log,
+                              results[i].summary, !o->no_timing, false);
+      } else {
+        ex::write_run_results(*logs[i], s, results[i].summary, !o->no_timing);
+      }
       const ex::Summary& sum = results[i].summary;
       if (sum.crash)
         crashed.push_back(s.name + "/" + kind + " at " + fmt(sum.crash->time_s, "%.2f") + " s (" +

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <exception>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 namespace supertwist::experiment {
@@ -39,7 +40,10 @@ unsigned default_jobs() {
 }
 
 std::vector<RunResult> run_scenarios(const std::vector<Scenario>& scenarios, unsigned jobs,
-                                     const ProgressFn& progress) {
+                                     const ProgressFn& progress,
+                                     const std::vector<LogOutput>& logs) {
+  if (!logs.empty() && logs.size() != scenarios.size())
+    throw std::invalid_argument("run_scenarios: one log output per scenario");
   std::vector<RunResult> results(scenarios.size());
   if (jobs == 0) jobs = default_jobs();
   jobs =
@@ -53,7 +57,7 @@ std::vector<RunResult> run_scenarios(const std::vector<Scenario>& scenarios, uns
       const std::size_t i = next.fetch_add(1);
       if (i >= scenarios.size()) return;
       try {
-        results[i] = run_scenario(scenarios[i]);
+        results[i] = run_scenario(scenarios[i], logs.empty() ? LogOutput{} : logs[i]);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);
         if (!first_error) first_error = std::current_exception();

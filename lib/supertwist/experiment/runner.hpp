@@ -31,10 +31,11 @@ RunResult run_scenario(const Scenario& s, const LogOutput& log = {});
 /// Called after each flight finishes (from a worker thread, serialised): index, done count, total.
 using ProgressFn = std::function<void(std::size_t index, std::size_t done, std::size_t total)>;
 
-/// Flies every scenario on `jobs` threads (0: all cores), logs kept in memory; results are in the
-/// input order.
+/// Flies every scenario on `jobs` threads (0: all cores); results are in the input order. Logs are
+/// kept in memory, or go where logs[i] says (logs empty, or one per scenario).
 std::vector<RunResult> run_scenarios(const std::vector<Scenario>& scenarios, unsigned jobs = 0,
-                                     const ProgressFn& progress = {});
+                                     const ProgressFn& progress = {},
+                                     const std::vector<LogOutput>& logs = {});
 
 /// The number of worker threads `jobs` = 0 means (hardware threads, at least 1).
 unsigned default_jobs();
