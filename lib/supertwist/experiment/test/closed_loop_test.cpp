@@ -7,6 +7,8 @@
 #include <cstring>
 
 #include "alloc_counter.hpp"
+#include "supertwist/experiment/scenario.hpp"
+#include "supertwist/experiment/summary.hpp"
 
 namespace supertwist::experiment {
 namespace {
@@ -191,6 +193,35 @@ TEST(ClosedLoop, FullTickAllocatesNothing) {
   for (int k = 0; k < 3000; ++k) loop.step();  // 3 s: controller, mocap, faults and logging
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(loop.log().rows.size(), 601u);
+}
+
+// The streaming path, as `run` flies: every step to the metrics, the logged rows to a sink. Across
+// the fault's onset (1 s) and the motor fault's window, nothing is allocated either.
+TEST(ClosedLoop, FullTickWithStreamedLogAndMetricsAllocatesNothing) {
+  Scenario s = parse_scenario(
+      "duration: 4\nfault: {type: additive, start: 1, end: 3}\nlog: {decimation: 2}\n"
+      "motor_faults: [{motor: 1, dk: 0.1, start: 0.5, end: 2}]\n",
+      "stream.yaml");
+  const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
+  ClosedLoop loop(s.config, *traj);
+  SummaryBuilder metrics(s);
+  struct CountRows final : record::LogSink {
+    std::size_t n = 0;
+    void on_row(const record::LogRow&) noexcept override { ++n; }
+  } log;
+  loop.set_step_sink(&metrics);
+  loop.set_log_sink(&log);
+  loop.reset();
+  loop.step();
+  const supertwist::test::AllocationCounter counter;
+  while (loop.step()) {
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_TRUE(loop.log().rows.empty());
+  EXPECT_EQ(log.n, 400u);  // 800 controller steps, every 2nd logged
+  const Summary sum = metrics.finish(loop.log(), log.n);
+  EXPECT_EQ(sum.steps, 800u);
+  EXPECT_EQ(sum.observer.windows.size(), 2u);
 }
 
 TEST(ClosedLoop, CrashIsTheCentreBelowTheGroundAndTheLogEndsThere) {
