@@ -40,6 +40,7 @@ extern "C" void on_fly_signal(int sig) {
 
 struct FlyOptions {
   std::string connect = "udp://127.0.0.1:14580";
+  std::string bind = "127.0.0.1";
   std::string scenario;
   std::string out;
   std::string geofence;
@@ -94,6 +95,8 @@ experiment::FlightStatus flight_status(bridge::MissionStatus s) {
       return experiment::FlightStatus::kCompleted;
     case bridge::MissionStatus::kAborted:
       return experiment::FlightStatus::kAborted;
+    case bridge::MissionStatus::kCrashed:
+      return experiment::FlightStatus::kCrashed;
     case bridge::MissionStatus::kNotFlown:
       break;
   }
@@ -108,6 +111,11 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   experiment::Summary sum = experiment::summarize(s, r.log);
   sum.status = flight_status(r.outcome.status);
   sum.failure = r.outcome.failure;
+  sum.crash.reset();  // fly's crash is what the vehicle's state showed, not the simulator's
+  if (r.outcome.status == bridge::MissionStatus::kCrashed) {
+    sum.crash = experiment::CrashInfo{r.outcome.touchdown_t_s, "hard touchdown",
+                                      r.outcome.touchdown_z_m, r.outcome.touchdown_vz_mps};
+  }
   sum.wall_time_s = r.wall_time_s;
   sum.real_time_factor = r.wall_time_s > 0 && !r.log.rows.empty()
                              ? (r.log.rows.back().t + r.period_s) / r.wall_time_s
@@ -117,7 +125,15 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   fly["connect"] = connect;
   fly["vehicle"] = r.vehicle ? ordered_json(*r.vehicle) : ordered_json(nullptr);
   fly["final_phase"] = bridge::to_string(r.final_phase);
-  fly["failed"] = r.failed;
+  fly["failed"] = r.exit_status != 0;  // not flown, failsafe, crashed, or stopped without landing
+  fly["startup_failed"] = r.failed;
+  const bridge::BridgeOutcome& oc = r.outcome;
+  fly["touchdown"] = oc.ground_contact
+                         ? ordered_json{{"t", oc.touchdown_t_s},
+                                        {"z", oc.touchdown_z_m},
+                                        {"vz", oc.touchdown_vz_mps},
+                                        {"hard", oc.status == bridge::MissionStatus::kCrashed}}
+                         : ordered_json(nullptr);
   fly["armed_by_bridge"] = r.armed_by_bridge;
   ordered_json events = ordered_json::array();
   ordered_json failsafes = ordered_json::array();
@@ -137,8 +153,12 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   const bridge::BridgeLinkStats& l = r.link;
   fly["link"] = {{"datagrams", l.datagrams},
                  {"frames", l.frames},
+                 {"empty", l.empty},
+                 {"oversize", l.oversize},
                  {"malformed", l.malformed},
+                 {"no_frame", l.no_frame},
                  {"garbage_bytes", l.garbage_bytes},
+                 {"drain_limited", l.drain_limited},
                  {"foreign_address", l.foreign_address},
                  {"foreign_system", l.foreign_system},
                  {"before_vehicle", l.before_vehicle},
@@ -177,17 +197,26 @@ void register_fly(CLI::App& app, int& exit_code) {
       "Writes DIR/log.csv (flushed every second), DIR/scenario.yaml and DIR/summary.json\n"
       "(status: completed, not_flown or aborted, and why).\n"
       "PX4 SITL: --connect udp://127.0.0.1:14580 --local-port 14540; `supertwist sitl`: the\n"
-      "defaults.\n"
+      "defaults. fly listens on loopback only (--bind 127.0.0.1): for a vehicle on another host\n"
+      "give --bind 0.0.0.0 (every interface) or the address of the interface it is on. Only the\n"
+      "vehicle is heard (its address, locked at its first HEARTBEAT, and --target-sysid/compid);\n"
+      "everything else (empty, oversize, malformed datagrams, other addresses and systems) is\n"
+      "dropped and counted in summary.json fly.link.\n"
       "Exit status: 0 the mission ran to its end (status completed), or Ctrl-C/SIGTERM stopped\n"
       "it and fly landed the vehicle (status aborted); 1 it was not flown (no vehicle, start-up\n"
       "refused or timed out, Ctrl-C before the start: status not_flown) or a failsafe cut it\n"
       "short (state lost, geofence, vehicle disarmed, the pilot still had the vehicle at the\n"
-      "end: status aborted), or a second Ctrl-C stopped fly at once without landing; 2 bad\n"
-      "input (options, scenario file).");
+      "end: status aborted), the state showed a hard touchdown (faster than --hard-touchdown\n"
+      "within 0.25 m of the ground: status crashed), or a second Ctrl-C stopped fly at once\n"
+      "without landing; 2 bad input (options, scenario file).");
   cmd->add_option("--connect,-c", o->connect,
                   "The vehicle's MAVLink address, udp://HOST:PORT (PX4 SITL's offboard link and "
                   "`supertwist sitl` listen on 14580)")
       ->default_val("udp://127.0.0.1:14580");
+  cmd->add_option("--bind", o->bind,
+                  "Our local IPv4 address: 127.0.0.1 (loopback, unreachable from other hosts), "
+                  "0.0.0.0 (every interface) or one interface's address (a real vehicle)")
+      ->default_val("127.0.0.1");
   cmd->add_option("--scenario,-s", o->scenario,
                   "Scenario file (YAML): trajectory, controller, faults, rates")
       ->required();
@@ -219,6 +248,11 @@ void register_fly(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.05, 3.0));
   cmd->add_option("--ground-z", o->bridge.ground_z_m, "Ground height in the local frame [m, ENU]")
       ->default_val(0.0);
+  cmd->add_option("--hard-touchdown", o->bridge.hard_touchdown_mps,
+                  "A state within 0.25 m of the ground descending faster than this is a hard "
+                  "touchdown: status crashed, exit 1 [m/s] (must exceed --land-speed)")
+      ->default_val(1.0)
+      ->check(CLI::Range(0.1, 20.0));
   cmd->add_option("--sysid", o->sysid, "Our MAVLink system id")
       ->default_val(245)
       ->check(CLI::Range(1, 255));
@@ -260,8 +294,24 @@ void register_fly(CLI::App& app, int& exit_code) {
       }
       s.phases = kept;
     }
-    mavlink::UdpPacketIo io(mavlink::UdpLink::connect(mavlink::parse_udp_url(o->connect),
-                                                      static_cast<std::uint16_t>(o->local_port)));
+    std::uint32_t bind_ipv4 = 0;
+    try {
+      bind_ipv4 = mavlink::parse_ipv4(o->bind);
+    } catch (const std::invalid_argument& e) {
+      throw CLI::ValidationError("--bind", e.what());
+    }
+    if (!(p.hard_touchdown_mps > p.land_speed_mps)) {
+      throw CLI::ValidationError("--hard-touchdown", "must be greater than --land-speed");
+    }
+    const mavlink::UdpAddress remote = mavlink::parse_udp_url(o->connect);
+    if (mavlink::is_loopback(bind_ipv4) && !mavlink::is_loopback(remote.ipv4)) {
+      throw CLI::ValidationError("--bind", o->bind + " (loopback) cannot reach " +
+                                               remote.to_string() +
+                                               ": give --bind 0.0.0.0 or the address of the "
+                                               "interface the vehicle is on");
+    }
+    mavlink::UdpPacketIo io(mavlink::UdpLink::connect(
+        remote, mavlink::UdpAddress{bind_ipv4, static_cast<std::uint16_t>(o->local_port)}));
     mavlink::MonotonicClock clock;
     bridge::OffboardBridge bridge(mission_from_scenario(s), p, io, clock);
     if (o->rt_priority > 0) {

@@ -62,12 +62,19 @@ void register_sitl(CLI::App& app, int& exit_code) {
       "client): HEARTBEAT, COMMAND_LONG mode/arm with COMMAND_ACK, OFFBOARD after > 1 s of\n"
       "setpoints, offboard-loss failsafe -> land, ODOMETRY at the mocap rate, the rate loop on\n"
       "SET_ATTITUDE_TARGET. SIGUSR1 pauses the ODOMETRY stream, SIGUSR2 resumes it.\n"
-      "It answers whoever sends to it. After a flight (touched down and disarmed, then 0.5 s on\n"
-      "the ground) the vehicle is put back at the scenario's start for the next client; --once\n"
-      "exits instead.");
+      "One client at a time: the first sender of a HEARTBEAT or setpoint (sysid not 0 and not\n"
+      "--sysid) becomes the client; the vehicle then answers and obeys only it (its address\n"
+      "and sysid). A second client is ignored (counted) until the flight ends: touched down\n"
+      "and disarmed, then 0.5 s on the ground, when the vehicle is put back at the scenario's\n"
+      "start and the lock is released for the next client (--once exits instead); a client\n"
+      "silent for 2 s while the vehicle is disarmed on the ground loses the lock too. Empty,\n"
+      "oversize and malformed datagrams are counted and skipped; the counters are written at\n"
+      "exit (event \"link\"). It listens on loopback by default: for another host give\n"
+      "--listen udp://0.0.0.0:14580 or an interface's address.");
   cmd->add_option("--listen,-l", o->listen,
                   "Where to listen, udp://HOST:PORT (PX4 SITL's offboard port; `supertwist fly`'s "
-                  "default --connect)")
+                  "default --connect). Loopback by default; udp://0.0.0.0:PORT listens on every "
+                  "interface")
       ->default_val("udp://127.0.0.1:14580");
   cmd->add_option("--scenario,-s", o->scenario,
                   "Scenario file (YAML): vehicle, sensors, rates, motor_faults, start")

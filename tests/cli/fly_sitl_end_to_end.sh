@@ -54,8 +54,9 @@ wait_for() {  # wait_for FILE PATTERN SECONDS
 case "$case_name" in
 flight)
   # The defaults agree: `sitl &` then `fly` finds it.
-  "$cli" fly --help | grep -q 'connect.*udp://127.0.0.1:14580' || { echo "fly's --connect default"; exit 1; }
-  "$cli" sitl --help | grep -q 'listen.*udp://127.0.0.1:14580' || { echo "sitl's --listen default"; exit 1; }
+  # (the help text is captured whole: grep -q on a pipe would cut a long help short with SIGPIPE)
+  grep -q 'connect.*udp://127.0.0.1:14580' <<< "$("$cli" fly --help)" || { echo "fly's --connect default"; exit 1; }
+  grep -q 'listen.*udp://127.0.0.1:14580' <<< "$("$cli" sitl --help)" || { echo "sitl's --listen default"; exit 1; }
   timeout 60 "$cli" "${fly_args[@]}" 2> "$work/fly.err" || { cat "$work/fly.err"; exit 1; }
   # --once: sitl exits by itself, status 0, soon after the landing.
   for ((i = 0; i < 100; i++)); do kill -0 "$sitl_pid" 2>/dev/null || break; sleep 0.05; done

@@ -78,6 +78,8 @@ void OffboardBridgeParams::validate() const {
   require(land_speed_mps > 0 && land_speed_mps <= 3, "land_speed", land_speed_mps, "(0, 3] m/s");
   require(std::isfinite(ground_z_m), "ground_z", ground_z_m, "finite");
   require(land_timeout_s > 0, "land_timeout", land_timeout_s, "> 0 s");
+  require(hard_touchdown_mps > land_speed_mps && hard_touchdown_mps <= 20, "hard_touchdown",
+          hard_touchdown_mps, "(land_speed, 20] m/s");
   if (geofence.enabled()) {
     for (int i = 0; i < 3; ++i) {
       require(geofence.min_W(i) < geofence.max_W(i), "geofence.min", geofence.min_W(i),
@@ -105,6 +107,8 @@ const char* to_string(MissionStatus s) noexcept {
       return "aborted";
     case MissionStatus::kCompleted:
       return "completed";
+    case MissionStatus::kCrashed:
+      return "crashed";
   }
   return "?";
 }
@@ -177,6 +181,8 @@ const char* to_string(BridgeEventKind k) noexcept {
       return "startup_failed";
     case BridgeEventKind::kVehicleDisarmed:
       return "vehicle_disarmed";
+    case BridgeEventKind::kHardTouchdown:
+      return "hard_touchdown";
   }
   return "?";
 }
@@ -191,6 +197,7 @@ bool is_failsafe(BridgeEventKind k) noexcept {
     case BridgeEventKind::kGeofence:
     case BridgeEventKind::kInterrupt:
     case BridgeEventKind::kVehicleDisarmed:
+    case BridgeEventKind::kHardTouchdown:
       return true;
     default:
       return false;
@@ -258,12 +265,17 @@ control::Measurement OffboardBridge::measurement() const noexcept {
 // ---- receiving ----
 
 void OffboardBridge::receive(std::int64_t now) {
-  for (int guard = 0; guard < kMaxDatagramsPerStep; ++guard) {
+  int read = 0;
+  for (; read < kMaxDatagramsPerStep; ++read) {
     const UdpReceive r = io_->poll(rx_);
-    if (r.size == 0) break;
+    if (!r.received) break;  // nothing more waiting (an empty datagram is received, size 0)
     ++stats_.datagrams;
+    if (r.size == 0) {
+      ++stats_.empty;
+      continue;
+    }
     if (r.truncated) {
-      ++stats_.malformed;
+      ++stats_.oversize;
       continue;
     }
     if (have_peer_ && !(r.from == peer_)) {
@@ -274,29 +286,32 @@ void OffboardBridge::receive(std::int64_t now) {
     // from corrupting the next datagram.
     parser_.reset();
     bool locked_now = false;
-    parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.size), [&](const Frame& f) {
-      if (f.sysid != p_.target_sysid || f.compid != p_.target_compid) {
-        ++stats_.foreign_system;
-        return;
-      }
-      if (!have_peer_) {
-        if (f.msgid != Heartbeat::kSpec.id) {
-          ++stats_.before_vehicle;  // not yet known as the vehicle
-          return;
-        }
-        have_peer_ = true;
-        locked_now = true;
-        peer_ = r.from;
-      }
-      ++stats_.frames;
-      on_frame(f, now);
-    });
+    const std::size_t frames =
+        parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.size), [&](const Frame& f) {
+          if (f.sysid != p_.target_sysid || f.compid != p_.target_compid) {
+            ++stats_.foreign_system;
+            return;
+          }
+          if (!have_peer_) {
+            if (f.msgid != Heartbeat::kSpec.id) {
+              ++stats_.before_vehicle;  // not yet known as the vehicle
+              return;
+            }
+            have_peer_ = true;
+            locked_now = true;
+            peer_ = r.from;
+          }
+          ++stats_.frames;
+          on_frame(f, now);
+        });
+    if (frames == 0) ++stats_.no_frame;
     if (locked_now) {
       event(BridgeEventKind::kVehicleFound, now,
             "vehicle " + std::to_string(p_.target_sysid) + "/" + std::to_string(p_.target_compid) +
                 " at " + peer_.to_string());
     }
   }
+  if (read == kMaxDatagramsPerStep) ++stats_.drain_limited;
 }
 
 void OffboardBridge::on_frame(const Frame& f, std::int64_t now) {
@@ -380,6 +395,27 @@ void OffboardBridge::accept_state(const VehicleState& s, std::int64_t now) {
   state_ = s;
   state_ns_ = now;  // arrival time: without TIMESYNC the vehicle's clock is not ours
   have_state_ = true;
+  if (mission_started_ && !finished()) watch_touchdown(s, now);
+}
+
+void OffboardBridge::watch_touchdown(const VehicleState& s, std::int64_t now) {
+  const Scalar height = s.x_W.z() - p_.ground_z_m;
+  if (height > kGroundContactHeightM) return;
+  const Scalar vz = s.v_W.z();
+  if (!ground_contact_ || vz < touchdown_vz_) {
+    ground_contact_ = true;
+    touchdown_t_ = flight_time(now);
+    touchdown_z_ = s.x_W.z();
+    touchdown_vz_ = vz;
+  }
+  if (!hard_touchdown_ && -vz > p_.hard_touchdown_mps) {
+    hard_touchdown_ = true;
+    touchdown_text_ =
+        fmt("hard touchdown at t = %.2f s: descending at %.2f m/s %.2f m above the "
+            "ground (limit %.2f m/s)",
+            touchdown_t_, -vz, height, p_.hard_touchdown_mps);
+    event(BridgeEventKind::kHardTouchdown, now, touchdown_text_);
+  }
 }
 
 // ---- sending ----
@@ -484,11 +520,20 @@ void OffboardBridge::cut_short(std::string why, bool by_user) {
 
 BridgeOutcome OffboardBridge::outcome() const {
   BridgeOutcome o;
+  o.ground_contact = ground_contact_;
+  o.touchdown_t_s = touchdown_t_;
+  o.touchdown_z_m = touchdown_z_;
+  o.touchdown_vz_mps = touchdown_vz_;
   o.stopped_at_once = stopped_at_once_;
   o.stop_note = stop_note_;
   if (!mission_started_) {
     o.status = MissionStatus::kNotFlown;
     o.failure = not_flown_reason_.empty() ? "the mission never started" : not_flown_reason_;
+  } else if (hard_touchdown_) {
+    o.status = MissionStatus::kCrashed;
+    o.failure = touchdown_text_;
+    if (!cut_reason_.empty()) o.failure += " (after: " + cut_reason_ + ")";
+    if (!stop_note_.empty() && stop_note_ != cut_reason_) o.failure += "; then " + stop_note_;
   } else if (!cut_reason_.empty()) {
     o.status = MissionStatus::kAborted;
     o.failure = cut_reason_;

@@ -7,11 +7,12 @@
 // run_offboard_realtime() (offboard_runtime.hpp) drives it on UDP at absolute deadlines.
 //
 // One step() = one controller period, in this order:
-//   1. receive: drain every waiting datagram (at most kMaxDatagramsPerStep): only the configured
-//      vehicle is heard (its UDP address, locked at its first valid HEARTBEAT, and its
-//      sysid/compid); the rest is counted and dropped; ODOMETRY (or LOCAL_POSITION_NED +
-//      ATTITUDE_QUATERNION) -> state in ENU/FLU, converted once by vehicle_state.hpp; HEARTBEAT ->
-//      mode and armed state; COMMAND_ACK -> pending command;
+//   1. receive: drain every waiting datagram (at most kMaxDatagramsPerStep; an empty or junk
+//      datagram is counted and the draining goes on, the rest waits for the next period): only the
+//      configured vehicle is heard (its UDP address, locked at its first valid HEARTBEAT, and its
+//      sysid/compid); the rest is counted by kind (BridgeLinkStats) and dropped; ODOMETRY (or
+//      LOCAL_POSITION_NED + ATTITUDE_QUATERNION) -> state in ENU/FLU, converted once by
+//      vehicle_state.hpp; HEARTBEAT -> mode and armed state; COMMAND_ACK -> pending command;
 //   2. before the mission, the start-up sequence; during and after it, the failsafe policy decides
 //      the phase (below);
 //   3. the mission step: the reference (trajectory, hover or landing), the controller (stepped
@@ -71,7 +72,12 @@
 //              state lost (blind land), geofence, the vehicle disarmed, the pilot still had the
 //              vehicle when the mission ended, or stop_now(); the first such cause is the failure;
 //   completed  the mission ran to its end in OFFBOARD (what happens while landing after it does
-//              not change this: see the events and failsafes).
+//              not change this: see the events and failsafes), except:
+//   crashed    after the mission started, a state at ground contact (height above ground_z_m at
+//              most kGroundContactHeightM) showed the vehicle descending faster than
+//              hard_touchdown_mps (event hard_touchdown): whatever else happened, the flight
+//              failed. fly only knows what the states it receives show: a touchdown while the state
+//              was lost is not seen (that flight is aborted for the lost state).
 #pragma once
 
 #include <cstdint>
@@ -107,8 +113,12 @@ inline constexpr Scalar kBlindSettleS = 1.0;
 inline constexpr Scalar kBlindDescentMps = 1.0;
 /// A deadline overrun counts as the periods it lasted in the controller's step, at most this many.
 inline constexpr int kMaxStepPeriods = 5;
-/// Datagrams read per step at most: a flood cannot stall the loop.
+/// Datagrams read per step at most: a flood cannot stall the loop (at 200 Hz, 51 200 datagrams/s
+/// are read; more wait in the socket's buffer, and what overflows it the kernel drops).
 inline constexpr int kMaxDatagramsPerStep = 256;
+/// A state at most this high above ground_z_m is at ground contact: its vertical speed is the
+/// touchdown's [m].
+inline constexpr Scalar kGroundContactHeightM = 0.25;
 
 /// An axis-aligned box in the world frame (ENU) [m]. Disabled while any bound is NaN.
 struct GeofenceBox {
@@ -139,7 +149,10 @@ struct OffboardBridgeParams {
   Scalar land_speed_mps = 0.5;   ///< Controlled descent rate [m/s], > 0.
   Scalar ground_z_m = 0.0;       ///< Height of the ground in the world frame [m].
   Scalar land_timeout_s = 30.0;  ///< Give up a landing after this [s].
-  void validate() const;         ///< Throws std::invalid_argument naming the bad field.
+  /// Descending faster than this at ground contact is a hard touchdown: the flight crashed
+  /// [m/s], > land_speed_mps.
+  Scalar hard_touchdown_mps = 1.0;
+  void validate() const;  ///< Throws std::invalid_argument naming the bad field.
 };
 
 enum class BridgePhase : std::uint8_t {
@@ -186,6 +199,7 @@ enum class BridgeEventKind : std::uint8_t {
   kLanded,
   kStartupFailed,
   kVehicleDisarmed,  ///< failsafe: the vehicle disarmed during the mission
+  kHardTouchdown,    ///< failsafe: ground contact faster than hard_touchdown_mps (crashed)
 };
 const char* to_string(BridgeEventKind k) noexcept;
 /// True for the kinds that are failsafes (counted in summary.json's "failsafes").
@@ -200,8 +214,8 @@ struct BridgeEvent {
 };
 
 /// How the flight ended (summary.json "status"; see the top of this file).
-enum class MissionStatus : std::uint8_t { kNotFlown, kAborted, kCompleted };
-/// "not_flown", "aborted", "completed" (the words of summary.json).
+enum class MissionStatus : std::uint8_t { kNotFlown, kAborted, kCompleted, kCrashed };
+/// "not_flown", "aborted", "completed", "crashed" (the words of summary.json).
 const char* to_string(MissionStatus s) noexcept;
 
 /// How the flight ended (see the top of this file).
@@ -213,15 +227,26 @@ struct BridgeOutcome {
   /// What stop_now() left undone ("stopped at once by a second SIGINT at t = ..., not landed by
   /// fly"), also appended to an aborted flight's failure; empty without stop_now() in flight.
   std::string stop_note;
+  /// A state at ground contact was seen after the mission started (kGroundContactHeightM); then the
+  /// fastest descent among them: flight time [s], height [m, ENU], vertical speed [m/s, negative
+  /// down]. kCrashed when that speed exceeded hard_touchdown_mps.
+  bool ground_contact = false;
+  Scalar touchdown_t_s = 0.0;
+  Scalar touchdown_z_m = 0.0;
+  Scalar touchdown_vz_mps = 0.0;
 };
 
 /// What the bridge counted on the link.
 struct BridgeLinkStats {
-  std::uint64_t datagrams = 0;
-  std::uint64_t frames = 0;  ///< Valid frames from the vehicle.
-  std::uint64_t malformed =
-      0;  ///< Parser rejects (CRC, unknown id, v1, signed) + truncated datagrams.
+  std::uint64_t datagrams = 0;  ///< Every datagram read, empty ones included.
+  std::uint64_t frames = 0;     ///< Valid frames from the vehicle.
+  std::uint64_t empty = 0;      ///< Zero-length datagrams (from anyone).
+  std::uint64_t oversize = 0;   ///< Datagrams longer than the receive buffer (from anyone).
+  std::uint64_t malformed = 0;  ///< Parser rejects (CRC, unknown id, v1, signed frames).
+  /// Non-empty datagrams without a single frame (from the vehicle's address, once it is known).
+  std::uint64_t no_frame = 0;
   std::uint64_t garbage_bytes = 0;    ///< Bytes dropped while looking for a frame start.
+  std::uint64_t drain_limited = 0;    ///< Periods that left datagrams for the next one.
   std::uint64_t foreign_address = 0;  ///< Datagrams from another UDP address than the vehicle's.
   std::uint64_t foreign_system = 0;   ///< Valid frames from another sysid/compid.
   std::uint64_t before_vehicle = 0;   ///< Vehicle frames before its first HEARTBEAT (dropped).
@@ -287,6 +312,9 @@ class OffboardBridge {
   void receive(std::int64_t now);
   void on_frame(const mavlink::Frame& f, std::int64_t now);
   void accept_state(const mavlink::VehicleState& s, std::int64_t now);
+  /// A state at ground contact after the mission started: the fastest descent among them, and a
+  /// hard touchdown once it exceeds hard_touchdown_mps.
+  void watch_touchdown(const mavlink::VehicleState& s, std::int64_t now);
   /// Start-up: the PX4 sequence (see the top of this file).
   void startup(std::int64_t now);
   /// One period of the mission or a landing: failsafe policy, mission step, setpoint stream.
@@ -393,6 +421,10 @@ class OffboardBridge {
   // Outcome.
   bool mission_started_ = false;
   bool mission_completed_ = false;
+  bool ground_contact_ = false;
+  bool hard_touchdown_ = false;
+  Scalar touchdown_t_ = 0.0, touchdown_z_ = 0.0, touchdown_vz_ = 0.0;
+  std::string touchdown_text_;
   bool stopped_at_once_ = false;
   bool cut_by_user_ = false;
   std::string cut_reason_;

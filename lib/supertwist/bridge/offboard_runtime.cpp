@@ -66,7 +66,7 @@ void FlightRecorder::append(const record::FlightLog& log, const std::vector<Brid
 }
 
 int fly_exit_status(const BridgeOutcome& o) noexcept {
-  if (o.stopped_at_once) return 1;
+  if (o.stopped_at_once || o.status == MissionStatus::kCrashed) return 1;
   if (o.status == MissionStatus::kCompleted) return 0;
   if (o.status == MissionStatus::kAborted && o.stopped_by_user) return 0;
   return 1;

@@ -6,8 +6,8 @@
 // outcome, log, events, link counters, loop timing); `supertwist fly` (apps/supertwist/
 // fly_command.cpp) composes DIR/summary.json from it and writes it with DIR/scenario.yaml.
 // Exit status (fly_exit_status): 0 the mission was completed, or cut short by the user's first
-// SIGINT/SIGTERM and landed by fly (status "aborted"); 1 not flown, cut short by a failsafe, or
-// stopped at once by a second signal (not landed by fly).
+// SIGINT/SIGTERM and landed by fly (status "aborted"); 1 not flown, cut short by a failsafe, a hard
+// touchdown (status "crashed"), or stopped at once by a second signal (not landed by fly).
 // If a deadline is missed by more than a period, the missed deadlines are skipped (counted), never
 // caught up in a burst.
 #pragma once

@@ -36,6 +36,7 @@ UdpReceive MemoryPacketIo::poll(std::span<std::uint8_t> buffer) noexcept {
   UdpReceive r;
   if (inbox_.empty()) return r;
   const Datagram& d = inbox_.front();
+  r.received = true;
   r.size = std::min(buffer.size(), d.bytes.size());
   r.truncated = d.bytes.size() > buffer.size();
   std::copy_n(d.bytes.begin(), r.size, buffer.begin());

@@ -57,8 +57,14 @@ class PacketIo {
   virtual ~PacketIo() = default;
   /// Sends one datagram to the peer; false if it could not be sent (no peer, refused).
   virtual bool send(std::span<const std::uint8_t> datagram) noexcept = 0;
-  /// Reads one waiting datagram into `buffer` without blocking; size 0 when there is none.
+  /// Reads one waiting datagram into `buffer` without blocking; received false when there is
+  /// none (an empty datagram is received with size 0).
   virtual UdpReceive poll(std::span<std::uint8_t> buffer) noexcept = 0;
+  /// send() goes to `peer` from now on (a vehicle locked to its client); no-op where the peer is
+  /// fixed by construction.
+  virtual void set_peer(const UdpAddress& peer) noexcept { (void)peer; }
+  /// send() has nowhere to go until set_peer() (no-op where the peer is fixed by construction).
+  virtual void clear_peer() noexcept {}
 };
 
 /// PacketIo over a UdpLink (client or listener). recv with a zero timeout.
@@ -71,6 +77,8 @@ class UdpPacketIo final : public PacketIo {
   UdpReceive poll(std::span<std::uint8_t> buffer) noexcept override {
     return link_.recv(buffer, std::chrono::microseconds(0));
   }
+  void set_peer(const UdpAddress& peer) noexcept override { link_.set_peer(peer); }
+  void clear_peer() noexcept override { link_.clear_peer(); }
   [[nodiscard]] UdpLink& link() noexcept { return link_; }
 
  private:
@@ -93,6 +101,14 @@ class MemoryPacketIo final : public PacketIo {
   /// Everything this end sent and the peer has not read (when there is no peer), oldest first.
   [[nodiscard]] std::deque<Datagram>& inbox() noexcept { return inbox_; }
   void connect(MemoryPacketIo* peer) noexcept { peer_ = peer; }
+  /// Sends still go to the connected end; these record what the owner asked for.
+  void set_peer(const UdpAddress& peer) noexcept override {
+    locked_peer = peer;
+    peer_locked = true;
+  }
+  void clear_peer() noexcept override { peer_locked = false; }
+  bool peer_locked = false;
+  UdpAddress locked_peer{};
   [[nodiscard]] const UdpAddress& address() const noexcept { return self_; }
   /// Drops what this end sends while true (a dead link).
   bool mute = false;

@@ -64,6 +64,17 @@ std::string UdpAddress::to_string() const {
          std::to_string(port);
 }
 
+std::uint32_t parse_ipv4(std::string_view host) {
+  const std::string h(host == "localhost" ? std::string_view("127.0.0.1") : host);
+  in_addr addr{};
+  if (::inet_pton(AF_INET, h.c_str(), &addr) != 1) {
+    throw std::invalid_argument("'" + std::string(host) +
+                                "' is not an IPv4 address (expected A.B.C.D, e.g. 127.0.0.1 or "
+                                "0.0.0.0 for every interface)");
+  }
+  return ntohl(addr.s_addr);
+}
+
 UdpAddress parse_udp_url(std::string_view url) {
   constexpr std::string_view kScheme = "udp://";
   if (url.substr(0, kScheme.size()) != kScheme) {
@@ -123,7 +134,12 @@ UdpAddress parse_udp_url(std::string_view url) {
 
 UdpLink::UdpLink(int fd, bool listener, const UdpAddress& local, const UdpAddress& peer,
                  bool has_peer)
-    : fd_(fd), listener_(listener), has_peer_(has_peer), local_(local), peer_(peer) {}
+    : fd_(fd),
+      listener_(listener),
+      has_peer_(has_peer),
+      follow_sender_(listener),
+      local_(local),
+      peer_(peer) {}
 
 UdpLink UdpLink::listen(const UdpAddress& local) {
   const int fd = open_socket();
@@ -131,14 +147,19 @@ UdpLink UdpLink::listen(const UdpAddress& local) {
   return UdpLink(fd, true, bound, {}, false);
 }
 
-UdpLink UdpLink::connect(const UdpAddress& remote, std::uint16_t local_port) {
+UdpLink UdpLink::connect(const UdpAddress& remote, const UdpAddress& local) {
   if (remote.ipv4 == 0) {
     throw std::invalid_argument("UdpLink::connect: remote " + remote.to_string() +
                                 " has no host (0.0.0.0 is only valid to listen)");
   }
   if (remote.port == 0) throw std::invalid_argument("UdpLink::connect: remote port 0");
+  if (is_loopback(local.ipv4) && !is_loopback(remote.ipv4)) {
+    throw std::invalid_argument("local address " + local.to_string() +
+                                " is loopback and cannot reach " + remote.to_string() +
+                                " on another host (bind to 0.0.0.0 or that interface's address)");
+  }
   const int fd = open_socket();
-  const UdpAddress bound = bind_socket(fd, UdpAddress{0, local_port});
+  const UdpAddress bound = bind_socket(fd, local);
   return UdpLink(fd, false, bound, remote, true);
 }
 
@@ -146,6 +167,7 @@ UdpLink::UdpLink(UdpLink&& o) noexcept
     : fd_(std::exchange(o.fd_, -1)),
       listener_(o.listener_),
       has_peer_(o.has_peer_),
+      follow_sender_(o.follow_sender_),
       local_(o.local_),
       peer_(o.peer_),
       last_sender_(o.last_sender_),
@@ -157,6 +179,7 @@ UdpLink& UdpLink::operator=(UdpLink&& o) noexcept {
     fd_ = std::exchange(o.fd_, -1);
     listener_ = o.listener_;
     has_peer_ = o.has_peer_;
+    follow_sender_ = o.follow_sender_;
     local_ = o.local_;
     peer_ = o.peer_;
     last_sender_ = o.last_sender_;
@@ -211,6 +234,7 @@ UdpReceive UdpLink::recv(std::span<std::uint8_t> buffer,
     if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) r.error = errno;
     return r;
   }
+  r.received = true;
   r.from = from_sockaddr(from);
   r.truncated = static_cast<std::size_t>(n) > buffer.size();
   r.size = r.truncated ? buffer.size() : static_cast<std::size_t>(n);
@@ -218,11 +242,23 @@ UdpReceive UdpLink::recv(std::span<std::uint8_t> buffer,
   stats_.bytes_received += r.size;
   if (r.truncated) ++stats_.truncated;
   last_sender_ = r.from;
-  if (listener_) {
+  if (follow_sender_) {
     peer_ = r.from;
     has_peer_ = true;
   }
   return r;
+}
+
+void UdpLink::set_peer(const UdpAddress& peer) noexcept {
+  peer_ = peer;
+  has_peer_ = true;
+  follow_sender_ = false;
+}
+
+void UdpLink::clear_peer() noexcept {
+  peer_ = {};
+  has_peer_ = false;
+  follow_sender_ = false;
 }
 
 }  // namespace supertwist::mavlink

@@ -195,7 +195,8 @@ UdpReceive ImpairedPacketIo::poll(std::span<std::uint8_t> buffer) noexcept {
   // Move what has arrived into the incoming queue (bounded, like any receive loop).
   for (int guard = 0; guard < 256; ++guard) {
     const UdpReceive r = inner_->poll(rx_);
-    if (r.size == 0) break;
+    if (!r.received) break;
+    if (r.size == 0) return r;  // an empty datagram: on at once, for the vehicle to count
     if (r.truncated ||
         !in_.submit(std::span<const std::uint8_t>(rx_.data(), r.size), r.from, now)) {
       // Too long to queue: on undelayed.
@@ -208,6 +209,7 @@ UdpReceive ImpairedPacketIo::poll(std::span<std::uint8_t> buffer) noexcept {
   }
   UdpReceive out;
   out.size = in_.pop_due(now, buffer, out.from);
+  out.received = out.size > 0;
   return out;
 }
 

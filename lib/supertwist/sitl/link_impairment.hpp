@@ -154,6 +154,9 @@ class ImpairedPacketIo final : public mavlink::PacketIo {
   /// Incoming impaired: reads what the inner PacketIo has into the incoming queue, then returns
   /// the earliest due datagram. Otherwise the inner poll().
   mavlink::UdpReceive poll(std::span<std::uint8_t> buffer) noexcept override;
+  /// To the inner PacketIo (delayed datagrams go to the peer of the moment they are released).
+  void set_peer(const mavlink::UdpAddress& peer) noexcept override { inner_->set_peer(peer); }
+  void clear_peer() noexcept override { inner_->clear_peer(); }
   /// Once a loop cycle: sends the outgoing datagrams that are due and the garbage due by now.
   void service() noexcept;
 

@@ -52,6 +52,43 @@ std::string impairment_event_json(const ImpairedPacketIo& io, std::int64_t mono_
   return j.dump();
 }
 
+std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns) {
+  const SitlLinkStats l = vehicle.link_stats();
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "%llu datagrams: %llu frames, %llu empty, %llu oversize, %llu without a frame, "
+                "%llu from other addresses, %llu from other systems, %llu commands rejected",
+                static_cast<unsigned long long>(l.datagrams),
+                static_cast<unsigned long long>(l.frames), static_cast<unsigned long long>(l.empty),
+                static_cast<unsigned long long>(l.oversize),
+                static_cast<unsigned long long>(l.no_frame),
+                static_cast<unsigned long long>(l.foreign_address),
+                static_cast<unsigned long long>(l.foreign_system),
+                static_cast<unsigned long long>(l.rejected_commands));
+  nlohmann::ordered_json j;
+  j["mono_s"] = static_cast<double>(mono_ns) * 1e-9;
+  j["sim_t"] = vehicle.flying() || vehicle.touched_down() ? vehicle.simulator().time() : 0.0;
+  j["event"] = "link";
+  j["text"] = text;
+  j["counters"] = {{"datagrams", l.datagrams},
+                   {"frames", l.frames},
+                   {"empty", l.empty},
+                   {"oversize", l.oversize},
+                   {"malformed", l.malformed},
+                   {"no_frame", l.no_frame},
+                   {"garbage_bytes", l.garbage_bytes},
+                   {"drain_limited", l.drain_limited},
+                   {"foreign_address", l.foreign_address},
+                   {"foreign_system", l.foreign_system},
+                   {"before_client", l.before_client},
+                   {"rejected_commands", l.rejected_commands},
+                   {"clients", l.clients},
+                   {"gcs_commands", l.gcs_commands}};
+  j["client"] = vehicle.has_client() ? nlohmann::ordered_json(vehicle.client_address().to_string())
+                                     : nlohmann::ordered_json(nullptr);
+  return j.dump();
+}
+
 int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt) {
   std::FILE* events = nullptr;
   if (!opt.events_path.empty()) {
@@ -89,6 +126,14 @@ int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt) {
     deadline += kPeriod;
     const std::int64_t now = monotonic_now_ns();
     if (now > deadline + kPeriod) deadline += (now - deadline) / kPeriod * kPeriod;
+  }
+  {
+    const std::string line = link_event_json(vehicle, monotonic_now_ns());
+    if (!opt.quiet) std::fprintf(stderr, "[sitl] %s\n", line.c_str());
+    if (events != nullptr) {
+      std::fprintf(events, "%s\n", line.c_str());
+      std::fflush(events);
+    }
   }
   if (opt.impairment != nullptr) {
     const std::string line = impairment_event_json(

@@ -3,7 +3,8 @@
 // writes its events to stderr and, as JSON lines {"mono_s", "sim_t", "event", "text"} flushed one
 // by one, to an events file that tests read. With a link impairment (link_impairment.hpp) the loop
 // services it every cycle (delayed datagrams, garbage) and, at exit, writes its counters as a last
-// event "link_impairment" (stderr and the events file, with the counters as JSON objects).
+// event "link_impairment" (stderr and the events file, with the counters as JSON objects). At exit
+// the vehicle's own link counters (SitlLinkStats) are written the same way, as the event "link".
 #pragma once
 
 #include <csignal>
@@ -32,6 +33,10 @@ int run_sitl_realtime(SitlVehicle& vehicle, const SitlRunOptions& opt);
 
 /// One JSON line for an event (no trailing newline).
 std::string sitl_event_json(const SitlEvent& e);
+
+/// The "link" event line: mono_s, sim_t, event, text, then "counters" (SitlLinkStats as a JSON
+/// object) and "client" (its address, or null).
+std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns);
 
 /// The "link_impairment" event line: mono_s, sim_t, event, text, then "outgoing", "incoming" (or
 /// null) and "garbage" counter objects (no trailing newline).

@@ -83,6 +83,95 @@ SitlVehicle::SitlVehicle(const SitlVehicleConfig& config, const SitlParams& para
   motor_faults_on_ = motor_faults_.any();
   next_held_odom_ns_ = start_ns_;
   events_.reserve(64);
+  io_->clear_peer();  // nothing is sent before a client has spoken
+}
+
+SitlLinkStats SitlVehicle::link_stats() const noexcept {
+  SitlLinkStats s = stats_;
+  s.malformed = parser_.stats().rejected();
+  s.garbage_bytes = parser_.stats().discarded_bytes;
+  return s;
+}
+
+bool SitlVehicle::accept_frame(const Frame& f, const UdpAddress& from, std::int64_t now) {
+  const bool command = f.msgid == CommandLong::kSpec.id;
+  if (has_client_) {
+    if (f.sysid != client_sysid_ || f.compid != client_compid_) {
+      ++stats_.foreign_system;
+      if (command) ++stats_.rejected_commands;
+      return false;
+    }
+    client_heard_ns_ = now;
+    ++stats_.frames;
+    return true;
+  }
+  const bool can_lock = f.msgid == Heartbeat::kSpec.id || f.msgid == SetAttitudeTarget::kSpec.id;
+  if (!can_lock || f.sysid == 0 || f.sysid == p_.sysid) {
+    ++stats_.before_client;
+    if (command) ++stats_.rejected_commands;
+    return false;
+  }
+  has_client_ = true;
+  client_ = from;
+  client_sysid_ = f.sysid;
+  client_compid_ = f.compid;
+  client_heard_ns_ = now;
+  ++stats_.clients;
+  ++stats_.frames;
+  io_->set_peer(from);
+  event(now, "client",
+        "client " + std::to_string(f.sysid) + "/" + std::to_string(f.compid) + " at " +
+            from.to_string() + ": locked until its flight has ended (others are ignored)");
+  return true;
+}
+
+void SitlVehicle::release_client(std::int64_t now, const char* why) {
+  if (!has_client_) return;
+  has_client_ = false;
+  io_->clear_peer();
+  event(now, "client_released", "client at " + client_.to_string() + " released (" + why + ")");
+}
+
+void SitlVehicle::receive(std::int64_t now) {
+  int read = 0;
+  for (; read < kMaxDatagramsPerStep; ++read) {
+    const UdpReceive r = io_->poll(rx_);
+    if (!r.received) break;  // nothing more waiting (an empty datagram is received, size 0)
+    ++stats_.datagrams;
+    if (r.size == 0) {
+      ++stats_.empty;
+      continue;
+    }
+    if (r.truncated) {
+      ++stats_.oversize;
+      continue;
+    }
+    const bool from_client = !has_client_ || r.from == client_;
+    if (!from_client && p_.gcs_sysid == 0) {
+      ++stats_.foreign_address;
+      continue;
+    }
+    parser_.reset();
+    bool foreign = false;
+    const std::size_t frames =
+        parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.size), [&](const Frame& f) {
+          const bool command = f.msgid == CommandLong::kSpec.id;
+          if (command && p_.gcs_sysid != 0 && f.sysid == p_.gcs_sysid) {
+            ++stats_.gcs_commands;
+            CommandLong c;
+            decode(f, c);
+            on_command(c, now, false);
+          } else if (!from_client) {
+            foreign = true;
+            if (command) ++stats_.rejected_commands;
+          } else if (accept_frame(f, r.from, now)) {
+            on_frame(f, now);
+          }
+        });
+    if (foreign) ++stats_.foreign_address;
+    if (frames == 0) ++stats_.no_frame;
+  }
+  if (read == kMaxDatagramsPerStep) ++stats_.drain_limited;
 }
 
 Heartbeat SitlVehicle::heartbeat() const noexcept {
@@ -144,7 +233,7 @@ void SitlVehicle::set_mode(std::uint8_t main, std::uint8_t sub, std::int64_t now
   send_heartbeat(now);  // PX4 announces a mode change at once
 }
 
-void SitlVehicle::on_command(const CommandLong& c, std::int64_t now) {
+void SitlVehicle::on_command(const CommandLong& c, std::int64_t now, bool acknowledge) {
   CommandAck ack;
   ack.command = c.command;
   ack.result = kMavResultUnsupported;
@@ -198,7 +287,7 @@ void SitlVehicle::on_command(const CommandLong& c, std::int64_t now) {
       }
     }
   }
-  io_->send(sender_.pack(ack));
+  if (acknowledge) io_->send(sender_.pack(ack));
 }
 
 void SitlVehicle::on_frame(const Frame& f, std::int64_t now) {
@@ -281,6 +370,7 @@ void SitlVehicle::end_flight(std::int64_t now) {
         "flight " + std::to_string(flights_ended_) +
             fmt(" ended: landed and disarmed, %.1f s on the ground", p_.ground_time_s));
   if (!p_.serve_next_flight) return;
+  release_client(now, "the flight has ended");
   // As at start-up: held at the initial state, disarmed, POSCTL; a new client must stream
   // setpoints for more than offboard_min_stream_s again before OFFBOARD.
   sim_.reset(x0_, cfg_.seed);
@@ -303,12 +393,10 @@ void SitlVehicle::end_flight(std::int64_t now) {
 
 void SitlVehicle::step() {
   const std::int64_t now = clock_->now_ns();
-  for (int guard = 0; guard < 256; ++guard) {
-    const UdpReceive r = io_->poll(rx_);
-    if (r.size == 0) break;
-    parser_.reset();
-    parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.size),
-                 [&](const Frame& f) { on_frame(f, now); });
+  receive(now);
+  if (has_client_ && !armed_ && !physics_running_ &&
+      seconds(now - client_heard_ns_) > kClientIdleReleaseS) {
+    release_client(now, "silent while disarmed on the ground");
   }
   // PX4's offboard-loss failsafe.
   if (main_mode_ == kPx4MainModeOffboard && armed_ &&

@@ -31,6 +31,19 @@
 // schedule starts again; event "ready") and the next client is served. ground_time_s is shorter
 // than the bridge's setpoint warm-up, so a client that starts at once finds the vehicle reset when
 // it checks the distance to trajectory(0).
+//
+// One client at a time: the vehicle sends nothing until a client has spoken; the first sender of a
+// valid HEARTBEAT or SET_ATTITUDE_TARGET with a plausible system id (not 0, not the vehicle's own)
+// becomes the client (event "client"): from then on the vehicle sends only to its UDP address and
+// hears only it (that address and that sysid; COMMAND_LONG and setpoints from anyone else are
+// dropped unanswered). Everything else is counted (SitlLinkStats, the "link" event at exit): a
+// second client is ignored while the lock holds. The lock is released (event "client_released")
+// when the flight has ended and the vehicle is reset, or when the client has been silent for
+// kClientIdleReleaseS while the vehicle is disarmed and not flying, so that the next client can
+// connect. The one exception is a ground station the user names (SitlParams::gcs_sysid, `sitl
+// --gcs-sysid`; off by default): its COMMAND_LONGs are obeyed from any address, as the pilot's
+// (counted, not acknowledged: the vehicle talks to its client only). Every waiting datagram is read
+// each step (at most kMaxDatagramsPerStep), empty or junk ones counted and skipped.
 #pragma once
 
 #include <cstdint>
@@ -52,10 +65,35 @@ namespace supertwist::sitl {
 inline constexpr std::uint8_t kPx4MainModePosctl = 3;
 inline constexpr std::uint8_t kPx4MainModeAuto = 4;
 inline constexpr std::uint8_t kPx4AutoSubModeLand = 6;
+/// Datagrams read per step at most (at 1 kHz: 256 000 datagrams/s).
+inline constexpr int kMaxDatagramsPerStep = 256;
+/// A client silent this long while the vehicle is disarmed and not flying loses the lock [s].
+inline constexpr double kClientIdleReleaseS = 2.0;
+
+/// What the vehicle counted on its link.
+struct SitlLinkStats {
+  std::uint64_t datagrams = 0;          ///< Every datagram read, empty ones included.
+  std::uint64_t frames = 0;             ///< Valid frames from the client (or that locked it).
+  std::uint64_t empty = 0;              ///< Zero-length datagrams.
+  std::uint64_t oversize = 0;           ///< Longer than the receive buffer.
+  std::uint64_t malformed = 0;          ///< Parser rejects (CRC, unknown id, v1, signed frames).
+  std::uint64_t no_frame = 0;           ///< Non-empty datagrams without a single frame.
+  std::uint64_t garbage_bytes = 0;      ///< Bytes dropped while looking for a frame start.
+  std::uint64_t drain_limited = 0;      ///< Steps that left datagrams for the next one.
+  std::uint64_t foreign_address = 0;    ///< Datagrams from another address than the client's.
+  std::uint64_t foreign_system = 0;     ///< Frames from the client's address with another sysid.
+  std::uint64_t before_client = 0;      ///< Frames that cannot lock a client, before one is locked.
+  std::uint64_t rejected_commands = 0;  ///< COMMAND_LONG not from the client (any of the above).
+  std::uint64_t clients = 0;            ///< Times a client was locked.
+  std::uint64_t gcs_commands = 0;       ///< COMMAND_LONG from the named ground station, obeyed.
+};
 
 struct SitlParams {
   std::uint8_t sysid = 1;
   std::uint8_t compid = 1;
+  /// The pilot's ground station: COMMAND_LONG from this sysid is obeyed from any address (0: no
+  /// ground station, only the client is obeyed).
+  std::uint8_t gcs_sysid = 0;
   Scalar com_of_loss_t_s = 1.0;        ///< PX4 COM_OF_LOSS_T [s], > 0.
   Scalar offboard_min_stream_s = 1.0;  ///< Setpoints needed before OFFBOARD [s].
   Scalar offboard_max_gap_s = 0.5;     ///< A longer gap restarts the count (stream > 2 Hz).
@@ -121,12 +159,20 @@ class SitlVehicle {
   [[nodiscard]] std::uint64_t setpoints_received() const noexcept { return setpoints_; }
   [[nodiscard]] std::uint64_t odometry_sent() const noexcept { return odometry_sent_; }
   [[nodiscard]] mavlink::Heartbeat heartbeat() const noexcept;
+  [[nodiscard]] SitlLinkStats link_stats() const noexcept;
+  [[nodiscard]] bool has_client() const noexcept { return has_client_; }
+  [[nodiscard]] const mavlink::UdpAddress& client_address() const noexcept { return client_; }
   /// Position of the vehicle now (held or simulated), ENU [m].
   [[nodiscard]] Vec3 position() const noexcept;
 
  private:
+  void receive(std::int64_t now);
+  /// A frame from `from`: true if it is the client's (locking one if there is none).
+  bool accept_frame(const mavlink::Frame& f, const mavlink::UdpAddress& from, std::int64_t now);
+  void release_client(std::int64_t now, const char* why);
   void on_frame(const mavlink::Frame& f, std::int64_t now);
-  void on_command(const mavlink::CommandLong& c, std::int64_t now);
+  /// Executes a command; acknowledges it to the client when `ack`.
+  void on_command(const mavlink::CommandLong& c, std::int64_t now, bool ack = true);
   void set_mode(std::uint8_t main, std::uint8_t sub, std::int64_t now, const std::string& why);
   void physics_tick(std::int64_t now);
   /// The flight has ended: count it and, with serve_next_flight, reset to the start.
@@ -148,6 +194,11 @@ class SitlVehicle {
   mavlink::Sender sender_;
   mavlink::Parser parser_;
   std::array<std::uint8_t, 2048> rx_{};
+  SitlLinkStats stats_{};
+  bool has_client_ = false;
+  mavlink::UdpAddress client_{};
+  std::uint8_t client_sysid_ = 0, client_compid_ = 0;
+  std::int64_t client_heard_ns_ = 0;
 
   std::int64_t start_ns_;
   std::uint8_t main_mode_ = kPx4MainModePosctl;

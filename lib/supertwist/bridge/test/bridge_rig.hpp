@@ -83,9 +83,16 @@ inline experiment::Scenario short_scenario(const std::string& extra = "") {
   return experiment::parse_scenario(text.str() + extra, path);
 }
 
+/// The vehicle's parameters in the rig: the pilot's ground station (sysid 255, kStrangerAddr in the
+/// tests) may command it, as a PX4 pilot can.
+inline sitl::SitlParams with_pilot_gcs(sitl::SitlParams sp = {}) {
+  sp.gcs_sysid = 255;
+  return sp;
+}
+
 struct Rig {
   explicit Rig(const experiment::Scenario& s, OffboardBridgeParams bp = {},
-               sitl::SitlParams sp = {})
+               sitl::SitlParams sp = with_pilot_gcs())
       : scenario(s),
         bridge_end(kBridgeAddr),
         vehicle_end(kVehicleAddr),

@@ -633,6 +633,7 @@ class ScriptedVehicleIo final : public PacketIo {
         return r;
     }
     std::copy_n(src, r.size, b.begin());
+    r.received = true;
     return r;
   }
 
