@@ -87,6 +87,16 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_impaired_${case} PROPERTIES LABELS "integration;realtime"
                          TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
   endforeach()
+  # The link attacked by a third local process: floods of empty or junk datagrams at both ends
+  # against a clean flight (empty, junk), a stranger trying to take sitl over (hijack), and a fall
+  # that fly must report as a crash (hardland); tests/cli/fly_sitl_hostile.sh.
+  foreach(case empty junk hijack hardland)
+    add_test(NAME cli.fly_sitl_hostile_${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_hostile.sh $<TARGET_FILE:supertwist_cli>
+                     ${PROJECT_BINARY_DIR}/cli_fly_sitl_hostile_${case} ${case})
+    set_tests_properties(cli.fly_sitl_hostile_${case} PROPERTIES LABELS "integration;realtime"
+                         TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
+  endforeach()
   # 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
   # Label soak only: not in `make test` (ctest -LE soak), run by .ci/run after it.
   # Not in sanitizer builds (`make sanitize` runs every label): its RSS and timing bounds are for

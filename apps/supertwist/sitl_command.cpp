@@ -155,6 +155,11 @@ void register_sitl(CLI::App& app, int& exit_code) {
       ->default_val(64)
       ->check(CLI::Range(1, 512));
   cmd->add_option("--sysid", o->p.sysid, "Vehicle system id")->default_val(1);
+  cmd->add_option("--gcs-sysid", o->p.gcs_sysid,
+                  "The pilot's ground station: COMMAND_LONG from this system id is obeyed from any "
+                  "address, without an acknowledgement (0: none; only the client is obeyed)")
+      ->default_val(0)
+      ->check(CLI::Range(0, 255));
   cmd->add_flag("--quiet,-q", o->quiet, "No event lines on stderr");
   cmd->callback([o, &exit_code]() {
     const experiment::Scenario s = experiment::load_scenario(o->scenario);

@@ -532,7 +532,7 @@ BridgeOutcome OffboardBridge::outcome() const {
   } else if (hard_touchdown_) {
     o.status = MissionStatus::kCrashed;
     o.failure = touchdown_text_;
-    if (!cut_reason_.empty()) o.failure += " (after: " + cut_reason_ + ")";
+    if (!cut_reason_.empty()) o.failure += "; the mission was cut short: " + cut_reason_;
     if (!stop_note_.empty() && stop_note_ != cut_reason_) o.failure += "; then " + stop_note_;
   } else if (!cut_reason_.empty()) {
     o.status = MissionStatus::kAborted;

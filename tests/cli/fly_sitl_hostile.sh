@@ -1,0 +1,157 @@
+#!/usr/bin/env bash
+# `supertwist fly` through `supertwist sitl` on loopback, in real time, while a third process attacks
+# the link (README "the bridge under bad conditions"). One case per call, so ctest reports them
+# separately; every case flies examples/fly_short.yaml:
+#   empty    a clean flight first, then the same flight with 5000 zero-length datagrams/s for 2 s
+#            (from 6 s of flight time, in the 5-12 s phase) sent to fly's port and, as many, to
+#            sitl's port, from other local ports: the flight completes with no failsafe, its RMS
+#            altitude error 5-12 s is within 1.2x of the clean flight's, and both ends counted
+#            (nearly) every datagram of the flood (fly.link.empty, sitl's "link" event).
+#   junk     the same with junk datagrams: 1 byte, 64 random bytes, a MAVLink-looking 0xFD start, and
+#            one in ten larger than the receive buffer (3000 bytes): same bounds; counted as empty,
+#            oversize or from another address.
+#   hijack   during the whole flight another local port sends sitl 1-byte junk at 1 kHz, a second
+#            client's HEARTBEATs (sysid 250), and COMMAND_LONGs (disarm with the force code, land)
+#            as sysid 250 and as fly's own sysid 245: sitl stays locked to fly (it gets its
+#            ODOMETRY: no failsafe, the flight completes), none of those commands is obeyed or
+#            acknowledged, and sitl counted them (foreign_address, rejected_commands, one client).
+#   hardland sitl loses 60 % of every motor's effectiveness at 8 s of physics time (--motor-loss):
+#            the vehicle goes down; fly sees the fast descent at ground contact: status crashed,
+#            failure "hard touchdown ...", fly.failed true, exit 1; the touchdown speed fly saw (the
+#            mocap-rate, delayed state) is at least 60 % of the one sitl simulated.
+# When this process may use SCHED_FIFO (root), fly runs with --rt-priority 50 and sitl under
+# chrt -f 40, as README recommends for a companion computer: the bounds are about the link, not about
+# a shared host's scheduler; otherwise normal scheduling. The attacker always runs normally.
+# Random free ports; every process is killed on exit, whatever happens.
+set -euo pipefail
+cli=$1
+work=$2
+case_name=$3
+rm -rf "$work" && mkdir -p "$work"
+pids=()
+cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
+trap cleanup EXIT
+
+free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+case "$case_name" in
+empty | junk | hijack | hardland) ;;
+*) echo "unknown case $case_name"; exit 2 ;;
+esac
+
+rt=() sitl_rt=()
+if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50) sitl_rt=(chrt -f 40); fi
+
+wait_for() {  # wait_for FILE PATTERN SECONDS
+  local i
+  for ((i = 0; i < $3 * 20; i++)); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
+  echo "timed out waiting for '$2' in $1"; cat "$1" || true; return 1
+}
+
+# fly_one NAME ATTACK [sitl options...]: one flight into $work/NAME; ATTACK (none, empty, junk,
+# hijack) starts with the mission. Leaves fly's exit status in $work/NAME/rc.
+fly_one() {
+  local name=$1 attack=$2
+  shift 2
+  local dir="$work/$name" sport fport
+  mkdir -p "$dir"
+  sport=$(free_port)
+  fport=$(free_port)
+  "${sitl_rt[@]}" "$cli" sitl --listen "udp://127.0.0.1:$sport" --scenario "$scenario" --events "$dir/sitl_events.jsonl" \
+    --once --max-time 80 "$@" 2> "$dir/sitl.err" &
+  local sitl_pid=$!
+  pids+=("$sitl_pid")
+  sleep 0.3
+  "$cli" fly --connect "udp://127.0.0.1:$sport" --local-port "$fport" --scenario "$scenario" --arm \
+    --out "$dir/fly" --quiet "${rt[@]}" 2> "$dir/fly.err" &
+  local fly_pid=$!
+  pids+=("$fly_pid")
+  if [ "$attack" != none ]; then
+    wait_for "$dir/fly.err" mission_start 20
+    /usr/bin/python3 "$here/link_attack.py" "$attack" "$fport" "$sport" > "$dir/attack.json" &
+    attack_pid=$!
+    pids+=("$attack_pid")
+  fi
+  local rc=0
+  wait "$fly_pid" || rc=$?
+  echo "$rc" > "$dir/rc"
+  # The flight is over: a long attack stops now (what it sent, sitl is still there to count).
+  if [ "$attack" != none ]; then kill -TERM "$attack_pid" 2>/dev/null || true; fi
+  # --once: sitl exits by itself when the flight has ended, writing its "link" counters.
+  for ((i = 0; i < 200; i++)); do kill -0 "$sitl_pid" 2>/dev/null || break; sleep 0.05; done
+  kill -TERM "$sitl_pid" 2>/dev/null || true
+  wait "$sitl_pid" || { echo "sitl exited non-zero"; cat "$dir/sitl.err"; exit 1; }
+  wait  # the attack, if any
+}
+
+case "$case_name" in
+empty | junk)
+  fly_one clean none
+  fly_one flood "$case_name"
+  ;;
+hijack) fly_one flood hijack ;;
+hardland) fly_one crash none --motor-loss 0.6 --motor-loss-start 8 ;;
+esac
+
+/usr/bin/python3 - "$work" "$case_name" <<'PY'
+import json, sys
+w, case = sys.argv[1], sys.argv[2]
+
+def flight(name):
+    s = json.load(open(f"{w}/{name}/fly/summary.json"))
+    ev = [json.loads(l) for l in open(f"{w}/{name}/sitl_events.jsonl")]
+    link = next(e for e in ev if e["event"] == "link")
+    rc = int(open(f"{w}/{name}/rc").read())
+    return s, ev, link, rc
+
+if case in ("empty", "junk", "hijack"):
+    s, ev, sl, rc = flight("flood")
+    att = json.load(open(f"{w}/flood/attack.json"))
+    fl, sc = s["fly"]["link"], sl["counters"]
+    print(f"{case}: attack {att}")
+    print(f"{case}: fly link {fl}")
+    print(f"{case}: sitl link {sc}, client {sl['client']}")
+    assert rc == 0, (rc, s["failure"])
+    assert s["status"] == "completed" and s["failure"] is None and s["fly"]["failed"] is False, s["failure"]
+    assert s["fly"]["failsafes"] == [], s["fly"]["failsafes"]
+    assert sc["clients"] == 1 and sl["client"] == f"127.0.0.1:{att['fly_port']}", sl
+    if case == "hijack":
+        # sitl kept fly as its only client, ignored the rest and never obeyed the stranger.
+        assert sc["foreign_address"] >= 0.95 * att["to_sitl"], (sc, att)
+        assert sc["gcs_commands"] == 0, sc
+        assert not any(e["event"] == "disarmed" and "commanded" in e["text"] for e in ev), ev
+        assert not any(e["event"] == "mode_land" for e in ev), [e for e in ev if e["event"].startswith("mode")]
+        assert att["answers"] == 0, att  # nothing came back to the stranger's port
+        assert fl["states"] > 2000, fl
+    else:
+        clean, _, _, rc0 = flight("clean")
+        assert rc0 == 0 and clean["status"] == "completed" and clean["fly"]["failsafes"] == [], clean["failure"]
+        a, b = s["phases"][1]["rms_ez"], clean["phases"][1]["rms_ez"]
+        print(f"{case}: rms_ez 5-12 s flood {a:.4f} m, clean {b:.4f} m, ratio {a / b:.3f} (bound 1.2); "
+              f"{att['to_fly']} datagrams to fly and {att['to_sitl']} to sitl in {att['seconds']:.2f} s")
+        assert a / b <= 1.2, (a, b)
+        assert att["to_fly"] >= 9900 and att["to_sitl"] >= 9900 and att["seconds"] < 2.5, att
+        if case == "empty":
+            assert fl["empty"] >= 0.95 * att["to_fly"], (fl, att)
+            assert sc["empty"] >= 0.95 * att["to_sitl"], (sc, att)
+        else:
+            got_fly = fl["empty"] + fl["oversize"] + fl["foreign_address"]
+            got_sitl = sc["empty"] + sc["oversize"] + sc["foreign_address"]
+            assert got_fly >= 0.95 * att["to_fly"] and fl["oversize"] > 0, (fl, att)
+            assert got_sitl >= 0.95 * att["to_sitl"] and sc["oversize"] > 0, (sc, att)
+else:
+    s, ev, sl, rc = flight("crash")
+    td = next(e for e in ev if e["event"] == "touchdown")
+    sitl_vz = float(td["text"].split("vz = ")[1].split(" ")[0])
+    print(f"hardland: fly: {s['failure']}; touchdown {s['fly']['touchdown']}; sitl: {td['text']}; exit {rc}")
+    assert rc == 1, rc
+    assert s["status"] == "crashed" and s["complete"] is False and s["crashed"] is True, s["status"]
+    assert s["failure"].startswith("hard touchdown"), s["failure"]
+    assert s["crash"]["reason"] == "hard touchdown" and s["crash"]["vz"] < -1.0, s["crash"]
+    assert s["fly"]["failed"] is True and s["fly"]["touchdown"]["hard"] is True, s["fly"]
+    assert "hard_touchdown" in [f["event"] for f in s["fly"]["failsafes"]], s["fly"]["failsafes"]
+    # fly sees the mocap-rate, delayed state: at least 60 % of the speed sitl simulated at contact.
+    assert sitl_vz < -1.0 and s["fly"]["touchdown"]["vz"] <= 0.6 * sitl_vz, (s["fly"]["touchdown"], sitl_vz)
+PY
+echo "fly/sitl hostile $case_name: ok"
