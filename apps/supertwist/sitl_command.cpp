@@ -67,7 +67,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
       "and sysid). A second client is ignored (counted) until the flight ends: touched down\n"
       "and disarmed, then 0.5 s on the ground, when the vehicle is put back at the scenario's\n"
       "start and the lock is released for the next client (--once exits instead); a client\n"
-      "silent for 2 s while the vehicle is disarmed on the ground loses the lock too. Empty,\n"
+      "silent for 2 s while the vehicle is held disarmed at the start loses the lock too. Empty,\n"
       "oversize and malformed datagrams are counted and skipped; the counters are written at\n"
       "exit (event \"link\"). It listens on loopback by default: for another host give\n"
       "--listen udp://0.0.0.0:14580 or an interface's address.");

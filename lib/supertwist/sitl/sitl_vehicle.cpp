@@ -394,7 +394,7 @@ void SitlVehicle::end_flight(std::int64_t now) {
 void SitlVehicle::step() {
   const std::int64_t now = clock_->now_ns();
   receive(now);
-  if (has_client_ && !armed_ && !physics_running_ &&
+  if (has_client_ && !armed_ && !physics_running_ && !touched_down_ &&
       seconds(now - client_heard_ns_) > kClientIdleReleaseS) {
     release_client(now, "silent while disarmed on the ground");
   }

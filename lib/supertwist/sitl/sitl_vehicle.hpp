@@ -39,7 +39,7 @@
 // dropped unanswered). Everything else is counted (SitlLinkStats, the "link" event at exit): a
 // second client is ignored while the lock holds. The lock is released (event "client_released")
 // when the flight has ended and the vehicle is reset, or when the client has been silent for
-// kClientIdleReleaseS while the vehicle is disarmed and not flying, so that the next client can
+// kClientIdleReleaseS while the vehicle is held disarmed at the start, so that the next client can
 // connect. The one exception is a ground station the user names (SitlParams::gcs_sysid, `sitl
 // --gcs-sysid`; off by default): its COMMAND_LONGs are obeyed from any address, as the pilot's
 // (counted, not acknowledged: the vehicle talks to its client only). Every waiting datagram is read
@@ -67,7 +67,7 @@ inline constexpr std::uint8_t kPx4MainModeAuto = 4;
 inline constexpr std::uint8_t kPx4AutoSubModeLand = 6;
 /// Datagrams read per step at most (at 1 kHz: 256 000 datagrams/s).
 inline constexpr int kMaxDatagramsPerStep = 256;
-/// A client silent this long while the vehicle is disarmed and not flying loses the lock [s].
+/// A client silent this long while the vehicle is held disarmed at the start loses the lock [s].
 inline constexpr double kClientIdleReleaseS = 2.0;
 
 /// What the vehicle counted on its link.

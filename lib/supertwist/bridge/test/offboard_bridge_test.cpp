@@ -492,6 +492,78 @@ TEST(OffboardBridge, AcceptsOnlyItsVehicle) {
   EXPECT_EQ(r.find(BridgeEventKind::kGeofence), nullptr);
 }
 
+TEST(OffboardBridge, EmptyAndOversizeDatagramsAreCountedAndTheRestIsStillRead) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(1.0);
+  // Park the vehicle's own traffic behind 200 empty datagrams (some from the vehicle's address)
+  // and an oversize one: a reader that stopped at an empty datagram would see no state this
+  // period.
+  r.run_for(0.004);  // just before a bridge period
+  const BridgeLinkStats before = r.bridge.link_stats();
+  const std::uint64_t states_before = before.states;
+  for (int i = 0; i < 200; ++i)
+    r.bridge_end.inject(std::span<const std::uint8_t>(), i % 2 ? kVehicleAddr : kStrangerAddr);
+  std::vector<std::uint8_t> big(4000, 0xFD);
+  r.bridge_end.inject(big, kVehicleAddr);
+  VehicleState s;
+  s.x_W = r.vehicle.position();
+  r.inject_to_bridge(odometry_from_state(s, 0, 0), 1, 1, kVehicleAddr);
+  r.run_for(0.001);  // one bridge step
+  const BridgeLinkStats after = r.bridge.link_stats();
+  EXPECT_EQ(after.empty, before.empty + 200);
+  EXPECT_EQ(after.oversize, before.oversize + 1);
+  EXPECT_TRUE(r.bridge_end.inbox().empty()) << "the reading stopped at an empty datagram";
+  EXPECT_GE(after.states, states_before + 1);
+  EXPECT_EQ(after.drain_limited, before.drain_limited);
+  // More than a period can read: the rest waits for the next period, counted.
+  for (int i = 0; i < kMaxDatagramsPerStep + 10; ++i)
+    r.bridge_end.inject(std::span<const std::uint8_t>(), kStrangerAddr);
+  r.run_for(0.005);
+  EXPECT_EQ(r.bridge.link_stats().drain_limited, after.drain_limited + 1);
+  r.run_for(0.005);
+  EXPECT_EQ(r.bridge.link_stats().empty, after.empty + kMaxDatagramsPerStep + 10);
+  EXPECT_EQ(r.bridge.failsafe_bits(), 0);
+}
+
+TEST(OffboardBridge, HardTouchdownIsACrashWhateverElseHappened) {
+  sitl::SitlParams sp = testing::with_pilot_gcs();
+  sp.uniform_motor_loss = 0.6;  // the vehicle cannot hold itself up
+  sp.uniform_motor_loss_start_s = 3.0;
+  sp.serve_next_flight = false;
+  Rig r(short_scenario(), armed_params(), sp);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 15.0));
+  const BridgeOutcome o = r.bridge.outcome();
+  ASSERT_NE(r.find(BridgeEventKind::kHardTouchdown), nullptr);
+  EXPECT_TRUE(is_failsafe(BridgeEventKind::kHardTouchdown));
+  expect_outcome(r.bridge, MissionStatus::kCrashed, "hard touchdown at t = ", 1);
+  EXPECT_TRUE(o.ground_contact);
+  EXPECT_LT(o.touchdown_vz_mps, -r.bridge.params().hard_touchdown_mps);
+  EXPECT_LE(o.touchdown_z_m, kGroundContactHeightM);
+  EXPECT_GT(o.touchdown_t_s, 3.0);
+  EXPECT_TRUE(r.vehicle.touched_down());
+}
+
+TEST(OffboardBridge, AGentleLandingIsNoCrashAndRecordsItsTouchdown) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 40.0));
+  const BridgeOutcome o = r.bridge.outcome();
+  expect_outcome(r.bridge, MissionStatus::kCompleted, "", 0);
+  EXPECT_TRUE(o.ground_contact);
+  EXPECT_LT(o.touchdown_vz_mps, -0.1);  // it was descending
+  EXPECT_GT(o.touchdown_vz_mps, -r.bridge.params().hard_touchdown_mps);
+  EXPECT_EQ(r.find(BridgeEventKind::kHardTouchdown), nullptr);
+}
+
+TEST(OffboardBridge, HardTouchdownLimitMustExceedTheLandingSpeed) {
+  OffboardBridgeParams p;
+  p.land_speed_mps = 1.0;
+  p.hard_touchdown_mps = 1.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p.hard_touchdown_mps = 1.5;
+  EXPECT_NO_THROW(p.validate());
+}
+
 TEST(OffboardBridge, EverySetpointOnTheWireIsWithinLimits) {
   experiment::Scenario s = short_scenario();
   Rig r(s, armed_params());

@@ -109,6 +109,70 @@ TEST(UdpLink, RecvTimesOutWithinTheRequestedTime) {
   EXPECT_LT(std::chrono::steady_clock::now() - t1, 5ms);
 }
 
+TEST(UdpLink, AnEmptyDatagramIsReceivedNotATimeout) {
+  UdpLink vehicle = UdpLink::listen(UdpAddress{kLoopback, 0});
+  UdpLink bridge = UdpLink::connect(vehicle.local());
+  ASSERT_TRUE(bridge.send(std::span<const std::uint8_t>()));
+  std::array<std::uint8_t, 1> one{7};
+  ASSERT_TRUE(bridge.send(one));
+  std::array<std::uint8_t, 16> buf{};
+  const UdpReceive r = vehicle.recv(buf, 1s);
+  EXPECT_TRUE(r.received);
+  EXPECT_EQ(r.size, 0u);
+  EXPECT_EQ(r.from.port, bridge.local().port);
+  const UdpReceive next = vehicle.recv(buf, 1s);  // what came after it is still there
+  EXPECT_TRUE(next.received);
+  EXPECT_EQ(next.size, 1u);
+  EXPECT_FALSE(vehicle.recv(buf, 0us).received);  // nothing more: not received
+  EXPECT_EQ(vehicle.stats().datagrams_received, 2u);
+}
+
+TEST(UdpLink, AListenerToldItsPeerNoLongerFollowsOtherSenders) {
+  UdpLink vehicle = UdpLink::listen(UdpAddress{kLoopback, 0});
+  UdpLink client = UdpLink::connect(vehicle.local());
+  UdpLink stranger = UdpLink::connect(vehicle.local());
+  std::array<std::uint8_t, 1> one{1};
+  std::array<std::uint8_t, 16> buf{};
+  ASSERT_TRUE(client.send(one));
+  ASSERT_TRUE(vehicle.recv(buf, 1s).received);
+  vehicle.set_peer(vehicle.last_sender());
+  ASSERT_TRUE(stranger.send(one));
+  ASSERT_TRUE(vehicle.recv(buf, 1s).received);
+  EXPECT_EQ(vehicle.last_sender().port, stranger.local().port);
+  EXPECT_EQ(vehicle.peer().port, client.local().port) << "the stranger took the peer over";
+  ASSERT_TRUE(vehicle.send(one));
+  EXPECT_TRUE(client.recv(buf, 1s).received);
+  EXPECT_FALSE(stranger.recv(buf, 50ms).received);
+  vehicle.clear_peer();
+  EXPECT_FALSE(vehicle.has_peer());
+  ASSERT_TRUE(stranger.send(one));
+  ASSERT_TRUE(vehicle.recv(buf, 1s).received);
+  EXPECT_FALSE(vehicle.has_peer()) << "cleared: not following senders either";
+  EXPECT_FALSE(vehicle.send(one));
+}
+
+TEST(UdpLink, BindsTheLocalAddressItIsGiven) {
+  UdpLink vehicle = UdpLink::listen(UdpAddress{kLoopback, 0});
+  UdpLink bridge = UdpLink::connect(vehicle.local(), UdpAddress{kLoopback, 0});
+  EXPECT_EQ(bridge.local().ipv4, kLoopback);
+  EXPECT_NE(bridge.local().port, 0);
+  EXPECT_EQ(parse_ipv4("0.0.0.0"), 0u);
+  EXPECT_EQ(parse_ipv4("localhost"), kLoopback);
+  EXPECT_THROW(parse_ipv4("300.1.1.1"), std::invalid_argument);
+  EXPECT_THROW(parse_ipv4("eth0"), std::invalid_argument);
+  EXPECT_TRUE(is_loopback(0x7F000105));
+  EXPECT_FALSE(is_loopback(0xC0A80001));
+  // A loopback socket cannot reach another host: said at once, not discovered in flight.
+  try {
+    (void)UdpLink::connect(UdpAddress{0xC0A80002, 14580}, UdpAddress{kLoopback, 0});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("is loopback and cannot reach 192.168.0.2:14580"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(UdpLink, FlagsADatagramLargerThanTheBuffer) {
   UdpLink vehicle = UdpLink::listen(UdpAddress{kLoopback, 0});
   UdpLink bridge = UdpLink::connect(vehicle.local());

@@ -292,5 +292,137 @@ TEST(SitlVehicle, PausedStreamSendsNoOdometry) {
   ASSERT_NE(c.find("odometry_paused"), nullptr);
 }
 
+inline constexpr UdpAddress kStrangerAddr{0x7F000001, 14999};
+
+/// Sends `msg` to the vehicle as `sysid` from `from`.
+template <class M>
+void inject(Client& c, const M& msg, std::uint8_t sysid, const UdpAddress& from) {
+  std::array<std::uint8_t, kMaxFrameLength> buf{};
+  const std::size_t n = encode_frame(msg, {0, sysid, 190}, buf);
+  c.them.inject(std::span<const std::uint8_t>(buf.data(), n), from);
+}
+
+CommandLong arm_command(float p1, float p2 = 0) {
+  CommandLong c;
+  c.command = kMavCmdComponentArmDisarm;
+  c.param1 = p1;
+  c.param2 = p2;
+  c.target_system = 1;
+  c.target_component = 1;
+  return c;
+}
+
+TEST(SitlVehicle, LocksToItsFirstClientAndObeysNobodyElse) {
+  Client c;
+  c.run(0.2, 0);
+  EXPECT_FALSE(c.vehicle.has_client());
+  EXPECT_FALSE(c.them.peer_locked);
+  // Nobody can lock it with an implausible sysid (0, or the vehicle's own), nor with a command.
+  inject(c, rates_thrust_setpoint({Vec3::Zero(), 0.3}, 1, 1, 0), 0, kStrangerAddr);
+  inject(c, rates_thrust_setpoint({Vec3::Zero(), 0.3}, 1, 1, 0), 1, kStrangerAddr);
+  inject(c, arm_command(1), 250, kStrangerAddr);
+  c.run(0.01, 0);
+  EXPECT_FALSE(c.vehicle.has_client());
+  EXPECT_EQ(c.vehicle.link_stats().before_client, 3U);
+  EXPECT_EQ(c.vehicle.link_stats().rejected_commands, 1U);
+  EXPECT_FALSE(c.vehicle.armed());
+  // The first setpoint with a plausible sysid locks the client.
+  c.run(0.1, 5);
+  ASSERT_TRUE(c.vehicle.has_client());
+  EXPECT_EQ(c.vehicle.client_address(), kBridgeAddr);
+  EXPECT_TRUE(c.them.peer_locked);
+  EXPECT_EQ(c.them.locked_peer, kBridgeAddr);
+  ASSERT_NE(c.find("client"), nullptr);
+  EXPECT_EQ(c.vehicle.link_stats().clients, 1U);
+  // A second client, and commands from another address or another sysid: ignored, unanswered.
+  const SitlLinkStats before = c.vehicle.link_stats();
+  c.acks.clear();
+  Heartbeat hb;
+  hb.type = 6;
+  inject(c, hb, 250, kStrangerAddr);
+  inject(c, arm_command(1), 250, kStrangerAddr);
+  inject(c, arm_command(1), 245, kStrangerAddr);  // the client's sysid, from elsewhere
+  {
+    std::array<std::uint8_t, kMaxFrameLength> buf{};
+    const std::size_t n = encode_frame(arm_command(1), {0, 250, 190}, buf);    // another sysid,
+    c.them.inject(std::span<const std::uint8_t>(buf.data(), n), kBridgeAddr);  // client's address
+  }
+  c.run(0.05, 5);
+  const SitlLinkStats after = c.vehicle.link_stats();
+  EXPECT_FALSE(c.vehicle.armed());
+  EXPECT_TRUE(c.acks.empty());
+  EXPECT_EQ(after.foreign_address, before.foreign_address + 3);
+  EXPECT_EQ(after.foreign_system, before.foreign_system + 1);
+  EXPECT_EQ(after.rejected_commands, before.rejected_commands + 1);
+  EXPECT_EQ(after.clients, 1U);
+  EXPECT_EQ(c.vehicle.client_address(), kBridgeAddr);
+  // The client itself is obeyed.
+  c.command(kMavCmdComponentArmDisarm, 1, 0);
+  c.run(0.01, 5);
+  EXPECT_TRUE(c.vehicle.armed());
+  ASSERT_EQ(c.acks.size(), 1U);
+  EXPECT_EQ(c.acks[0].result, kMavResultAccepted);
+}
+
+TEST(SitlVehicle, EmptyDatagramsDoNotHideTheClientsCommands) {
+  Client c;
+  c.run(0.1, 5);
+  for (int i = 0; i < 100; ++i) c.them.inject(std::span<const std::uint8_t>(), kStrangerAddr);
+  c.command(kMavCmdComponentArmDisarm, 1, 0);
+  c.acks.clear();
+  c.run(0.001, 0);  // one step
+  EXPECT_TRUE(c.vehicle.armed());
+  ASSERT_EQ(c.acks.size(), 1U);
+  EXPECT_EQ(c.vehicle.link_stats().empty, 100U);
+  EXPECT_TRUE(c.them.inbox().empty());
+}
+
+TEST(SitlVehicle, ReleasesTheLockWhenTheFlightEndsForTheNextClient) {
+  Client c;
+  take_off(c);
+  c.run(8.0, 0);  // silent: offboard loss, AUTO.LAND, touchdown, the flight ends
+  ASSERT_NE(c.find("flight_ended"), nullptr);
+  const SitlEvent* released = c.find("client_released");
+  ASSERT_NE(released, nullptr);
+  EXPECT_NE(released->text.find("the flight has ended"), std::string::npos) << released->text;
+  EXPECT_FALSE(c.vehicle.has_client());
+  EXPECT_FALSE(c.them.peer_locked);
+  // Another client from another address now locks it.
+  inject(c, rates_thrust_setpoint({Vec3::Zero(), 0.3}, 1, 1, 0), 250, kStrangerAddr);
+  c.run(0.01, 0);
+  ASSERT_TRUE(c.vehicle.has_client());
+  EXPECT_EQ(c.vehicle.client_address(), kStrangerAddr);
+  EXPECT_EQ(c.vehicle.link_stats().clients, 2U);
+}
+
+TEST(SitlVehicle, ReleasesAClientSilentOnTheGround) {
+  Client c;
+  c.run(0.3, 5);
+  ASSERT_TRUE(c.vehicle.has_client());
+  c.run(kClientIdleReleaseS - 0.1, 0);
+  EXPECT_TRUE(c.vehicle.has_client());
+  c.run(0.2, 0);
+  EXPECT_FALSE(c.vehicle.has_client());
+  const SitlEvent* released = c.find("client_released");
+  ASSERT_NE(released, nullptr);
+  EXPECT_NE(released->text.find("silent"), std::string::npos) << released->text;
+}
+
+TEST(SitlVehicle, ObeysANamedGroundStationFromAnyAddressWithoutAnswering) {
+  SitlParams p;
+  p.gcs_sysid = 255;
+  Client c(p);
+  c.run(0.2, 5);
+  c.acks.clear();
+  inject(c, arm_command(1), 255, kStrangerAddr);  // the pilot arms
+  inject(c, arm_command(1), 254, kStrangerAddr);  // not the ground station
+  c.run(0.01, 5);
+  EXPECT_TRUE(c.vehicle.armed());
+  EXPECT_TRUE(c.acks.empty()) << "the vehicle answers its client only";
+  EXPECT_EQ(c.vehicle.link_stats().gcs_commands, 1U);
+  EXPECT_EQ(c.vehicle.link_stats().foreign_address, 1U);
+  EXPECT_EQ(c.vehicle.client_address(), kBridgeAddr);
+}
+
 }  // namespace
 }  // namespace supertwist::sitl
