@@ -16,7 +16,8 @@
 #           the user (SIGINT)"), exit 0, with the log written.
 #   novehicle  nobody answers: fly gives up after --startup-timeout, exit 1, nothing armed, a
 #           summary with status not_flown saying why, no phase errors, a log.csv with the header
-#           only; a bad URL is bad input (exit 2).
+#           only; a bad URL, a bad --bind, loopback towards another host and a hard-touchdown
+#           limit under the landing speed are bad input (exit 2).
 # Random free ports; every process is killed on exit, whatever happens.
 set -euo pipefail
 cli=$1
@@ -233,6 +234,19 @@ PY
   [ "$rc" -eq 2 ] || { echo "expected exit 2 for a bad URL, got $rc"; exit 1; }
   grep -q "missing ':PORT'" "$work/bad.err" || { cat "$work/bad.err"; exit 1; }
   [ ! -e "$work/bad" ] || { echo "bad input left $work/bad behind"; exit 1; }
+  # A bind address that is not one, or loopback (the default) towards another host: bad input too.
+  bad_bind() {  # bad_bind EXPECTED-TEXT fly-options...
+    local want=$1 rc=0
+    shift
+    "$cli" fly "$@" --scenario "$scenario" --out "$work/bad" 2> "$work/bad.err" || rc=$?
+    [ "$rc" -eq 2 ] || { echo "expected exit 2 for $*, got $rc"; cat "$work/bad.err"; exit 1; }
+    grep -q -- "$want" "$work/bad.err" || { echo "expected '$want'"; cat "$work/bad.err"; exit 1; }
+    [ "$(wc -l < "$work/bad.err")" -eq 1 ] || { cat "$work/bad.err"; exit 1; }
+    [ ! -e "$work/bad" ] || { echo "bad input left $work/bad behind"; exit 1; }
+  }
+  bad_bind "'eth0' is not an IPv4 address" --bind eth0
+  bad_bind "127.0.0.1 (loopback) cannot reach 192.0.2.7:14580" --connect udp://192.0.2.7:14580
+  bad_bind "--hard-touchdown: must be greater than --land-speed" --land-speed 2 --hard-touchdown 1.5
   ;;
 *) echo "unknown case $case_name"; exit 2 ;;
 esac
