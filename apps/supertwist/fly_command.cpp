@@ -195,7 +195,7 @@ void register_fly(CLI::App& app, int& exit_code) {
       "'Flying a PX4 vehicle'). Streams setpoints, asks for OFFBOARD, arms only with --arm,\n"
       "flies the trajectory and the fault schedule, lands at the end, on Ctrl-C and on failsafes.\n"
       "Writes DIR/log.csv (flushed every second), DIR/scenario.yaml and DIR/summary.json\n"
-      "(status: completed, not_flown or aborted, and why).\n"
+      "(status: completed, not_flown, aborted or crashed, and why).\n"
       "PX4 SITL: --connect udp://127.0.0.1:14580 --local-port 14540; `supertwist sitl`: the\n"
       "defaults. fly listens on loopback only (--bind 127.0.0.1): for a vehicle on another host\n"
       "give --bind 0.0.0.0 (every interface) or the address of the interface it is on. Only the\n"

@@ -5,8 +5,9 @@
 #   empty    a clean flight first, then the same flight with 5000 zero-length datagrams/s for 2 s
 #            (from 6 s of flight time, in the 5-12 s phase) sent to fly's port and, as many, to
 #            sitl's port, from other local ports: the flight completes with no failsafe, its RMS
-#            altitude error 5-12 s is within 1.2x of the clean flight's, and both ends counted
-#            (nearly) every datagram of the flood (fly.link.empty, sitl's "link" event).
+#            altitude error is within 1.2x of the clean flight's over 5-12 s and over the flood
+#            itself (6-8.5 s, from log.csv), and both ends counted (nearly) every datagram of the
+#            flood (fly.link.empty, sitl's "link" event).
 #   junk     the same with junk datagrams: 1 byte, 64 random bytes, a MAVLink-looking 0xFD start, and
 #            one in ten larger than the receive buffer (3000 bytes): same bounds; counted as empty,
 #            oversize or from another address.
@@ -69,7 +70,10 @@ fly_one() {
   pids+=("$fly_pid")
   if [ "$attack" != none ]; then
     wait_for "$dir/fly.err" mission_start 20
-    /usr/bin/python3 "$here/link_attack.py" "$attack" "$fport" "$sport" > "$dir/attack.json" &
+    # The floods start 6 s into the flight (mission_start is printed at t = 0), in the 5-12 s phase.
+    local after=6
+    [ "$attack" = hijack ] && after=0
+    /usr/bin/python3 "$here/link_attack.py" "$attack" "$fport" "$sport" "$after" > "$dir/attack.json" &
     attack_pid=$!
     pids+=("$attack_pid")
   fi
@@ -131,6 +135,14 @@ if case in ("empty", "junk", "hijack"):
         print(f"{case}: rms_ez 5-12 s flood {a:.4f} m, clean {b:.4f} m, ratio {a / b:.3f} (bound 1.2); "
               f"{att['to_fly']} datagrams to fly and {att['to_sitl']} to sitl in {att['seconds']:.2f} s")
         assert a / b <= 1.2, (a, b)
+        # And over the flood itself (6-8.5 s of flight time), from every logged controller step.
+        def rms_window(name, t0, t1):
+            import csv, math
+            rows = [r for r in csv.DictReader(open(f"{w}/{name}/fly/log.csv")) if t0 <= float(r["t"]) < t1]
+            return math.sqrt(sum(float(r["ez"]) ** 2 for r in rows) / len(rows)), len(rows)
+        (fa, fn), (ca, cn) = rms_window("flood", 6.0, 8.5), rms_window("clean", 6.0, 8.5)
+        print(f"{case}: rms_ez 6-8.5 s (the flood) {fa:.4f} m over {fn} steps, clean {ca:.4f} m, ratio {fa / ca:.3f}")
+        assert fn > 400 and cn > 400 and fa / ca <= 1.2, (fn, cn, fa, ca)
         assert att["to_fly"] >= 9900 and att["to_sitl"] >= 9900 and att["seconds"] < 2.5, att
         if case == "empty":
             assert fl["empty"] >= 0.95 * att["to_fly"], (fl, att)

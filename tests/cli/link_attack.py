@@ -1,6 +1,8 @@
 """A third process attacking a `fly` + `sitl` link on loopback (tests/cli/fly_sitl_hostile.sh).
 
-usage: link_attack.py KIND FLY_PORT SITL_PORT
+usage: link_attack.py KIND FLY_PORT SITL_PORT [AFTER_S]
+
+Starts AFTER_S seconds after it was started (default 0), then:
 
   empty   5000 zero-length datagrams/s to each port for 2 s, from two other local ports;
   junk    the same rate with junk: 1 byte, 64 random bytes, 64 bytes starting 0xFD, and one in ten
@@ -64,6 +66,7 @@ def on_term(_sig, _frame):
 def main():
     signal.signal(signal.SIGTERM, on_term)
     kind, fly_port, sitl_port = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+    time.sleep(float(sys.argv[4]) if len(sys.argv) > 4 else 0.0)
     rng = random.Random(13)
     a = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)

@@ -396,7 +396,7 @@ void SitlVehicle::step() {
   receive(now);
   if (has_client_ && !armed_ && !physics_running_ && !touched_down_ &&
       seconds(now - client_heard_ns_) > kClientIdleReleaseS) {
-    release_client(now, "silent while disarmed on the ground");
+    release_client(now, "silent while the vehicle is held disarmed at the start");
   }
   // PX4's offboard-loss failsafe.
   if (main_mode_ == kPx4MainModeOffboard && armed_ &&
