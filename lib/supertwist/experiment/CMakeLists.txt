@@ -18,6 +18,7 @@ configure_file(embedded_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_sc
 supertwist_add_library(supertwist_experiment experiment
   closed_loop.cpp
   scenario.cpp
+  input_file.cpp
   summary.cpp
   results_writer.cpp
   runner.cpp

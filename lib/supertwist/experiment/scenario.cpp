@@ -13,6 +13,7 @@
 #include <sstream>
 #include <utility>
 
+#include "supertwist/experiment/input_file.hpp"
 #include "supertwist/record/number_format.hpp"
 
 namespace supertwist::experiment {
@@ -100,11 +101,15 @@ class Node {
       fail_at(c, sub(key), "must be an integer, not a string (write it without quotes)");
     const std::string& s = c.Scalar();
     long long v = 0;
-    const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (res.ec != std::errc() || res.ptr != s.data() + s.size()) {
+    const char* b = s.data();
+    if (!s.empty() && s[0] == '+') ++b;  // YAML allows a leading plus sign
+    const auto res = std::from_chars(b, s.data() + s.size(), v);
+    const bool digits_only = res.ptr == s.data() + s.size();
+    if (res.ec == std::errc::result_out_of_range && digits_only) v = s[0] == '-' ? lo - 1 : hi + 1;
+    if (!digits_only || (res.ec != std::errc() && res.ec != std::errc::result_out_of_range)) {
       fail_at(c, sub(key), "'" + s + "' is not an integer");
     }
-    if (v < lo || v > hi) {
+    if (res.ec == std::errc::result_out_of_range || v < lo || v > hi) {
       fail_at(c, sub(key),
               s + " is out of range (allowed [" + std::to_string(lo) + ", " + std::to_string(hi) +
                   "]" + (*unit ? std::string(" ") + unit : std::string()) + ")");
@@ -130,11 +135,27 @@ class Node {
     }
   }
   void vec3(const char* key, Vec3& out, const Range& r) { vec3(key, out, Field{key, "", r}); }
-  void text(const char* key, std::string& out) {
+  /// A string: UTF-8, at most max_bytes, no control characters but, where multiline, line breaks
+  /// and tabs.
+  void text(const char* key, std::string& out, std::size_t max_bytes, bool multiline) {
     YAML::Node c = take(key);
     if (!c.IsDefined() || c.IsNull()) return;
     if (!c.IsScalar()) fail_at(c, sub(key), "must be a string");
-    out = c.Scalar();
+    const std::string& v = c.Scalar();
+    if (first_invalid_utf8(v) != std::string::npos)
+      fail_at(c, sub(key), "is not UTF-8 text (an escape such as \\x or \\u gave invalid bytes)");
+    if (v.size() > max_bytes)
+      fail_at(c, sub(key),
+              "is " + std::to_string(v.size()) + " bytes long (allowed at most " +
+                  std::to_string(max_bytes) + ")");
+    for (const char ch : v) {
+      const auto u = static_cast<unsigned char>(ch);
+      if ((u < 0x20 && !(multiline && (ch == '\n' || ch == '\t'))) || u == 0x7f)
+        fail_at(c, sub(key),
+                std::string("holds a control character") +
+                    (multiline ? " (only line breaks and tabs are allowed)" : ""));
+    }
+    out = v;
   }
   template <typename T>
   bool choice(const char* key, T& out, std::initializer_list<std::pair<const char*, T>> options) {
@@ -478,8 +499,10 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   top.require_map();
   Scenario s;
   ClosedLoopConfig& c = s.config;
-  top.text("name", s.name);
-  top.text("description", s.description);
+  top.text("name", s.name, kMaxNameBytes, false);
+  if (const std::string why = name_problem(s.name); !why.empty())
+    top.fail_at(top.yaml()["name"], "name", why);
+  top.text("description", s.description, 64 * 1024, true);
   long long seed = 1;
   top.integer("seed", seed, 0, std::numeric_limits<long long>::max());
   c.seed = static_cast<std::uint64_t>(seed);
@@ -612,32 +635,29 @@ const char* shape_name(FaultShape s) { return s == FaultShape::kGradual ? "gradu
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
-    const int col = e.mark.column >= 0 ? e.mark.column + 1 : 0;
-    throw ScenarioError(source + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                        ": not valid YAML: " + e.msg);
+std::string name_problem(const std::string& name) {
+  if (name.empty()) return "must not be empty (it names the results' folder)";
+  if (name.size() > kMaxNameBytes)
+    return "is " + std::to_string(name.size()) + " bytes long (allowed at most " +
+           std::to_string(kMaxNameBytes) + ")";
+  if (first_invalid_utf8(name) != std::string::npos) return "is not UTF-8 text";
+  if (name[0] == '.') return "'" + name + "' must not start with '.' (it names a folder)";
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u < 0x20 || u == 0x7f) return "holds a control character";
+    if (ch == '/' || ch == '\\')
+      return "'" + name +
+             "' must not hold '/' or '\\' (it names a folder: " + "letters, digits, '_', '-', '.')";
   }
-  return read_scenario(root, source);
+  return "";
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
+  return read_scenario(load_strict_yaml(yaml_text, source), source);
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ScenarioError(path + ": is a directory, not a scenario file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path + ": cannot open the scenario file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path + ": cannot read the scenario file");
-  const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos)
-    throw ScenarioError(path + ": is not a text file (contains NUL bytes)");
-  return parse_scenario(text, path);
+  return parse_scenario(read_input_file(path, "scenario file"), path);
 }
 
 std::string emit_scenario(const Scenario& s) {

@@ -65,6 +65,13 @@ struct Scenario {
   std::vector<Phase> phases{{0, 15}, {15, 30}, {30, 45}, {45, 60}};  ///< Paper's Table I phases.
 };
 
+/// The longest scenario or campaign name [bytes].
+inline constexpr std::size_t kMaxNameBytes = 100;
+/// Why `name` cannot name a scenario (it names the results' folder under compare and paper, and is
+/// written into summary.json): empty, longer than kMaxNameBytes, not UTF-8, a control character,
+/// a '/' or a backslash, or a leading '.'. Empty if it can.
+std::string name_problem(const std::string& name);
+
 /// Parses YAML text; `source` names it in error messages (a path, or "<string>").
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
 /// Reads and parses a file; a missing, unreadable, empty or non-text file is a ScenarioError too.
