@@ -122,6 +122,24 @@ std::string index_ranges(const std::vector<std::size_t>& v) {
   return out;
 }
 
+/// --shard K/N: two decimal integers (digits only: no sign, space or exponent), 0 <= K < N and N
+/// at most the largest run count.
+void parse_shard(const std::string& text, std::size_t& k, std::size_t& n) {
+  const auto digits = [](const std::string& t, std::size_t& v) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    v = std::stoul(t);
+    return true;
+  };
+  const std::size_t slash = text.find('/');
+  const bool ok = slash != std::string::npos && digits(text.substr(0, slash), k) &&
+                  digits(text.substr(slash + 1), n) && n >= 1 && n <= 100000000 && k < n;
+  if (!ok) {
+    throw CLI::ValidationError(
+        "--shard", "'" + text + "' must be K/N with 0 <= K < N <= 100000000 (digits only)");
+  }
+}
+
 /// `sweep CAMPAIGN --run I`: run I alone, exactly as the campaign flies it (same sample, same
 /// seed), with the full results of `supertwist run`, or its resolved scenario on stdout. Returns
 /// the exit status, as `run` gives it (3 when the flight crashed).
@@ -351,24 +369,7 @@ void register_sweep(CLI::App& app, int& exit_code) {
       return;
     }
     std::size_t shard_k = 0, shard_n = 1;
-    if (!o->shard.empty()) {
-      const std::size_t slash = o->shard.find('/');
-      bool ok = slash != std::string::npos;
-      try {
-        if (ok) {
-          std::size_t used = 0;
-          shard_k = std::stoul(o->shard.substr(0, slash), &used);
-          ok = used == slash;
-          shard_n = std::stoul(o->shard.substr(slash + 1), &used);
-          ok = ok && used == o->shard.size() - slash - 1;
-        }
-      } catch (const std::exception&) {
-        ok = false;
-      }
-      if (!ok || shard_n == 0 || shard_k >= shard_n) {
-        throw CLI::ValidationError("--shard", "'" + o->shard + "' must be K/N with 0 <= K < N");
-      }
-    }
+    if (!o->shard.empty()) parse_shard(o->shard, shard_k, shard_n);
     const ex::Campaign c = ex::load_campaign(o->campaign);
     MpiSession mpi;
     const std::size_t rank = static_cast<std::size_t>(mpi.rank()),

@@ -30,6 +30,17 @@ echo "duration: 10" > "$W/unreadable.yaml"; chmod 000 "$W/unreadable.yaml"
 mkdir -p "$W/readonly"; chmod 555 "$W/readonly"
 mkdir -p "$W/mplconfig"; chmod 777 "$W/mplconfig"
 echo "x" > "$W/a_file"
+# Hostile files: a FIFO nobody writes, 28 MB of keys, duplicate keys, two documents, a tag,
+# a name that is not UTF-8.
+mkfifo "$W/fifo.yaml"
+awk 'BEGIN { for (i = 0; i < 2500000; i++) printf "k%d: 1\n", i }' > "$W/huge.yaml"
+printf 'duration: 10\nduration: 20\n' > "$W/dup_key.yaml"
+printf 'vehicle:\n  mass: 0.8\n  mass: 0.9\n' > "$W/dup_nested.yaml"
+printf 'duration: 2\nphases: [[0, 2]]\n---\nduration: 3\n' > "$W/two_docs.yaml"
+printf 'duration: !foo 5\n' > "$W/tag.yaml"
+printf 'name: caf\351\nduration: 2\n' > "$W/latin1.yaml"
+printf 'name: ../../escape\nduration: 2\n' > "$W/name_path.yaml"
+printf 'seed: 18446744073709551616\n' > "$W/seed_big.yaml"
 campaign() {  # name, body -> $W/NAME.yaml (a campaign over ok.yaml)
   printf 'name: %s\nscenario: {duration: 1, phases: [[0, 1]]}\n%s' "$1" "$2" > "$W/$1.yaml"
 }
@@ -40,6 +51,20 @@ campaign c_runs_quoted $'runs: "2"\n'
 campaign c_bad_range $'runs: 2\nparameters:\n  vehicle.mass: {uniform: [0.9, 0.7]}\n'
 campaign c_unknown_field $'runs: 2\nparameters:\n  vehicle.colour: {choice: [red]}\n'
 printf 'name: c_base_missing\nbase: does_not_exist.yaml\nruns: 2\n' > "$W/c_base_missing.yaml"
+printf 'name: c_base_zero\nbase: /dev/zero\nruns: 2\n' > "$W/c_base_zero.yaml"
+printf 'name: c_base_fifo\nbase: fifo.yaml\nruns: 2\n' > "$W/c_base_fifo.yaml"
+printf 'name: [a]\nscenario: {duration: 1}\n' > "$W/c_name_list.yaml"
+campaign c_seed_huge $'seed: 1e300\n'
+campaign c_seed_2_64 $'seed: 18446744073709551616\n'
+campaign c_dup_param $'parameters:\n  vehicle.mass: {uniform: [0.7, 0.8]}\n  vehicle.mass: {uniform: [0.7, 0.9]}\n'
+campaign c_index_huge $'parameters:\n  vehicle.inertia[99999999999]: {uniform: [0.01, 0.02]}\n'
+grid16=$'parameters:\n'
+for key in vehicle.mass 'vehicle.inertia[0]' 'vehicle.inertia[1]' 'vehicle.inertia[2]' model.mass \
+           model.c_lift model.c_drag duration fault.magnitude fault.start fault.end observer.alpha \
+           observer.beta initial.yaw rates.mocap log.decimation; do
+  grid16+="  $key: {grid: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]}"$'\n'
+done
+campaign c_grid_16x16 "$grid16"
 campaign c_other $'runs: 1\n'
 "$cli" sweep "$W/c_other.yaml" --out "$W/taken" -q > /dev/null 2>&1 || { echo "FAIL setup: sweep c_other"; fail=1; }
 # Results directories for plot: one complete run, then damaged copies.
@@ -100,6 +125,17 @@ row run_unreadable     nobody "unreadable.yaml: cannot open the scenario file" -
 row run_empty          -      "empty.yaml: (top level): the scenario is empty" -- run "$W/empty.yaml" --out @OUT
 row run_binary         -      "binary.yaml" -- run "$W/binary.yaml" --out @OUT
 row run_directory      -      "dir.yaml: is a directory" -- run "$W/dir.yaml" --out @OUT
+row run_fifo           -      "fifo.yaml: is a FIFO, not a scenario file" -- run "$W/fifo.yaml" --out @OUT
+row run_dev_zero       -      "/dev/zero: is a character device, not a scenario file" -- run /dev/zero --out @OUT
+row run_dev_urandom    -      "/dev/urandom: is a character device" -- run /dev/urandom --out @OUT
+row run_huge           -      "huge.yaml: is 28888890 bytes (27.6 MiB), more than the 1048576 bytes (1.0 MiB) a scenario file may hold" -- run "$W/huge.yaml" --out @OUT
+row run_duplicate_key  -      "dup_key.yaml:2:1: duration: given twice in this mapping" -- run "$W/dup_key.yaml" --out @OUT
+row run_duplicate_nested -    "dup_nested.yaml:3:3: vehicle.mass: given twice" -- run "$W/dup_nested.yaml" --out @OUT
+row run_two_documents  -      "two_docs.yaml:4:1: (top level): a second YAML document" -- run "$W/two_docs.yaml" --out @OUT
+row run_unknown_tag    -      "tag.yaml:1:11: duration: tag '!foo' is not supported" -- run "$W/tag.yaml" --out @OUT
+row run_not_utf8       -      "latin1.yaml:1:10: is not UTF-8 text (byte 0xe9" -- run "$W/latin1.yaml" --out @OUT
+row run_name_path      -      "name_path.yaml:1:7: name: '../../escape' must not start with '.'" -- run "$W/name_path.yaml" --out @OUT
+row run_seed_big       -      "seed_big.yaml:1:7: seed: 18446744073709551616 is out of range" -- run "$W/seed_big.yaml" --out @OUT
 row run_wrong_type     -      "vehicle.mass: 'heavy' is not a number" -- run "$W/wrong_type.yaml" --out @OUT
 row run_out_of_range   -      "vehicle.mass: -0.8 is out of range" -- run "$W/out_of_range.yaml" --out @OUT
 row run_non_finite     -      "duration: '.nan' is not finite" -- run "$W/nan.yaml" --out @OUT
@@ -154,15 +190,30 @@ row sweep_unreadable   nobody "unreadable.yaml: cannot open the campaign file" -
 row sweep_empty        -      "empty.yaml" -- sweep "$W/empty.yaml" --out @OUT
 row sweep_binary       -      "binary.yaml" -- sweep "$W/binary.yaml" --out @OUT
 row sweep_directory    -      "dir.yaml" -- sweep "$W/dir.yaml" --out @OUT
-row sweep_runs_negative -     "runs: must be an integer in [1, 100000000]" -- sweep "$W/c_runs_negative.yaml" --out @OUT
-row sweep_runs_text    -      "runs: must be a number" -- sweep "$W/c_runs_text.yaml" --out @OUT
-row sweep_runs_quoted  -      "runs: must be a number, not a string" -- sweep "$W/c_runs_quoted.yaml" --out @OUT
+row sweep_runs_negative -     "runs: -3 is out of range (allowed [1, 100000000])" -- sweep "$W/c_runs_negative.yaml" --out @OUT
+row sweep_runs_text    -      "runs: 'many' is not an integer" -- sweep "$W/c_runs_text.yaml" --out @OUT
+row sweep_runs_quoted  -      "runs: must be an integer, not a string" -- sweep "$W/c_runs_quoted.yaml" --out @OUT
+row sweep_fifo         -      "fifo.yaml: is a FIFO, not a campaign file" -- sweep "$W/fifo.yaml" --out @OUT
+row sweep_dev_zero     -      "/dev/zero: is a character device, not a campaign file" -- sweep /dev/zero --out @OUT
+row sweep_huge         -      "a campaign file may hold" -- sweep "$W/huge.yaml" --out @OUT
+row sweep_base_zero    -      "/dev/zero: is a character device, not a scenario file" -- sweep "$W/c_base_zero.yaml" --out @OUT
+row sweep_base_fifo    -      "fifo.yaml: is a FIFO, not a scenario file" -- sweep "$W/c_base_fifo.yaml" --out @OUT
+row sweep_name_list    -      "c_name_list.yaml:1:7: name: must be a string" -- sweep "$W/c_name_list.yaml" --out @OUT
+row sweep_seed_1e300   -      "c_seed_huge.yaml:3:7: seed: '1e300' is not an integer" -- sweep "$W/c_seed_huge.yaml" --out @OUT
+row sweep_seed_2_64    -      "c_seed_2_64.yaml:3:7: seed: 18446744073709551616 is out of range (allowed [0, 18446744073709551615])" -- sweep "$W/c_seed_2_64.yaml" --out @OUT
+row sweep_dup_param    -      "c_dup_param.yaml:5:3: parameters.vehicle.mass: given twice" -- sweep "$W/c_dup_param.yaml" --out @OUT
+row sweep_index_huge   -      "c_index_huge.yaml:4:3: parameters.vehicle.inertia[99999999999]: index 99999999999 of 'inertia' is out of range" -- sweep "$W/c_index_huge.yaml" --out @OUT
+row sweep_grid_16x16   -      "c_grid_16x16.yaml:10:24: parameters.model.c_drag: with this one, the 7 grid parameters make more than 100000000 grid cells" -- sweep "$W/c_grid_16x16.yaml" --out @OUT
 row sweep_bad_range    -      "parameters.vehicle.mass: uniform needs lo <= hi" -- sweep "$W/c_bad_range.yaml" --out @OUT
 row sweep_unknown_field -     "parameters.vehicle.colour: is not a scenario field" -- sweep "$W/c_unknown_field.yaml" --out @OUT
 row sweep_base_missing -      "base: 'does_not_exist.yaml' not found (relative to the campaign file's folder $W)" -- sweep "$W/c_base_missing.yaml" --out @OUT
 row sweep_shard_text   -      "--shard: 'x' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard x
 row sweep_shard_range  -      "--shard: '3/2' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 3/2
 row sweep_shard_zero   -      "--shard: '0/0' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 0/0
+row sweep_shard_negative -    "--shard: '1/-2' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 1/-2
+row sweep_shard_space  -      "--shard: ' 0/2' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard " 0/2"
+row sweep_shard_plus   -      "--shard: '+0/2' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard +0/2
+row sweep_shard_huge   -      "--shard: '0/18446744073709551617' must be K/N" -- sweep "$W/c_ok.yaml" --out @OUT --shard 0/18446744073709551617
 row sweep_jobs_huge    -      "--jobs" -- sweep "$W/c_ok.yaml" --out @OUT --jobs 99999
 row sweep_no_out       -      "--out is required" -- sweep "$W/c_ok.yaml"
 row sweep_run_range    -      "--run: 2 is not a run of $W/c_ok.yaml (it has runs 0-1)" -- sweep "$W/c_ok.yaml" --out @OUT --run 2

@@ -39,6 +39,7 @@ supertwist_add_test(experiment_test
   test/results_writer_test.cpp
   test/campaign_test.cpp
   test/field_table_test.cpp
+  test/input_file_test.cpp
   LIBS supertwist::experiment)
 if(TARGET experiment_test)
   target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

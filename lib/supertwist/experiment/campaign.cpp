@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -12,7 +14,9 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
+#include "supertwist/experiment/input_file.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/record/number_format.hpp"
@@ -91,30 +95,116 @@ std::uint64_t splitmix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-/// The node at a dotted path ("a.b[2].c") inside root, created for map keys that are absent.
+/// One step of a parameter path: a key, and the list element [index] under it (-1: none).
+struct PathStep {
+  std::string key;
+  long index = -1;
+};
+
+/// The steps of a parameter path ("vehicle.inertia[2]"): keys of letters, digits and '_' joined
+/// by '.', each with at most one list index (decimal, no leading zero, below 10^9). Throws
+/// std::invalid_argument saying what is wrong.
+std::vector<PathStep> parse_path(const std::string& path) {
+  const std::string form =
+      " (keys of letters, digits and '_' joined by '.', a list element as key[i])";
+  std::vector<PathStep> steps;
+  std::size_t i = 0;
+  for (;;) {
+    PathStep st;
+    while (i < path.size() &&
+           (std::isalnum(static_cast<unsigned char>(path[i])) != 0 || path[i] == '_')) {
+      st.key += path[i++];
+    }
+    if (st.key.empty()) throw std::invalid_argument("'" + path + "' is not a scenario path" + form);
+    if (i < path.size() && path[i] == '[') {
+      const std::size_t close = path.find(']', i);
+      const std::string digits =
+          close == std::string::npos ? std::string() : path.substr(i + 1, close - i - 1);
+      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos ||
+          (digits.size() > 1 && digits[0] == '0')) {
+        throw std::invalid_argument("'" + path + "' is not a scenario path" + form);
+      }
+      if (digits.size() > 9) {
+        std::string msg = "index ";
+        msg += digits;
+        msg += " of '" + st.key + "' is out of range";
+        throw std::invalid_argument(msg);
+      }
+      st.index = std::stol(digits);
+      i = close + 1;
+    }
+    steps.push_back(st);
+    if (i == path.size()) return steps;
+    if (path[i] != '.' || i + 1 == path.size())
+      throw std::invalid_argument("'" + path + "' is not a scenario path" + form);
+    ++i;
+  }
+}
+
+/// The node at a parameter path inside root, created for map keys that are absent.
 YAML::Node node_at(const YAML::Node& root, const std::string& path) {
   YAML::Node cur = root;
-  std::size_t pos = 0;
-  while (pos < path.size()) {
-    std::size_t dot = path.find('.', pos);
-    std::string part = path.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
-    pos = dot == std::string::npos ? path.size() : dot + 1;
-    int index = -1;
-    const std::size_t br = part.find('[');
-    if (br != std::string::npos) {
-      index = std::stoi(part.substr(br + 1));
-      part.resize(br);
-    }
-    cur.reset(cur[part]);
-    if (index >= 0) {
-      if (!cur.IsSequence() || index >= static_cast<int>(cur.size())) {
-        throw std::invalid_argument("no element [" + std::to_string(index) + "] at '" + part + "'");
+  std::string here;
+  for (const PathStep& st : parse_path(path)) {
+    if (!cur.IsMap() && !cur.IsNull())
+      throw std::invalid_argument("'" + here + "' holds a value, not keys");
+    here += (here.empty() ? "" : ".") + st.key;
+    cur.reset(cur[st.key]);
+    if (st.index >= 0) {
+      if (!cur.IsSequence() || static_cast<std::size_t>(st.index) >= cur.size()) {
+        std::string msg = "no element ";
+        msg += std::to_string(st.index);
+        msg += " in '" + here + "'";
+        if (cur.IsSequence()) msg += " (it has " + std::to_string(cur.size()) + ")";
+        throw std::invalid_argument(msg);
       }
-      cur.reset(cur[static_cast<std::size_t>(index)]);
+      cur.reset(cur[static_cast<std::size_t>(st.index)]);
+      here += '[';
+      here += std::to_string(st.index);
+      here += ']';
     }
   }
   return cur;
 }
+
+/// An integer written plainly (no sign but '-', no exponent, no fraction) in [lo, hi].
+template <class Int>
+Int integer(const std::string& source, const YAML::Node& n, const std::string& path, Int lo,
+            Int hi) {
+  if (!n.IsScalar()) fail(source, n, path, "must be an integer");
+  if (quoted(n))
+    fail(source, n, path, "must be an integer, not a string (write it without quotes)");
+  const std::string& t = n.Scalar();
+  Int v{};
+  const auto res = std::from_chars(t.data(), t.data() + t.size(), v);
+  const bool whole = res.ptr == t.data() + t.size() && !t.empty();
+  std::string allowed = " (allowed [";  // appended: GCC 12's -Wrestrict misfires on "[" + s
+  allowed += std::to_string(lo);
+  allowed += ", ";
+  allowed += std::to_string(hi);
+  allowed += "])";
+  // An unsigned type does not read a '-': a negative integer is out of range, not malformed.
+  const bool negative = std::is_unsigned_v<Int> && t.size() > 1 && t[0] == '-' &&
+                        t.find_first_not_of("0123456789", 1) == std::string::npos;
+  if (negative || (whole && res.ec == std::errc::result_out_of_range))
+    fail(source, n, path, t + " is out of range" + allowed);
+  if (!whole || res.ec != std::errc()) {
+    fail(source, n, path, "'" + t + "' is not an integer" + allowed);
+  }
+  if (v < lo || v > hi) fail(source, n, path, t + " is out of range" + allowed);
+  return v;
+}
+
+/// A string value: a scalar, not a list or mapping.
+std::string text(const std::string& source, const YAML::Node& n, const std::string& path) {
+  if (!n.IsScalar()) fail(source, n, path, "must be a string");
+  return n.Scalar();
+}
+
+/// The most values of one choice or grid: each is checked by building its scenario.
+constexpr std::size_t kMaxValues = 10000;
+/// The most grid cells (and runs) of a campaign.
+constexpr std::size_t kMaxRuns = 100000000;
 
 std::vector<std::string> compute_metric_names(const Campaign& c);
 
@@ -133,6 +223,7 @@ void merge_into(YAML::Node base, const YAML::Node& over) {
 }  // namespace
 
 std::size_t Campaign::grid_cells() const {
+  // The loader refuses more than kMaxRuns cells, so this product cannot overflow.
   std::size_t n = 1;
   for (const Distribution& d : parameters) {
     if (d.kind == Distribution::Kind::kGrid) n *= d.values.size();
@@ -163,34 +254,41 @@ std::string Campaign::canonical() const {
 
 Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
                         const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                        std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = load_strict_yaml(yaml_text, source);
   if (!root.IsMap()) throw ScenarioError(source + ": (top level): a campaign must be a mapping");
   Campaign c;
   c.source = source;
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string& k = kv.first.Scalar();
     if (k != "name" && k != "base" && k != "scenario" && k != "overrides" && k != "runs" &&
         k != "seed" && k != "parameters") {
       fail(source, kv.first, k,
            "unknown key (known: name, base, scenario, overrides, runs, seed, parameters)");
     }
   }
-  if (root["name"]) c.name = root["name"].as<std::string>();
+  if (root["name"]) {
+    c.name = text(source, root["name"], "name");
+    // Run i's scenario is named NAME_i: that name must be a valid one for the largest i.
+    if (std::string why = name_problem(c.name); !why.empty())
+      fail(source, root["name"], "name", why);
+    if (c.name.size() + 10 > kMaxNameBytes) {
+      fail(source, root["name"], "name",
+           "is " + std::to_string(c.name.size()) + " bytes long (allowed at most " +
+               std::to_string(kMaxNameBytes - 10) + ": runs are named NAME_<run>)");
+    }
+  }
   if (root["base"] && root["scenario"])
     fail(source, root["base"], "base", "give either base (a file) or scenario (inline), not both");
+  if (root["scenario"] && !root["scenario"].IsMap() && !root["scenario"].IsNull())
+    fail(source, root["scenario"], "scenario", "must be a mapping of scenario keys");
   const YAML::Node overrides = root["overrides"];
   if (overrides && !overrides.IsMap())
     fail(source, overrides, "overrides",
          "must be a mapping of scenario keys (merged into the base)");
   Scenario base;
   if (root["base"]) {
-    const std::string given = root["base"].as<std::string>();
+    const std::string given = text(source, root["base"], "base");
+    if (given.empty()) fail(source, root["base"], "base", "must name a scenario file");
     std::filesystem::path p = given;
     if (p.is_relative()) p = std::filesystem::path(base_dir.empty() ? "." : base_dir) / p;
     std::error_code ec;
@@ -207,13 +305,10 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
                     : ""));
     }
     if (overrides) {
-      std::ifstream in(p, std::ios::binary);
-      if (!in)
-        throw ScenarioError(p.string() + ": cannot open the scenario file (missing or unreadable)");
-      std::ostringstream text;
-      text << in.rdbuf();
-      load_scenario(p.string());  // the base alone must be valid (its own file:line:col messages)
-      YAML::Node merged = YAML::Load(text.str());
+      const std::string base_text = read_input_file(p.string(), "scenario file");
+      // The base alone must be valid (its own file:line:col messages).
+      (void)parse_scenario(base_text, p.string());
+      YAML::Node merged = load_strict_yaml(base_text, p.string());
       if (merged.IsNull()) merged = YAML::Node(YAML::NodeType::Map);
       merge_into(merged, overrides);
       YAML::Emitter em;
@@ -223,8 +318,9 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
       base = load_scenario(p.string());
     }
   } else {
-    YAML::Node inline_scenario =
-        root["scenario"] ? YAML::Clone(root["scenario"]) : YAML::Node(YAML::NodeType::Map);
+    YAML::Node inline_scenario = root["scenario"] && root["scenario"].IsMap()
+                                     ? YAML::Clone(root["scenario"])
+                                     : YAML::Node(YAML::NodeType::Map);
     if (overrides) merge_into(inline_scenario, overrides);
     YAML::Emitter em;
     emit_keeping_quotes(em, inline_scenario);
@@ -232,28 +328,25 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
                           source + (root["scenario"] ? " (scenario)" : " (default scenario)"));
   }
   c.base_yaml = emit_scenario(base);
-  if (root["runs"]) {
-    const double r = number(source, root["runs"], "runs");
-    if (r < 1 || r > 1e8 || r != std::floor(r))
-      fail(source, root["runs"], "runs", "must be an integer in [1, 100000000]");
-    c.runs = static_cast<std::size_t>(r);
-  }
+  if (root["runs"]) c.runs = integer<std::size_t>(source, root["runs"], "runs", 1, kMaxRuns);
   if (root["seed"]) {
-    const double s = number(source, root["seed"], "seed");
-    if (s < 0 || s != std::floor(s))
-      fail(source, root["seed"], "seed", "must be a non-negative integer");
-    c.seed = static_cast<std::uint64_t>(s);
+    c.seed = integer<std::uint64_t>(source, root["seed"], "seed", 0,
+                                    std::numeric_limits<std::uint64_t>::max());
   }
   const YAML::Node params = root["parameters"];
   if (params && !params.IsMap())
     fail(source, params, "parameters", "must be a mapping of scenario paths to distributions");
   if (params) {
     const YAML::Node resolved = YAML::Load(c.base_yaml);
+    std::size_t cells = 1, grids = 0;
     for (const auto& kv : params) {
       Distribution d;
-      d.path = kv.first.as<std::string>();
+      d.path = kv.first.Scalar();
       const std::string where = "parameters." + d.path;
       bool number_field = d.path == "seed";
+      for (const Distribution& other : c.parameters) {
+        if (other.path == d.path) fail(source, kv.first, where, "is given twice");
+      }
       if (d.path != "seed") {
         try {
           const YAML::Node target = node_at(YAML::Clone(resolved), d.path);
@@ -274,10 +367,19 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
              "must be one of {uniform: [lo, hi]}, {normal: [mean, sigma]}, {choice: [...]}, {grid: "
              "[...]}");
       }
-      const std::string kind = spec.begin()->first.as<std::string>();
+      const std::string kind = spec.begin()->first.Scalar();
       const YAML::Node args = spec.begin()->second;
       if (!args.IsSequence() || args.size() == 0)
         fail(source, args, where + "." + kind, "must be a non-empty list");
+      if (args.size() > kMaxValues) {
+        fail(source, args, where + "." + kind,
+             "has " + std::to_string(args.size()) + " values (allowed at most " +
+                 std::to_string(kMaxValues) + ")");
+      }
+      if (d.path == "seed" && kind != "choice" && kind != "grid") {
+        fail(source, spec, where,
+             "a seed is an integer: give it as {choice: [...]} or {grid: [...]}, not " + kind);
+      }
       if (kind == "uniform" || kind == "normal") {
         if (args.size() != 2) fail(source, args, where + "." + kind, "takes exactly two numbers");
         d.kind = kind == "uniform" ? Distribution::Kind::kUniform : Distribution::Kind::kNormal;
@@ -293,7 +395,20 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
           if (!v.IsScalar()) fail(source, v, where, "values must be scalars");
           if (number_field && quoted(v))
             fail(source, v, where, "must be a number, not a string (write it without quotes)");
+          if (d.path == "seed") {
+            (void)integer<long long>(source, v, where, 0, std::numeric_limits<long long>::max());
+          }
           d.values.push_back(v.Scalar());
+        }
+        if (d.kind == Distribution::Kind::kGrid) {
+          ++grids;
+          if (cells > kMaxRuns / d.values.size()) {
+            fail(source, args, where,
+                 "with this one, the " + std::to_string(grids) +
+                     " grid parameters make more than " + std::to_string(kMaxRuns) +
+                     " grid cells (the product of their sizes), more than a campaign can fly");
+          }
+          cells *= d.values.size();
         }
       } else {
         fail(source, spec, where, "'" + kind + "' is not one of: uniform, normal, choice, grid");
@@ -319,17 +434,8 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
 }
 
 Campaign load_campaign(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ScenarioError(path + ": is a directory, not a campaign file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path + ": cannot open the campaign file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos)
-    throw ScenarioError(path + ": is not a text file (contains NUL bytes)");
-  return parse_campaign(text, path, std::filesystem::path(path).parent_path().string());
+  return parse_campaign(read_input_file(path, "campaign file"), path,
+                        std::filesystem::path(path).parent_path().string());
 }
 
 RunSample sample_run(const Campaign& c, std::size_t i) {

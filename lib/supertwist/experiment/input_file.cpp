@@ -41,10 +41,12 @@ const char* file_kind(mode_t m) {
 
 std::string size_text(std::size_t bytes) {
   char buf[64];
-  if (bytes >= (std::size_t{1} << 20))
-    std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1 << 20));
-  else
+  if (bytes >= (std::size_t{1} << 20)) {
+    std::snprintf(buf, sizeof buf, "%zu bytes (%.1f MiB)", bytes,
+                  static_cast<double>(bytes) / (1 << 20));
+  } else {
     std::snprintf(buf, sizeof buf, "%zu bytes", bytes);
+  }
   return buf;
 }
 

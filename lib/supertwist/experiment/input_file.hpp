@@ -28,8 +28,9 @@ inline constexpr std::size_t kMaxYamlNodes = std::size_t{1} << 20;
 /// The text of the file at `path`; `what` names it in messages ("scenario file", "campaign
 /// file"). Throws ScenarioError (scenario.hpp): "PATH: cannot open the scenario file (missing or
 /// unreadable)", "PATH: is a directory, not a scenario file", "PATH: is not a regular file (a
-/// FIFO), not a scenario file", "PATH: is 28 MB, more than the 1 MiB a scenario file may hold",
-/// "PATH: is not a text file (contains NUL bytes)", "PATH:3:7: is not UTF-8 text (byte 0xff)".
+/// FIFO), not a scenario file", "PATH: is 28888890 bytes (27.6 MiB), more than the 1048576 bytes
+/// (1.0 MiB) a scenario file may hold", "PATH: is not a text file (contains NUL bytes)", "PATH:3:7:
+/// is not UTF-8 text (byte 0xff)".
 std::string read_input_file(const std::string& path, const std::string& what);
 
 /// The one document of a YAML text, checked as described above (a null node for an empty text);

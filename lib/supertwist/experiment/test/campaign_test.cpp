@@ -112,10 +112,94 @@ TEST(Campaign, RejectsBadCampaignsNamingTheProblem) {
   EXPECT_NE(error_of("parameters: {fault.type: {choice: [additive, sideways]}}\n")
                 .find("fault.type: 'sideways' is not one of"),
             std::string::npos);
-  EXPECT_NE(error_of("runs: 0\n").find("runs: must be an integer"), std::string::npos);
+  EXPECT_NE(
+      error_of("runs: 0\n").find("c.yaml:1:7: runs: 0 is out of range (allowed [1, 100000000])"),
+      std::string::npos);
   EXPECT_NE(
       error_of("base: /nonexistent.yaml\n").find("c.yaml:1:7: base: '/nonexistent.yaml' not found"),
       std::string::npos);
+}
+
+TEST(Campaign, SeedsAndRunCountsAreIntegersThatFit) {
+  // A seed read through a double became 0 (1e300, 2^64) or its neighbour (2^53 + 1).
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\n";
+  EXPECT_EQ(parse_campaign(base + "seed: 9007199254740993\n", "c.yaml", ".").seed,
+            9007199254740993ull);
+  EXPECT_EQ(parse_campaign(base + "seed: 18446744073709551615\n", "c.yaml", ".").seed,
+            18446744073709551615ull);
+  EXPECT_NE(error_of("seed: 1e300\n").find("c.yaml:1:7: seed: '1e300' is not an integer"),
+            std::string::npos)
+      << error_of("seed: 1e300\n");
+  EXPECT_NE(error_of("seed: 18446744073709551616\n")
+                .find("seed: 18446744073709551616 is out of range (allowed [0, "
+                      "18446744073709551615])"),
+            std::string::npos);
+  EXPECT_NE(error_of("seed: -1\n").find("seed: -1 is out of range"), std::string::npos);
+  EXPECT_NE(error_of("seed: 1.0\n").find("seed: '1.0' is not an integer"), std::string::npos);
+  EXPECT_NE(error_of("runs: 1e3\n").find("runs: '1e3' is not an integer"), std::string::npos);
+  EXPECT_NE(error_of("runs: 100000001\n").find("runs: 100000001 is out of range"),
+            std::string::npos);
+  EXPECT_EQ(parse_campaign(base + "runs: 100000000\n", "c.yaml", ".").runs, 100000000u);
+  // A seed parameter: integers only (a drawn 0.5 was read as seed 0).
+  EXPECT_NE(error_of(base + "parameters: {seed: {uniform: [1, 2]}}\n")
+                .find("parameters.seed: a seed is an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of(base + "parameters: {seed: {choice: [1, 2.5]}}\n")
+                .find("parameters.seed: '2.5' is not an integer"),
+            std::string::npos);
+}
+
+TEST(Campaign, ParameterPathsAreCheckedInTheUsersWords) {
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  EXPECT_NE(error_of(base + "  vehicle.inertia[99999999999]: {uniform: [1, 2]}\n")
+                .find("c.yaml:3:3: parameters.vehicle.inertia[99999999999]: index 99999999999 of "
+                      "'inertia' is out of range"),
+            std::string::npos)
+      << error_of(base + "  vehicle.inertia[99999999999]: {uniform: [1, 2]}\n");
+  EXPECT_NE(error_of(base + "  vehicle.inertia[3]: {uniform: [1, 2]}\n")
+                .find("no element 3 in 'vehicle.inertia' (it has 3)"),
+            std::string::npos);
+  for (const char* bad : {"vehicle.inertia[01]", "vehicle..mass", "vehicle.mass.", ".mass",
+                          "vehicle.inertia[-1]", "vehicle.inertia[]", "vehicle mass"}) {
+    EXPECT_NE(
+        error_of(base + "  \"" + bad + "\": {uniform: [1, 2]}\n").find("is not a scenario path"),
+        std::string::npos)
+        << bad << ": " << error_of(base + "  \"" + bad + "\": {uniform: [1, 2]}\n");
+  }
+  EXPECT_NE(error_of(base + "  duration.x: {uniform: [1, 2]}\n")
+                .find("parameters.duration.x: 'duration' holds a value, not keys"),
+            std::string::npos);
+  // The same path twice: an error, not sampled twice.
+  EXPECT_NE(error_of(base + "  vehicle.mass: {uniform: [0.7, 0.8]}\n  vehicle.mass: {uniform: "
+                            "[0.7, 0.9]}\n")
+                .find("c.yaml:4:3: parameters.vehicle.mass: given twice"),
+            std::string::npos);
+  // A name that is not a string (yaml-cpp's "bad conversion" named no file).
+  EXPECT_NE(error_of("name: [a]\n").find("c.yaml:1:7: name: must be a string"), std::string::npos);
+  EXPECT_NE(error_of("name: a/b\n").find("c.yaml:1:7: name: 'a/b' must not hold '/'"),
+            std::string::npos);
+  EXPECT_NE(error_of("base: [a]\n").find("c.yaml:1:7: base: must be a string"), std::string::npos);
+  EXPECT_NE(error_of("scenario: 3\n").find("c.yaml:1:11: scenario: must be a mapping"),
+            std::string::npos);
+}
+
+TEST(Campaign, AGridOfMoreCellsThanACampaignCanFlyIsRefused) {
+  // 16 grid parameters of 16 values: 2^64 cells wrapped to 0 and run i % 0 died of SIGFPE.
+  std::string yaml = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  for (const char* key :
+       {"vehicle.mass", "vehicle.inertia[0]", "vehicle.inertia[1]", "vehicle.inertia[2]",
+        "model.mass", "model.c_lift", "model.c_drag", "duration", "fault.magnitude", "fault.start",
+        "fault.end", "observer.alpha", "observer.beta", "initial.yaw", "rates.mocap",
+        "log.decimation"}) {
+    yaml += std::string("  ") + key +
+            ": {grid: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]}\n";
+  }
+  const std::string msg = error_of(yaml);
+  // 16^6 = 16.8 M cells are allowed, the seventh grid makes 268 M.
+  EXPECT_NE(msg.find("c.yaml:9:24: parameters.model.c_drag: with this one, the 7 grid parameters "
+                     "make more than 100000000 grid cells"),
+            std::string::npos)
+      << msg;
 }
 
 TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
@@ -140,10 +224,10 @@ TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
 }
 
 TEST(Campaign, QuotedNumbersAreStringsAndRejected) {
-  EXPECT_NE(error_of("runs: \"3\"\n").find("c.yaml:1:7: runs: must be a number, not a string"),
+  EXPECT_NE(error_of("runs: \"3\"\n").find("c.yaml:1:7: runs: must be an integer, not a string"),
             std::string::npos)
       << error_of("runs: \"3\"\n");
-  EXPECT_NE(error_of("seed: '3'\n").find("seed: must be a number, not a string"),
+  EXPECT_NE(error_of("seed: '3'\n").find("seed: must be an integer, not a string"),
             std::string::npos);
   EXPECT_NE(error_of("parameters: {vehicle.mass: {uniform: [\"0.7\", 0.9]}}\n")
                 .find("parameters.vehicle.mass: must be a number, not a string"),

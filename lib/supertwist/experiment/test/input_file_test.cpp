@@ -1,0 +1,212 @@
+// The files a user gives: only regular files of at most 1 MiB of UTF-8 text, and strict YAML.
+#include "supertwist/experiment/input_file.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "supertwist/experiment/campaign.hpp"
+#include "supertwist/experiment/scenario.hpp"
+
+namespace supertwist::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A scratch folder, removed at the end of the test.
+class Scratch {
+ public:
+  Scratch() : dir_(fs::temp_directory_path() / ("supertwist_input_" + std::to_string(::getpid()))) {
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  ~Scratch() { fs::remove_all(dir_); }
+  [[nodiscard]] std::string file(const std::string& name, const std::string& text) const {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  [[nodiscard]] std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+ private:
+  fs::path dir_;
+};
+
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string scenario_error(const std::string& yaml) {
+  return error_of([&] { (void)parse_scenario(yaml, "s.yaml"); });
+}
+
+TEST(InputFile, OnlyRegularFilesAreRead) {
+  const Scratch w;
+  // A FIFO without a writer: opening it must not wait, and it is refused.
+  const std::string fifo = w.path("fifo.yaml");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(error_of([&] { (void)load_scenario(fifo); }),
+            fifo + ": is a FIFO, not a scenario file (only a regular file is read)");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  // Devices that never end (/dev/zero has no NUL-free check to stop it: it is never read).
+  EXPECT_EQ(error_of([] { (void)load_scenario("/dev/zero"); }),
+            "/dev/zero: is a character device, not a scenario file (only a regular file is read)");
+  EXPECT_EQ(
+      error_of([] { (void)load_campaign("/dev/urandom"); }),
+      "/dev/urandom: is a character device, not a campaign file (only a regular file is read)");
+  EXPECT_EQ(error_of([&] { (void)load_scenario(w.path("")); }),
+            w.path("") + ": is a directory, not a scenario file");
+  // A campaign's base goes through the same reader.
+  const std::string c = w.file("c.yaml", "base: /dev/zero\n");
+  EXPECT_NE(error_of([&] {
+              (void)load_campaign(c);
+            }).find("/dev/zero: is a character device, not a scenario file"),
+            std::string::npos)
+      << error_of([&] { (void)load_campaign(c); });
+}
+
+TEST(InputFile, FilesAboveTheSizeLimitAreRefusedBeforeParsing) {
+  const Scratch w;
+  // 1 MiB of comments is allowed (and parses to the defaults); one byte more is not.
+  std::string text = "duration: 1\nphases: [[0, 1]]\n";
+  text += "#" + std::string(kMaxInputBytes - text.size() - 2, 'x') + "\n";
+  ASSERT_EQ(text.size(), kMaxInputBytes);
+  const std::string ok = w.file("ok.yaml", text);
+  EXPECT_EQ(load_scenario(ok).config.duration_s, 1.0);
+  const std::string big = w.file("big.yaml", text + "\n");
+  EXPECT_EQ(
+      error_of([&] { (void)load_scenario(big); }),
+      big +
+          ": is 1048577 bytes (1.0 MiB), more than the 1048576 bytes (1.0 MiB) a scenario file "
+          "may hold");
+  // 28 MB of keys took 35 s and 2.4 GB to fail: now refused from its size alone.
+  std::string keys;
+  for (int i = 0; keys.size() < 28'000'000; ++i) keys += "k" + std::to_string(i) + ": 1\n";
+  const std::string many = w.file("many.yaml", keys);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NE(error_of([&] {
+              (void)load_campaign(many);
+            }).find("more than the 1048576 bytes (1.0 MiB) a campaign file may hold"),
+            std::string::npos);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+}
+
+TEST(InputFile, TextMustBeUtf8) {
+  const Scratch w;
+  const std::string f = w.file("latin1.yaml", "duration: 1\nname: caf\xe9\n");
+  EXPECT_EQ(error_of([&] { (void)load_scenario(f); }),
+            f + ":2:10: is not UTF-8 text (byte 0xe9; YAML files are UTF-8)");
+  EXPECT_EQ(first_invalid_utf8("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9a\x81"), std::string::npos);
+  EXPECT_EQ(first_invalid_utf8("a\xc0\xaf"), 1u);         // overlong '/'
+  EXPECT_EQ(first_invalid_utf8("ab\xed\xa0\x80"), 2u);    // a surrogate
+  EXPECT_EQ(first_invalid_utf8("\xf4\x90\x80\x80"), 0u);  // above U+10FFFF
+  EXPECT_EQ(first_invalid_utf8("abc\xe2\x82"), 3u);       // cut short
+  const std::string nul = w.file("nul.yaml", std::string("duration: 1\n\0", 13));
+  EXPECT_EQ(error_of([&] { (void)load_scenario(nul); }),
+            nul + ": is not a text file (contains NUL bytes)");
+}
+
+TEST(StrictYaml, DuplicateKeysAreErrorsAtAnyDepth) {
+  // yaml-cpp keeps both and returns the first: "duration: 10" then "duration: 20" flew 10 s.
+  EXPECT_EQ(scenario_error("duration: 10\nduration: 20\n"),
+            "s.yaml:2:1: duration: given twice in this mapping (each key once; the first is at "
+            "line 1)");
+  EXPECT_EQ(scenario_error("vehicle:\n  mass: 0.8\n  inertia: [0.01, 0.01, 0.02]\n  mass: 0.9\n"),
+            "s.yaml:4:3: vehicle.mass: given twice in this mapping (each key once; the first is "
+            "at line 2)");
+  EXPECT_NE(scenario_error("motor_faults:\n  - {motor: 1, dk: 0.1, dk: 0.2}\n")
+                .find("s.yaml:2:25: motor_faults[0].dk: given twice"),
+            std::string::npos)
+      << scenario_error("motor_faults:\n  - {motor: 1, dk: 0.1, dk: 0.2}\n");
+  // A quoted and a plain spelling of one key are the same key.
+  EXPECT_NE(
+      scenario_error("duration: 10\n\"duration\": 20\n").find("s.yaml:2:1: duration: given twice"),
+      std::string::npos);
+  // In a campaign: its own keys, the inline scenario, the parameters.
+  const auto campaign_error = [](const std::string& yaml) {
+    return error_of([&] { (void)parse_campaign(yaml, "c.yaml", "."); });
+  };
+  EXPECT_NE(campaign_error("runs: 2\nruns: 3\n").find("c.yaml:2:1: runs: given twice"),
+            std::string::npos);
+  EXPECT_NE(campaign_error("scenario: {duration: 1, duration: 2}\n")
+                .find("c.yaml:1:25: scenario.duration: given twice"),
+            std::string::npos)
+      << campaign_error("scenario: {duration: 1, duration: 2}\n");
+}
+
+TEST(StrictYaml, ASecondDocumentTagsAndNonScalarKeysAreErrors) {
+  EXPECT_EQ(scenario_error("duration: 2\n---\nduration: 3\n"),
+            "s.yaml:3:1: (top level): a second YAML document (after '---'); a file holds one "
+            "scenario or campaign");
+  EXPECT_NE(scenario_error("duration: 2\n---\n").find("a second YAML document"), std::string::npos);
+  // "..." ends the one document: nothing after it, so it is allowed.
+  EXPECT_EQ(scenario_error("duration: 2\nphases: [[0, 2]]\n...\n"), "");
+  EXPECT_EQ(scenario_error("duration: !foo 2\n"),
+            "s.yaml:1:11: duration: tag '!foo' is not supported (write the value without a tag)");
+  EXPECT_NE(
+      scenario_error("name: !!str 5\n").find("s.yaml:1:7: name: tag '!!str' is not supported"),
+      std::string::npos);
+  EXPECT_NE(scenario_error("vehicle: !!map {mass: 1}\n").find("tag '!!map' is not supported"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("? [a]\n: 1\n").find("(top level): a key must be a plain name"),
+            std::string::npos);
+  // A quoted string keeps working (it is tagged "!" by yaml-cpp, not by the user).
+  EXPECT_EQ(scenario_error("name: \"quoted\"\nduration: 2\nphases: [[0, 2]]\n"), "");
+}
+
+TEST(StrictYaml, AliasesThatExpandBeyondTheLimitAreRefused) {
+  std::string yaml = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  for (char k = 'b'; k <= 'g'; ++k) {
+    yaml += std::string(1, k) + ": &" + k + " [";
+    for (int i = 0; i < 10; ++i)
+      yaml += std::string(i ? ", " : "") + "*" + static_cast<char>(k - 1);
+    yaml += "]\n";
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string msg = scenario_error(yaml);  // 10^7 values once expanded
+  EXPECT_NE(msg.find("the file holds more than 1048576 values once its aliases (*name) are "
+                     "expanded"),
+            std::string::npos)
+      << msg;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+}
+
+TEST(StrictYaml, NamesAreUtf8AndSafeAsFolderNames) {
+  // A name is checked when the scenario is read (a bad one failed only when summary.json was
+  // written, after the flight); it names a folder under compare and paper.
+  EXPECT_EQ(scenario_error("name: caf\xc3\xa9\nduration: 2\nphases: [[0, 2]]\n"), "");
+  EXPECT_NE(
+      scenario_error("name: ../up\n").find("s.yaml:1:7: name: '../up' must not start with '.'"),
+      std::string::npos);
+  EXPECT_NE(scenario_error("name: a/b\n").find("name: 'a/b' must not hold '/'"), std::string::npos);
+  EXPECT_NE(scenario_error("name: \"a\\tb\"\n").find("name: holds a control character"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("name: \"\"\n").find("name: must not be empty"), std::string::npos);
+  EXPECT_NE(scenario_error("name: " + std::string(101, 'n') + "\n")
+                .find("name: is 101 bytes long (allowed at most 100)"),
+            std::string::npos);
+  EXPECT_EQ(scenario_error("description: \"two\\nlines\"\nduration: 2\nphases: [[0, 2]]\n"), "");
+}
+
+TEST(StrictYaml, IntegersOutOfRangeAreSaidSo) {
+  EXPECT_EQ(scenario_error("seed: 18446744073709551616\n"),
+            "s.yaml:1:7: seed: 18446744073709551616 is out of range (allowed [0, "
+            "9223372036854775807])");
+  EXPECT_EQ(scenario_error("seed: 1e3\n"), "s.yaml:1:7: seed: '1e3' is not an integer");
+  EXPECT_EQ(parse_scenario("seed: 9007199254740993\n", "s.yaml").config.seed, 9007199254740993ull);
+}
+
+}  // namespace
+}  // namespace supertwist::experiment
