@@ -27,7 +27,7 @@ check() {  # name, expected-substring, file-content (or "@missing" / "@dir" / "@
   if [ -e "$out" ]; then echo "FAIL $name: output written to $out"; fail=1; fi
 }
 check unknown_key       "unknown_key.yaml:1:1: durration: unknown key" $'durration: 60\n'
-check negative_mass     "negative_mass.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed (0, 1000] kg)" $'vehicle:\n  mass: -0.8\n'
+check negative_mass     "negative_mass.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed [0.001, 1000] kg)" $'vehicle:\n  mass: -0.8\n'
 check wrong_type        "wrong_type.yaml:1:17: vehicle.mass: 'heavy' is not a number" $'vehicle: {mass: heavy}\n'
 check non_finite        "observer.alpha: '.nan' is not finite" $'observer: {alpha: .nan}\n'
 check zero_rate         "rates.controller: 0 is out of range" $'rates: {controller: 0}\n'

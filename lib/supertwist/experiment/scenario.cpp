@@ -489,6 +489,19 @@ void read_model(Node& top, control::VehicleModel& m, const sim::VehicleParams& v
 // The hover thrust defaults to the paper's scaling factor, "found by hovering" the vehicle.
 void read_thrust(Node& top, control::ThrustNormalizerParams& t, const sim::VehicleParams& v) {
   t.hover_thrust = v.hover_thrust();
+  const control::ThrustNormalizerParams defaults;
+  Field hover;
+  control::ThrustNormalizerParams::visit_fields(defaults, [&](const Field& f, const auto&) {
+    if (std::string(f.key) == "hover") hover = f;
+  });
+  // Not given: it comes from the vehicle, and a vehicle that gives no valid one is the error.
+  if (!top.map(control::ThrustNormalizerParams::kSection).has("hover") &&
+      !hover.accepts_stored(t.hover_thrust)) {
+    top.fail_at(top.has("vehicle") ? top.yaml()["vehicle"] : top.yaml(), "vehicle",
+                "its hover thrust mass * gravity / (4 motor_max_thrust) = " +
+                    format_number(t.hover_thrust) + " is out of range" + hover.allowed() +
+                    " (give thrust.hover, or a vehicle that needs thrust to hover)");
+  }
   read_section(top, t);
 }
 

@@ -13,6 +13,15 @@ void SimulatorParams::validate() const {
   sensors.validate();
   rates.validate();
   Mocap::check_latency(sensors.mocap, rates.physics_hz, rates.mocap_hz);
+  // A motor lag shorter than the RK4 step is stiff: the step diverges (0.0001 s at 1000 Hz gave
+  // a non-finite state at once).
+  if (vehicle.motor_time_constant_s < rates.physics_dt()) {
+    throw fields::FieldError("vehicle.motor_time_constant",
+                             check::format_value(vehicle.motor_time_constant_s) +
+                                 " s is shorter than a physics step (" +
+                                 check::format_value(rates.physics_dt()) + " s at rates.physics " +
+                                 std::to_string(rates.physics_hz) + " Hz; allowed at least that)");
+  }
 }
 
 namespace {

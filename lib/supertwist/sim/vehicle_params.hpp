@@ -39,15 +39,18 @@ struct VehicleParams {
   }
 
   /// The table, plus: the inertia is symmetric positive definite, and the four motors lift the
-  /// weight (M g < 4 F_max). Throws fields::FieldError naming the key ("vehicle.mass").
+  /// weight (M g < 4 F_max). (SimulatorParams adds: the motor lag spans a physics step.) Throws
+  /// fields::FieldError naming the key ("vehicle.mass").
   void validate() const;
 
   static constexpr const char* kSection = "vehicle";
   template <class Self, class V>
   static void visit_fields(Self& p, V&& v) {
     using fields::Field, fields::Range;
-    v(Field{"mass", "kg", Range::positive(1000.0)}, p.mass_kg);
-    v(Field{"inertia", "kg m^2", Range::positive(1000.0)}, p.inertia_kgm2);  // its diagonal
+    // The lower ends: a gram, and a thousandth of a 30 g micro quadrotor's inertia; below them
+    // the plant's accelerations overflow (1e-300 kg flew into a non-finite state).
+    v(Field{"mass", "kg", Range::closed(1e-3, 1000.0)}, p.mass_kg);
+    v(Field{"inertia", "kg m^2", Range::closed(1e-8, 1000.0)}, p.inertia_kgm2);  // its diagonal
     v(Field{"arm_length", "m", Range::positive(10.0)}, p.arm_length_m);
     v(Field{"motor_max_thrust", "N", Range::positive(10000.0)}, p.max_thrust_per_motor_N);
     v(Field{"motor_time_constant", "s", Range::positive(10.0)}, p.motor_time_constant_s);

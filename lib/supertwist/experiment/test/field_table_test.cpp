@@ -273,7 +273,7 @@ TEST(FieldTables, ValidateNamesTheKeyTheValueInTheUsersUnitAndTheRange) {
   try {
     d.validate();
   } catch (const fields::FieldError& e) {
-    EXPECT_STREQ(e.what(), "vehicle.inertia[2]: -1 is out of range (allowed (0, 1000] kg m^2)");
+    EXPECT_STREQ(e.what(), "vehicle.inertia[2]: -1 is out of range (allowed [1e-08, 1000] kg m^2)");
   }
 }
 

@@ -114,7 +114,7 @@ TEST(Scenario, RejectsBadInputNamingFileLineKeyAndRange) {
   const BadCase cases[] = {
       {"durration: 60\n", "test.yaml:1:1: durration: unknown key"},
       {"vehicle:\n  mass: -0.8\n",
-       "test.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed (0, 1000] kg)"},
+       "test.yaml:2:9: vehicle.mass: -0.8 is out of range (allowed [0.001, 1000] kg)"},
       {"vehicle: {mass: heavy}\n", "vehicle.mass: 'heavy' is not a number"},
       {"observer: {alpha: .nan}\n", "observer.alpha: '.nan' is not finite"},
       {"observer: {beta: .inf}\n", "observer.beta: '.inf' is not finite"},
@@ -193,6 +193,39 @@ TEST(Scenario, MissingAndBinaryFilesAreScenarioErrors) {
               std::string::npos);
   }
   EXPECT_THROW(parse_scenario(std::string("a: \x01\x02", 6), "bin"), ScenarioError);
+}
+
+}  // namespace
+}  // namespace supertwist::experiment
+
+namespace supertwist::experiment {
+namespace {
+
+TEST(Scenario, ExtremeValuesAreRefusedInTheUsersWordsBeforeTheFlight) {
+  // 1e-300 kg flew into a non-finite state; a gravity of 0 failed under the derived
+  // thrust.hover, which the file did not give; a motor lag below the physics step diverged.
+  EXPECT_EQ(error_of("vehicle: {mass: 1e-300}\n"),
+            "test.yaml:1:17: vehicle.mass: 1e-300 is out of range (allowed [0.001, 1000] kg)");
+  EXPECT_EQ(error_of("vehicle: {inertia: [1e-300, 1e-300, 1e-300]}\n"),
+            "test.yaml:1:21: vehicle.inertia[0]: 1e-300 is out of range (allowed [1e-08, 1000] kg "
+            "m^2)");
+  EXPECT_EQ(
+      error_of("vehicle: {gravity: 0}\n"),
+      "test.yaml:1:10: vehicle: its hover thrust mass * gravity / (4 motor_max_thrust) = 0 is "
+      "out of range (allowed (0, 1)) (give thrust.hover, or a vehicle that needs thrust to "
+      "hover)");
+  EXPECT_EQ(error_of("vehicle: {gravity: 0}\nthrust: {hover: 0.3}\n"), "");
+  EXPECT_EQ(error_of("vehicle: {motor_time_constant: 0.0001}\n"),
+            "test.yaml:1:32: vehicle.motor_time_constant: 1e-04 s is shorter than a physics step "
+            "(0.001 s at rates.physics 1000 Hz; allowed at least that)");
+  EXPECT_EQ(error_of("rates: {physics: 10000, inner_loop: 10000}\nvehicle: {motor_time_constant: "
+                     "0.0001}\n"),
+            "");
+  // Rates of 10^6 Hz: the mocap latency buffer is named by the keys a user writes.
+  EXPECT_NE(error_of("rates: {physics: 1000000, inner_loop: 1000000, controller: 1000000, mocap: "
+                     "1000000}\n")
+                .find("sensors.latency: 0.01 s at rates.mocap 1000000 Hz holds too many samples"),
+            std::string::npos);
 }
 
 }  // namespace
