@@ -11,6 +11,7 @@
 
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/campaign.hpp"
+#include "supertwist/experiment/output_lock.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
@@ -155,7 +156,7 @@ int fly_one_run(const SweepOptions& o, const ex::Campaign& c) {
     std::fwrite(yaml.data(), 1, yaml.size(), stdout);
     if (o.out.empty()) return kExitOk;
   }
-  ex::ensure_directory(o.out);
+  const ex::OutputLock lock = ex::OutputLock::exclusive(o.out);
   if (!o.quiet)
     std::fprintf(stderr, "flying run %zu of campaign %s (%.0f s)...\n", o.run, c.name.c_str(),
                  s.config.duration_s);
@@ -233,7 +234,7 @@ void register_compare(CLI::App& app, int& exit_code) {
         flights.push_back(v);
       }
     }
-    ex::ensure_directory(o->out);
+    const ex::OutputLock lock = ex::OutputLock::exclusive(o->out);
     Progress bar(flights.size(), o->quiet, "flights");
     const std::vector<ex::RunResult> results = ex::run_scenarios(
         flights, o->jobs, [&](std::size_t, std::size_t done, std::size_t) { bar.update(done); });
@@ -376,7 +377,9 @@ void register_sweep(CLI::App& app, int& exit_code) {
                       ranks = static_cast<std::size_t>(mpi.size());
     const bool root = rank == 0;
     const bool quiet = o->quiet || !root;
-    ex::prepare_campaign_dir(o->out, c);
+    // Shards and ranks of this campaign may share DIR; any other writer is refused.
+    const ex::OutputLock lock =
+        ex::OutputLock::campaign(o->out, [&] { ex::prepare_campaign_dir(o->out, c); });
     const std::vector<std::size_t> mine = ex::campaign_indices(c, shard_k, shard_n, rank, ranks);
     std::vector<bool> done_before(c.runs, false);
     for (const ex::RunRow& r : ex::read_completed_runs(o->out, c))

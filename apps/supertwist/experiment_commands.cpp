@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "supertwist/commands.hpp"
+#include "supertwist/experiment/output_lock.hpp"
 #include "supertwist/experiment/reproduction.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/runner.hpp"
@@ -121,7 +122,7 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code]() {
     const ex::Scenario s =
         ex::load_scenario(o->scenario);  // ScenarioError -> exit 2, nothing written
-    ex::ensure_directory(o->out);
+    const ex::OutputLock lock = ex::OutputLock::exclusive(o->out);  // no other writer meanwhile
     if (!o->quiet)
       std::fprintf(stderr, "flying %s (%.0f s)...\n", s.name.c_str(), s.config.duration_s);
     const ex::RunResult r = ex::run_scenario(s);
@@ -338,7 +339,7 @@ void register_paper(CLI::App& app, int& exit_code) {
     }
     const std::size_t n = flights.size();
     for (std::size_t i = 0; i < n; ++i) flights.push_back(ex::noiseless_variant(flights[i]));
-    ex::ensure_directory(o->out);
+    const ex::OutputLock lock = ex::OutputLock::exclusive(o->out);
     if (!o->quiet)
       std::fprintf(stderr, "flying %zu paper scenarios (+ %zu noiseless) on %u threads\n", n, n,
                    o->jobs ? o->jobs : ex::default_jobs());

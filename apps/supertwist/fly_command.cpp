@@ -22,6 +22,7 @@
 #include "supertwist/bridge/mission.hpp"
 #include "supertwist/bridge/offboard_runtime.hpp"
 #include "supertwist/commands.hpp"
+#include "supertwist/experiment/output_lock.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
@@ -245,6 +246,7 @@ void register_fly(CLI::App& app, int& exit_code) {
                 "No progress lines (events and failsafes are still printed)");
   cmd->callback([o, &exit_code]() {
     experiment::Scenario s = experiment::load_scenario(o->scenario);
+    const experiment::OutputLock lock = experiment::OutputLock::exclusive(o->out);
     bridge::OffboardBridgeParams p = o->bridge;
     p.own_sysid = static_cast<std::uint8_t>(o->sysid);
     p.own_compid = static_cast<std::uint8_t>(o->compid);

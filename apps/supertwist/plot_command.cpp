@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "supertwist/commands.hpp"
+#include "supertwist/experiment/output_lock.hpp"
 
 #ifndef SUPERTWIST_PYTHON_INSTALL_DIR
 #define SUPERTWIST_PYTHON_INSTALL_DIR "lib/python3/dist-packages"
@@ -197,6 +198,8 @@ void register_plot(CLI::App& app, int& exit_code) {
   cmd->add_option("--out,-o", o->out, "Where to write the figures (default: DIR/figures)");
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->callback([o, &exit_code]() {
+    // Not while a command writes DIR (its files may be half there); other plots may read it.
+    const experiment::OutputLock lock = experiment::OutputLock::reader(o->dir);
     const PlotOutcome r = draw_figures(o->dir, o->out, o->quiet);
     if (!r.ok) {
       if (r.message != kPlotRejectedInput) {

@@ -21,6 +21,7 @@ supertwist_add_library(supertwist_experiment experiment
   input_file.cpp
   summary.cpp
   results_writer.cpp
+  output_lock.cpp
   runner.cpp
   table1.cpp
   reproduction.cpp
@@ -40,6 +41,7 @@ supertwist_add_test(experiment_test
   test/campaign_test.cpp
   test/field_table_test.cpp
   test/input_file_test.cpp
+  test/output_lock_test.cpp
   LIBS supertwist::experiment)
 if(TARGET experiment_test)
   target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
