@@ -246,7 +246,6 @@ void register_fly(CLI::App& app, int& exit_code) {
                 "No progress lines (events and failsafes are still printed)");
   cmd->callback([o, &exit_code]() {
     experiment::Scenario s = experiment::load_scenario(o->scenario);
-    const experiment::OutputLock lock = experiment::OutputLock::exclusive(o->out);
     bridge::OffboardBridgeParams p = o->bridge;
     p.own_sysid = static_cast<std::uint8_t>(o->sysid);
     p.own_compid = static_cast<std::uint8_t>(o->compid);
@@ -283,6 +282,8 @@ void register_fly(CLI::App& app, int& exit_code) {
                    control::controller_kind_name(s.config.controller_kind),
                    p.arm ? ", will arm" : ", pilot arms");
     }
+    // Every input is valid: from here on fly writes DIR, and no other process may meanwhile.
+    const experiment::OutputLock lock = experiment::OutputLock::exclusive(o->out);
     bridge::FlyRunOptions ro;
     ro.out_dir = o->out;
     ro.quiet = o->quiet;

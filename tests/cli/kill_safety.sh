@@ -48,6 +48,7 @@ only_temporaries() {  # dir allowed-names... -> prints intruders
     local ok=0 n
     for n in "$@"; do [ "$b" = "$n" ] && ok=1; done
     [[ $b =~ ^\..+\.tmp\.[0-9]+$ ]] && ok=1
+    [ "$b" = .supertwist.lock ] && ok=1  # the output directory's lock (empty, always there)
     [ $ok = 1 ] || echo "$b"
   done
 }

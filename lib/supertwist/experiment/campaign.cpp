@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <type_traits>
@@ -201,8 +202,10 @@ std::string text(const std::string& source, const YAML::Node& n, const std::stri
   return n.Scalar();
 }
 
-/// The most values of one choice or grid: each is checked by building its scenario.
-constexpr std::size_t kMaxValues = 10000;
+/// The most values of one choice or grid, and of all of them together: each choice value is
+/// checked by building its scenario when the campaign is read (some 2 ms each).
+constexpr std::size_t kMaxValues = 1000;
+constexpr std::size_t kMaxAllValues = 10000;
 /// The most grid cells (and runs) of a campaign.
 constexpr std::size_t kMaxRuns = 100000000;
 
@@ -338,7 +341,7 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
     fail(source, params, "parameters", "must be a mapping of scenario paths to distributions");
   if (params) {
     const YAML::Node resolved = YAML::Load(c.base_yaml);
-    std::size_t cells = 1, grids = 0;
+    std::size_t cells = 1, grids = 0, all_values = 0;
     for (const auto& kv : params) {
       Distribution d;
       d.path = kv.first.Scalar();
@@ -375,6 +378,12 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
         fail(source, args, where + "." + kind,
              "has " + std::to_string(args.size()) + " values (allowed at most " +
                  std::to_string(kMaxValues) + ")");
+      }
+      all_values += args.size();
+      if (all_values > kMaxAllValues) {
+        fail(source, args, where + "." + kind,
+             "with this one, the parameters list " + std::to_string(all_values) +
+                 " values (allowed at most " + std::to_string(kMaxAllValues) + " in all)");
       }
       if (d.path == "seed" && kind != "choice" && kind != "grid") {
         fail(source, spec, where,
@@ -422,7 +431,9 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
     scenario_for(c, sample_run(c, i));
   for (const Distribution& d : c.parameters) {
     if (d.kind != Distribution::Kind::kChoice) continue;
+    std::set<std::string> checked;
     for (const std::string& v : d.values) {
+      if (!checked.insert(v).second) continue;
       YAML::Node root2 = YAML::Load(c.base_yaml);
       node_at(root2, d.path) = v;
       YAML::Emitter em;

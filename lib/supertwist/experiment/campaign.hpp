@@ -27,6 +27,11 @@
 // `runs` is not part of it: raising it flies only the new runs; lowering it writes runs.csv and
 // the aggregate over the first `runs` runs and leaves the other per-run files where they are.
 // Numbers are plain YAML scalars: a quoted one ("20") is a string, an error where a number is read.
+// `runs` (1 to 100000000) and `seed` (0 to 2^64 - 1) are integers, written as such (not 1e3);
+// a `seed` parameter takes choice or grid integers. A parameter path is given once; a choice or
+// grid lists at most 1000 values, all of them at most 10000, and the grid's cells (the product
+// of its sizes) are at most 100000000. The file is read as input_file.hpp says (a regular file
+// of at most 1 MiB of UTF-8, strict YAML), and so is its `base:`.
 //
 // runs.csv: a metric without a value is an empty cell (a phase not flown after a crash, an observer
 // that did not converge, a gradual fault's convergence time: summary.hpp's nulls); the aggregate

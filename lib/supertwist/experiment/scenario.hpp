@@ -3,9 +3,10 @@
 // phases to report), loaded strictly from YAML. Every field has the paper's value (or
 // docs/design.md's assumed vehicle) as its default, so a file only states what differs.
 //
-// Strictness: an unknown key, a wrong type, a non-finite or out-of-range value, or inconsistent
-// fields (a controller rate that does not divide the physics rate, phases outside the duration,
-// ...) raise ScenarioError whose message names the file, line, column, key path and allowed range.
+// Strictness: strict YAML (one document, each key once, no tags: input_file.hpp), an unknown key,
+// a wrong type, a non-finite or out-of-range value, or inconsistent fields (a controller rate that
+// does not divide the physics rate, phases outside the duration, ...) raise ScenarioError whose
+// message names the file, line, column, key path and allowed range.
 //
 // The schema, its units and defaults are listed in README.md ("Writing a scenario");
 // emit_scenario() writes the fully resolved scenario, which loads back to the same scenario byte
@@ -74,7 +75,8 @@ std::string name_problem(const std::string& name);
 
 /// Parses YAML text; `source` names it in error messages (a path, or "<string>").
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
-/// Reads and parses a file; a missing, unreadable, empty or non-text file is a ScenarioError too.
+/// Reads and parses a file; a missing, unreadable, empty or non-text file is a ScenarioError too,
+/// and so is anything but a regular file of at most 1 MiB of UTF-8 (input_file.hpp).
 Scenario load_scenario(const std::string& path);
 /// The fully resolved scenario as YAML: every field, in a fixed order, numbers in shortest
 /// round-trip form. parse_scenario(emit_scenario(s)) reproduces s exactly.

@@ -202,6 +202,29 @@ TEST(Campaign, AGridOfMoreCellsThanACampaignCanFlyIsRefused) {
       << msg;
 }
 
+TEST(Campaign, ValueListsAreBoundedSoThatCheckingThemIsQuick) {
+  // Each choice value is checked by building its scenario: a list is at most 1000 values, and all
+  // lists together at most 10000.
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  const auto list = [](std::size_t n) {
+    std::string v = "[";
+    for (std::size_t i = 0; i < n; ++i) v += (i ? ", " : "") + std::to_string(i);
+    return v + "]";
+  };
+  EXPECT_NE(error_of(base + "  log.decimation: {choice: " + list(1001) + "}\n")
+                .find("parameters.log.decimation.choice: has 1001 values (allowed at most 1000)"),
+            std::string::npos);
+  std::string many = base;
+  for (const char* key : {"vehicle.mass", "vehicle.arm_length", "vehicle.motor_max_thrust",
+                          "vehicle.c_lift", "vehicle.c_drag", "model.mass", "model.c_lift",
+                          "model.c_drag", "observer.alpha", "observer.beta", "duration"}) {
+    many += std::string("  ") + key + ": {choice: " + list(1000) + "}\n";
+  }
+  EXPECT_NE(error_of(many).find("the parameters list 11000 values (allowed at most 10000 in all)"),
+            std::string::npos)
+      << error_of(many);
+}
+
 TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
   const Campaign c =
       parse_campaign("runs: 3\nscenario: {duration: 1, phases: [[0, 1]]}\n", "c.yaml", ".");

@@ -81,7 +81,9 @@ TEST(InputFile, FilesAboveTheSizeLimitAreRefusedBeforeParsing) {
   const Scratch w;
   // 1 MiB of comments is allowed (and parses to the defaults); one byte more is not.
   std::string text = "duration: 1\nphases: [[0, 1]]\n";
-  text += "#" + std::string(kMaxInputBytes - text.size() - 2, 'x') + "\n";
+  text += '#';  // appended piece by piece: GCC 12's -Wrestrict misfires on "#" + std::string
+  text.append(kMaxInputBytes - text.size() - 1, 'x');
+  text += '\n';
   ASSERT_EQ(text.size(), kMaxInputBytes);
   const std::string ok = w.file("ok.yaml", text);
   EXPECT_EQ(load_scenario(ok).config.duration_s, 1.0);
@@ -93,7 +95,11 @@ TEST(InputFile, FilesAboveTheSizeLimitAreRefusedBeforeParsing) {
           "may hold");
   // 28 MB of keys took 35 s and 2.4 GB to fail: now refused from its size alone.
   std::string keys;
-  for (int i = 0; keys.size() < 28'000'000; ++i) keys += "k" + std::to_string(i) + ": 1\n";
+  for (int i = 0; keys.size() < 28'000'000; ++i) {
+    keys += 'k';
+    keys += std::to_string(i);
+    keys += ": 1\n";
+  }
   const std::string many = w.file("many.yaml", keys);
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_NE(error_of([&] {
