@@ -355,6 +355,14 @@ void register_sweep(CLI::App& app, int& exit_code) {
       "--run", o->run,
       "Fly run I alone, exactly as the campaign does (same sample and seed), and write\n"
       "log.csv, summary.json and scenario.yaml to --out, as `supertwist run` does");
+  // Digits only: CLI11 reads "-1" as 2^64 - 1 and lets a leading space through.
+  run->check(CLI::Validator(
+      [](std::string& v) {
+        if (!v.empty() && v.size() <= 9 && v.find_first_not_of("0123456789") == std::string::npos)
+          return std::string();
+        return "'" + v + "' is not a run index (digits only, below 1000000000)";
+      },
+      ""));
   run->excludes(shard)->type_name("I");
   cmd->add_flag("--print-scenario", o->print_scenario,
                 "With --run: print run I's resolved scenario (YAML) on stdout")

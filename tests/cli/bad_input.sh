@@ -218,6 +218,8 @@ row sweep_jobs_huge    -      "--jobs" -- sweep "$W/c_ok.yaml" --out @OUT --jobs
 row sweep_no_out       -      "--out is required" -- sweep "$W/c_ok.yaml"
 row sweep_run_range    -      "--run: 2 is not a run of $W/c_ok.yaml (it has runs 0-1)" -- sweep "$W/c_ok.yaml" --out @OUT --run 2
 row sweep_run_text     -      "--run" -- sweep "$W/c_ok.yaml" --out @OUT --run first
+row sweep_run_negative -      "'-1' is not a run index" -- sweep "$W/c_ok.yaml" --out @OUT --run -1
+row sweep_run_space    -      "' 1' is not a run index" -- sweep "$W/c_ok.yaml" --out @OUT --run " 1"
 row sweep_run_shard    -      "--shard excludes --run" -- sweep "$W/c_ok.yaml" --out @OUT --run 0 --shard 0/2
 row sweep_print_no_run -      "--print-scenario requires --run" -- sweep "$W/c_ok.yaml" --print-scenario
 row sweep_out_is_file  -      "a_file" -- sweep "$W/c_ok.yaml" --out "$W/a_file"
