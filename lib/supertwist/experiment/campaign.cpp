@@ -196,6 +196,26 @@ Int integer(const std::string& source, const YAML::Node& n, const std::string& p
   return v;
 }
 
+/// Runs `build`, which parses a scenario the campaign made (source `generated`); its error names a
+/// line of that made-up text, so it is restated at `at` in the campaign file, after `lead`.
+template <class F>
+void restated(const std::string& source, const YAML::Node& at, const std::string& path,
+              const std::string& lead, const std::string& generated, F&& build) {
+  try {
+    build();
+  } catch (const ScenarioError& e) {
+    std::string msg = e.what();
+    if (msg.compare(0, generated.size(), generated) == 0) {
+      std::size_t k = generated.size();  // past ":LINE:COL: "
+      while (k < msg.size() && (msg[k] == ':' || std::isdigit(static_cast<unsigned char>(msg[k]))))
+        ++k;
+      while (k < msg.size() && msg[k] == ' ') ++k;
+      msg = msg.substr(k);
+    }
+    fail(source, at, path, lead + msg);
+  }
+}
+
 /// A string value: a scalar, not a list or mapping.
 std::string text(const std::string& source, const YAML::Node& n, const std::string& path) {
   if (!n.IsScalar()) fail(source, n, path, "must be a string");
@@ -407,6 +427,23 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
           if (d.path == "seed") {
             (void)integer<long long>(source, v, where, 0, std::numeric_limits<long long>::max());
           }
+          if (d.kind == Distribution::Kind::kChoice && d.path != "seed" &&
+              std::find(d.values.begin(), d.values.end(), v.Scalar()) == d.values.end()) {
+            // The base with this value alone must be a valid scenario.
+            std::string generated = source;
+            generated += " (";
+            generated += where;
+            generated += " = ";
+            generated += v.Scalar();
+            generated += ")";
+            restated(source, v, where, "", generated, [&] {
+              YAML::Node with = YAML::Clone(resolved);
+              node_at(with, d.path) = v.Scalar();
+              YAML::Emitter em;
+              em << with;
+              (void)parse_scenario(em.c_str(), generated);
+            });
+          }
           d.values.push_back(v.Scalar());
         }
         if (d.kind == Distribution::Kind::kGrid) {
@@ -426,20 +463,25 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
     }
   }
   c.metric_columns = compute_metric_names(c);
-  // Every grid cell's and choice value's scenario must be valid; try them (cheap: parsing only).
-  for (std::size_t i = 0; i < std::min<std::size_t>(c.grid_cells(), 1000); ++i)
-    scenario_for(c, sample_run(c, i));
-  for (const Distribution& d : c.parameters) {
-    if (d.kind != Distribution::Kind::kChoice) continue;
-    std::set<std::string> checked;
-    for (const std::string& v : d.values) {
-      if (!checked.insert(v).second) continue;
-      YAML::Node root2 = YAML::Load(c.base_yaml);
-      node_at(root2, d.path) = v;
-      YAML::Emitter em;
-      em << root2;
-      parse_scenario(em.c_str(), source + " (parameters." + d.path + " = " + v + ")");
+  // Every grid cell's scenario must be valid (each choice value was tried above); try them.
+  for (std::size_t i = 0; i < std::min<std::size_t>(c.grid_cells(), 1000); ++i) {
+    const RunSample sample = sample_run(c, i);
+    // Appended piece by piece: GCC 12's -Wrestrict misfires on "literal" + std::string.
+    std::string lead = "run ";
+    lead += std::to_string(i);
+    lead += " (";
+    for (std::size_t k = 0; k < c.parameters.size(); ++k) {
+      if (k) lead += ", ";
+      lead += c.parameters[k].path;
+      lead += " = ";
+      lead += sample.values[k];
     }
+    lead += ") is not a valid scenario: ";
+    std::string generated = source;
+    generated += " run ";
+    generated += std::to_string(i);
+    restated(source, params.IsDefined() ? params : root, "parameters", lead, generated,
+             [&] { (void)scenario_for(c, sample); });
   }
   return c;
 }
@@ -596,13 +638,19 @@ std::string runs_csv_header(const Campaign& c) {
 
 std::string runs_csv_row(const Campaign& c, const RunRow& r) {
   std::string line = std::to_string(r.sample.index) + "," + std::to_string(r.sample.seed);
-  for (const std::string& v : r.sample.values) line += "," + csv_field(v);
+  for (const std::string& v : r.sample.values) {
+    line += ',';
+    line += csv_field(v);
+  }
   line += std::string(",") + (r.valid ? "1" : "0") + "," + (r.crashed ? "1" : "0") + "," +
           (r.diverged ? "1" : "0");
   const std::size_t n_metrics = metric_names(c).size();
   const std::size_t n_phases = (n_metrics - 3) / 3;
   const std::vector<double> v = metric_values(r, n_phases);
-  for (double x : v) line += "," + (r.valid ? opt_number(x) : std::string());
+  for (double x : v) {  // appended: GCC 12's -Wrestrict misfires on "," + std::string here
+    line += ',';
+    if (r.valid) line += opt_number(x);
+  }
   return line + "," + csv_field(r.error) + "\n";
 }
 

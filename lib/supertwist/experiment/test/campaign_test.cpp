@@ -214,15 +214,44 @@ TEST(Campaign, ValueListsAreBoundedSoThatCheckingThemIsQuick) {
   EXPECT_NE(error_of(base + "  log.decimation: {choice: " + list(1001) + "}\n")
                 .find("parameters.log.decimation.choice: has 1001 values (allowed at most 1000)"),
             std::string::npos);
+  // Eleven lists of 1000 (a repeated value is checked once).
   std::string many = base;
-  for (const char* key : {"vehicle.mass", "vehicle.arm_length", "vehicle.motor_max_thrust",
-                          "vehicle.c_lift", "vehicle.c_drag", "model.mass", "model.c_lift",
-                          "model.c_drag", "observer.alpha", "observer.beta", "duration"}) {
-    many += std::string("  ") + key + ": {choice: " + list(1000) + "}\n";
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, std::string>>{{"vehicle.mass", "0.8"},
+                                                        {"vehicle.arm_length", "0.125"},
+                                                        {"vehicle.motor_max_thrust", "7"},
+                                                        {"vehicle.c_lift", "1.2"},
+                                                        {"vehicle.c_drag", "0.04"},
+                                                        {"model.mass", "0.8"},
+                                                        {"model.c_lift", "1.2"},
+                                                        {"model.c_drag", "0.04"},
+                                                        {"observer.alpha", "1.3"},
+                                                        {"observer.beta", "0.825"},
+                                                        {"duration", "1"}}) {
+    std::string values = "[";
+    for (int i = 0; i < 1000; ++i) {
+      if (i) values += ", ";
+      values += value;
+    }
+    many += "  " + key + ": {choice: " + values + "]}\n";
   }
   EXPECT_NE(error_of(many).find("the parameters list 11000 values (allowed at most 10000 in all)"),
             std::string::npos)
       << error_of(many);
+}
+
+TEST(Campaign, AnInvalidChoiceOrGridCellIsNamedWhereTheCampaignFileWritesIt) {
+  // The scenario built from the campaign was named by a line of a text the user never saw.
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  EXPECT_EQ(error_of(base + "  fault.type: {choice: [additive, sideways]}\n"),
+            "c.yaml:3:35: parameters.fault.type: fault.type: 'sideways' is not one of: none, "
+            "additive, effectiveness");
+  EXPECT_EQ(
+      error_of(base + "  vehicle.mass: {grid: [0.8, 2.5]}\n  vehicle.motor_max_thrust: {grid: "
+                      "[7, 3]}\n"),
+      "c.yaml:3:3: parameters: run 3 (vehicle.mass = 2.5, vehicle.motor_max_thrust = 3) is "
+      "not a valid scenario: vehicle: the four motors (12 N) cannot lift the weight "
+      "(24.525000000000002 N)");
 }
 
 TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
