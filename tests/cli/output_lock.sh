@@ -47,8 +47,6 @@ campaign r2 2 10
 wait_locked "$W/runs" || say_fail "run a never held its directory"
 refused run_vs_run "$W/runs: is being written by another supertwist process" -- \
   run "$W/b.yaml" --out "$W/runs" -q --no-timing
-refused sweep_vs_run "$W/runs: is being written by another supertwist process" -- \
-  sweep "$W/c1.yaml" --out "$W/runs" -q
 wait $a || say_fail "run a: exit $? beside a refused second run"
 for f in log.csv scenario.yaml summary.json; do
   cmp -s "$W/ref_a/$f" "$W/runs/$f" || say_fail "run_vs_run: $f is not run a's alone"
@@ -99,6 +97,24 @@ wait_locked "$W/plotted" || say_fail "run a never held its directory (plot)"
 refused plot_vs_run "$W/plotted: is being written by another supertwist process" -- plot "$W/plotted"
 wait $a || say_fail "run a beside a refused plot: exit $?"
 [ -e "$W/plotted/figures" ] && say_fail "plot_vs_run: figures written"
+
+# ---- every writer honours the lock: held here by flock(1), the same flock(2) lock, for longer
+# than the 2 s a sweep waits for a campaign being prepared ----
+mkdir -p "$W/held"
+flock -x "$W/held/.supertwist.lock" sleep 60 & holder=$!
+wait_locked "$W/held" || say_fail "flock(1) never held $W/held"
+busy="$W/held: is being written by another supertwist process"
+refused held_run "$busy" -- run "$W/b.yaml" --out "$W/held" -q
+refused held_paper "$busy" -- paper --out "$W/held" -q --no-figures
+refused held_compare "$busy" -- compare "$W/b.yaml" --out "$W/held" -q --no-figures
+refused held_sweep "$busy" -- sweep "$W/r1.yaml" --out "$W/held" -q
+refused held_sweep_run "$busy" -- sweep "$W/r1.yaml" --run 0 --out "$W/held" -q
+if "$cli" fly --help > /dev/null 2>&1; then
+  refused held_fly "$busy" -- fly --connect udp://127.0.0.1:9 --scenario "$W/b.yaml" --out "$W/held" -q
+fi
+kill "$holder" 2> /dev/null; wait "$holder" 2> /dev/null
+left=$(cd "$W/held" && ls -A)
+[ "$left" = .supertwist.lock ] || say_fail "held: files written into a held directory: $left"
 
 [ $fail -eq 0 ] && echo "output lock: ok"
 exit $fail
