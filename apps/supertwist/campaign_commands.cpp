@@ -11,6 +11,7 @@
 
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/campaign.hpp"
+#include "supertwist/experiment/output_lock.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
@@ -122,6 +123,24 @@ std::string index_ranges(const std::vector<std::size_t>& v) {
   return out;
 }
 
+/// --shard K/N: two decimal integers (digits only: no sign, space or exponent), 0 <= K < N and N
+/// at most the largest run count.
+void parse_shard(const std::string& text, std::size_t& k, std::size_t& n) {
+  const auto digits = [](const std::string& t, std::size_t& v) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    v = std::stoul(t);
+    return true;
+  };
+  const std::size_t slash = text.find('/');
+  const bool ok = slash != std::string::npos && digits(text.substr(0, slash), k) &&
+                  digits(text.substr(slash + 1), n) && n >= 1 && n <= 100000000 && k < n;
+  if (!ok) {
+    throw CLI::ValidationError(
+        "--shard", "'" + text + "' must be K/N with 0 <= K < N <= 100000000 (digits only)");
+  }
+}
+
 /// `sweep CAMPAIGN --run I`: run I alone, exactly as the campaign flies it (same sample, same
 /// seed), with the full results of `supertwist run`, or its resolved scenario on stdout. Returns
 /// the exit status, as `run` gives it (3 when the flight crashed).
@@ -137,6 +156,7 @@ int fly_one_run(const SweepOptions& o, const ex::Campaign& c) {
     std::fwrite(yaml.data(), 1, yaml.size(), stdout);
     if (o.out.empty()) return kExitOk;
   }
+  const ex::OutputLock lock = ex::OutputLock::exclusive(o.out);
   ex::StreamedLogFile log(o.out);
   if (!o.quiet)
     std::fprintf(stderr, "flying run %zu of campaign %s (%.0f s)...\n", o.run, c.name.c_str(),
@@ -216,6 +236,7 @@ void register_compare(CLI::App& app, int& exit_code) {
       }
     }
     ex::ensure_directory(o->out);
+    const ex::OutputLock lock = ex::OutputLock::exclusive(o->out);
     // Each flight's log.csv is streamed to its folder as it flies (memory does not grow with the
     // flights' length), or dropped with --no-logs.
     std::vector<std::unique_ptr<ex::StreamedLogFile>> logs;
@@ -354,6 +375,14 @@ void register_sweep(CLI::App& app, int& exit_code) {
       "--run", o->run,
       "Fly run I alone, exactly as the campaign does (same sample and seed), and write\n"
       "log.csv, summary.json and scenario.yaml to --out, as `supertwist run` does");
+  // Digits only: CLI11 reads "-1" as 2^64 - 1 and lets a leading space through.
+  run->check(CLI::Validator(
+      [](std::string& v) {
+        if (!v.empty() && v.size() <= 9 && v.find_first_not_of("0123456789") == std::string::npos)
+          return std::string();
+        return "'" + v + "' is not a run index (digits only, below 1000000000)";
+      },
+      ""));
   run->excludes(shard)->type_name("I");
   cmd->add_flag("--print-scenario", o->print_scenario,
                 "With --run: print run I's resolved scenario (YAML) on stdout")
@@ -369,31 +398,16 @@ void register_sweep(CLI::App& app, int& exit_code) {
       return;
     }
     std::size_t shard_k = 0, shard_n = 1;
-    if (!o->shard.empty()) {
-      const std::size_t slash = o->shard.find('/');
-      bool ok = slash != std::string::npos;
-      try {
-        if (ok) {
-          std::size_t used = 0;
-          shard_k = std::stoul(o->shard.substr(0, slash), &used);
-          ok = used == slash;
-          shard_n = std::stoul(o->shard.substr(slash + 1), &used);
-          ok = ok && used == o->shard.size() - slash - 1;
-        }
-      } catch (const std::exception&) {
-        ok = false;
-      }
-      if (!ok || shard_n == 0 || shard_k >= shard_n) {
-        throw CLI::ValidationError("--shard", "'" + o->shard + "' must be K/N with 0 <= K < N");
-      }
-    }
+    if (!o->shard.empty()) parse_shard(o->shard, shard_k, shard_n);
     const ex::Campaign c = ex::load_campaign(o->campaign);
     MpiSession mpi;
     const std::size_t rank = static_cast<std::size_t>(mpi.rank()),
                       ranks = static_cast<std::size_t>(mpi.size());
     const bool root = rank == 0;
     const bool quiet = o->quiet || !root;
-    ex::prepare_campaign_dir(o->out, c);
+    // Shards and ranks of this campaign may share DIR; any other writer is refused.
+    const ex::OutputLock lock =
+        ex::OutputLock::campaign(o->out, [&] { ex::prepare_campaign_dir(o->out, c); });
     // Constant memory and time per run, however many: no list of the runs, one bit per run for
     // those already done (one pass over DIR/runs/).
     const ex::RunSelection sel{shard_k, shard_n, rank, ranks};

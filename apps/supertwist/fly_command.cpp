@@ -22,6 +22,7 @@
 #include "supertwist/bridge/mission.hpp"
 #include "supertwist/bridge/offboard_runtime.hpp"
 #include "supertwist/commands.hpp"
+#include "supertwist/experiment/output_lock.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
@@ -331,6 +332,8 @@ void register_fly(CLI::App& app, int& exit_code) {
                    control::controller_kind_name(s.config.controller_kind),
                    p.arm ? ", will arm" : ", pilot arms");
     }
+    // Every input is valid: from here on fly writes DIR, and no other process may meanwhile.
+    const experiment::OutputLock lock = experiment::OutputLock::exclusive(o->out);
     bridge::FlyRunOptions ro;
     ro.out_dir = o->out;
     ro.quiet = o->quiet;

@@ -18,8 +18,10 @@ configure_file(embedded_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_sc
 supertwist_add_library(supertwist_experiment experiment
   closed_loop.cpp
   scenario.cpp
+  input_file.cpp
   summary.cpp
   results_writer.cpp
+  output_lock.cpp
   runner.cpp
   table1.cpp
   reproduction.cpp
@@ -38,6 +40,8 @@ supertwist_add_test(experiment_test
   test/results_writer_test.cpp
   test/campaign_test.cpp
   test/field_table_test.cpp
+  test/input_file_test.cpp
+  test/output_lock_test.cpp
   LIBS supertwist::experiment)
 if(TARGET experiment_test)
   target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

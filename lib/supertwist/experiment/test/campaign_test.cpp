@@ -112,10 +112,146 @@ TEST(Campaign, RejectsBadCampaignsNamingTheProblem) {
   EXPECT_NE(error_of("parameters: {fault.type: {choice: [additive, sideways]}}\n")
                 .find("fault.type: 'sideways' is not one of"),
             std::string::npos);
-  EXPECT_NE(error_of("runs: 0\n").find("runs: must be an integer"), std::string::npos);
+  EXPECT_NE(
+      error_of("runs: 0\n").find("c.yaml:1:7: runs: 0 is out of range (allowed [1, 100000000])"),
+      std::string::npos);
   EXPECT_NE(
       error_of("base: /nonexistent.yaml\n").find("c.yaml:1:7: base: '/nonexistent.yaml' not found"),
       std::string::npos);
+}
+
+TEST(Campaign, SeedsAndRunCountsAreIntegersThatFit) {
+  // A seed read through a double became 0 (1e300, 2^64) or its neighbour (2^53 + 1).
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\n";
+  EXPECT_EQ(parse_campaign(base + "seed: 9007199254740993\n", "c.yaml", ".").seed,
+            9007199254740993ull);
+  EXPECT_EQ(parse_campaign(base + "seed: 18446744073709551615\n", "c.yaml", ".").seed,
+            18446744073709551615ull);
+  EXPECT_NE(error_of("seed: 1e300\n").find("c.yaml:1:7: seed: '1e300' is not an integer"),
+            std::string::npos)
+      << error_of("seed: 1e300\n");
+  EXPECT_NE(error_of("seed: 18446744073709551616\n")
+                .find("seed: 18446744073709551616 is out of range (allowed [0, "
+                      "18446744073709551615])"),
+            std::string::npos);
+  EXPECT_NE(error_of("seed: -1\n").find("seed: -1 is out of range"), std::string::npos);
+  EXPECT_NE(error_of("seed: 1.0\n").find("seed: '1.0' is not an integer"), std::string::npos);
+  EXPECT_NE(error_of("runs: 1e3\n").find("runs: '1e3' is not an integer"), std::string::npos);
+  EXPECT_NE(error_of("runs: 100000001\n").find("runs: 100000001 is out of range"),
+            std::string::npos);
+  EXPECT_EQ(parse_campaign(base + "runs: 100000000\n", "c.yaml", ".").runs, 100000000u);
+  // A seed parameter: integers only (a drawn 0.5 was read as seed 0).
+  EXPECT_NE(error_of(base + "parameters: {seed: {uniform: [1, 2]}}\n")
+                .find("parameters.seed: a seed is an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of(base + "parameters: {seed: {choice: [1, 2.5]}}\n")
+                .find("parameters.seed: '2.5' is not an integer"),
+            std::string::npos);
+}
+
+TEST(Campaign, ParameterPathsAreCheckedInTheUsersWords) {
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  EXPECT_NE(error_of(base + "  vehicle.inertia[99999999999]: {uniform: [1, 2]}\n")
+                .find("c.yaml:3:3: parameters.vehicle.inertia[99999999999]: index 99999999999 of "
+                      "'inertia' is out of range"),
+            std::string::npos)
+      << error_of(base + "  vehicle.inertia[99999999999]: {uniform: [1, 2]}\n");
+  EXPECT_NE(error_of(base + "  vehicle.inertia[3]: {uniform: [1, 2]}\n")
+                .find("no element 3 in 'vehicle.inertia' (it has 3)"),
+            std::string::npos);
+  for (const char* bad : {"vehicle.inertia[01]", "vehicle..mass", "vehicle.mass.", ".mass",
+                          "vehicle.inertia[-1]", "vehicle.inertia[]", "vehicle mass"}) {
+    EXPECT_NE(
+        error_of(base + "  \"" + bad + "\": {uniform: [1, 2]}\n").find("is not a scenario path"),
+        std::string::npos)
+        << bad << ": " << error_of(base + "  \"" + bad + "\": {uniform: [1, 2]}\n");
+  }
+  EXPECT_NE(error_of(base + "  duration.x: {uniform: [1, 2]}\n")
+                .find("parameters.duration.x: 'duration' holds a value, not keys"),
+            std::string::npos);
+  // The same path twice: an error, not sampled twice.
+  EXPECT_NE(error_of(base + "  vehicle.mass: {uniform: [0.7, 0.8]}\n  vehicle.mass: {uniform: "
+                            "[0.7, 0.9]}\n")
+                .find("c.yaml:4:3: parameters.vehicle.mass: given twice"),
+            std::string::npos);
+  // A name that is not a string (yaml-cpp's "bad conversion" named no file).
+  EXPECT_NE(error_of("name: [a]\n").find("c.yaml:1:7: name: must be a string"), std::string::npos);
+  EXPECT_NE(error_of("name: a/b\n").find("c.yaml:1:7: name: 'a/b' must not hold '/'"),
+            std::string::npos);
+  EXPECT_NE(error_of("base: [a]\n").find("c.yaml:1:7: base: must be a string"), std::string::npos);
+  EXPECT_NE(error_of("scenario: 3\n").find("c.yaml:1:11: scenario: must be a mapping"),
+            std::string::npos);
+}
+
+TEST(Campaign, AGridOfMoreCellsThanACampaignCanFlyIsRefused) {
+  // 16 grid parameters of 16 values: 2^64 cells wrapped to 0 and run i % 0 died of SIGFPE.
+  std::string yaml = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  for (const char* key :
+       {"vehicle.mass", "vehicle.inertia[0]", "vehicle.inertia[1]", "vehicle.inertia[2]",
+        "model.mass", "model.c_lift", "model.c_drag", "duration", "fault.magnitude", "fault.start",
+        "fault.end", "observer.alpha", "observer.beta", "initial.yaw", "rates.mocap",
+        "log.decimation"}) {
+    yaml += std::string("  ") + key +
+            ": {grid: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]}\n";
+  }
+  const std::string msg = error_of(yaml);
+  // 16^6 = 16.8 M cells are allowed, the seventh grid makes 268 M.
+  EXPECT_NE(msg.find("c.yaml:9:24: parameters.model.c_drag: with this one, the 7 grid parameters "
+                     "make more than 100000000 grid cells"),
+            std::string::npos)
+      << msg;
+}
+
+TEST(Campaign, ValueListsAreBoundedSoThatCheckingThemIsQuick) {
+  // Each choice value is checked by building its scenario: a list is at most 1000 values, and all
+  // lists together at most 10000.
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  const auto list = [](std::size_t n) {
+    std::string v = "[";
+    for (std::size_t i = 0; i < n; ++i) v += (i ? ", " : "") + std::to_string(i);
+    return v + "]";
+  };
+  EXPECT_NE(error_of(base + "  log.decimation: {choice: " + list(1001) + "}\n")
+                .find("parameters.log.decimation.choice: has 1001 values (allowed at most 1000)"),
+            std::string::npos);
+  // Eleven lists of 1000 (a repeated value is checked once).
+  std::string many = base;
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, std::string>>{{"vehicle.mass", "0.8"},
+                                                        {"vehicle.arm_length", "0.125"},
+                                                        {"vehicle.motor_max_thrust", "7"},
+                                                        {"vehicle.c_lift", "1.2"},
+                                                        {"vehicle.c_drag", "0.04"},
+                                                        {"model.mass", "0.8"},
+                                                        {"model.c_lift", "1.2"},
+                                                        {"model.c_drag", "0.04"},
+                                                        {"observer.alpha", "1.3"},
+                                                        {"observer.beta", "0.825"},
+                                                        {"duration", "1"}}) {
+    std::string values = "[";
+    for (int i = 0; i < 1000; ++i) {
+      if (i) values += ", ";
+      values += value;
+    }
+    many += "  " + key + ": {choice: " + values + "]}\n";
+  }
+  EXPECT_NE(error_of(many).find("the parameters list 11000 values (allowed at most 10000 in all)"),
+            std::string::npos)
+      << error_of(many);
+}
+
+TEST(Campaign, AnInvalidChoiceOrGridCellIsNamedWhereTheCampaignFileWritesIt) {
+  // The scenario built from the campaign was named by a line of a text the user never saw.
+  const std::string base = "scenario: {duration: 1, phases: [[0, 1]]}\nparameters:\n";
+  EXPECT_EQ(error_of(base + "  fault.type: {choice: [additive, sideways]}\n"),
+            "c.yaml:3:35: parameters.fault.type: fault.type: 'sideways' is not one of: none, "
+            "additive, effectiveness");
+  EXPECT_EQ(
+      error_of(base + "  vehicle.mass: {grid: [0.8, 2.5]}\n  vehicle.motor_max_thrust: {grid: "
+                      "[7, 3]}\n"),
+      "c.yaml:3:3: parameters: run 3 (vehicle.mass = 2.5, vehicle.motor_max_thrust = 3) is "
+      "not a valid scenario: vehicle: the four motors (12 N) cannot lift the weight "
+      "(24.525000000000002 N)");
 }
 
 TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
@@ -140,10 +276,10 @@ TEST(Campaign, GradualFaultWithoutConvergenceTimeIsNotAFailure) {
 }
 
 TEST(Campaign, QuotedNumbersAreStringsAndRejected) {
-  EXPECT_NE(error_of("runs: \"3\"\n").find("c.yaml:1:7: runs: must be a number, not a string"),
+  EXPECT_NE(error_of("runs: \"3\"\n").find("c.yaml:1:7: runs: must be an integer, not a string"),
             std::string::npos)
       << error_of("runs: \"3\"\n");
-  EXPECT_NE(error_of("seed: '3'\n").find("seed: must be a number, not a string"),
+  EXPECT_NE(error_of("seed: '3'\n").find("seed: must be an integer, not a string"),
             std::string::npos);
   EXPECT_NE(error_of("parameters: {vehicle.mass: {uniform: [\"0.7\", 0.9]}}\n")
                 .find("parameters.vehicle.mass: must be a number, not a string"),
