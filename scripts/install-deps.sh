@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev nettle-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
 )

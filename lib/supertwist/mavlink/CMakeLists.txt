@@ -1,13 +1,19 @@
 # MAVLink v2: codec, frame conversion NED/FRD <-> ENU/FLU, offboard-message state helpers, the UDP
 # transport and the PacketIo/Clock interfaces of a real-time endpoint (link_io.hpp). No PX4 policy:
 # the bridge (`fly`, bridge/) and the simulated MAVLink vehicle (`sitl`, sitl/) build on it.
+# Message signing's SHA-256 comes from nettle (Debian's nettle-dev), found through pkg-config here
+# and again by the installed package (cmake/supertwistConfig.cmake.in).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SUPERTWIST_NETTLE REQUIRED IMPORTED_TARGET GLOBAL nettle)
 supertwist_add_library(supertwist_mavlink mavlink
   codec.cpp
   frame_conversion.cpp
   vehicle_state.cpp
   udp_link.cpp
   link_io.cpp
-  PUBLIC_DEPS supertwist::math)
+  signing.cpp
+  PUBLIC_DEPS supertwist::math
+  PRIVATE_DEPS PkgConfig::SUPERTWIST_NETTLE)
 supertwist_install(supertwist_mavlink mavlink)
 
 supertwist_add_test(mavlink_test

@@ -7,19 +7,20 @@
 namespace supertwist::mavlink {
 
 std::size_t write_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t crc_extra,
-                        std::span<const std::uint8_t> payload,
-                        std::span<std::uint8_t> out) noexcept {
+                        std::span<const std::uint8_t> payload, std::span<std::uint8_t> out,
+                        const SignatureStamp* sign) noexcept {
   if (payload.size() > kMaxPayloadLength) return 0;
   // Trailing zero bytes are not sent (MAVLink 2 truncation); the first byte always is.
   std::size_t len = payload.size();
   while (len > 1 && payload[len - 1] == 0) --len;
-  const std::size_t total = kHeaderLength + len + kChecksumLength;
+  const std::size_t total =
+      kHeaderLength + len + kChecksumLength + (sign != nullptr ? kSignatureLength : 0);
   if (out.size() < total) return 0;
 
   out[0] = kMagicV2;
   out[1] = static_cast<std::uint8_t>(len);
-  out[2] = 0;  // incompat_flags: unsigned
-  out[3] = 0;  // compat_flags
+  out[2] = sign != nullptr ? kIncompatFlagSigned : 0;  // incompat_flags (under the checksum)
+  out[3] = 0;                                          // compat_flags
   out[4] = h.seq;
   out[5] = h.sysid;
   out[6] = h.compid;
@@ -31,6 +32,12 @@ std::size_t write_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t 
   crc = crc_accumulate(crc_extra, crc);
   out[kHeaderLength + len] = static_cast<std::uint8_t>(crc & 0xFFU);
   out[kHeaderLength + len + 1] = static_cast<std::uint8_t>(crc >> 8);
+  if (sign != nullptr) {
+    std::size_t i = kHeaderLength + len + kChecksumLength;
+    out[i++] = sign->link_id;
+    for (int b = 0; b < 6; ++b) out[i++] = static_cast<std::uint8_t>(sign->timestamp >> (8 * b));
+    compute_signature(*sign->key, out.first(i), out.subspan(i).first<kSignatureBytes>());
+  }
   return total;
 }
 
@@ -46,6 +53,12 @@ const char* to_string(RejectReason r) noexcept {
       return "unsupported incompat_flags (signing)";
     case RejectReason::kMavlinkV1:
       return "MAVLink v1 frame";
+    case RejectReason::kUnsigned:
+      return "unsigned frame (a signing key is set)";
+    case RejectReason::kBadSignature:
+      return "bad signature";
+    case RejectReason::kReplayed:
+      return "replayed or stale signed frame";
   }
   return "?";
 }
@@ -70,6 +83,15 @@ void Parser::reject(RejectReason r, std::size_t n) noexcept {
     case RejectReason::kMavlinkV1:
       ++stats_.v1_frames;
       break;
+    case RejectReason::kUnsigned:
+      ++stats_.unsigned_frames;
+      break;
+    case RejectReason::kBadSignature:
+      ++stats_.bad_signature;
+      break;
+    case RejectReason::kReplayed:
+      ++stats_.replayed;
+      break;
     case RejectReason::kNone:
       break;
   }
@@ -86,6 +108,13 @@ bool checksum_ok(const std::uint8_t* frame, std::size_t checked_length,
   const std::uint16_t sent =
       static_cast<std::uint16_t>(frame[checked_length] | (frame[checked_length + 1] << 8));
   return crc == sent;
+}
+
+// Constant time in the bytes compared: the time taken says nothing about how many matched.
+bool same_signature(const std::uint8_t* a, const std::uint8_t* b) noexcept {
+  std::uint8_t diff = 0;
+  for (std::size_t i = 0; i < kSignatureBytes; ++i) diff |= static_cast<std::uint8_t>(a[i] ^ b[i]);
+  return diff == 0;
 }
 }  // namespace
 
@@ -136,8 +165,35 @@ bool Parser::step() noexcept {
       reject(RejectReason::kMavlinkV1, total);
       continue;
     }
-    if (buffer_[2] != 0) {
-      // Signed frames would need the key to be trusted; other bits are not defined yet.
+    std::uint8_t link_id = 0;
+    std::uint64_t timestamp = 0;
+    if (signed_) {
+      if ((buffer_[2] & ~kIncompatFlagSigned) != 0) {  // bits not defined yet
+        reject(RejectReason::kUnsupportedFlags, total);
+        continue;
+      }
+      if (!is_signed) {
+        reject(RejectReason::kUnsigned, total);
+        continue;
+      }
+      const std::size_t block = checked + kChecksumLength;  // link id, timestamp, signature
+      std::array<std::uint8_t, kSignatureBytes> expected{};
+      compute_signature(signing_.key, std::span<const std::uint8_t>(buffer_.data(), block + 7),
+                        expected);
+      if (!same_signature(expected.data(), buffer_.data() + block + 7)) {
+        reject(RejectReason::kBadSignature, total);
+        continue;
+      }
+      link_id = buffer_[block];
+      for (int b = 0; b < 6; ++b) {
+        timestamp |= static_cast<std::uint64_t>(buffer_[block + 1 + b]) << (8 * b);
+      }
+      if (!streams_.accept(buffer_[5], buffer_[6], link_id, timestamp, signing_.clock())) {
+        reject(RejectReason::kReplayed, total);
+        continue;
+      }
+    } else if (buffer_[2] != 0) {
+      // Signed frames need a key to be trusted; other bits are not defined yet.
       reject(RejectReason::kUnsupportedFlags, total);
       continue;
     }
@@ -148,6 +204,8 @@ bool Parser::step() noexcept {
     frame_.sysid = buffer_[5];
     frame_.compid = buffer_[6];
     frame_.msgid = msgid;
+    frame_.link_id = link_id;
+    frame_.timestamp = timestamp;
     std::memcpy(frame_.payload.data(), buffer_.data() + kHeaderLength, payload_length);
     std::memset(frame_.payload.data() + payload_length, 0, kMaxPayloadLength - payload_length);
     ++stats_.frames;

@@ -8,6 +8,9 @@
 // then over the message's CRC_EXTRA. Senders drop trailing zero bytes of the payload (keeping at
 // least one); receivers zero-fill up to the message's full length.
 //
+// Signing (signing.hpp) is optional on both ends: a Sender with a key signs every frame, a Parser
+// with a key accepts only signed frames whose signature and timestamp check out.
+//
 // Nothing here allocates: the parser and the sender own fixed buffers of kMaxFrameLength bytes.
 #pragma once
 
@@ -17,6 +20,7 @@
 #include <span>
 
 #include "supertwist/mavlink/messages.hpp"
+#include "supertwist/mavlink/signing.hpp"
 
 namespace supertwist::mavlink {
 
@@ -48,22 +52,34 @@ struct Frame {
   std::uint8_t compid = 0;
   std::uint32_t msgid = 0;
   std::array<std::uint8_t, kMaxPayloadLength> payload{};
+  /// Signed frames (accepted only by a parser with a key): the signature block's fields.
+  std::uint8_t link_id = 0;
+  std::uint64_t timestamp = 0;  ///< [10 us since 2015-01-01 UTC]
+};
+
+/// How one frame is signed: key, link id, timestamp [10 us since 2015-01-01 UTC].
+struct SignatureStamp {
+  const SigningKey* key = nullptr;
+  std::uint8_t link_id = 0;
+  std::uint64_t timestamp = 0;
 };
 
 /// Writes a v2 frame for `msgid` with the untruncated `payload` into `out`, truncating trailing
-/// zero bytes (at least one byte stays) and appending the checksum. Returns the frame length
-/// [bytes], or 0 if `out` is too small or the payload longer than 255 bytes.
+/// zero bytes (at least one byte stays) and appending the checksum, and with `sign` the 13-byte
+/// signature block. Returns the frame length [bytes], or 0 if `out` is too small or the payload
+/// longer than 255 bytes.
 std::size_t write_frame(const FrameHeader& h, std::uint32_t msgid, std::uint8_t crc_extra,
-                        std::span<const std::uint8_t> payload,
-                        std::span<std::uint8_t> out) noexcept;
+                        std::span<const std::uint8_t> payload, std::span<std::uint8_t> out,
+                        const SignatureStamp* sign = nullptr) noexcept;
 
 /// Encodes `msg` as a v2 frame into `out` (kMaxFrameLength bytes always suffice). Returns the
 /// frame length [bytes], 0 if `out` is too small.
 template <class M>
-std::size_t encode_frame(const M& msg, const FrameHeader& h, std::span<std::uint8_t> out) noexcept {
+std::size_t encode_frame(const M& msg, const FrameHeader& h, std::span<std::uint8_t> out,
+                         const SignatureStamp* sign = nullptr) noexcept {
   std::array<std::uint8_t, M::kSpec.length> payload{};
   encode_payload(msg, std::span<std::uint8_t, M::kSpec.length>(payload));
-  return write_frame(h, M::kSpec.id, M::kSpec.crc_extra, payload, out);
+  return write_frame(h, M::kSpec.id, M::kSpec.crc_extra, payload, out, sign);
 }
 
 /// Decodes `frame` as message M. Returns false (and leaves `out` alone) if the id differs.
@@ -77,13 +93,30 @@ bool decode(const Frame& frame, M& out) noexcept {
 
 /// One MAVLink sender (system id, component id) with its own sequence counter, which wraps
 /// 255 -> 0. pack() encodes into the sender's buffer; the view stays valid until the next pack().
+/// With enable_signing() every frame is signed, with a timestamp from the config's clock, or the
+/// previous one + 1 if the clock has not moved on (timestamps strictly increase).
 class Sender {
  public:
   Sender(std::uint8_t sysid, std::uint8_t compid) noexcept : sysid_(sysid), compid_(compid) {}
 
+  void enable_signing(const SigningConfig& config) noexcept {
+    signing_ = config;
+    signed_ = true;
+  }
+  [[nodiscard]] bool signing() const noexcept { return signed_; }
+  /// Timestamp of the last signed frame [10 us since 2015-01-01 UTC] (0: none yet).
+  [[nodiscard]] std::uint64_t last_timestamp() const noexcept { return timestamp_; }
+
   template <class M>
   std::span<const std::uint8_t> pack(const M& msg) noexcept {
-    const std::size_t n = encode_frame(msg, {seq_, sysid_, compid_}, buffer_);
+    SignatureStamp stamp;
+    if (signed_) {
+      const std::uint64_t now = signing_.clock();
+      timestamp_ = now > timestamp_ ? now : timestamp_ + 1;
+      stamp = {&signing_.key, signing_.link_id, timestamp_};
+    }
+    const std::size_t n =
+        encode_frame(msg, {seq_, sysid_, compid_}, buffer_, signed_ ? &stamp : nullptr);
     seq_ = static_cast<std::uint8_t>(seq_ + 1);
     return {buffer_.data(), n};
   }
@@ -97,6 +130,9 @@ class Sender {
   std::uint8_t sysid_;
   std::uint8_t compid_;
   std::uint8_t seq_ = 0;
+  bool signed_ = false;
+  SigningConfig signing_{};
+  std::uint64_t timestamp_ = 0;
   std::array<std::uint8_t, kMaxFrameLength> buffer_{};
 };
 
@@ -105,8 +141,11 @@ enum class RejectReason : std::uint8_t {
   kNone = 0,
   kBadCrc,          ///< Known message, checksum wrong: the magic byte is skipped, bytes rescanned.
   kUnknownMessage,  ///< Message id not in kKnownMessages: the whole frame is skipped.
-  kUnsupportedFlags,  ///< incompat_flags set (signing or unknown): checked, then skipped.
+  kUnsupportedFlags,  ///< incompat_flags not understood (signed without a key): skipped whole.
   kMavlinkV1,         ///< A v1 frame (0xFE): skipped whole.
+  kUnsigned,          ///< With a key: a frame without a signature, skipped whole.
+  kBadSignature,      ///< With a key: the signature does not match, skipped whole.
+  kReplayed,  ///< With a key: timestamp not newer than the stream's last (or a stale new stream).
 };
 
 /// Human-readable name of a reject reason.
@@ -117,12 +156,22 @@ struct ParserStats {
   std::uint64_t frames = 0;  ///< Valid v2 frames of known messages delivered.
   std::uint64_t bad_crc = 0;
   std::uint64_t unknown_message = 0;
-  std::uint64_t unsupported_flags = 0;  ///< Signed (or otherwise flagged) frames we cannot check.
+  std::uint64_t unsupported_flags = 0;  ///< Signed (without a key) or unknown-flagged frames.
   std::uint64_t v1_frames = 0;
   std::uint64_t discarded_bytes = 0;  ///< Bytes dropped while hunting for a frame start.
-  [[nodiscard]] std::uint64_t rejected() const noexcept {
+  // With a signing key (the parser's enable_signing()); see RejectReason.
+  std::uint64_t unsigned_frames = 0;
+  std::uint64_t bad_signature = 0;
+  std::uint64_t replayed = 0;
+  /// Frames that are not well-formed MAVLink v2 we can read.
+  [[nodiscard]] std::uint64_t malformed() const noexcept {
     return bad_crc + unknown_message + unsupported_flags + v1_frames;
   }
+  /// Well-formed frames that failed the signing checks.
+  [[nodiscard]] std::uint64_t signing_rejected() const noexcept {
+    return unsigned_frames + bad_signature + replayed;
+  }
+  [[nodiscard]] std::uint64_t rejected() const noexcept { return malformed() + signing_rejected(); }
 };
 
 /// Streaming MAVLink v2 parser. Feed it bytes in any chunking (a UDP datagram, one byte at a
@@ -149,7 +198,15 @@ class Parser {
     }
     return n;
   }
-  /// Drops buffered bytes (e.g. after a link reset); the statistics stay.
+  /// From now on only signed frames are delivered, checked with `config.key`, their timestamps
+  /// against the replay rule (signing.hpp) at config.clock's time; config.link_id is unused.
+  void enable_signing(const SigningConfig& config) noexcept {
+    signing_ = config;
+    signed_ = true;
+    streams_.clear();
+  }
+  [[nodiscard]] bool signing() const noexcept { return signed_; }
+  /// Drops buffered bytes (e.g. after a link reset); the statistics and signing streams stay.
   void reset() noexcept { length_ = 0; }
   [[nodiscard]] const ParserStats& stats() const noexcept { return stats_; }
   void reset_stats() noexcept { stats_ = {}; }
@@ -168,6 +225,9 @@ class Parser {
   std::size_t length_ = 0;
   Frame frame_{};
   ParserStats stats_{};
+  bool signed_ = false;
+  SigningConfig signing_{};
+  SigningStreams streams_{};
   RejectReason last_reject_ = RejectReason::kNone;
 };
 
