@@ -44,6 +44,7 @@ struct FlyOptions {
   std::string scenario;
   std::string out;
   std::string geofence;
+  std::string signing_key;
   bridge::OffboardBridgeParams bridge;
   int sysid = 245, compid = 191, target_sysid = 1, target_compid = 1;
   int rt_priority = 0;
@@ -106,7 +107,7 @@ experiment::FlightStatus flight_status(bridge::MissionStatus s) {
 /// summary.json of a flight of scenario `s` (its duration the mission's): summarize() of the log,
 /// then the "fly" object.
 std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRunResult& r,
-                             const std::string& connect) {
+                             const std::string& connect, bool signed_link) {
   using nlohmann::ordered_json;
   experiment::Summary sum = experiment::summarize(s, r.log);
   sum.status = flight_status(r.outcome.status);
@@ -123,6 +124,7 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   ordered_json j = ordered_json::parse(experiment::summary_json(sum, true));
   ordered_json fly;
   fly["connect"] = connect;
+  fly["signed"] = signed_link;
   fly["vehicle"] = r.vehicle ? ordered_json(*r.vehicle) : ordered_json(nullptr);
   fly["final_phase"] = bridge::to_string(r.final_phase);
   fly["failed"] = r.exit_status != 0;  // not flown, failsafe, crashed, or stopped without landing
@@ -156,6 +158,9 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
                  {"empty", l.empty},
                  {"oversize", l.oversize},
                  {"malformed", l.malformed},
+                 {"unsigned", l.unsigned_frames},
+                 {"bad_signature", l.bad_signature},
+                 {"replayed", l.replayed},
                  {"no_frame", l.no_frame},
                  {"garbage_bytes", l.garbage_bytes},
                  {"drain_limited", l.drain_limited},
@@ -275,6 +280,13 @@ void register_fly(CLI::App& app, int& exit_code) {
                   "SCHED_FIFO priority of the loop (0: normal scheduling)")
       ->default_val(0)
       ->check(CLI::Range(0, 99));
+  cmd->add_option(
+         "--signing-key", o->signing_key,
+         "MAVLink 2 message signing: a 32-byte key as 64 hexadecimal characters, or a file "
+         "holding them (better: a command line is visible to other users). Every frame "
+         "sent is signed; unsigned, badly signed and replayed frames are rejected and "
+         "counted. The vehicle needs the same key")
+      ->type_name("KEY|FILE");
   cmd->add_flag("--quiet,-q", o->quiet,
                 "No progress lines (events and failsafes are still printed)");
   cmd->callback([o, &exit_code]() {
@@ -285,6 +297,14 @@ void register_fly(CLI::App& app, int& exit_code) {
     p.target_sysid = static_cast<std::uint8_t>(o->target_sysid);
     p.target_compid = static_cast<std::uint8_t>(o->target_compid);
     if (!o->geofence.empty()) p.geofence = parse_geofence(o->geofence);
+    if (!o->signing_key.empty()) {
+      mavlink::SigningConfig sc;
+      std::string error;
+      if (!mavlink::load_signing_key(o->signing_key, sc.key, error)) {
+        throw CLI::ValidationError("--signing-key", error);
+      }
+      p.signing = sc;
+    }
     if (!std::isnan(p.duration_s)) {  // phases past the new end are dropped, the last one cut
       std::vector<experiment::Phase> kept;
       for (experiment::Phase ph : s.phases) {
@@ -326,10 +346,10 @@ void register_fly(CLI::App& app, int& exit_code) {
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
     if (!o->quiet) {
-      std::fprintf(stderr, "[fly] %s -> %s, %d Hz, %s%s\n", s.name.c_str(), o->connect.c_str(),
+      std::fprintf(stderr, "[fly] %s -> %s, %d Hz, %s%s%s\n", s.name.c_str(), o->connect.c_str(),
                    s.config.sim.rates.controller_hz,
                    control::controller_kind_name(s.config.controller_kind),
-                   p.arm ? ", will arm" : ", pilot arms");
+                   p.arm ? ", will arm" : ", pilot arms", p.signing ? ", signed" : "");
     }
     bridge::FlyRunOptions ro;
     ro.out_dir = o->out;
@@ -338,9 +358,9 @@ void register_fly(CLI::App& app, int& exit_code) {
     ro.signal_number = &g_fly_signal_number;
     const bridge::FlyRunResult r = bridge::run_offboard_realtime(bridge, ro);
     s.config.duration_s = r.duration_s;
-    experiment::write_files_atomically(o->out,
-                                       {{"scenario.yaml", experiment::emit_scenario(s)},
-                                        {"summary.json", fly_summary_json(s, r, o->connect)}});
+    experiment::write_files_atomically(
+        o->out, {{"scenario.yaml", experiment::emit_scenario(s)},
+                 {"summary.json", fly_summary_json(s, r, o->connect, p.signing.has_value())}});
     const std::string status = bridge::to_string(r.outcome.status);
     std::string why = r.outcome.failure;
     if (why.empty()) why = r.outcome.stop_note;  // completed, then stopped during the landing

@@ -29,6 +29,7 @@ struct SitlOptions {
   std::string listen = "udp://127.0.0.1:14580";
   std::string scenario;
   std::string events;
+  std::string signing_key;
   std::string odometry_frame = "body";
   sitl::SitlParams p;
   sitl::ImpairmentParams impair;
@@ -160,11 +161,26 @@ void register_sitl(CLI::App& app, int& exit_code) {
                   "address, without an acknowledgement (0: none; only the client is obeyed)")
       ->default_val(0)
       ->check(CLI::Range(0, 255));
+  cmd->add_option(
+         "--signing-key", o->signing_key,
+         "MAVLink 2 message signing: a 32-byte key as 64 hexadecimal characters, or a file "
+         "holding them (better: a command line is visible to other users). Every frame "
+         "sent is signed; unsigned, badly signed and replayed frames are rejected and "
+         "counted (the link event). The client (and --gcs-sysid) needs the same key")
+      ->type_name("KEY|FILE");
   cmd->add_flag("--quiet,-q", o->quiet, "No event lines on stderr");
   cmd->callback([o, &exit_code]() {
     const experiment::Scenario s = experiment::load_scenario(o->scenario);
     sitl::SitlParams p = o->p;
     p.serve_next_flight = !o->once;
+    if (!o->signing_key.empty()) {
+      mavlink::SigningConfig sc;
+      std::string error;
+      if (!mavlink::load_signing_key(o->signing_key, sc.key, error)) {
+        throw CLI::ValidationError("--signing-key", error);
+      }
+      p.signing = sc;
+    }
     p.odometry_child_frame =
         o->odometry_frame == "local" ? mavlink::kMavFrameLocalNed : mavlink::kMavFrameBodyFrd;
     mavlink::UdpPacketIo io(mavlink::UdpLink::listen(o->listen));
@@ -184,8 +200,9 @@ void register_sitl(CLI::App& app, int& exit_code) {
     std::signal(SIGUSR1, on_sitl_pause);
     std::signal(SIGUSR2, on_sitl_resume);
     if (!o->quiet) {
-      std::fprintf(stderr, "[sitl] %s listening on %s (%gx real time)\n", s.name.c_str(),
-                   io.link().local().to_string().c_str(), p.realtime_factor);
+      std::fprintf(stderr, "[sitl] %s listening on %s (%gx real time%s)\n", s.name.c_str(),
+                   io.link().local().to_string().c_str(), p.realtime_factor,
+                   p.signing ? ", signed" : "");
       if (impaired) {
         const sitl::ImpairmentParams& q = o->impair;
         std::fprintf(stderr,

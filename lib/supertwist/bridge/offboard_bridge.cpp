@@ -228,6 +228,10 @@ OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParam
       period_ns_(kNsPerS / mission_.controller_hz),
       dt_(1.0 / mission_.controller_hz),
       duration_s_(std::isnan(p_.duration_s) ? mission_.duration_s : p_.duration_s) {
+  if (p_.signing) {
+    sender_.enable_signing(*p_.signing);
+    parser_.enable_signing(*p_.signing);
+  }
   ctrl_->reset();
   created_ns_ = phase_since_ns_ = last_step_ns_ = clock_->now_ns();
   const auto rows = static_cast<std::size_t>((duration_s_ + p_.land_timeout_s + 10.0) / dt_) + 16;
@@ -239,7 +243,11 @@ OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParam
 
 BridgeLinkStats OffboardBridge::link_stats() const noexcept {
   BridgeLinkStats s = stats_;
-  s.malformed += parser_.stats().rejected();
+  const mavlink::ParserStats& ps = parser_.stats();
+  s.malformed += ps.malformed();
+  s.unsigned_frames = ps.unsigned_frames;
+  s.bad_signature = ps.bad_signature;
+  s.replayed = ps.replayed;
   s.garbage_bytes = parser_.stats().discarded_bytes;
   return s;
 }

@@ -83,6 +83,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -132,10 +133,13 @@ struct GeofenceBox {
 };
 
 struct OffboardBridgeParams {
-  std::uint8_t own_sysid = 245;       ///< Our MAVLink system id (MAVSDK's default companion id).
-  std::uint8_t own_compid = 191;      ///< MAV_COMP_ID_ONBOARD_COMPUTER.
-  std::uint8_t target_sysid = 1;      ///< The vehicle (PX4 default 1).
-  std::uint8_t target_compid = 1;     ///< PX4's autopilot component.
+  std::uint8_t own_sysid = 245;    ///< Our MAVLink system id (MAVSDK's default companion id).
+  std::uint8_t own_compid = 191;   ///< MAV_COMP_ID_ONBOARD_COMPUTER.
+  std::uint8_t target_sysid = 1;   ///< The vehicle (PX4 default 1).
+  std::uint8_t target_compid = 1;  ///< PX4's autopilot component.
+  /// MAVLink 2 signing (mavlink/signing.hpp): every frame sent is signed, and only frames signed
+  /// with the same key are read. Unset: unsigned, and signed frames are rejected.
+  std::optional<mavlink::SigningConfig> signing;
   bool arm = false;                   ///< Send the arm command (otherwise the pilot arms).
   Scalar state_timeout_s = 0.1;       ///< State older than this -> hover [s], > 0.
   Scalar land_after_s = 1.0;          ///< Hover on stale state this long -> blind land [s], > 0.
@@ -242,7 +246,11 @@ struct BridgeLinkStats {
   std::uint64_t frames = 0;     ///< Valid frames from the vehicle.
   std::uint64_t empty = 0;      ///< Zero-length datagrams (from anyone).
   std::uint64_t oversize = 0;   ///< Datagrams longer than the receive buffer (from anyone).
-  std::uint64_t malformed = 0;  ///< Parser rejects (CRC, unknown id, v1, signed frames).
+  std::uint64_t malformed = 0;  ///< Parser rejects (CRC, unknown id, v1, signed without a key).
+  // With a signing key: well-formed frames rejected as unsigned, badly signed, replayed or stale.
+  std::uint64_t unsigned_frames = 0;
+  std::uint64_t bad_signature = 0;
+  std::uint64_t replayed = 0;
   /// Non-empty datagrams without a single frame (from the vehicle's address, once it is known).
   std::uint64_t no_frame = 0;
   std::uint64_t garbage_bytes = 0;    ///< Bytes dropped while looking for a frame start.

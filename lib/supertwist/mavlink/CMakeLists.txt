@@ -20,6 +20,7 @@ supertwist_add_test(mavlink_test
   test/crc_test.cpp
   test/messages_test.cpp
   test/codec_test.cpp
+  test/signing_test.cpp
   test/frame_conversion_test.cpp
   test/vehicle_state_test.cpp
   test/udp_link_test.cpp

@@ -56,13 +56,13 @@ bool load_signing_key(const std::string& arg, SigningKey& key, std::string& erro
   if (parse_hex_key(arg, key)) return true;
   // Not a key: a path. A hex-only argument is a mistyped key more likely than a file name, so it
   // is never echoed.
-  const std::string shown = all_hex(arg)
-                                ? "the argument (not a path, and " + std::to_string(arg.size()) +
-                                      " hexadecimal characters instead of 64)"
-                                : arg;
+  const bool hex_only = all_hex(arg);
+  const std::string shown = hex_only ? "the key file" : arg;
   struct stat st {};
   if (arg.empty() || ::stat(arg.c_str(), &st) != 0) {
-    error = shown + ": neither 64 hexadecimal characters nor a readable file";
+    error = hex_only ? std::to_string(arg.size()) +
+                           " hexadecimal characters given instead of 64, and no such file"
+                     : arg + ": neither 64 hexadecimal characters nor a readable file";
     return false;
   }
   if (!S_ISREG(st.st_mode)) {

@@ -54,17 +54,21 @@ std::string impairment_event_json(const ImpairedPacketIo& io, std::int64_t mono_
 
 std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns) {
   const SitlLinkStats l = vehicle.link_stats();
-  char text[256];
+  char text[384];
   std::snprintf(text, sizeof text,
                 "%llu datagrams: %llu frames, %llu empty, %llu oversize, %llu without a frame, "
-                "%llu from other addresses, %llu from other systems, %llu commands rejected",
+                "%llu from other addresses, %llu from other systems, %llu commands rejected; "
+                "signing: %llu unsigned, %llu bad signatures, %llu replayed",
                 static_cast<unsigned long long>(l.datagrams),
                 static_cast<unsigned long long>(l.frames), static_cast<unsigned long long>(l.empty),
                 static_cast<unsigned long long>(l.oversize),
                 static_cast<unsigned long long>(l.no_frame),
                 static_cast<unsigned long long>(l.foreign_address),
                 static_cast<unsigned long long>(l.foreign_system),
-                static_cast<unsigned long long>(l.rejected_commands));
+                static_cast<unsigned long long>(l.rejected_commands),
+                static_cast<unsigned long long>(l.unsigned_frames),
+                static_cast<unsigned long long>(l.bad_signature),
+                static_cast<unsigned long long>(l.replayed));
   nlohmann::ordered_json j;
   j["mono_s"] = static_cast<double>(mono_ns) * 1e-9;
   j["sim_t"] = vehicle.flying() || vehicle.touched_down() ? vehicle.simulator().time() : 0.0;
@@ -75,6 +79,9 @@ std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns) {
                    {"empty", l.empty},
                    {"oversize", l.oversize},
                    {"malformed", l.malformed},
+                   {"unsigned", l.unsigned_frames},
+                   {"bad_signature", l.bad_signature},
+                   {"replayed", l.replayed},
                    {"no_frame", l.no_frame},
                    {"garbage_bytes", l.garbage_bytes},
                    {"drain_limited", l.drain_limited},

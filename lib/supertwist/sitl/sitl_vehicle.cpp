@@ -80,6 +80,10 @@ SitlVehicle::SitlVehicle(const SitlVehicleConfig& config, const SitlParams& para
       }
     }
   }
+  if (p_.signing) {
+    sender_.enable_signing(*p_.signing);
+    parser_.enable_signing(*p_.signing);
+  }
   motor_faults_on_ = motor_faults_.any();
   next_held_odom_ns_ = start_ns_;
   events_.reserve(64);
@@ -88,7 +92,11 @@ SitlVehicle::SitlVehicle(const SitlVehicleConfig& config, const SitlParams& para
 
 SitlLinkStats SitlVehicle::link_stats() const noexcept {
   SitlLinkStats s = stats_;
-  s.malformed = parser_.stats().rejected();
+  const mavlink::ParserStats& ps = parser_.stats();
+  s.malformed = ps.malformed();
+  s.unsigned_frames = ps.unsigned_frames;
+  s.bad_signature = ps.bad_signature;
+  s.replayed = ps.replayed;
   s.garbage_bytes = parser_.stats().discarded_bytes;
   return s;
 }

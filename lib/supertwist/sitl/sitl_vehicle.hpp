@@ -48,6 +48,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,11 +73,15 @@ inline constexpr double kClientIdleReleaseS = 2.0;
 
 /// What the vehicle counted on its link.
 struct SitlLinkStats {
-  std::uint64_t datagrams = 0;          ///< Every datagram read, empty ones included.
-  std::uint64_t frames = 0;             ///< Valid frames from the client (or that locked it).
-  std::uint64_t empty = 0;              ///< Zero-length datagrams.
-  std::uint64_t oversize = 0;           ///< Longer than the receive buffer.
-  std::uint64_t malformed = 0;          ///< Parser rejects (CRC, unknown id, v1, signed frames).
+  std::uint64_t datagrams = 0;  ///< Every datagram read, empty ones included.
+  std::uint64_t frames = 0;     ///< Valid frames from the client (or that locked it).
+  std::uint64_t empty = 0;      ///< Zero-length datagrams.
+  std::uint64_t oversize = 0;   ///< Longer than the receive buffer.
+  std::uint64_t malformed = 0;  ///< Parser rejects (CRC, unknown id, v1, signed without a key).
+  // With a signing key: well-formed frames rejected as unsigned, badly signed, replayed or stale.
+  std::uint64_t unsigned_frames = 0;
+  std::uint64_t bad_signature = 0;
+  std::uint64_t replayed = 0;
   std::uint64_t no_frame = 0;           ///< Non-empty datagrams without a single frame.
   std::uint64_t garbage_bytes = 0;      ///< Bytes dropped while looking for a frame start.
   std::uint64_t drain_limited = 0;      ///< Steps that left datagrams for the next one.
@@ -94,6 +99,9 @@ struct SitlParams {
   /// The pilot's ground station: COMMAND_LONG from this sysid is obeyed from any address (0: no
   /// ground station, only the client is obeyed).
   std::uint8_t gcs_sysid = 0;
+  /// MAVLink 2 signing (mavlink/signing.hpp): every frame sent is signed, and only frames signed
+  /// with the same key are read (the ground station's too). Unset: unsigned, signed ones rejected.
+  std::optional<mavlink::SigningConfig> signing;
   Scalar com_of_loss_t_s = 1.0;        ///< PX4 COM_OF_LOSS_T [s], > 0.
   Scalar offboard_min_stream_s = 1.0;  ///< Setpoints needed before OFFBOARD [s].
   Scalar offboard_max_gap_s = 0.5;     ///< A longer gap restarts the count (stream > 2 Hz).
