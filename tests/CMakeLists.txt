@@ -89,8 +89,9 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
   endforeach()
   # The link attacked by a third local process: floods of empty or junk datagrams at both ends
   # against a clean flight (empty, junk), a stranger trying to take sitl over (hijack), and a fall
-  # that fly must report as a crash (hardland); tests/cli/fly_sitl_hostile.sh.
-  foreach(case empty junk hijack hardland)
+  # that fly must report as a crash (hardland), both ends signing with one key (signed) or with
+  # different keys (badkey); tests/cli/fly_sitl_hostile.sh.
+  foreach(case empty junk hijack hardland signed badkey)
     add_test(NAME cli.fly_sitl_hostile_${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_hostile.sh $<TARGET_FILE:supertwist_cli>
                      ${PROJECT_BINARY_DIR}/cli_fly_sitl_hostile_${case} ${case})

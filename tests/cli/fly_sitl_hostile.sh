@@ -20,6 +20,13 @@
 #            the vehicle goes down; fly sees the fast descent at ground contact: status crashed,
 #            failure "hard touchdown ...", fly.failed true, exit 1; the touchdown speed fly saw (the
 #            mocap-rate, delayed state) is at least 60 % of the one sitl simulated.
+#   signed   MAVLink 2 signing: a clean unsigned flight, then the same flight with both ends given the
+#            same --signing-key (sitl from a key file, fly as 64 hex characters): it completes with no
+#            failsafe, RMS e_z over 5-12 s within 1.2x of the unsigned flight's, every frame both ways
+#            signed and accepted (0 unsigned, 0 bad signatures, 0 replayed at either end).
+#   badkey   sitl and fly given different keys: sitl accepts nothing from fly (so it never takes fly
+#            as its client and sends it nothing), fly never gets a vehicle state: status not_flown,
+#            exit non-zero, no state accepted, and sitl counted fly's frames as bad signatures.
 # When this process may use SCHED_FIFO (root), fly runs with --rt-priority 50 and sitl under
 # chrt -f 40, as README recommends for a companion computer: the bounds are about the link, not about
 # a shared host's scheduler; otherwise normal scheduling. The attacker always runs normally.
@@ -37,7 +44,7 @@ free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET
 scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 case "$case_name" in
-empty | junk | hijack | hardland) ;;
+empty | junk | hijack | hardland | signed | badkey) ;;
 *) echo "unknown case $case_name"; exit 2 ;;
 esac
 
@@ -51,7 +58,9 @@ wait_for() {  # wait_for FILE PATTERN SECONDS
 }
 
 # fly_one NAME ATTACK [sitl options...]: one flight into $work/NAME; ATTACK (none, empty, junk,
-# hijack) starts with the mission. Leaves fly's exit status in $work/NAME/rc.
+# hijack) starts with the mission; fly gets the options in the array fly_args. Leaves fly's exit
+# status in $work/NAME/rc.
+fly_args=()
 fly_one() {
   local name=$1 attack=$2
   shift 2
@@ -65,7 +74,7 @@ fly_one() {
   pids+=("$sitl_pid")
   sleep 0.3
   "$cli" fly --connect "udp://127.0.0.1:$sport" --local-port "$fport" --scenario "$scenario" --arm \
-    --out "$dir/fly" --quiet "${rt[@]}" 2> "$dir/fly.err" &
+    --out "$dir/fly" --quiet "${rt[@]}" "${fly_args[@]}" 2> "$dir/fly.err" &
   local fly_pid=$!
   pids+=("$fly_pid")
   if [ "$attack" != none ]; then
@@ -96,6 +105,24 @@ empty | junk)
   ;;
 hijack) fly_one flood hijack ;;
 hardland) fly_one crash none --motor-loss 0.6 --motor-loss-start 8 ;;
+signed | badkey)
+  # Test keys only (32 bytes each, as 64 hexadecimal characters); sitl reads its key from a file.
+  key_a=5375706572547769737453696e696e67546573744b657941000102030405060a
+  key_b=5375706572547769737453696e696e67546573744b657942000102030405060b
+  (umask 077 && echo "$key_a" > "$work/sitl.key")
+  if [ "$case_name" = signed ]; then
+    fly_one clean none
+    fly_args=(--signing-key "$key_a")
+    fly_one flight none --signing-key "$work/sitl.key"
+  else
+    fly_args=(--signing-key "$key_b" --startup-timeout 4)
+    fly_one flight none --signing-key "$work/sitl.key"
+  fi
+  # Neither end ever prints a key.
+  if grep -rqi -e "$key_a" -e "$key_b" "$work"/*/*.err "$work"/*/sitl_events.jsonl "$work"/*/fly/summary.json; then
+    echo "a signing key was printed"; exit 1
+  fi
+  ;;
 esac
 
 /usr/bin/python3 - "$work" "$case_name" <<'PY'
@@ -152,6 +179,34 @@ if case in ("empty", "junk", "hijack"):
             got_sitl = sc["empty"] + sc["oversize"] + sc["foreign_address"]
             assert got_fly >= 0.95 * att["to_fly"] and fl["oversize"] > 0, (fl, att)
             assert got_sitl >= 0.95 * att["to_sitl"] and sc["oversize"] > 0, (sc, att)
+elif case == "signed":
+    s, ev, sl, rc = flight("flight")
+    clean, _, _, rc0 = flight("clean")
+    fl, sc = s["fly"]["link"], sl["counters"]
+    print(f"signed: fly link {fl}")
+    print(f"signed: sitl link {sc}")
+    assert rc == 0 and rc0 == 0, (rc, rc0, s["failure"], clean["failure"])
+    assert s["status"] == "completed" and s["fly"]["failsafes"] == [] and s["fly"]["signed"] is True, s["failure"]
+    assert clean["fly"]["signed"] is False
+    a, b = s["phases"][1]["rms_ez"], clean["phases"][1]["rms_ez"]
+    print(f"signed: rms_ez 5-12 s signed {a:.4f} m, unsigned {b:.4f} m, ratio {a / b:.3f} (bound 1.2); "
+          f"fly accepted {fl['states']} states, sitl {sc['frames']} frames")
+    assert a / b <= 1.2, (a, b)
+    for c in (fl, sc):
+        assert c["unsigned"] == 0 and c["bad_signature"] == 0 and c["replayed"] == 0 and c["malformed"] == 0, c
+    assert fl["states"] > 2000 and sc["frames"] > 2000 and sc["clients"] == 1, (fl, sc)
+elif case == "badkey":
+    s, ev, sl, rc = flight("flight")
+    fl, sc = s["fly"]["link"], sl["counters"]
+    print(f"badkey: fly {s['status']}: {s['failure']}; exit {rc}")
+    print(f"badkey: fly link {fl}")
+    print(f"badkey: sitl link {sc}")
+    assert rc != 0 and s["status"] == "not_flown" and s["fly"]["failed"] is True, (rc, s["status"])
+    assert fl["states"] == 0 and fl["frames"] == 0, fl
+    sent = fl["heartbeats_sent"] + fl["setpoints_sent"] + fl["commands_sent"]
+    # Before it knows a vehicle fly sends only its HEARTBEAT (1 Hz): every one was rejected.
+    assert sent >= 3 and sent - 1 <= sc["bad_signature"] <= sent, (sent, sc)
+    assert sc["frames"] == 0 and sc["clients"] == 0 and sc["unsigned"] == 0, sc
 else:
     s, ev, sl, rc = flight("crash")
     td = next(e for e in ev if e["event"] == "touchdown")
