@@ -11,6 +11,12 @@
 //      SET_ATTITUDE_TARGET payloads), mixed with noise, a corrupted frame, a MAVLink v1 frame and a
 //      message we do not know; our parser must deliver exactly the valid frames, field by field,
 //      and count the rest by reason.
+//   C. MAVLink 2 signing, both ways: every frame of A signed by our encoder must pass
+//      node-mavlink's signature check (MavLinkPacketSignature.matches) with the key and fail with
+//      another, carry our link id and strictly increasing timestamps near node's clock, and decode
+//      to the same fields; frames node-mavlink signed (MavLinkProtocolV2.sign) must pass our parser
+//      given the key, with their link id and timestamps, while a replayed one, one with a changed
+//      signature byte, one signed with another key and an unsigned one are rejected and counted.
 // Exits 1 listing every disagreement.
 //
 // usage: node interop.cjs --tool PATH --modules DIR/node_modules --work DIR
@@ -290,11 +296,92 @@ async function partB() {
   console.log(`B: our parser stats ${JSON.stringify(st)}`);
 }
 
+async function partC() {
+  // Test keys only.
+  const keyHex = '000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f';
+  const key = Buffer.from(keyHex, 'hex');
+  const wrong = Buffer.from('ff0102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f', 'hex');
+  const { MavLinkProtocolV2: P2 } = mav;
+  const nodeNow = () => (Date.now() - P2.SIGNATURE_START_TIME) * 100;  // [10 us since 2015]
+
+  // C1: our signed frames, checked by node-mavlink.
+  const bin = path.join(work, 'ours_signed.bin');
+  const t0 = nodeNow();
+  const records = runTool('encode', bin, keyHex);
+  const t1 = nodeNow();
+  const { packets, splitter } = await nodeParse(fs.readFileSync(bin));
+  check(packets.length === records.length, `C: node found ${packets.length} signed frames, we wrote ${records.length}`);
+  check(splitter.invalidPackages === 0, `C: node rejected ${splitter.invalidPackages} of our signed frames`);
+  const bySeq = new Map(packets.map((p) => [p.header.seq, p]));
+  let last = -1;
+  let verified = 0;
+  records.forEach((r, i) => {
+    const p = bySeq.get(r.seq);
+    const where = `C: our signed frame ${i} (${r.name}, seq ${r.seq})`;
+    check(p !== undefined, `${where} not found by node-mavlink`);
+    if (!p) return;
+    check(p.header.incompatibilityFlags === P2.IFLAG_SIGNED, `${where}: incompat_flags ${p.header.incompatibilityFlags}`);
+    check(p.signature !== null, `${where}: node sees no signature`);
+    if (!p.signature) return;
+    check(p.signature.matches(key), `${where}: node-mavlink says the signature is wrong`);
+    check(!p.signature.matches(wrong), `${where}: node-mavlink accepts it with another key`);
+    check(p.signature.linkId === 3, `${where}: link id ${p.signature.linkId}`);
+    const ts = p.signature.timestamp;
+    check(ts > last, `${where}: timestamp ${ts} not after ${last}`);
+    check(ts >= t0 - 100 && ts <= t1 + 100, `${where}: timestamp ${ts} outside node's clock [${t0}, ${t1}]`);
+    last = ts;
+    const clazz = REGISTRY[p.header.msgid];
+    const data = p.protocol.data(p.payload, clazz);
+    for (const f of clazz.FIELDS) {
+      check(sameField(f, data[f.name], r.fields[f.source]),
+            `${where}: ${f.source} theirs ${show(data[f.name])}, ours ${show(r.fields[f.source])}`);
+    }
+    ++verified;
+  });
+  console.log(`C: ${verified} of ${records.length} frames signed by us verified by node-mavlink (and refused with another key)`);
+
+  // C2: node-mavlink's signed frames, checked by us.
+  const signer = new P2(1, 1, P2.IFLAG_SIGNED);
+  const hb = new minimal.Heartbeat();
+  Object.assign(hb, { type: 2, autopilot: 12, baseMode: 157, customMode: 6 << 16, systemStatus: 4, mavlinkVersion: 3 });
+  const ms = Date.now();
+  const good = [];
+  for (let i = 0; i < 5; ++i) good.push(signer.sign(signer.serialize(hb, i), 5, key, ms + i));
+  const tampered = Buffer.from(signer.sign(signer.serialize(hb, 20), 5, key, ms + 20));
+  tampered[tampered.length - 1] ^= 0x01;
+  const otherKey = signer.sign(signer.serialize(hb, 21), 5, wrong, ms + 21);
+  const unsigned = new P2(1, 1).serialize(hb, 22);
+  const sys2 = new P2(2, 1, P2.IFLAG_SIGNED);
+  const second = sys2.sign(sys2.serialize(hb, 23), 5, key, ms - 1000);  // its own stream, 1 s old
+  const stream = [good[0], good[1], good[1], tampered, good[2], otherKey, unsigned, good[3], good[0],
+                  second, good[4]];
+  const cbin = path.join(work, 'theirs_signed.bin');
+  fs.writeFileSync(cbin, Buffer.concat(stream));
+  const out = runTool('decode', cbin, keyHex);
+  const st = out.stats;
+  check(out.frames.length === 6, `C: we accepted ${out.frames.length} of node's signed frames, expected 6`);
+  const seqs = out.frames.map((f) => f.seq).join(',');
+  check(seqs === '0,1,2,3,23,4', `C: accepted sequence numbers ${seqs}, expected 0,1,2,3,23,4`);
+  out.frames.forEach((f) => {
+    const i = f.seq === 23 ? -1000 : f.seq;
+    check(f.link_id === 5 && f.timestamp === (ms + i - P2.SIGNATURE_START_TIME) * 100,
+          `C: node's frame seq ${f.seq}: link ${f.link_id}, timestamp ${f.timestamp}`);
+    check(f.name === 'HEARTBEAT' && f.fields.custom_mode === 6 << 16, `C: node's frame seq ${f.seq} decoded as ${f.name}`);
+  });
+  check(st.replayed === 2 && st.bad_signature === 2 && st.unsigned === 1 && st.bad_crc === 0,
+        `C: our rejections ${JSON.stringify(st)}, expected 2 replayed, 2 bad signatures, 1 unsigned`);
+  const nokey = runTool('decode', cbin).stats;
+  check(nokey.frames === 1 && nokey.unsupported_flags === 10,
+        `C: without a key we should take only the unsigned frame: ${JSON.stringify(nokey)}`);
+  console.log(`C: node-mavlink's signed frames: ${out.frames.length} accepted by us; rejected ${JSON.stringify(st)}`);
+}
+
 (async () => {
   const v = (n) => load(`${n}/package.json`).version;
   console.log(`peer: node-mavlink ${v('node-mavlink')}, mavlink-mappings ${v('mavlink-mappings')}, node ${process.version}`);
   await partA();
   await partB();
+  await partC();
   if (failures.length) {
     console.error(`\n${failures.length} of ${checks} checks FAILED:`);
     for (const f of failures) console.error(`  - ${f}`);

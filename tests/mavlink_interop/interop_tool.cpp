@@ -5,12 +5,15 @@
 //                                         prints JSON describing each frame and its field values
 //   mavlink_interop_tool decode IN.bin    reads a byte stream with our parser; prints JSON of
 //                                         every frame decoded field by field, and the statistics
+//   ... encode OUT.bin KEY, decode IN.bin KEY  the same, signed with / checked against KEY (64
+//                                         hexadecimal characters); encode signs on link id 3
 //
 // Floats are printed with 9 significant digits (exact for float32); NaN and infinities as the
 // strings "NaN", "Infinity", "-Infinity"; 64-bit integers as decimal strings.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -22,6 +25,7 @@
 
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/messages.hpp"
+#include "supertwist/mavlink/signing.hpp"
 
 namespace mav = supertwist::mavlink;
 
@@ -244,10 +248,23 @@ struct Record {
   std::string fields;
 };
 
-int encode(const char* path) {
+// KEY argument -> config; exits 2 on a bad key.
+mav::SigningConfig signing_config(const char* hex, std::uint8_t link_id) {
+  mav::SigningConfig c;
+  std::string error;
+  if (!mav::load_signing_key(hex, c.key, error)) {
+    std::cerr << "key: " << error << "\n";
+    std::exit(2);
+  }
+  c.link_id = link_id;
+  return c;
+}
+
+int encode(const char* path, const char* key) {
   std::vector<std::uint8_t> stream;
   std::vector<Record> records;
   mav::Sender sender(1, 1);
+  if (key != nullptr) sender.enable_signing(signing_config(key, 3));
   sender.set_next_seq(250);  // the sequence wraps during the run
   auto add = [&](const auto& m) {
     using M = std::decay_t<decltype(m)>;
@@ -361,7 +378,7 @@ bool try_print(const mav::Frame& f, std::string& json) {
   return true;
 }
 
-int decode(const char* path) {
+int decode(const char* path, const char* key) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     std::cerr << "cannot read " << path << "\n";
@@ -370,6 +387,7 @@ int decode(const char* path) {
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                         std::istreambuf_iterator<char>());
   mav::Parser parser;
+  if (key != nullptr) parser.enable_signing(signing_config(key, 0));
   std::cout << "{\"frames\":[";
   bool first = true;
   parser.feed(bytes, [&](const mav::Frame& f) {
@@ -383,15 +401,18 @@ int decode(const char* path) {
     if (!known) body = "\"name\":\"?\",\"fields\":{}";
     std::cout << (first ? "" : ",") << "{\"msgid\":" << f.msgid << ",\"seq\":" << int(f.seq)
               << ",\"sysid\":" << int(f.sysid) << ",\"compid\":" << int(f.compid)
-              << ",\"payload_length\":" << int(f.payload_length) << "," << body << "}\n";
+              << ",\"payload_length\":" << int(f.payload_length)
+              << ",\"link_id\":" << int(f.link_id) << ",\"timestamp\":" << f.timestamp << ","
+              << body << "}\n";
     first = false;
   });
   const mav::ParserStats& s = parser.stats();
   std::cout << "],\"stats\":{\"frames\":" << s.frames << ",\"bad_crc\":" << s.bad_crc
             << ",\"unknown_message\":" << s.unknown_message
             << ",\"unsupported_flags\":" << s.unsupported_flags << ",\"v1_frames\":" << s.v1_frames
-            << ",\"discarded_bytes\":" << s.discarded_bytes << ",\"buffered\":" << parser.buffered()
-            << "}}\n";
+            << ",\"discarded_bytes\":" << s.discarded_bytes << ",\"unsigned\":" << s.unsigned_frames
+            << ",\"bad_signature\":" << s.bad_signature << ",\"replayed\":" << s.replayed
+            << ",\"buffered\":" << parser.buffered() << "}}\n";
   return 0;
 }
 
@@ -400,8 +421,10 @@ int decode(const char* path) {
 int main(int argc, char** argv) {
   const std::string cmd = argc > 1 ? argv[1] : "";
   if (cmd == "schema" && argc == 2) return schema();
-  if (cmd == "encode" && argc == 3) return encode(argv[2]);
-  if (cmd == "decode" && argc == 3) return decode(argv[2]);
-  std::cerr << "usage: mavlink_interop_tool schema | encode OUT.bin | decode IN.bin\n";
+  if (cmd == "encode" && (argc == 3 || argc == 4))
+    return encode(argv[2], argc == 4 ? argv[3] : nullptr);
+  if (cmd == "decode" && (argc == 3 || argc == 4))
+    return decode(argv[2], argc == 4 ? argv[3] : nullptr);
+  std::cerr << "usage: mavlink_interop_tool schema | encode OUT.bin [KEY] | decode IN.bin [KEY]\n";
   return 2;
 }
