@@ -2,7 +2,8 @@
 #  1. core, in an environment where yaml-cpp and nlohmann_json cannot be found (a user of the
 #     controller alone needs Eigen only);
 #  2. experiment, which finds its packages;
-#  3. experiment where yaml-cpp cannot be found: find_package must fail, naming yaml-cpp.
+#  3. experiment where yaml-cpp cannot be found: find_package must fail, naming yaml-cpp;
+#  4. mavlink, whose static library needs nettle (found by the package through pkg-config).
 # Invoked by ctest with -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=...
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
@@ -52,3 +53,4 @@ consumer(core runs -DCONSUMER=core -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON
 consumer(experiment runs -DCONSUMER=experiment)
 consumer(experiment_without_yaml configure-fails -DCONSUMER=experiment
          -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON)
+consumer(mavlink runs -DCONSUMER=mavlink)
