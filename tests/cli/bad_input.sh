@@ -187,12 +187,22 @@ if "$cli" fly --help > /dev/null 2>&1; then
   row fly_bad_sysid    -      "--sysid" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --sysid 300
   row fly_bad_number   -      "--land-speed" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --land-speed fast
   row fly_unknown_option -    "--bogus" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --bogus
+  # A signing key is never echoed: neither a mistyped one nor a key file's content.
+  row fly_short_key    -      "--signing-key: 62 hexadecimal characters given instead of 64, and no such file" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --signing-key c0ffee00c0ffee00c0ffee00c0ffee00c0ffee00c0ffee00c0ffee00c0ffee
+  row fly_key_directory -     "dir.yaml: not a regular file" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --signing-key "$W/dir.yaml"
 fi
 if "$cli" sitl --help > /dev/null 2>&1; then
   row sitl_no_scenario -      "--scenario is required" -- sitl
   row sitl_bad_frame   -      "--odometry-frame" -- sitl --scenario "$W/ok.yaml" --odometry-frame sideways
   row sitl_bad_number  -      "--realtime-factor" -- sitl --scenario "$W/ok.yaml" --realtime-factor 1000
   row sitl_unknown_option -   "--bogus" -- sitl --scenario "$W/ok.yaml" --bogus
+  printf '%s\n' deadbeefdeadbeefdeadbeefdeadbeefdeadbeefdeadbeefdeadbeefdeadbeeX > "$W/bad.key"
+  row sitl_bad_key_file -     "bad.key: must hold exactly 64 hexadecimal characters (a 32-byte key), holds 64 characters, not all hexadecimal" -- sitl --scenario "$W/ok.yaml" --signing-key "$W/bad.key"
+  row sitl_missing_key -      "no_such.key: neither 64 hexadecimal characters nor a readable file" -- sitl --scenario "$W/ok.yaml" --signing-key "$W/no_such.key"
+fi
+if grep -lqi -e c0ffee00 -e deadbeef "$W"/*.err 2> /dev/null; then
+  fail=1
+  echo "FAIL: a signing key was printed: $(grep -li -e c0ffee00 -e deadbeef "$W"/*.err | tr '\n' ' ')"
 fi
 
 chmod -R u+rwX "$W" 2> /dev/null

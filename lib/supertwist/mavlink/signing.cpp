@@ -89,7 +89,7 @@ bool load_signing_key(const std::string& arg, SigningKey& key, std::string& erro
   if (!parse_hex_key(text.substr(b, e - b), key)) {
     error = shown + ": must hold exactly 64 hexadecimal characters (a 32-byte key), holds " +
             std::to_string(e - b) + " characters" +
-            (all_hex(text.substr(b, e - b)) ? "" : " not all hexadecimal");
+            (all_hex(text.substr(b, e - b)) ? "" : ", not all hexadecimal");
     return false;
   }
   return true;
