@@ -492,6 +492,101 @@ TEST(OffboardBridge, AcceptsOnlyItsVehicle) {
   EXPECT_EQ(r.find(BridgeEventKind::kGeofence), nullptr);
 }
 
+SigningConfig signing_key(std::uint8_t fill) {
+  SigningConfig c;
+  c.key.fill(fill);
+  return c;
+}
+
+TEST(OffboardBridge, SignedLinkFliesAsTheUnsignedOneAndRejectsNothing) {
+  const experiment::Scenario s = short_scenario();
+  OffboardBridgeParams bp = armed_params();
+  bp.signing = signing_key(0x11);
+  sitl::SitlParams sp = testing::with_pilot_gcs();
+  sp.signing = signing_key(0x11);
+  Rig signed_rig(s, bp, sp);
+  ASSERT_TRUE(signed_rig.run_until([&] { return signed_rig.bridge.finished(); }, 40.0));
+  expect_outcome(signed_rig.bridge, MissionStatus::kCompleted, "", 0);
+  Rig plain(s, armed_params());
+  ASSERT_TRUE(plain.run_until([&] { return plain.bridge.finished(); }, 40.0));
+  const BridgeLinkStats l = signed_rig.bridge.link_stats();
+  const sitl::SitlLinkStats v = signed_rig.vehicle.link_stats();
+  EXPECT_EQ(l.unsigned_frames + l.bad_signature + l.replayed + l.malformed, 0u);
+  EXPECT_EQ(v.unsigned_frames + v.bad_signature + v.replayed + v.malformed, 0u);
+  EXPECT_GT(l.states, 2500u);
+  EXPECT_EQ(l.states, plain.bridge.link_stats().states);
+  const experiment::Summary a = experiment::summarize(s, signed_rig.bridge.log());
+  const experiment::Summary b = experiment::summarize(s, plain.bridge.log());
+  // Signing changes no byte the controller sees: the same flight.
+  EXPECT_DOUBLE_EQ(a.phases[1].rms_ez, b.phases[1].rms_ez);
+}
+
+TEST(OffboardBridge, WithAKeyOnlyFramesSignedWithItMakeAVehicle) {
+  OffboardBridgeParams bp = armed_params();
+  bp.signing = signing_key(0x22);
+  sitl::SitlParams sp = testing::with_pilot_gcs();
+  sp.signing = signing_key(0x33);  // another key: the two never hear each other
+  Rig r(short_scenario(), bp, sp);
+  r.run_for(3.0);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kConnecting);
+  EXPECT_FALSE(r.vehicle.has_client());
+  const sitl::SitlLinkStats v = r.vehicle.link_stats();
+  EXPECT_GE(v.bad_signature, 3u);  // fly's HEARTBEATs, 1 Hz
+  EXPECT_EQ(v.clients, 0u);
+  // (The in-memory pipe delivers what the vehicle sends even without a client: under the other
+  // key, all of it is a bad signature to the bridge.)
+  const BridgeLinkStats l0 = r.bridge.link_stats();
+  EXPECT_GT(l0.bad_signature, 300u);
+  EXPECT_EQ(l0.frames + l0.states + l0.unsigned_frames + l0.replayed, 0u);
+  r.vehicle_end.mute = true;
+
+  // Unsigned, and signed with the vehicle's key: the bridge counts them by kind, takes none.
+  Sender plain(1, 1);
+  Sender wrong(1, 1);
+  wrong.enable_signing(signing_key(0x33));
+  VehicleState x;
+  for (Sender* snd : {&plain, &wrong}) {
+    r.bridge_end.inject(snd->pack(r.vehicle.heartbeat()), kVehicleAddr);
+    r.bridge_end.inject(snd->pack(odometry_from_state(x, 0, 0)), kVehicleAddr);
+  }
+  r.run_for(0.1);
+  const BridgeLinkStats l = r.bridge.link_stats();
+  EXPECT_EQ(l.unsigned_frames, 2u);
+  EXPECT_EQ(l.bad_signature, l0.bad_signature + 2);
+  EXPECT_EQ(l.frames + l.states + l.before_vehicle, 0u);
+  // The same frame signed with the bridge's key is a vehicle; sent again, a replay.
+  Sender right(1, 1);
+  right.enable_signing(signing_key(0x22));
+  const auto hb = right.pack(r.vehicle.heartbeat());
+  const std::vector<std::uint8_t> copy(hb.begin(), hb.end());
+  r.bridge_end.inject(copy, kVehicleAddr);
+  r.bridge_end.inject(copy, kVehicleAddr);
+  r.run_for(0.1);
+  EXPECT_EQ(r.bridge.link_stats().frames, 1u);
+  EXPECT_EQ(r.bridge.link_stats().replayed, 1u);
+  EXPECT_EQ(r.bridge.vehicle_address(), kVehicleAddr);
+}
+
+TEST(OffboardBridge, SignedVehicleIgnoresUnsignedClientsAndCommands) {
+  sitl::SitlParams sp = testing::with_pilot_gcs();
+  sp.signing = signing_key(0x44);
+  Rig r(short_scenario(), armed_params(), sp);  // the bridge does not sign
+  r.run_for(3.0);
+  EXPECT_FALSE(r.vehicle.has_client());
+  CommandLong arm;
+  arm.command = kMavCmdComponentArmDisarm;
+  arm.param1 = 1;
+  arm.target_system = 1;
+  arm.target_component = 1;
+  r.inject_to_vehicle(arm, 255, 190, kStrangerAddr);  // the named ground station, unsigned
+  r.run_for(0.1);
+  EXPECT_FALSE(r.vehicle.armed());
+  const sitl::SitlLinkStats v = r.vehicle.link_stats();
+  EXPECT_GE(v.unsigned_frames, 4u);  // the bridge's HEARTBEATs (1 Hz, 3 s) and the arm
+  EXPECT_EQ(v.clients + v.gcs_commands, 0u);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kConnecting);
+}
+
 TEST(OffboardBridge, EmptyAndOversizeDatagramsAreCountedAndTheRestIsStillRead) {
   Rig r(short_scenario(), armed_params());
   ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
