@@ -7,7 +7,9 @@
 // payload zero-filled beyond its length, and decodes as its message (payload re-encodes to the
 // same bytes, since floats are carried bit-exactly); the parser never buffers more than one
 // frame plus look-ahead; the chunking does not change which frames come out, nor the counters;
-// every ODOMETRY that converts as kOk gives a finite state.
+// every ODOMETRY that converts as kOk gives a finite state. The same two feeds go to two parsers
+// with a signing key (fixed key and clock): the same properties, their signing counters also
+// independent of the chunking, and nothing delivered that is not signed.
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -60,10 +62,11 @@ struct Seen {
   std::uint16_t sum;
 };
 
-void check_frame(const Frame& f, std::vector<Seen>& seen) {
+// `flags`: the incompat_flags a delivered frame must have (0 without a key, signed with one).
+void check_frame(const Frame& f, std::vector<Seen>& seen, std::uint8_t flags = 0) {
   const MessageSpec* spec = find_message_spec(f.msgid);
   if (spec == nullptr) fail("frame with an unknown message id delivered");
-  if (f.incompat_flags != 0) fail("frame with incompat_flags delivered");
+  if (f.incompat_flags != flags) fail("frame with other incompat_flags delivered");
   for (std::size_t i = f.payload_length; i < f.payload.size(); ++i) {
     if (f.payload[i] != 0) fail("payload not zero-filled beyond its length");
   }
@@ -121,5 +124,43 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       a.buffered() != b.buffered()) {
     fail("chunking changed the parser's counters");
   }
+
+  // With a key.
+  SigningConfig key;
+  key.key.fill(0x5A);
+  key.clock = []() noexcept -> std::uint64_t { return 1'000'000'000'000ULL; };
+  Parser c;
+  c.enable_signing(key);
+  std::vector<Seen> signed_whole;
+  const auto check_signed = [&](const Frame& f, std::vector<Seen>& out) {
+    check_frame(f, out, kIncompatFlagSigned);  // an unsigned frame never gets past the key
+  };
+  c.feed(stream, [&](const Frame& f) { check_signed(f, signed_whole); });
+  if (c.buffered() > kMaxFrameLength) fail("parser buffers more than one frame");
+  Parser d;
+  d.enable_signing(key);
+  std::vector<Seen> signed_chunked;
+  pos = 0;
+  state = chunk_seed;
+  while (pos < stream.size()) {
+    state = state * 1103515245U + 12345U;
+    const std::size_t n = std::min<std::size_t>(1 + ((state >> 16) % 16U), stream.size() - pos);
+    d.feed(stream.subspan(pos, n), [&](const Frame& f) { check_signed(f, signed_chunked); });
+    pos += n;
+  }
+  const ParserStats& sc = c.stats();
+  const ParserStats& sd = d.stats();
+  if (signed_whole.size() != signed_chunked.size() || sc.frames != sd.frames ||
+      sc.unsigned_frames != sd.unsigned_frames || sc.bad_signature != sd.bad_signature ||
+      sc.replayed != sd.replayed || sc.malformed() != sd.malformed() ||
+      sc.discarded_bytes != sd.discarded_bytes) {
+    fail("chunking changed the signing parser's frames or counters");
+  }
+  // A key changes what is done with the well-formed frames, not which ones are found: every frame
+  // the keyless parser delivered or refused for its flags, the keyed one delivered or refused.
+  if (sc.frames + sc.signing_rejected() + sc.unsupported_flags !=
+          sa.frames + sa.unsupported_flags ||
+      sc.bad_crc != sa.bad_crc || sc.discarded_bytes != sa.discarded_bytes)
+    fail("a key changed which frames are found");
   return 0;
 }
