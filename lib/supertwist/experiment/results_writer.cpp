@@ -132,7 +132,7 @@ void commit_atomically(const std::string& dir, const std::vector<Entry>& files, 
 }
 
 constexpr std::size_t kStreamBuffer = std::size_t{1} << 20;  // [bytes]
-constexpr std::size_t kMaxRowText = 33 * 32;                 // a row's text at most [bytes]
+constexpr std::size_t kMaxRowText = std::size_t{33} * 32;    // a row's text at most [bytes]
 
 }  // namespace
 
@@ -140,6 +140,7 @@ void write_files_atomically(const std::string& dir,
                             const std::vector<std::pair<std::string, std::string>>& files,
                             WriteMode mode) {
   std::vector<Entry> entries;
+  entries.reserve(files.size());
   for (const auto& [name, text] : files) entries.push_back(Entry{name, &text, {}});
   commit_atomically(dir, entries, mode);
 }
@@ -222,6 +223,7 @@ void write_files_atomically(const std::vector<StreamedFile*>& streamed,
   if (streamed.empty()) throw std::invalid_argument("write_files_atomically: no streamed file");
   const std::string& dir = streamed.front()->dir();
   std::vector<Entry> entries;
+  entries.reserve(streamed.size() + files.size());
   for (StreamedFile* f : streamed) {
     f->close();
     entries.push_back(Entry{f->name(), nullptr, f->temp_path()});

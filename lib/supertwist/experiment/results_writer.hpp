@@ -75,7 +75,7 @@ class StreamedFile {
 
  private:
   void flush() noexcept;
-  void write_all(const char* p, std::size_t n) noexcept;
+  void write_all(const char* p, std::size_t left) noexcept;
   std::string dir_, name_, tmp_;
   int fd_ = -1;
   int error_ = 0;  ///< errno of the first failed write

@@ -515,7 +515,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   top.text("name", s.name, kMaxNameBytes, false);
   if (const std::string why = name_problem(s.name); !why.empty())
     top.fail_at(top.yaml()["name"], "name", why);
-  top.text("description", s.description, 64 * 1024, true);
+  top.text("description", s.description, std::size_t{64} * 1024, true);
   long long seed = 1;
   top.integer("seed", seed, 0, std::numeric_limits<long long>::max());
   c.seed = static_cast<std::uint64_t>(seed);

@@ -50,7 +50,7 @@ SummaryBuilder::SummaryBuilder(const Scenario& s)
       dt_(1.0 / s.config.sim.rates.controller_hz),
       n_avg_(std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kWindow / dt_)))),
       recent_(n_avg_ - 1) {
-  for (const Phase& ph : s.phases) phases_.push_back(PhaseAcc{ph.t0, ph.t1});
+  for (const Phase& ph : s.phases) phases_.emplace_back(ph.t0, ph.t1);
   // Fault windows: the paper's uniform fault and each per-motor fault. A controller without a
   // thrust-loss estimate (cascaded-pid) has no observer figures.
   const bool has_observer = s.config.controller_kind != control::ControllerKind::kCascadedPid;
