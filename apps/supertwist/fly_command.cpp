@@ -27,6 +27,7 @@
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
 #include "supertwist/mavlink/udp_link.hpp"
+#include "supertwist/signing_option.hpp"
 
 namespace supertwist::cli {
 
@@ -154,26 +155,16 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   fly["failsafes"] = failsafes;
   fly["events"] = events;
   const bridge::BridgeLinkStats& l = r.link;
-  fly["link"] = {{"datagrams", l.datagrams},
-                 {"frames", l.frames},
-                 {"empty", l.empty},
-                 {"oversize", l.oversize},
-                 {"malformed", l.malformed},
-                 {"unsigned", l.unsigned_frames},
-                 {"bad_signature", l.bad_signature},
-                 {"replayed", l.replayed},
-                 {"no_frame", l.no_frame},
-                 {"garbage_bytes", l.garbage_bytes},
-                 {"drain_limited", l.drain_limited},
-                 {"foreign_address", l.foreign_address},
-                 {"foreign_system", l.foreign_system},
-                 {"before_vehicle", l.before_vehicle},
-                 {"rejected_states", l.rejected_states},
-                 {"states", l.states},
-                 {"setpoints_sent", l.setpoints_sent},
-                 {"heartbeats_sent", l.heartbeats_sent},
-                 {"commands_sent", l.commands_sent},
-                 {"send_errors", l.send_errors}};
+  nlohmann::ordered_json link;
+  l.for_each([&](const char* name, std::uint64_t v) { link[name] = v; });
+  link["before_vehicle"] = l.before_vehicle;
+  link["rejected_states"] = l.rejected_states;
+  link["states"] = l.states;
+  link["setpoints_sent"] = l.setpoints_sent;
+  link["heartbeats_sent"] = l.heartbeats_sent;
+  link["commands_sent"] = l.commands_sent;
+  link["send_errors"] = l.send_errors;
+  fly["link"] = link;
   const bridge::LoopTimingStats& t = r.timing;
   fly["loop_timing"] = {{"period_s", t.period_s},
                         {"cycles", t.cycles},
@@ -298,14 +289,7 @@ void register_fly(CLI::App& app, int& exit_code) {
     p.target_sysid = static_cast<std::uint8_t>(o->target_sysid);
     p.target_compid = static_cast<std::uint8_t>(o->target_compid);
     if (!o->geofence.empty()) p.geofence = parse_geofence(o->geofence);
-    if (!o->signing_key.empty()) {
-      mavlink::SigningConfig sc;
-      std::string error;
-      if (!mavlink::load_signing_key(o->signing_key, sc.key, error)) {
-        throw CLI::ValidationError("--signing-key", error);
-      }
-      p.signing = sc;
-    }
+    p.signing = signing_option(o->signing_key);
     if (!std::isnan(p.duration_s)) {  // phases past the new end are dropped, the last one cut
       std::vector<experiment::Phase> kept;
       for (experiment::Phase ph : s.phases) {

@@ -12,6 +12,7 @@
 #include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/mavlink/udp_link.hpp"
+#include "supertwist/signing_option.hpp"
 #include "supertwist/sitl/link_impairment.hpp"
 #include "supertwist/sitl/sitl_runtime.hpp"
 
@@ -173,14 +174,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
     const experiment::Scenario s = experiment::load_scenario(o->scenario);
     sitl::SitlParams p = o->p;
     p.serve_next_flight = !o->once;
-    if (!o->signing_key.empty()) {
-      mavlink::SigningConfig sc;
-      std::string error;
-      if (!mavlink::load_signing_key(o->signing_key, sc.key, error)) {
-        throw CLI::ValidationError("--signing-key", error);
-      }
-      p.signing = sc;
-    }
+    p.signing = signing_option(o->signing_key);
     p.odometry_child_frame =
         o->odometry_frame == "local" ? mavlink::kMavFrameLocalNed : mavlink::kMavFrameBodyFrd;
     mavlink::UdpPacketIo io(mavlink::UdpLink::listen(o->listen));

@@ -277,15 +277,7 @@ void OffboardBridge::receive(std::int64_t now) {
   for (; read < kMaxDatagramsPerStep; ++read) {
     const UdpReceive r = io_->poll(rx_);
     if (!r.received) break;  // nothing more waiting (an empty datagram is received, size 0)
-    ++stats_.datagrams;
-    if (r.size == 0) {
-      ++stats_.empty;
-      continue;
-    }
-    if (r.truncated) {
-      ++stats_.oversize;
-      continue;
-    }
+    if (!mavlink::admit_datagram(r, stats_)) continue;
     if (have_peer_ && !(r.from == peer_)) {
       ++stats_.foreign_address;
       continue;

@@ -91,6 +91,7 @@
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/mavlink/codec.hpp"
+#include "supertwist/mavlink/link_counters.hpp"
 #include "supertwist/mavlink/link_io.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
 #include "supertwist/record/flight_log.hpp"
@@ -241,22 +242,7 @@ struct BridgeOutcome {
 };
 
 /// What the bridge counted on the link.
-struct BridgeLinkStats {
-  std::uint64_t datagrams = 0;  ///< Every datagram read, empty ones included.
-  std::uint64_t frames = 0;     ///< Valid frames from the vehicle.
-  std::uint64_t empty = 0;      ///< Zero-length datagrams (from anyone).
-  std::uint64_t oversize = 0;   ///< Datagrams longer than the receive buffer (from anyone).
-  std::uint64_t malformed = 0;  ///< Parser rejects (CRC, unknown id, v1, signed without a key).
-  // With a signing key: well-formed frames rejected as unsigned, badly signed, replayed or stale.
-  std::uint64_t unsigned_frames = 0;
-  std::uint64_t bad_signature = 0;
-  std::uint64_t replayed = 0;
-  /// Non-empty datagrams without a single frame (from the vehicle's address, once it is known).
-  std::uint64_t no_frame = 0;
-  std::uint64_t garbage_bytes = 0;    ///< Bytes dropped while looking for a frame start.
-  std::uint64_t drain_limited = 0;    ///< Periods that left datagrams for the next one.
-  std::uint64_t foreign_address = 0;  ///< Datagrams from another UDP address than the vehicle's.
-  std::uint64_t foreign_system = 0;   ///< Valid frames from another sysid/compid.
+struct BridgeLinkStats : mavlink::LinkCounters {
   std::uint64_t before_vehicle = 0;   ///< Vehicle frames before its first HEARTBEAT (dropped).
   std::uint64_t rejected_states = 0;  ///< Unsupported frame, bad quaternion or non-finite state.
   std::uint64_t states = 0;           ///< Accepted states.

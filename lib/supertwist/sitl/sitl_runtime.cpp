@@ -74,23 +74,13 @@ std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns) {
   j["sim_t"] = vehicle.flying() || vehicle.touched_down() ? vehicle.simulator().time() : 0.0;
   j["event"] = "link";
   j["text"] = text;
-  j["counters"] = {{"datagrams", l.datagrams},
-                   {"frames", l.frames},
-                   {"empty", l.empty},
-                   {"oversize", l.oversize},
-                   {"malformed", l.malformed},
-                   {"unsigned", l.unsigned_frames},
-                   {"bad_signature", l.bad_signature},
-                   {"replayed", l.replayed},
-                   {"no_frame", l.no_frame},
-                   {"garbage_bytes", l.garbage_bytes},
-                   {"drain_limited", l.drain_limited},
-                   {"foreign_address", l.foreign_address},
-                   {"foreign_system", l.foreign_system},
-                   {"before_client", l.before_client},
-                   {"rejected_commands", l.rejected_commands},
-                   {"clients", l.clients},
-                   {"gcs_commands", l.gcs_commands}};
+  nlohmann::ordered_json counters;
+  l.for_each([&](const char* name, std::uint64_t v) { counters[name] = v; });
+  counters["before_client"] = l.before_client;
+  counters["rejected_commands"] = l.rejected_commands;
+  counters["clients"] = l.clients;
+  counters["gcs_commands"] = l.gcs_commands;
+  j["counters"] = counters;
   j["client"] = vehicle.has_client() ? nlohmann::ordered_json(vehicle.client_address().to_string())
                                      : nlohmann::ordered_json(nullptr);
   return j.dump();

@@ -145,15 +145,7 @@ void SitlVehicle::receive(std::int64_t now) {
   for (; read < kMaxDatagramsPerStep; ++read) {
     const UdpReceive r = io_->poll(rx_);
     if (!r.received) break;  // nothing more waiting (an empty datagram is received, size 0)
-    ++stats_.datagrams;
-    if (r.size == 0) {
-      ++stats_.empty;
-      continue;
-    }
-    if (r.truncated) {
-      ++stats_.oversize;
-      continue;
-    }
+    if (!mavlink::admit_datagram(r, stats_)) continue;
     const bool from_client = !has_client_ || r.from == client_;
     if (!from_client && p_.gcs_sysid == 0) {
       ++stats_.foreign_address;

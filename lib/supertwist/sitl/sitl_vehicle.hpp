@@ -56,6 +56,7 @@
 #include "supertwist/control/fault_tolerant_controller.hpp"
 #include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/mavlink/codec.hpp"
+#include "supertwist/mavlink/link_counters.hpp"
 #include "supertwist/mavlink/link_io.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
 #include "supertwist/sim/scheduler.hpp"
@@ -72,21 +73,7 @@ inline constexpr int kMaxDatagramsPerStep = 256;
 inline constexpr double kClientIdleReleaseS = 2.0;
 
 /// What the vehicle counted on its link.
-struct SitlLinkStats {
-  std::uint64_t datagrams = 0;  ///< Every datagram read, empty ones included.
-  std::uint64_t frames = 0;     ///< Valid frames from the client (or that locked it).
-  std::uint64_t empty = 0;      ///< Zero-length datagrams.
-  std::uint64_t oversize = 0;   ///< Longer than the receive buffer.
-  std::uint64_t malformed = 0;  ///< Parser rejects (CRC, unknown id, v1, signed without a key).
-  // With a signing key: well-formed frames rejected as unsigned, badly signed, replayed or stale.
-  std::uint64_t unsigned_frames = 0;
-  std::uint64_t bad_signature = 0;
-  std::uint64_t replayed = 0;
-  std::uint64_t no_frame = 0;           ///< Non-empty datagrams without a single frame.
-  std::uint64_t garbage_bytes = 0;      ///< Bytes dropped while looking for a frame start.
-  std::uint64_t drain_limited = 0;      ///< Steps that left datagrams for the next one.
-  std::uint64_t foreign_address = 0;    ///< Datagrams from another address than the client's.
-  std::uint64_t foreign_system = 0;     ///< Frames from the client's address with another sysid.
+struct SitlLinkStats : mavlink::LinkCounters {
   std::uint64_t before_client = 0;      ///< Frames that cannot lock a client, before one is locked.
   std::uint64_t rejected_commands = 0;  ///< COMMAND_LONG not from the client (any of the above).
   std::uint64_t clients = 0;            ///< Times a client was locked.
