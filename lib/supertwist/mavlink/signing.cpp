@@ -19,7 +19,7 @@ std::uint64_t signing_time_now() noexcept {
 
 void compute_signature(const SigningKey& key, std::span<const std::uint8_t> signed_part,
                        std::span<std::uint8_t, kSignatureBytes> out) noexcept {
-  sha256_ctx ctx;
+  sha256_ctx ctx{};  // sha256_init() sets every field; zeroed for the checkers
   sha256_init(&ctx);
   sha256_update(&ctx, key.size(), key.data());
   sha256_update(&ctx, signed_part.size(), signed_part.data());
