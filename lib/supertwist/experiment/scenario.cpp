@@ -105,7 +105,6 @@ class Node {
     if (!s.empty() && s[0] == '+') ++b;  // YAML allows a leading plus sign
     const auto res = std::from_chars(b, s.data() + s.size(), v);
     const bool digits_only = res.ptr == s.data() + s.size();
-    if (res.ec == std::errc::result_out_of_range && digits_only) v = s[0] == '-' ? lo - 1 : hi + 1;
     if (!digits_only || (res.ec != std::errc() && res.ec != std::errc::result_out_of_range)) {
       fail_at(c, sub(key), "'" + s + "' is not an integer");
     }

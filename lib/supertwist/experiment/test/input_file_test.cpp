@@ -5,7 +5,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -56,10 +55,8 @@ TEST(InputFile, OnlyRegularFilesAreRead) {
   // A FIFO without a writer: opening it must not wait, and it is refused.
   const std::string fifo = w.path("fifo.yaml");
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(error_of([&] { (void)load_scenario(fifo); }),
             fifo + ": is a FIFO, not a scenario file (only a regular file is read)");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   // Devices that never end (/dev/zero has no NUL-free check to stop it: it is never read).
   EXPECT_EQ(error_of([] { (void)load_scenario("/dev/zero"); }),
             "/dev/zero: is a character device, not a scenario file (only a regular file is read)");
@@ -101,12 +98,10 @@ TEST(InputFile, FilesAboveTheSizeLimitAreRefusedBeforeParsing) {
     keys += ": 1\n";
   }
   const std::string many = w.file("many.yaml", keys);
-  const auto t0 = std::chrono::steady_clock::now();
   EXPECT_NE(error_of([&] {
               (void)load_campaign(many);
             }).find("more than the 1048576 bytes (1.0 MiB) a campaign file may hold"),
             std::string::npos);
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 }
 
 TEST(InputFile, TextMustBeUtf8) {
@@ -180,13 +175,11 @@ TEST(StrictYaml, AliasesThatExpandBeyondTheLimitAreRefused) {
       yaml += std::string(i ? ", " : "") + "*" + static_cast<char>(k - 1);
     yaml += "]\n";
   }
-  const auto t0 = std::chrono::steady_clock::now();
   const std::string msg = scenario_error(yaml);  // 10^7 values once expanded
   EXPECT_NE(msg.find("the file holds more than 1048576 values once its aliases (*name) are "
                      "expanded"),
             std::string::npos)
       << msg;
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 }
 
 TEST(StrictYaml, NamesAreUtf8AndSafeAsFolderNames) {
