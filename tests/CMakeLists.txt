@@ -39,10 +39,14 @@ if(TARGET supertwist_cli)
                    ${PROJECT_BINARY_DIR}/cli_bad_input)
   set_tests_properties(cli.bad_input PROPERTIES LABELS integration TIMEOUT 300)
   # Two commands writing one output directory at once (real concurrent processes): refused.
-  add_test(NAME cli.output_lock
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_lock.sh $<TARGET_FILE:supertwist_cli>
-                   ${PROJECT_BINARY_DIR}/cli_output_lock)
-  set_tests_properties(cli.output_lock PROPERTIES LABELS integration TIMEOUT 300)
+  # Not in sanitizer builds: dozens of racing real processes take over 5 min there (the lock
+  # itself runs under the sanitizers in the OutputLock unit tests).
+  if(NOT SUPERTWIST_SANITIZE)
+    add_test(NAME cli.output_lock
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/output_lock.sh $<TARGET_FILE:supertwist_cli>
+                     ${PROJECT_BINARY_DIR}/cli_output_lock)
+    set_tests_properties(cli.output_lock PROPERTIES LABELS integration TIMEOUT 300)
+  endif()
   # What a user reads: crashes, exit statuses, headings, --help types and defaults.
   add_test(NAME cli.honest_output
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/honest_output.sh $<TARGET_FILE:supertwist_cli>
