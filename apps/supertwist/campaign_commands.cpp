@@ -413,11 +413,9 @@ void register_sweep(CLI::App& app, int& exit_code) {
     const ex::RunSelection sel{shard_k, shard_n, rank, ranks};
     const std::vector<bool> done_before = ex::completed_run_set(o->out, c);
     std::size_t owned = 0, todo = 0;
-    for (std::size_t i = shard_k; i < c.runs; i += shard_n) {
-      if (!sel.owns(i)) continue;
+    for (std::size_t i = sel.next(0, c.runs); i < c.runs; i = sel.next(i + 1, c.runs)) {
       ++owned;
       todo += done_before[i] ? 0 : 1;
-      if (c.runs - i <= shard_n) break;
     }
     const unsigned jobs = o->jobs != 0 ? o->jobs : (mpi.active() ? 1u : ex::default_jobs());
     if (!quiet) {

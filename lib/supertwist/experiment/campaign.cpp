@@ -845,12 +845,25 @@ std::string aggregate_markdown(const Campaign& c, const std::vector<RunRow>& row
 
 namespace supertwist::experiment {
 
+std::size_t RunSelection::next(std::size_t from, std::size_t runs) const noexcept {
+  if (from >= runs) return runs;
+  // The first i >= from in this shard (i % shard_n == shard_k), then shard by shard.
+  std::size_t i = from <= shard_k ? shard_k : from + (shard_k + shard_n - from % shard_n) % shard_n;
+  while (i < runs) {
+    if ((i / shard_n) % ranks == rank) return i;
+    if (runs - i <= shard_n) break;  // the next one would be past the end (and never overflows)
+    i += shard_n;
+  }
+  return runs;
+}
+
 std::vector<std::size_t> campaign_indices(const Campaign& c, std::size_t shard_k,
                                           std::size_t shard_n, std::size_t rank,
                                           std::size_t ranks) {
+  const RunSelection sel{shard_k, shard_n, rank, ranks};
   std::vector<std::size_t> out;
-  for (std::size_t i = shard_k; i < c.runs; i += shard_n) {
-    if ((i / shard_n) % ranks == rank) out.push_back(i);
+  for (std::size_t i = sel.next(0, c.runs); i < c.runs; i = sel.next(i + 1, c.runs)) {
+    out.push_back(i);
   }
   return out;
 }
@@ -1056,20 +1069,14 @@ std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
 std::size_t run_campaign(const std::string& dir, const Campaign& c, const RunSelection& sel,
                          const std::vector<bool>& done, unsigned jobs,
                          const std::function<void(const RunRow&)>& on_row) {
-  // The owned indices in order: shard_k, shard_k + shard_n, ..., each kept if its rank matches.
-  std::size_t cursor = sel.shard_k;
-  bool exhausted = sel.shard_k >= c.runs;
+  std::size_t cursor = sel.next(0, c.runs);  // the owned runs in order
   return fly_runs(
       dir, c, jobs,
       [&](std::size_t&, std::size_t& index) {
-        while (!exhausted) {
+        while (cursor < c.runs) {
           const std::size_t i = cursor;
-          if (c.runs - i <= sel.shard_n) {
-            exhausted = true;  // the next one would be past the end (and never overflows)
-          } else {
-            cursor = i + sel.shard_n;
-          }
-          if (sel.owns(i) && !(i < done.size() && done[i])) {
+          cursor = sel.next(i + 1, c.runs);
+          if (!(i < done.size() && done[i])) {
             index = i;
             return true;
           }

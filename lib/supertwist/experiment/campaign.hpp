@@ -132,6 +132,9 @@ struct RunSelection {
   [[nodiscard]] bool owns(std::size_t i) const noexcept {
     return i % shard_n == shard_k && (i / shard_n) % ranks == rank;
   }
+  /// The first run i >= from, i < runs, that this selection owns; `runs` when there is none. So
+  /// `for (i = next(0, runs); i < runs; i = next(i + 1, runs))` visits the set in order.
+  [[nodiscard]] std::size_t next(std::size_t from, std::size_t runs) const noexcept;
 };
 /// Creates DIR and DIR/runs/, and records the campaign in DIR/campaign.txt; a DIR that already
 /// holds a different campaign (any difference but `runs`) is a ScenarioError naming the first

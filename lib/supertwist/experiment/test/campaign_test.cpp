@@ -486,6 +486,21 @@ TEST(Campaign, IndicesOfShardsAndRanksPartitionTheRuns) {
     }
   }
   for (int n : seen) EXPECT_EQ(n, 1);
+  // The selection's own enumeration, from any start, agrees with owns() run by run.
+  for (const RunSelection sel : {RunSelection{1, 3, 1, 2}, RunSelection{0, 1, 0, 1},
+                                 RunSelection{4, 5, 0, 3}, RunSelection{22, 23, 0, 1}}) {
+    for (std::size_t from = 0; from <= 24; ++from) {
+      std::size_t expected = 23;
+      for (std::size_t i = from; i < 23; ++i) {
+        if (sel.owns(i)) {
+          expected = i;
+          break;
+        }
+      }
+      EXPECT_EQ(sel.next(from, 23), expected)
+          << sel.shard_k << "/" << sel.shard_n << " from " << from;
+    }
+  }
 }
 
 }  // namespace
