@@ -3,11 +3,15 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <set>
+#include <sstream>
+#include <unordered_map>
 #include <vector>
 
 #include "supertwist/experiment/scenario.hpp"
@@ -73,37 +77,75 @@ std::pair<std::size_t, std::size_t> line_col(const std::string& text, std::size_
                       msg);
 }
 
-/// Walks a loaded document: keys unique and plain, no tags, at most kMaxYamlNodes values.
+/// Where a value sits in the document ("vehicle.mass", "phases[1][0]"), as a chain of links on
+/// the walk's stack; the text is built only for a message.
+struct PathLink {
+  const PathLink* parent = nullptr;
+  const std::string* key = nullptr;  ///< a mapping's key, or
+  std::size_t index = 0;             ///< a list's index (when key is null)
+
+  [[nodiscard]] std::string text() const {
+    std::string up = parent != nullptr ? parent->text() : std::string();
+    if (key != nullptr) {
+      if (!up.empty()) up += '.';
+      up += *key;
+    } else if (parent != nullptr) {
+      up += '[';
+      up += std::to_string(index);
+      up += ']';
+    }
+    return up;
+  }
+};
+
+/// Walks a loaded document: keys unique and plain, no tags, no alias inside the value it names,
+/// at most kMaxYamlNodes values once its aliases are expanded.
+///
+/// yaml-cpp shares one node between an anchor (&name) and each of its aliases (*name), and lets
+/// an alias name a value that contains it (`a: &x [1, *x]`, a loop). Each distinct node is
+/// checked once: a node met again adds the size of its expansion, remembered from its first walk,
+/// so the work is proportional to the file, not to its expansion (a few kB can expand to 10^9
+/// values), and a loop is an error, not an endless descent.
 class StrictWalk {
  public:
   explicit StrictWalk(const std::string& source) : source_(source) {}
 
-  void walk(const YAML::Node& n, const std::string& path) {
-    if (++visited_ > kMaxYamlNodes) {
-      fail_at(source_, n, path,
-              "the file holds more than " + std::to_string(kMaxYamlNodes) +
-                  " values once its aliases (*name) are expanded");
+  void walk(const YAML::Node& n, const PathLink& at) {
+    Known* known = find(n);
+    if (known != nullptr && !known->done) {
+      fail_at(source_, n, at.text(),
+              "an alias (*name) inside the value it names (a loop, which never ends once "
+              "expanded)");
     }
+    if (known != nullptr) {
+      count(n, at, known->expanded);
+      return;
+    }
+    const std::size_t index = known_.size();
+    known_.push_back(Known{n, 0, false});
+    by_pos_[n.Mark().pos].push_back(index);
+    const std::size_t before = visited_;
+    count(n, at, 1);
     const std::string& tag = n.Tag();
     // yaml-cpp: "?" a plain value, "!" a quoted scalar, "" a null; anything else was written.
     if (!tag.empty() && tag != "?" && tag != "!") {
-      fail_at(source_, n, path,
+      fail_at(source_, n, at.text(),
               "tag '" + shown_tag(tag) + "' is not supported (write the value without a tag)");
     }
     if (n.IsSequence()) {
       std::size_t i = 0;
-      for (const YAML::Node& c : n) walk(c, path + "[" + std::to_string(i++) + "]");
+      for (const YAML::Node& c : n) walk(c, PathLink{&at, nullptr, i++});
     } else if (n.IsMap()) {
       std::set<std::string> seen;
       for (const auto& kv : n) {
         if (!kv.first.IsScalar()) {
-          fail_at(source_, kv.first, path,
+          fail_at(source_, kv.first, at.text(),
                   "a key must be a plain name, not a list, a mapping or nothing");
         }
         const std::string& key = kv.first.Scalar();
-        const std::string sub = path.empty() ? key : path + "." + key;
+        const PathLink sub{&at, &key, 0};
         if (!seen.insert(key).second) {
-          fail_at(source_, kv.first, sub,
+          fail_at(source_, kv.first, sub.text(),
                   "given twice in this mapping (each key once; the first is at line " +
                       std::to_string(first_line(n, key)) + ")");
         }
@@ -111,9 +153,37 @@ class StrictWalk {
         walk(kv.second, sub);
       }
     }
+    // push_back above may have moved the entries: index, not pointer.
+    known_[index].expanded = visited_ - before;
+    known_[index].done = true;
   }
 
  private:
+  struct Known {
+    YAML::Node node;
+    std::size_t expanded;  ///< values in its expansion, itself included (once done)
+    bool done;             ///< false while its own walk is under way
+  };
+
+  /// The entry of a node already met (the same node, not an equal one), or null.
+  Known* find(const YAML::Node& n) {
+    const auto bucket = by_pos_.find(n.Mark().pos);
+    if (bucket == by_pos_.end()) return nullptr;
+    for (const std::size_t i : bucket->second) {
+      if (known_[i].node.is(n)) return &known_[i];
+    }
+    return nullptr;
+  }
+
+  void count(const YAML::Node& n, const PathLink& at, std::size_t values) {
+    visited_ += values;
+    if (visited_ > kMaxYamlNodes) {
+      fail_at(source_, n, at.text(),
+              "the file holds more than " + std::to_string(kMaxYamlNodes) +
+                  " values once its aliases (*name) are expanded");
+    }
+  }
+
   static std::string shown_tag(const std::string& tag) {
     const std::string core = "tag:yaml.org,2002:";
     return tag.compare(0, core.size(), core) == 0 ? "!!" + tag.substr(core.size()) : tag;
@@ -126,7 +196,11 @@ class StrictWalk {
   }
 
   const std::string& source_;
-  std::size_t visited_ = 0;
+  std::size_t visited_ = 0;  ///< values so far, aliases expanded
+  std::vector<Known> known_;
+  /// Distinct nodes by the text position they start at (an implicit null shares the position of
+  /// what follows it, so a position can hold several).
+  std::unordered_map<int, std::vector<std::size_t>> by_pos_;
 };
 
 }  // namespace
@@ -212,23 +286,96 @@ std::string read_input_file(const std::string& path, const std::string& what) {
   return text;
 }
 
+namespace {
+
+/// Where the documents of a YAML text start, from yaml-cpp's events (nothing is built).
+class DocumentMarks : public YAML::EventHandler {
+ public:
+  YAML::Mark start;        ///< of the last document (its '---' or first node)
+  YAML::Mark first_node;   ///< the first node of the last document
+  bool have_node = false;  ///< first_node is set
+
+  void OnDocumentStart(const YAML::Mark& m) override {
+    start = m;
+    have_node = false;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    node(m);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    node(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    node(m);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void node(const YAML::Mark& m) {
+    if (!have_node) first_node = m;
+    have_node = true;
+  }
+};
+
+[[noreturn]] void fail_at_mark(const std::string& source, const YAML::Mark& m,
+                               const std::string& msg) {
+  const int line = m.line >= 0 ? m.line + 1 : 0;
+  const int col = m.column >= 0 ? m.column + 1 : 0;
+  throw ScenarioError(source + ":" + std::to_string(line) + ":" + std::to_string(col) + ": " + msg);
+}
+
+/// Fails unless `text` holds at most one YAML document. yaml-cpp's own LoadAll() never returns on
+/// some malformed texts (" ,b": its parser reports an empty document without consuming the ',',
+/// again and again), so the documents are counted here, two at most, and a parser that did not
+/// move is reported as the syntax error it is.
+void check_one_document(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentMarks marks;
+  // A document that starts where the one before it started is the parser stalled on text it
+  // could not read: the syntax error it is. Three documents at most settle it.
+  YAML::Mark prev_start;
+  YAML::Mark second_node = YAML::Mark::null_mark();
+  for (int doc = 0; doc < 3; ++doc) {
+    if (!parser.HandleNextDocument(marks)) break;
+    if (doc > 0 && marks.start.pos == prev_start.pos) {
+      const std::size_t at = static_cast<std::size_t>(std::max(prev_start.pos, 0));
+      std::string what = "unexpected text";
+      if (at < text.size() && static_cast<unsigned char>(text[at]) >= 0x21 &&
+          static_cast<unsigned char>(text[at]) < 0x7f) {
+        what = std::string("unexpected '") + text[at] + "'";
+      }
+      fail_at_mark(source, prev_start, "not valid YAML: " + what);
+    }
+    if (doc == 1) second_node = marks.have_node ? marks.first_node : marks.start;
+    prev_start = marks.start;
+  }
+  if (second_node.pos >= 0) {
+    fail_at_mark(source, second_node,
+                 "(top level): a second YAML document (after '---'); a file holds one scenario "
+                 "or campaign");
+  }
+}
+
+}  // namespace
+
 YAML::Node load_strict_yaml(const std::string& text, const std::string& source) {
-  std::vector<YAML::Node> docs;
+  YAML::Node doc;
   try {
-    docs = YAML::LoadAll(text);
+    check_one_document(text, source);
+    doc = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
-    const int col = e.mark.column >= 0 ? e.mark.column + 1 : 0;
-    throw ScenarioError(source + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                        ": not valid YAML: " + e.msg);
+    fail_at_mark(source, e.mark, "not valid YAML: " + e.msg);
   }
-  if (docs.empty()) return YAML::Node();
-  if (docs.size() > 1) {
-    fail_at(source, docs[1], "",
-            "a second YAML document (after '---'); a file holds one scenario or campaign");
-  }
-  StrictWalk(source).walk(docs[0], "");
-  return docs[0];
+  StrictWalk(source).walk(doc, PathLink{});
+  return doc;
 }
 
 }  // namespace supertwist::experiment

@@ -182,6 +182,53 @@ TEST(StrictYaml, AliasesThatExpandBeyondTheLimitAreRefused) {
       << msg;
 }
 
+TEST(StrictYaml, TextsOnWhichYamlCppsParserStallsAreSyntaxErrors) {
+  // yaml-cpp 0.7's LoadAll() never returns on these (its parser reports an empty document without
+  // consuming the ',', for ever); the first was found by the scenario fuzzer.
+  EXPECT_EQ(scenario_error(" ,b\n"), "s.yaml:1:2: not valid YAML: unexpected ','");
+  EXPECT_EQ(scenario_error(",\n"), "s.yaml:1:1: not valid YAML: unexpected ','");
+  EXPECT_NE(scenario_error("# Paper\nfault:\n  start: 15\n  end: 45\n ,ramp: 15\n")
+                .find("s.yaml:5:2: not valid YAML: unexpected ','"),
+            std::string::npos);
+  // What is not stalled keeps its meaning: a comma inside a plain scalar, a second document.
+  EXPECT_EQ(scenario_error("name: a ,b\nduration: 2\nphases: [[0, 2]]\n"), "");
+  EXPECT_NE(scenario_error("duration: 2\n...\nduration: 3\n").find("a second YAML document"),
+            std::string::npos);
+}
+
+TEST(StrictYaml, AnAliasInsideTheValueItNamesIsALoopAndRefused) {
+  // yaml-cpp accepts `&x [1, *x]` as a list that contains itself; walking it descended until the
+  // stack overflowed. The line and column are the anchor's (yaml-cpp keeps no position for the
+  // alias itself); the path is where the alias is.
+  for (const char* yaml : {"a: &x [1, *x]\n", "a: &x {b: [2, {c: *x}]}\n", "&x [*x]\n"}) {
+    const std::string msg = scenario_error(yaml);
+    EXPECT_NE(msg.find("an alias (*name) inside the value it names"), std::string::npos)
+        << yaml << ": " << msg;
+  }
+  EXPECT_NE(scenario_error("a: &x [1, *x]\n").find("s.yaml:1:4: a[1]: an alias"), std::string::npos)
+      << scenario_error("a: &x [1, *x]\n");
+}
+
+TEST(StrictYaml, AliasesAreCountedExpandedAndCheckedInside) {
+  // 10^5 values once expanded (under the limit): accepted as YAML, then refused as a scenario for
+  // the unknown key, which names where it is.
+  std::string yaml = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  for (char k = 'b'; k <= 'e'; ++k) {
+    yaml += std::string(1, k) + ": &" + k + " [";
+    for (int i = 0; i < 10; ++i)
+      yaml += std::string(i ? ", " : "") + "*" + static_cast<char>(k - 1);
+    yaml += "]\n";
+  }
+  const std::string msg = scenario_error(yaml + "duration: 2\n");
+  EXPECT_EQ(msg.find("more than 1048576 values"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("s.yaml:1:1: a: unknown key"), std::string::npos) << msg;
+  // A tag or a repeated key behind an alias is found where the anchor wrote it.
+  EXPECT_NE(scenario_error("a: &x [1, !!str 2]\nb: *x\n").find("s.yaml:1:11: a[1]: tag '!!str'"),
+            std::string::npos);
+  EXPECT_NE(scenario_error("a: &x {k: 1, k: 2}\nb: [*x, *x]\n").find("a.k: given twice"),
+            std::string::npos);
+}
+
 TEST(StrictYaml, NamesAreUtf8AndSafeAsFolderNames) {
   // A name is checked when the scenario is read (a bad one failed only when summary.json was
   // written, after the flight); it names a folder under compare and paper.
