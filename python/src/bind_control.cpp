@@ -102,6 +102,32 @@ constexpr const char* kControllerDoc =
     "    w_limit: bound of the super-twisting integrators |w_i| [m/s^2] (default 5.0).\n"
     "    max_body_rate_deg: body-rate command limit per axis [deg/s] (default 220).\n";
 
+/// design ("paper" or "adaptive") and the adaptive table's keys (as in a scenario's observer
+/// section) into p; a wrong name or key raises ValueError.
+void set_design(ObserverParams& p, const std::string& design, const py::dict& adaptive) {
+  if (design == "paper") {
+    p.design = control::ObserverDesign::kPaper;
+  } else if (design == "adaptive") {
+    p.design = control::ObserverDesign::kAdaptive;
+  } else {
+    throw py::value_error("design: '" + design + "' is not one of: paper, adaptive");
+  }
+  if (!adaptive.empty() && p.design != control::ObserverDesign::kAdaptive)
+    throw py::value_error("adaptive: belongs to design='adaptive'");
+  py::dict left = adaptive.attr("copy")();
+  control::AdaptiveObserverParams::visit_fields(p.adaptive, [&](const fields::Field& f, auto& v) {
+    if (!left.contains(f.key)) return;
+    v = left[f.key].template cast<std::decay_t<decltype(v)>>();
+    left.attr("pop")(f.key);
+  });
+  if (!left.empty()) {
+    throw py::value_error(
+        "adaptive: unknown key '" +
+        py::str(left.attr("keys")().attr("__iter__")().attr("__next__")()).cast<std::string>() +
+        "'");
+  }
+}
+
 }  // namespace
 
 void bind_control(py::module_& m) {
@@ -110,49 +136,64 @@ void bind_control(py::module_& m) {
       m, "ThrustLossObserver",
       "Super-twisting thrust-loss observer (STO) of the paper, eq. (7)-(8).\n\n"
       "Estimates the thrust loss f_loss [N] along body z from the measured velocity, attitude and\n"
-      "body rates and the thrust the controller commanded over the step that just ended. Explicit\n"
-      "Euler at the controller rate, as in the paper; see thrust_loss_observer.hpp for the exact\n"
-      "order of updates inside a step. Invalid parameters raise ValueError naming the field.")
+      "body rates and the thrust the controller commanded over the step that just ended.\n"
+      "design='paper' (default): explicit Euler at the controller rate with fixed gains, as in "
+      "the\n"
+      "paper. design='adaptive': adaptive gains, implicit Euler, the motor lag and the sample's\n"
+      "age in the prediction (thrust_loss_observer.hpp documents both and the order of updates).\n"
+      "Invalid parameters raise ValueError naming the field.")
       .def(
           py::init([](Scalar mass, Scalar gravity, Scalar c_lift, Scalar c_drag, Scalar alpha,
-                      Scalar beta, Scalar v1_limit_ratio, Scalar initial_loss) {
+                      Scalar beta, Scalar v1_limit_ratio, Scalar initial_loss,
+                      const std::string& design, const py::dict& adaptive) {
             ObserverParams p;
             p.alpha = alpha;
             p.beta = beta;
             p.v1_limit_ratio = v1_limit_ratio;
             p.initial_loss_N = initial_loss;
+            set_design(p, design, adaptive);
             return ThrustLossObserver(make_model(mass, gravity, c_lift, c_drag), p);
           }),
           py::kw_only(), "mass"_a = kModel.mass_kg, "gravity"_a = kModel.gravity,
           "c_lift"_a = kModel.aero.c_lift, "c_drag"_a = kModel.aero.c_drag, "alpha"_a = kObs.alpha,
           "beta"_a = kObs.beta, "v1_limit_ratio"_a = kObs.v1_limit_ratio,
-          "initial_loss"_a = kObs.initial_loss_N,
+          "initial_loss"_a = kObs.initial_loss_N, "design"_a = "paper", "adaptive"_a = py::dict(),
           (std::string("Creates an observer; every parameter has the paper's default.\n\nArgs:\n") +
            kModelDoc +
            "    alpha: STO gain alpha of (8a) [N^(1/2) s^(-1/2)], > 0 (paper: 1.30).\n"
            "    beta: STO gain beta of (8b) [N/s], > 0 (paper: 0.825).\n"
            "    v1_limit_ratio: guard |v1| <= v1_limit_ratio * M g [-], > 0 (default 1.0).\n"
-           "    initial_loss: v1 at the first step [N] (default 0).\n")
+           "    initial_loss: v1 at the first step [N] (default 0).\n"
+           "    design: 'paper' (default) or 'adaptive'.\n"
+           "    adaptive: design='adaptive' only: its parameters by their scenario keys, e.g.\n"
+           "        {'gain_max': 50.0, 'implicit': False} (the others keep their defaults).\n")
               .c_str())
       .def(
           "update",
           [](ThrustLossObserver& o, const Vec3& v_W, const Vec3& euler, const Vec3& omega_B,
-             Scalar f_th, Scalar dt) {
+             Scalar f_th, Scalar dt, Scalar sample_age, bool fresh) {
             control::ObserverInput in;
             in.v_W = v_W;
             in.euler = euler;
             in.omega_B = omega_B;
             in.f_th_N = f_th;
+            in.sample_age_s = sample_age;
+            in.fresh = fresh;
             return o.update(in, dt);
           },
-          "v_W"_a, "euler"_a, "omega_B"_a, "f_th"_a, "dt"_a = kPaperDt,
-          "One explicit-Euler step of (7)-(8).\n\n"
+          "v_W"_a, "euler"_a, "omega_B"_a, "f_th"_a, "dt"_a = kPaperDt, "sample_age"_a = 0.0,
+          "fresh"_a = true,
+          "One step of (7)-(8) in the design's order.\n\n"
           "Args:\n"
           "    v_W: measured inertial velocity [m/s] (z up), 3 floats.\n"
           "    euler: measured attitude [phi, theta, psi] [rad] (ZYX, eq. (2a)).\n"
           "    omega_B: measured body rates [p, q, r] [rad/s].\n"
           "    f_th: thrust commanded over the step that just ended [N] (before any fault).\n"
-          "    dt: step [s], > 0 (default 0.005, the paper's 200 Hz).\n\n"
+          "    dt: step [s], > 0 (default 0.005, the paper's 200 Hz).\n"
+          "    sample_age: how old v_W and euler are [s], >= 0 (design 'adaptive' uses it).\n"
+          "    fresh: False when v_W, euler are a sample already given (design 'adaptive' does "
+          "not\n"
+          "        correct with it twice).\n\n"
           "Returns:\n"
           "    True on success; False (state and outputs unchanged) on a non-finite input or bad "
           "dt.")
@@ -181,6 +222,24 @@ void bind_control(py::module_& m) {
       .def_property_readonly(
           "mass", [](const ThrustLossObserver& o) { return o.model().mass_kg; },
           "Model mass M [kg].")
+      .def_property_readonly(
+          "design",
+          [](const ThrustLossObserver& o) {
+            return std::string(control::observer_design_name(o.params().design));
+          },
+          "'paper' or 'adaptive'.")
+      .def_property_readonly(
+          "adaptive",
+          [](const ThrustLossObserver& o) {
+            py::dict d;
+            control::AdaptiveObserverParams::visit_fields(
+                o.params().adaptive, [&](const fields::Field& f, const auto& v) { d[f.key] = v; });
+            return d;
+          },
+          "The adaptive design's parameters by their scenario keys (used by design 'adaptive').")
+      .def_property_readonly(
+          "gain_L", [](const ThrustLossObserver& o) { return o.output().gain_L; },
+          "design 'adaptive': the gain bound L [N/s] alpha and beta follow (0 otherwise).")
       .def_static(
           "gains_from_fault_rate_bound",
           [](Scalar f1_bar) {
@@ -190,8 +249,9 @@ void bind_control(py::module_& m) {
           "f1_bar"_a,
           "Remark 1: (alpha, beta) = (1.5 sqrt(f̄1), 1.1 f̄1) for a fault-rate bound f̄1 [N/s].")
       .def("__repr__", [](const ThrustLossObserver& o) {
-        return "ThrustLossObserver(alpha=" +
-               py::repr(py::float_(o.params().alpha)).cast<std::string>() +
+        return "ThrustLossObserver(design='" +
+               std::string(control::observer_design_name(o.params().design)) +
+               "', alpha=" + py::repr(py::float_(o.params().alpha)).cast<std::string>() +
                ", beta=" + py::repr(py::float_(o.params().beta)).cast<std::string>() +
                ", f_loss_hat=" + py::repr(py::float_(o.output().f_loss_hat_N)).cast<std::string>() +
                ")";

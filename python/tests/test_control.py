@@ -41,6 +41,40 @@ def test_observer_converges_on_a_ramp_loss():
     assert obs.v1 == pytest.approx(obs.f_loss_hat - obs.alpha * math.copysign(math.sqrt(abs(obs.e_v)), obs.e_v))
 
 
+def test_adaptive_observer_design_and_parameters():
+    paper = supertwist.ThrustLossObserver()
+    assert paper.design == "paper" and paper.gain_L == 0.0
+    obs = supertwist.ThrustLossObserver(
+        mass=M, c_lift=0.0, c_drag=0.0, design="adaptive",
+        adaptive={"gain_max": 50.0, "implicit": True, "motor_lag": False})
+    assert obs.design == "adaptive"
+    assert obs.adaptive["gain_max"] == 50.0 and obs.adaptive["motor_lag"] is False
+    assert obs.adaptive["implicit"] is True and obs.adaptive["gain_min"] == 0.3
+    # A 2 N loss from the start, level and still: the adaptive gains catch it in well under
+    # a second (the paper's beta = 0.825 N/s needs 2.4 s at least).
+    vz, dt = 0.0, 0.005
+    f_th = M * G + 2.0
+    caught = None
+    for k in range(400):
+        assert obs.update([0.0, 0.0, vz], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], f_th, dt,
+                          sample_age=0.0, fresh=True)
+        if caught is None and abs(obs.f_loss_hat - 2.0) < 0.1:
+            caught = k * dt
+        assert obs.gain_L >= 0.3
+        vz += dt * ((f_th - 2.0) / M - G)
+    assert caught is not None and caught < 0.3, caught
+    assert obs.f_loss_hat == pytest.approx(2.0, abs=0.02)
+    assert obs.f_loss_hat == obs.v1  # the adaptive estimate is the integral part
+    with pytest.raises(ValueError, match="design"):
+        supertwist.ThrustLossObserver(design="fancy")
+    with pytest.raises(ValueError, match="unknown key 'gain_maxx'"):
+        supertwist.ThrustLossObserver(design="adaptive", adaptive={"gain_maxx": 1.0})
+    with pytest.raises(ValueError, match="belongs to design='adaptive'"):
+        supertwist.ThrustLossObserver(adaptive={"gain_max": 1.0})
+    with pytest.raises(ValueError, match="observer.gain_max"):
+        supertwist.ThrustLossObserver(design="adaptive", adaptive={"gain_min": 9.0, "gain_max": 5.0})
+
+
 def test_observer_rejects_non_finite_input_and_keeps_state():
     obs = supertwist.ThrustLossObserver()
     assert obs.update([0, 0, 0.1], [0, 0, 0], [0, 0, 0], M * G)

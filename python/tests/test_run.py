@@ -96,3 +96,14 @@ def test_scenario_to_yaml_keeps_types():
     assert text == 'name: "123"\ncompensation:\n  off: "never"\nphases:\n  - [0, 1.5]\n'
     s = supertwist.parse_scenario(text.replace("[0, 1.5]", "[0, 60]"), "<t>")
     assert s.name == "123"
+
+
+def test_observer_design_is_a_scenario_override(short_additive):
+    # The adaptive observer through the scenario, as `observer: {design: adaptive}` in a file:
+    # over the fault with compensation on (5-10 s) it holds the altitude better than the paper's.
+    paper = supertwist.run(short_additive)
+    adaptive = supertwist.run(short_additive, observer={"design": "adaptive", "gain_max": 60})
+    assert adaptive.scenario["observer"]["design"] == "adaptive"
+    assert adaptive.scenario["observer"]["gain_max"] == 60
+    assert "design" not in paper.scenario["observer"]
+    assert adaptive.summary["phases"][1]["rms_ez"] < 0.5 * paper.summary["phases"][1]["rms_ez"]

@@ -13,6 +13,7 @@ supertwist_install(supertwist_control core)
 
 supertwist_add_test(control_test
   test/thrust_loss_observer_test.cpp
+  test/adaptive_observer_test.cpp
   test/position_controller_test.cpp
   test/thrust_normalizer_test.cpp
   test/super_twisting_test.cpp

@@ -27,7 +27,7 @@ void FaultTolerantController::reset() noexcept {
 bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint& ref,
                                      bool compensation, Scalar dt) noexcept {
   const math::EulerTrig trig(y.euler);  // shared by (4)/(7) and (14)
-  const ObserverInput obs_in{y.v_W, y.euler, y.omega_B, cmd_.f_th_N};
+  const ObserverInput obs_in{y.v_W, y.euler, y.omega_B, cmd_.f_th_N, y.age_s, y.fresh};
   if (!observer_.update(obs_in, trig, dt)) return false;
   const ObserverOutput& est = observer_.output();
 

@@ -23,6 +23,10 @@ struct Measurement {
   Vec3 v_W = Vec3::Zero();      ///< Velocity [m/s].
   Vec3 euler = Vec3::Zero();    ///< Phi = [phi, theta, psi] [rad].
   Vec3 omega_B = Vec3::Zero();  ///< Body rates [rad/s].
+  /// How old x_W, v_W, euler are at this step [s] (>= 0; 0 when unknown).
+  Scalar age_s = 0.0;
+  /// False when x_W, v_W, euler are a sample already handed over at an earlier step (held).
+  bool fresh = true;
 };
 
 struct Command {

@@ -1,5 +1,6 @@
 #include "supertwist/control/thrust_loss_observer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "supertwist/math/params_check.hpp"
@@ -16,7 +17,29 @@ ObserverParams ObserverParams::from_fault_rate_bound(Scalar f1_bar) {
   return base;
 }
 
-void ObserverParams::validate() const { fields::check_fields(*this); }
+const char* observer_design_name(ObserverDesign d) noexcept {
+  switch (d) {
+    case ObserverDesign::kPaper:
+      return "paper";
+    case ObserverDesign::kAdaptive:
+      return "adaptive";
+  }
+  return "paper";
+}
+
+void AdaptiveObserverParams::validate() const {
+  fields::check_fields(*this);
+  if (gain_max < gain_min) {
+    throw fields::FieldError("observer.gain_max", check::format_value(gain_max) +
+                                                      " is below observer.gain_min (" +
+                                                      check::format_value(gain_min) + ")");
+  }
+}
+
+void ObserverParams::validate() const {
+  fields::check_fields(*this);
+  if (design == ObserverDesign::kAdaptive) adaptive.validate();
+}
 
 ThrustLossObserver::ThrustLossObserver(const VehicleModel& model, const ObserverParams& params)
     : model_(model), params_(params) {
@@ -29,6 +52,9 @@ void ThrustLossObserver::reset() noexcept {
   initialized_ = false;
   out_ = ObserverOutput{};
   v_hat_ = v1_ = a_known_ = 0.0;
+  f_act_ = gain_L_ = since_correction_ = e_ = e_filtered_ = s_ = offset_ = 0.0;
+  history_.fill(0.0);
+  head_ = filled_ = 0;
 }
 
 Scalar ThrustLossObserver::known_acceleration_z(const VehicleModel& m, const ObserverInput& in,
@@ -54,6 +80,10 @@ bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& 
   const Scalar M = model_.mass_kg;
   Scalar v_z_B = 0.0;
   const Scalar a_known = known_acceleration_z(model_, in, trig, &v_z_B);
+  if (params_.design == ObserverDesign::kAdaptive) {
+    if (!(in.sample_age_s >= 0.0) || !std::isfinite(in.sample_age_s)) return false;
+    return update_adaptive(in, v_z_B, a_known, dt);
+  }
 
   Scalar v_hat = v_hat_;
   Scalar v1 = v1_;
@@ -78,6 +108,125 @@ bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& 
   out_.f_loss_hat_N = f_hat;
   out_.v1_N = v1;
   out_.v_hat_z = v_hat;
+  return true;
+}
+
+Scalar ThrustLossObserver::predicted_at(Scalar age, Scalar dt, Scalar v_now) const noexcept {
+  // Step 0 back is v_now (t_k); step i >= 1 back is history_[head_ - (i - 1)] + offset_
+  // (t_k - i dt), for i up to filled_.
+  const auto back = [&](int i) {
+    if (i == 0) return v_now;
+    return history_[static_cast<std::size_t>((head_ - (i - 1) + kHistory) % kHistory)] + offset_;
+  };
+  const Scalar steps = age / dt;
+  if (!(steps < static_cast<Scalar>(filled_))) return back(filled_);
+  const int j = static_cast<int>(steps);  // 0 <= steps < filled_
+  const Scalar frac = steps - static_cast<Scalar>(j);
+  const Scalar a = back(j);
+  return a + frac * (back(j + 1) - a);
+}
+
+bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, Scalar a_known,
+                                         Scalar dt) noexcept {
+  const AdaptiveObserverParams& ap = params_.adaptive;
+  const Scalar M = model_.mass_kg;
+  if (!initialized_) {
+    // The first sample starts the prediction where it is (its age is unknown history).
+    v_hat_ = v_z_B;
+    v1_ = params_.initial_loss_N;
+    f_act_ = in.f_th_N;
+    gain_L_ = ap.adaptive_gains ? ap.gain_min : 0.0;
+    since_correction_ = 0.0;
+    e_ = e_filtered_ = s_ = offset_ = 0.0;
+    history_.fill(v_hat_);
+    head_ = 0;
+    filled_ = 1;
+    a_known_ = a_known;
+    initialized_ = true;
+    out_ = ObserverOutput{v1_, 0.0, v1_, v_hat_, gain_L_};
+    return true;
+  }
+
+  // 1. Propagate (7) over the step with v1 of the last correction (A: the lagged thrust).
+  Scalar thrust_integral = dt * in.f_th_N;
+  Scalar f_act = f_act_;
+  if (ap.motor_lag) {
+    const Scalar tau = ap.motor_time_constant_s;
+    const Scalar decay = std::exp(-dt / tau);
+    thrust_integral = dt * in.f_th_N + (f_act_ - in.f_th_N) * tau * (1.0 - decay);
+    f_act = in.f_th_N + (f_act_ - in.f_th_N) * decay;
+  } else {
+    f_act = in.f_th_N;
+  }
+  Scalar v_hat = v_hat_ + dt * a_known_ + (thrust_integral - dt * v1_) / M;
+  const Scalar h = since_correction_ + dt;
+
+  // 2. Correct with a fresh sample, against the prediction of its instant (B).
+  Scalar v1 = v1_, e = e_, s = s_, L = gain_L_, shift = 0.0, e_bar = e_filtered_;
+  bool corrected = false;
+  if (in.fresh) {
+    const Scalar v_then = ap.latency_aligned ? predicted_at(in.sample_age_s, dt, v_hat) : v_hat;
+    const Scalar alpha = ap.adaptive_gains ? ap.alpha_factor * std::sqrt(L) : params_.alpha;
+    const Scalar beta = ap.adaptive_gains ? 1.1 * L : params_.beta;
+    const Scalar p = M * (v_then - v_z_B);
+    if (ap.implicit) {
+      // C: e + h alpha sig(e) + h^2 beta s = p, s in Sign(e): closed form.
+      const Scalar h2b = h * h * beta;
+      if (std::abs(p) <= h2b) {
+        e = 0.0;
+        s = p / h2b;
+      } else {
+        const Scalar ha = h * alpha;
+        const Scalar root = 0.5 * (-ha + std::sqrt(ha * ha + 4.0 * (std::abs(p) - h2b)));
+        s = math::sign(p);
+        e = s * root * root;
+      }
+      shift = (e - p) / M;
+    } else {
+      // Explicit: the correction terms at the innovation itself.
+      e = p;
+      s = math::sign(p);
+      shift = -h * alpha * math::sig(p) / M;
+    }
+    v1 = math::clamp(v1 + h * beta * s, -v1_limit_, v1_limit_);
+    if (ap.adaptive_gains) {  // D
+      if (e * e_ < 0.0) L = ap.gain_min + (L - ap.gain_min) * ap.gain_drop;
+      e_bar = ap.band_filter_s > 0.0 ? e_bar + (e - e_bar) * (1.0 - std::exp(-h / ap.band_filter_s))
+                                     : e;
+      if (std::abs(e_bar) > ap.band) {
+        L = std::min(L + h * ap.gain_rise, ap.gain_max);
+      } else {
+        L = ap.gain_min + (L - ap.gain_min) * std::exp(-h * ap.gain_decay);
+      }
+    }
+    corrected = true;
+  }
+  const Scalar new_offset = offset_ + shift;
+  const Scalar v_hat_out = v_hat + shift;
+  if (!std::isfinite(v_hat_out) || !std::isfinite(v1) || !std::isfinite(e) ||
+      !std::isfinite(new_offset) || !std::isfinite(L) || !std::isfinite(f_act))
+    return false;  // keeps the last estimate
+
+  // Commit: push v̂_k relative to the offset before this correction (history + offset is the
+  // corrected trajectory), then the new offset.
+  head_ = (head_ + 1) % kHistory;
+  history_[static_cast<std::size_t>(head_)] = v_hat - offset_;
+  filled_ = std::min(filled_ + 1, kHistory);
+  offset_ = new_offset;
+  v_hat_ = v_hat_out;
+  v1_ = v1;
+  e_ = e;
+  e_filtered_ = e_bar;
+  s_ = s;
+  gain_L_ = L;
+  f_act_ = f_act;
+  since_correction_ = corrected ? 0.0 : h;
+  a_known_ = a_known;  // 4.
+  out_.f_loss_hat_N = v1;
+  out_.v1_N = v1;
+  out_.e_v_Ns = e;
+  out_.v_hat_z = v_hat_out;
+  out_.gain_L = L;
   return true;
 }
 

@@ -87,6 +87,7 @@ void ClosedLoop::reset() {
   log_.crash_z_m = 0.0;
   log_.crash_vz_mps = 0.0;
   last_throttle_ = ctrl_->command().thrust_norm;
+  last_sample_tick_ = -1;
 }
 
 bool ClosedLoop::step() noexcept {
@@ -101,7 +102,11 @@ bool ClosedLoop::step() noexcept {
     const control::TrajectoryPoint ref = traj_->sample(t);
     const bool comp = cfg_.compensation.active(t);
     // On failure the last command is kept.
-    ctrl_->update(to_measurement(sim_.measurement()), ref, comp, ctrl_dt_);
+    const sim::SensorReadout readout = sim_.measurement();
+    control::Measurement y = to_measurement(readout);
+    y.fresh = readout.sample_tick != last_sample_tick_;
+    last_sample_tick_ = readout.sample_tick;
+    ctrl_->update(y, ref, comp, ctrl_dt_);
     const control::Command& cmd = ctrl_->command();
     const fault::InjectedCommand inj = fault::inject_command_fault(
         cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);

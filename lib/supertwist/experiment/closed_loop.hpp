@@ -75,6 +75,7 @@ struct InitialState {
   y.v_W = s.v_W;
   y.euler = s.euler;
   y.omega_B = s.omega_B;
+  y.age_s = s.sample_age_s;
   return y;
 }
 
@@ -170,6 +171,7 @@ class ClosedLoop {
   bool finished_ = false;
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
+  std::int64_t last_sample_tick_ = -1;  // of the mocap sample handed over last (for fresh)
   record::FlightLog log_;
   record::LogSink* log_sink_ = nullptr;
   record::LogSink* step_sink_ = nullptr;

@@ -156,6 +156,25 @@ class Node {
     }
     out = v;
   }
+  /// A switch: true or false, unquoted.
+  void boolean(const char* key, bool& out) {
+    YAML::Node c = take(key);
+    if (!c.IsDefined() || c.IsNull()) return;
+    if (c.IsScalar() && !quoted(c)) {
+      const std::string& v = c.Scalar();
+      if (v == "true" || v == "True" || v == "TRUE") {
+        out = true;
+        return;
+      }
+      if (v == "false" || v == "False" || v == "FALSE") {
+        out = false;
+        return;
+      }
+    }
+    fail_at(c, sub(key),
+            "'" + (c.IsScalar() ? c.Scalar() : std::string("<not a value>")) +
+                "' is not true or false");
+  }
   template <typename T>
   bool choice(const char* key, T& out, std::initializer_list<std::pair<const char*, T>> options) {
     YAML::Node c = take(key);
@@ -231,6 +250,7 @@ class ReadFields {
   void operator()(const Field& f, Scalar& v) const { n_.number(f.key, v, f); }
   void operator()(const Field& f, Vec3& v) const { n_.vec3(f.key, v, f); }
   void operator()(const Field& f, int& v) const { n_.integer(f.key, v, f); }
+  void operator()(const Field& f, bool& v) const { n_.boolean(f.key, v); }
   void operator()(const Field& f, Mat3& m) const {  // a diagonal matrix, written as its diagonal
     Vec3 d = m.diagonal();
     n_.vec3(f.key, d, f);
@@ -307,6 +327,20 @@ void read_observer(Node& top, control::ObserverParams& o) {
       return d;
     }();
   control::ObserverParams::visit_fields(o, ReadFields(n));
+  n.choice("design", o.design,
+           {{"paper", control::ObserverDesign::kPaper},
+            {"adaptive", control::ObserverDesign::kAdaptive}});
+  if (o.design == control::ObserverDesign::kAdaptive) {
+    control::AdaptiveObserverParams::visit_fields(o.adaptive, ReadFields(n));
+  } else {
+    control::AdaptiveObserverParams::visit_fields(o.adaptive, [&](const Field& f, const auto&) {
+      if (n.has(f.key)) {
+        n.fail_at(n.yaml()[f.key], n.sub(f.key),
+                  "belongs to design: adaptive (this observer is design: paper; add "
+                  "observer.design: adaptive)");
+      }
+    });
+  }
   n.done();
   checked(top, [&] { o.validate(); });
 }
@@ -617,6 +651,9 @@ class EmitFields {
   void operator()(const Field& f, const int& v) const {
     e_.line(f.key, std::to_string(v), indent_);
   }
+  void operator()(const Field& f, const bool& v) const {
+    e_.line(f.key, v ? "true" : "false", indent_);
+  }
   void operator()(const Field& f, const Mat3& m) const {
     e_.vec(f.key, m.diagonal() / f.scale, indent_);
   }
@@ -688,6 +725,10 @@ std::string emit_scenario(const Scenario& s) {
   emit_section(e, c.sim.sensors);
   emit_section(e, c.controller.model);
   emit_section(e, c.controller.observer);
+  if (c.controller.observer.design == control::ObserverDesign::kAdaptive) {
+    e.line("design", control::observer_design_name(c.controller.observer.design));
+    control::AdaptiveObserverParams::visit_fields(c.controller.observer.adaptive, EmitFields(e));
+  }
   e.line("controller", control::controller_kind_name(c.controller_kind), 0);
   emit_section(e, c.controller.controller);
   emit_section(e, c.pid);

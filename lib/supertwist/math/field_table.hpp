@@ -19,7 +19,8 @@
 //   Scalar  one number;
 //   Vec3    three numbers [x, y, z], each in the range ("key[0]", "key[1]", "key[2]");
 //   int     an integer (the range's ends are integers);
-//   Mat3    a diagonal matrix, given by its diagonal as for a Vec3 (the off-diagonal terms are 0).
+//   Mat3    a diagonal matrix, given by its diagonal as for a Vec3 (the off-diagonal terms are 0);
+//   bool    a switch, written true or false (its range and unit are not used).
 // Rules across fields (thrust_max > thrust_min, rates dividing the physics rate, ...) are not in
 // the table: each validate() states them once, after check_fields(), throwing FieldError too.
 #pragma once
@@ -143,6 +144,7 @@ class Checker {
   void operator()(const Field& f, const Mat3& m) const {
     for (int i = 0; i < 3; ++i) scalar(f, m(i, i), element_key(section_, f.key, i));
   }
+  void operator()(const Field& /*f*/, const bool& /*v*/) const {}  // every value is allowed
   void operator()(const Field& f, const int& v) const {
     if (!f.range.contains(static_cast<Scalar>(v))) {
       throw FieldError(full_key(section_, f.key),

@@ -124,6 +124,8 @@ SensorReadout Simulator::measurement() const noexcept {
   y.v_W = m.v_W;
   y.euler = m.euler;
   y.omega_B = gyro_;
+  y.sample_tick = m.tick;
+  y.sample_age_s = static_cast<Scalar>(tick_ - m.tick) * dt_;
   return y;
 }
 

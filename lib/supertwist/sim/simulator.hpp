@@ -46,10 +46,12 @@ struct RateSetpoint {
 /// Euler angles) with the latest gyro sample as the body rates. The closed loop hands it to the
 /// controller as a control::Measurement (experiment/closed_loop.hpp).
 struct SensorReadout {
-  Vec3 x_W = Vec3::Zero();      ///< Position [m], inertial z up.
-  Vec3 v_W = Vec3::Zero();      ///< Velocity [m/s].
-  Vec3 euler = Vec3::Zero();    ///< Phi = [phi, theta, psi] [rad].
-  Vec3 omega_B = Vec3::Zero();  ///< Body rates [rad/s].
+  Vec3 x_W = Vec3::Zero();       ///< Position [m], inertial z up.
+  Vec3 v_W = Vec3::Zero();       ///< Velocity [m/s].
+  Vec3 euler = Vec3::Zero();     ///< Phi = [phi, theta, psi] [rad].
+  Vec3 omega_B = Vec3::Zero();   ///< Body rates [rad/s].
+  std::int64_t sample_tick = 0;  ///< Physics tick at which the mocap sample was taken.
+  Scalar sample_age_s = 0.0;     ///< Its age now [s]: latency plus the time it has been held.
 };
 
 /// Which sensors produced data at the current tick.

@@ -224,6 +224,59 @@ TEST(ClosedLoop, FullTickWithStreamedLogAndMetricsAllocatesNothing) {
   EXPECT_EQ(sum.observer.windows.size(), 2u);
 }
 
+// Both observer designs through the whole closed loop (default sensor noise): a 2 m/s^2 abrupt
+// additive loss in a hover at 4 s, compensation on. The adaptive design catches it in a fraction
+// of the paper's time, the vehicle drops a fraction as far, and the flight stays deterministic,
+// finite and allocation-free.
+TEST(ClosedLoop, AdaptiveObserverCatchesALargeLossFasterAndHoldsAltitude) {
+  Scenario s = parse_scenario(
+      "duration: 12\ntrajectory: {type: hover}\n"
+      "fault: {type: additive, shape: abrupt, magnitude: 2.0, start: 4, end: 12}\n"
+      "compensation: {on: 0, off: never}\nphases: [[0, 4], [4, 9], [9, 12]]\n",
+      "hover.yaml");
+  const auto fly = [&](control::ObserverDesign d, Scalar& caught, Scalar& max_ez) {
+    s.config.controller.observer.design = d;
+    const auto traj = s.trajectory.make();
+    ClosedLoop loop(s.config, *traj);
+    const record::FlightLog log = loop.run();
+    EXPECT_FALSE(log.crashed);
+    caught = -1.0;  // first time after which |f_loss - f̂| stays below 10 % of 1.6 N (to 9 s)
+    max_ez = 0.0;
+    for (const record::LogRow& r : log.rows) {
+      if (r.t < 4.0 || r.t >= 9.0) continue;
+      max_ez = std::max(max_ez, std::abs(r.ez));
+      if (std::abs(r.f_loss - r.f_loss_hat) > 0.16)
+        caught = -1.0;
+      else if (caught < 0.0)
+        caught = r.t - 4.0;
+      for (std::size_t i = 0; i < record::LogRow::kColumnCount; ++i)
+        EXPECT_TRUE(std::isfinite(r.value(i))) << record::LogRow::column_names()[i];
+    }
+    return log;
+  };
+  Scalar paper_caught = 0, paper_ez = 0, adapt_caught = 0, adapt_ez = 0;
+  fly(control::ObserverDesign::kPaper, paper_caught, paper_ez);
+  const record::FlightLog a = fly(control::ObserverDesign::kAdaptive, adapt_caught, adapt_ez);
+  std::printf("2 N hover loss: caught after %.2f s (paper %.2f s), max |e_z| %.3f m (paper %.3f)\n",
+              adapt_caught, paper_caught, adapt_ez, paper_ez);
+  ASSERT_GE(adapt_caught, 0.0);
+  EXPECT_LT(adapt_caught, 0.5);
+  EXPECT_TRUE(paper_caught < 0.0 || paper_caught > 1.5);
+  EXPECT_LT(adapt_ez, 0.10);
+  EXPECT_LT(adapt_ez, 0.5 * paper_ez);
+  Scalar c2 = 0, e2 = 0;
+  const record::FlightLog b = fly(control::ObserverDesign::kAdaptive, c2, e2);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  EXPECT_EQ(std::memcmp(a.rows.data(), b.rows.data(), a.rows.size() * sizeof(record::LogRow)), 0);
+
+  const auto traj = s.trajectory.make();
+  ClosedLoop loop(s.config, *traj);  // adaptive
+  loop.step();
+  const supertwist::test::AllocationCounter counter;
+  for (int k = 0; k < 6000; ++k) loop.step();  // across the onset at 4 s
+  EXPECT_EQ(counter.count(), 0u);
+}
+
 TEST(ClosedLoop, CrashIsTheCentreBelowTheGroundAndTheLogEndsThere) {
   const control::HoverTrajectory hover({0.0, 0.0, 1.5});
   ClosedLoopConfig c = paper_config(20.0);

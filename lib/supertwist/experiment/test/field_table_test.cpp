@@ -45,6 +45,7 @@ class Collect {
   void operator()(const Field& f, const int& v) const {
     out_.push_back({section_, f, Kind::kInt, Scalar(v), type_});
   }
+  void operator()(const Field& /*f*/, const bool& /*v*/) const {}  // a switch has no range
 
  private:
   void add(const Field& f, Kind k, Scalar stored) const {
@@ -70,6 +71,8 @@ std::vector<Row> rows_of(const Scenario& s) {
   add(c.sim.sensors);
   add(c.controller.model);
   add(c.controller.observer);
+  control::AdaptiveObserverParams::visit_fields(c.controller.observer.adaptive,
+                                                Collect("observer", rows, "design: adaptive"));
   add(c.controller.controller);
   add(c.pid);
   add(c.controller.normalizer);
@@ -106,7 +109,9 @@ std::string yaml_with(const Row& r, Scalar w) {
   const std::string v = text_of(r, w);
   const std::string value = r.kind == Kind::kVec3 ? "[" + v + ", " + v + ", " + v + "]" : v;
   if (r.section.empty()) return std::string(r.field.key) + ": " + value + "\n";
-  const std::string type = r.type.empty() ? "" : "  type: " + r.type + "\n";
+  // The selector of the table: "type: circle" for a trajectory's, "design: adaptive" as written.
+  const std::string selector = r.type.find(':') == std::string::npos ? "type: " + r.type : r.type;
+  const std::string type = r.type.empty() ? "" : "  " + selector + "\n";
   return r.section + ":\n" + type + "  " + r.field.key + ": " + value + "\n";
 }
 /// "test.yaml:LINE:COL: key" of the value yaml_with() wrote (its first element for a vector).
@@ -183,8 +188,9 @@ TEST(FieldTables, EveryKeyIsStatedOncePerSection) {
   std::set<std::string> keys;
   for (const Row& r : default_rows()) EXPECT_TRUE(keys.insert(name_of(r)).second) << name_of(r);
   // The scenario's numbers outside fault, compensation, motor_faults and phases: 66, plus the
-  // trajectory's for type circle (5), lemniscate (4) and hover (2).
-  EXPECT_EQ(keys.size(), 66u + 5 + 4 + 2);
+  // trajectory's for type circle (5), lemniscate (4) and hover (2), and the observer's for design
+  // adaptive (9; its switches have no range).
+  EXPECT_EQ(keys.size(), 66u + 5 + 4 + 2 + 9);
   // The emitted scenario writes each of them, as "key: value" in its section.
   const std::string yaml = emit_scenario(parse_scenario("{}", "test.yaml"));
   for (const Row& r : default_rows()) {

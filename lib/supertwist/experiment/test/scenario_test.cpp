@@ -96,6 +96,44 @@ sensors: {velocity_noise: 0.02, latency: 0.02}
   EXPECT_EQ(emit_scenario(parse_scenario(shipped, "b")), shipped);
 }
 
+TEST(Scenario, ObserverDesignAdaptiveIsReadWrittenAndOnlyForItsDesign) {
+  // The paper's design writes no adaptive key (its resolved scenario is as before).
+  const std::string paper = emit_scenario(parse_scenario("duration: 5\n", "p.yaml"));
+  EXPECT_EQ(paper.find("design:"), std::string::npos);
+  EXPECT_EQ(paper.find("gain_min"), std::string::npos);
+  const Scenario s = parse_scenario(
+      "observer: {design: adaptive, gain_max: 50, implicit: false, motor_time_constant: 0.03}\n",
+      "a.yaml");
+  const control::ObserverParams& o = s.config.controller.observer;
+  EXPECT_EQ(o.design, control::ObserverDesign::kAdaptive);
+  EXPECT_EQ(o.adaptive.gain_max, 50.0);
+  EXPECT_FALSE(o.adaptive.implicit);
+  EXPECT_TRUE(o.adaptive.motor_lag);
+  EXPECT_EQ(o.adaptive.motor_time_constant_s, 0.03);
+  const std::string once = emit_scenario(s);
+  EXPECT_NE(once.find("  design: adaptive\n"), std::string::npos);
+  EXPECT_NE(once.find("  implicit: false\n"), std::string::npos);
+  EXPECT_EQ(emit_scenario(parse_scenario(once, "resolved.yaml")), once);
+  // An adaptive key without the design, a bad switch, bounds in the wrong order.
+  EXPECT_NE(error_of("observer: {gain_max: 50}\n")
+                .find("test.yaml:1:22: observer.gain_max: belongs to design: adaptive"),
+            std::string::npos)
+      << error_of("observer: {gain_max: 50}\n");
+  EXPECT_NE(error_of("observer: {design: adaptive, implicit: maybe}\n")
+                .find("observer.implicit: 'maybe' is not true or false"),
+            std::string::npos);
+  EXPECT_NE(error_of("observer: {design: adaptive, implicit: \"true\"}\n")
+                .find("observer.implicit: 'true' is not true or false"),
+            std::string::npos);
+  EXPECT_NE(error_of("observer: {design: adaptive, gain_min: 9, gain_max: 5}\n")
+                .find("observer.gain_max: 5 is below observer.gain_min (9)"),
+            std::string::npos)
+      << error_of("observer: {design: adaptive, gain_min: 9, gain_max: 5}\n");
+  EXPECT_NE(error_of("observer: {design: fancy}\n")
+                .find("observer.design: 'fancy' is not one of: paper, adaptive"),
+            std::string::npos);
+}
+
 TEST(Scenario, ShortFlightsClipTheDefaultWindows) {
   const Scenario s = parse_scenario("duration: 20\nfault: {type: additive}\n", "t.yaml");
   EXPECT_DOUBLE_EQ(s.config.fault.profile.t_start_s, 15.0);
