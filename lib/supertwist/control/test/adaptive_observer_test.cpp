@@ -54,8 +54,8 @@ struct LevelPlant {
   Scalar tau = 0.0;
   int delay_steps = 0;
   int hold_steps = 1;
-  Scalar v = 0.0;      // true body-z velocity
-  Scalar f_act = 0.0;  // thrust the motors make
+  Scalar v = 0.0;            // true body-z velocity
+  Scalar f_act = 0.0;        // thrust the motors make
   std::vector<Scalar> past;  // true velocity at each step
   int k = 0;
 
@@ -65,8 +65,7 @@ struct LevelPlant {
     const int taken = std::max(sampled_at, 0);
     const bool fresh = k == 0 || (k - delay_steps) % hold_steps == 0;
     const Scalar age = (k - taken) * kDt;
-    return level(past.empty() ? v : past[static_cast<std::size_t>(taken)], f_th_last, age,
-                 fresh);
+    return level(past.empty() ? v : past[static_cast<std::size_t>(taken)], f_th_last, age, fresh);
   }
   void record() { past.push_back(v); }
   /// Holds f_th over one step with the constant loss.

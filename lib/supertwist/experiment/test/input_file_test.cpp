@@ -187,9 +187,12 @@ TEST(StrictYaml, TextsOnWhichYamlCppsParserStallsAreSyntaxErrors) {
   // consuming the ',', for ever); the first was found by the scenario fuzzer.
   EXPECT_EQ(scenario_error(" ,b\n"), "s.yaml:1:2: not valid YAML: unexpected ','");
   EXPECT_EQ(scenario_error(",\n"), "s.yaml:1:1: not valid YAML: unexpected ','");
-  EXPECT_NE(scenario_error("# Paper\nfault:\n  start: 15\n  end: 45\n ,ramp: 15\n")
-                .find("s.yaml:5:2: not valid YAML: unexpected ','"),
-            std::string::npos);
+  EXPECT_EQ(scenario_error("# Paper\n# removed at 45 s start: 15\n  end: 45\n ,ramp: 15  # and\n"
+                           "compensation: {on: 0, off: 30}\n"),
+            "s.yaml:4:2: not valid YAML: unexpected ','");
+  // Where yaml-cpp itself reports the error, its message stands.
+  EXPECT_EQ(scenario_error("fault:\n  start: 15\n ,ramp: 15\n"),
+            "s.yaml:3:2: not valid YAML: end of map not found");
   // What is not stalled keeps its meaning: a comma inside a plain scalar, a second document.
   EXPECT_EQ(scenario_error("name: a ,b\nduration: 2\nphases: [[0, 2]]\n"), "");
   EXPECT_NE(scenario_error("duration: 2\n...\nduration: 3\n").find("a second YAML document"),
