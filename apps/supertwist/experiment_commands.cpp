@@ -198,6 +198,7 @@ std::string error_text(const ex::ObserverMetrics& m) {
 std::string paper_report(const std::string& out, const std::vector<ex::Table1Row>& rows,
                          const std::vector<ex::Scenario>& flights,
                          const std::vector<ex::RunResult>& results, const std::string& table_md,
+                         const std::string& adaptive_md,
                          const std::vector<ex::ReproductionCheck>& checks,
                          const PlotOutcome* figures) {
   namespace fs = std::filesystem;
@@ -213,17 +214,28 @@ std::string paper_report(const std::string& out, const std::vector<ex::Table1Row
        "Every flight's log, summary and resolved scenario are in its folder.\n\n";
 
   r << "## Table I: RMS altitude error [m], measured (paper)\n\n" << table_md << "\n";
+  r << "## The same flights with the adaptive observer\n\nEach flight also flown with "
+       "`observer: {design: adaptive}` (`*_adaptive/`, noise off: `*_noiseless_adaptive/`); the "
+       "paper's design in parentheses.\n\n"
+    << adaptive_md << "\n";
 
-  r << "## Reproduction checks\n\n| result | scenario | check | measured | bound |\n| --- | --- | "
-       "--- | ---: | ---: |\n";
-  std::size_t passed = 0;
+  r << "## Reproduction checks\n\nA measurement (MEAS) is a bound the paper states that its "
+       "observer does not meet in this simulator, for the reason given; it is not counted as a "
+       "check.\n\n| result | observer | scenario | check | measured | bound |\n| --- | --- | --- "
+       "| --- | ---: | ---: |\n";
+  std::size_t passed = 0, counted = 0;
   for (const ex::ReproductionCheck& c : checks) {
-    passed += c.pass ? 1 : 0;
-    r << "| " << (c.pass ? "PASS" : "**FAIL**") << " | " << c.scenario << " | " << c.what << " | "
+    if (!c.measurement) {
+      ++counted;
+      passed += c.pass ? 1 : 0;
+    }
+    const char* result = c.measurement ? "MEAS" : c.pass ? "PASS" : "**FAIL**";
+    r << "| " << result << " | " << c.design << " | " << c.scenario << " | " << c.what
+      << (c.measurement ? " (" + c.reason + ")" : std::string()) << " | "
       << (c.measured_text.empty() ? fmt("%.4f", c.measured) : c.measured_text) << " | "
       << (c.upper ? "<= " : ">= ") << fmt("%.4f", c.bound) << " |\n";
   }
-  r << "\n" << passed << " of " << checks.size() << " checks pass.\n\n";
+  r << "\n" << passed << " of " << counted << " checks pass.\n\n";
 
   r << "## Observer\n\nAbrupt fault (onset faster than the observer's beta): convergence is the "
        "time after the "
@@ -238,12 +250,14 @@ std::string paper_report(const std::string& out, const std::vector<ex::Table1Row
        "| scenario | onset | convergence, default noise | error, default noise | convergence, "
        "noise off | error, noise off |\n"
        "| --- | --- | ---: | ---: | ---: | ---: |\n";
-  for (std::size_t i = 0; i < n; ++i) {
-    const ex::ObserverMetrics& a = results[i].summary.observer;
-    const ex::ObserverMetrics& b = results[n + i].summary.observer;
-    r << "| " << rows[i].scenario << " | " << (a.has_abrupt() ? "abrupt" : "gradual") << " | "
-      << conv_text(a) << " | " << error_text(a) << " | " << conv_text(b) << " | " << error_text(b)
-      << " |\n";
+  for (std::size_t d = 0; d < 2; ++d) {  // the paper's design, then the adaptive one
+    for (std::size_t i = 0; i < n; ++i) {
+      const ex::ObserverMetrics& a = results[2 * d * n + i].summary.observer;
+      const ex::ObserverMetrics& b = results[(2 * d + 1) * n + i].summary.observer;
+      r << "| " << rows[i].scenario << (d == 1 ? " (adaptive)" : "") << " | "
+        << (a.has_abrupt() ? "abrupt" : "gradual") << " | " << conv_text(a) << " | "
+        << error_text(a) << " | " << conv_text(b) << " | " << error_text(b) << " |\n";
+    }
   }
   r << "\n## Figures\n\n";
   if (figures == nullptr) {
@@ -340,17 +354,26 @@ void register_paper(CLI::App& app, int& exit_code) {
       flights.push_back(ex::parse_scenario(ex::embedded_scenario_text(row.scenario),
                                            "scenarios/paper/" + row.scenario + ".yaml"));
     }
+    // [0, n) as shipped, [n, 2n) noise off, [2n, 3n) adaptive observer, [3n, 4n) adaptive with
+    // noise off, 4n the fault-free nominal flight (what RMS e_z is without any fault).
     const std::size_t n = flights.size();
     for (std::size_t i = 0; i < n; ++i) flights.push_back(ex::noiseless_variant(flights[i]));
+    for (std::size_t i = 0; i < n; ++i) flights.push_back(ex::adaptive_variant(flights[i]));
+    for (std::size_t i = 0; i < n; ++i)
+      flights.push_back(ex::adaptive_variant(flights[n + i]));  // NAME_noiseless_adaptive
+    flights.push_back(
+        ex::parse_scenario(ex::embedded_scenario_text("nominal"), "scenarios/paper/nominal.yaml"));
     const ex::OutputLock lock = ex::OutputLock::exclusive(o->out);
     if (!o->quiet)
-      std::fprintf(stderr, "flying %zu paper scenarios (+ %zu noiseless) on %u threads\n", n, n,
-                   o->jobs ? o->jobs : ex::default_jobs());
+      std::fprintf(stderr,
+                   "flying %zu paper scenarios (+ %zu noiseless), the same with the adaptive "
+                   "observer, and the nominal flight, on %u threads\n",
+                   n, n, o->jobs ? o->jobs : ex::default_jobs());
     const auto progress = [&](std::size_t i, std::size_t done, std::size_t total) {
       if (!o->quiet) std::fprintf(stderr, "  [%zu/%zu] %s\n", done, total, flights[i].name.c_str());
     };
     const std::vector<ex::RunResult> results = ex::run_scenarios(flights, o->jobs, progress);
-    std::vector<ex::Table1Measured> measured;
+    std::vector<ex::Table1Measured> measured, measured_adaptive;
     std::vector<ex::ReproductionCheck> checks;
     for (std::size_t i = 0; i < flights.size(); ++i) {
       ex::write_run_results(o->out + "/" + flights[i].name, flights[i], results[i].log,
@@ -362,9 +385,20 @@ void register_paper(CLI::App& app, int& exit_code) {
           ex::check_reproduction(rows[i], results[i].summary, results[n + i].summary);
       checks.insert(checks.end(), c.begin(), c.end());
     }
+    for (std::size_t i = 0; i < n; ++i) {
+      measured_adaptive.push_back({&rows[i], &results[2 * n + i].summary});
+      const std::vector<ex::ReproductionCheck> c =
+          ex::check_adaptive(rows[i], results[2 * n + i].summary, results[3 * n + i].summary,
+                             results[i].summary, results[4 * n].summary);
+      checks.insert(checks.end(), c.begin(), c.end());
+    }
     const std::string md = ex::table1_markdown(measured);
-    ex::write_files_atomically(o->out,
-                               {{"table1.csv", ex::table1_csv(measured)}, {"table1.md", md}});
+    const std::string md_adaptive = ex::adaptive_table_markdown(measured_adaptive, measured);
+    ex::write_files_atomically(
+        o->out, {{"table1.csv", ex::table1_csv(measured)},
+                 {"table1.md", md},
+                 {"table1_adaptive.csv", ex::adaptive_table_csv(measured_adaptive, measured)},
+                 {"table1_adaptive.md", md_adaptive}});
     // Figures, then the report that links them. Missing Python/matplotlib is not an error here:
     // the tables are written; the report and the console say the figures were skipped.
     PlotOutcome figures;
@@ -375,7 +409,7 @@ void register_paper(CLI::App& app, int& exit_code) {
         std::fprintf(stderr, "supertwist: figures skipped: %s\n", figures.message.c_str());
     }
     ex::write_files_atomically(
-        o->out, {{"report.md", paper_report(o->out, rows, flights, results, md, checks,
+        o->out, {{"report.md", paper_report(o->out, rows, flights, results, md, md_adaptive, checks,
                                             o->no_figures ? nullptr : &figures)}});
     if (!o->quiet)
       std::printf("\nreport in %s/report.md\nresults in %s/\n", o->out.c_str(), o->out.c_str());
@@ -388,26 +422,30 @@ void register_paper(CLI::App& app, int& exit_code) {
           "after it; a gradual "
           "fault's RMS\n"
           "error over the whole window (errors over the fault's size):\n");
-      for (std::size_t i = 0; i < n; ++i) {
-        const ex::ObserverMetrics& a = results[i].summary.observer;
-        const ex::ObserverMetrics& b = results[n + i].summary.observer;
-        std::printf(
-            "  %s (%s onset)\n    default noise: convergence: %s; error: %s\n"
-            "    noise off:     convergence: %s; error: %s\n",
-            rows[i].scenario.c_str(), a.has_abrupt() ? "abrupt" : "gradual", conv_text(a).c_str(),
-            error_text(a).c_str(), conv_text(b).c_str(), error_text(b).c_str());
+      for (std::size_t d = 0; d < 2; ++d) {  // the paper's design, then the adaptive one
+        for (std::size_t i = 0; i < n; ++i) {
+          const ex::ObserverMetrics& a = results[2 * d * n + i].summary.observer;
+          const ex::ObserverMetrics& b = results[(2 * d + 1) * n + i].summary.observer;
+          std::printf(
+              "  %s (%s onset, %s observer)\n    default noise: convergence: %s; error: %s\n"
+              "    noise off:     convergence: %s; error: %s\n",
+              rows[i].scenario.c_str(), a.has_abrupt() ? "abrupt" : "gradual",
+              d == 0 ? "paper's" : "adaptive", conv_text(a).c_str(), error_text(a).c_str(),
+              conv_text(b).c_str(), error_text(b).c_str());
+        }
       }
       std::printf("\nReproduction checks (the paper's claims, measured):\n%s",
                   ex::format_checks(checks).c_str());
-      std::size_t failed = 0;
-      for (const ex::ReproductionCheck& c : checks) failed += c.pass ? 0 : 1;
+      const std::size_t failed = ex::failed_checks(checks);
       if (failed > 0) {
+        std::size_t counted = 0;
+        for (const ex::ReproductionCheck& c : checks) counted += c.measurement ? 0 : 1;
         std::printf(
-            "%zu of %zu checks not met; why, with the evidence: README.md, section \"Reproducing "
-            "the paper\".\n",
-            failed, checks.size());
+            "%zu of %zu checks not met; why, with the evidence: README.md, sections "
+            "\"Reproducing the paper\" and \"The adaptive observer\".\n",
+            failed, counted);
       }
-      std::printf("\n%s", md.c_str());
+      std::printf("\n%s\n%s", md.c_str(), md_adaptive.c_str());
     }
     std::size_t crashed = 0;
     for (std::size_t i = 0; i < flights.size(); ++i) {

@@ -56,4 +56,41 @@ std::string table1_csv(const std::vector<Table1Measured>& rows) {
   return out;
 }
 
+namespace {
+double phase_rms(const Table1Measured& m, std::size_t p) {
+  return p < m.summary->phases.size() ? m.summary->phases[p].rms_ez : 0.0;
+}
+}  // namespace
+
+std::string adaptive_table_markdown(const std::vector<Table1Measured>& adaptive,
+                                    const std::vector<Table1Measured>& paper_design) {
+  std::string out =
+      "RMS altitude error e_z [m] per phase with the adaptive observer (the paper's design)\n\n"
+      "| Loss type | 0-15 s | 15-30 s | 30-45 s | 45-60 s |\n"
+      "| --- | --- | --- | --- | --- |\n"
+      "| | comp. on, fault off | comp. on, fault on | comp. off, fault on | comp. off, fault off "
+      "|\n";
+  for (std::size_t i = 0; i < adaptive.size() && i < paper_design.size(); ++i) {
+    out += "| " + adaptive[i].row->label;
+    for (std::size_t p = 0; p < 4; ++p)
+      out += " | " + cell(phase_rms(adaptive[i], p), phase_rms(paper_design[i], p));
+    out += " |\n";
+  }
+  return out;
+}
+
+std::string adaptive_table_csv(const std::vector<Table1Measured>& adaptive,
+                               const std::vector<Table1Measured>& paper_design) {
+  std::string out = "scenario,phase_t0,phase_t1,adaptive_rms_ez,paper_design_rms_ez\n";
+  for (std::size_t i = 0; i < adaptive.size() && i < paper_design.size(); ++i) {
+    const Summary& a = *adaptive[i].summary;
+    for (std::size_t p = 0; p < 4 && p < a.phases.size(); ++p) {
+      out += adaptive[i].row->scenario + "," + format_number(a.phases[p].t0) + "," +
+             format_number(a.phases[p].t1) + "," + format_number(a.phases[p].rms_ez) + "," +
+             format_number(phase_rms(paper_design[i], p)) + "\n";
+    }
+  }
+  return out;
+}
+
 }  // namespace supertwist::experiment

@@ -30,4 +30,12 @@ std::string table1_markdown(const std::vector<Table1Measured>& rows);
 /// CSV: scenario, phase_t0, phase_t1, measured_rms_ez, paper_rms_ez (full precision).
 std::string table1_csv(const std::vector<Table1Measured>& rows);
 
+/// The same four flights with the adaptive observer beside the paper design's (same order):
+/// markdown, each cell "adaptive (paper design)" [m], 3 decimals.
+std::string adaptive_table_markdown(const std::vector<Table1Measured>& adaptive,
+                                    const std::vector<Table1Measured>& paper_design);
+/// CSV: scenario, phase_t0, phase_t1, adaptive_rms_ez, paper_design_rms_ez.
+std::string adaptive_table_csv(const std::vector<Table1Measured>& adaptive,
+                               const std::vector<Table1Measured>& paper_design);
+
 }  // namespace supertwist::experiment
