@@ -149,14 +149,12 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
 
   // 1. Propagate (7) over the step with v1 of the last correction (A: the lagged thrust).
   Scalar thrust_integral = dt * in.f_th_N;
-  Scalar f_act = f_act_;
+  Scalar f_act = in.f_th_N;
   if (ap.motor_lag) {
     const Scalar tau = ap.motor_time_constant_s;
     const Scalar decay = std::exp(-dt / tau);
-    thrust_integral = dt * in.f_th_N + (f_act_ - in.f_th_N) * tau * (1.0 - decay);
-    f_act = in.f_th_N + (f_act_ - in.f_th_N) * decay;
-  } else {
-    f_act = in.f_th_N;
+    thrust_integral += (f_act_ - in.f_th_N) * tau * (1.0 - decay);
+    f_act += (f_act_ - in.f_th_N) * decay;
   }
   Scalar v_hat = v_hat_ + dt * a_known_ + (thrust_integral - dt * v1_) / M;
   const Scalar h = since_correction_ + dt;
