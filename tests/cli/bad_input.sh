@@ -37,6 +37,10 @@ awk 'BEGIN { for (i = 0; i < 2500000; i++) printf "k%d: 1\n", i }' > "$W/huge.ya
 printf 'duration: 10\nduration: 20\n' > "$W/dup_key.yaml"
 printf 'vehicle:\n  mass: 0.8\n  mass: 0.9\n' > "$W/dup_nested.yaml"
 printf 'duration: 2\nphases: [[0, 2]]\n---\nduration: 3\n' > "$W/two_docs.yaml"
+printf 'fault:\n  start: 15\n ,ramp: 15 # a stray comma\n' > "$W/stray_comma.yaml"
+printf 'a: &x [1, *x]\n' > "$W/alias_loop.yaml"
+printf 'observer: {gain_max: 50}\n' > "$W/adaptive_key.yaml"
+printf 'observer: {design: adaptive, implicit: yes}\n' > "$W/adaptive_switch.yaml"
 printf 'duration: !foo 5\n' > "$W/tag.yaml"
 printf 'name: caf\351\nduration: 2\n' > "$W/latin1.yaml"
 printf 'name: ../../escape\nduration: 2\n' > "$W/name_path.yaml"
@@ -132,6 +136,10 @@ row run_huge           -      "huge.yaml: is 28888890 bytes (27.6 MiB), more tha
 row run_duplicate_key  -      "dup_key.yaml:2:1: duration: given twice in this mapping" -- run "$W/dup_key.yaml" --out @OUT
 row run_duplicate_nested -    "dup_nested.yaml:3:3: vehicle.mass: given twice" -- run "$W/dup_nested.yaml" --out @OUT
 row run_two_documents  -      "two_docs.yaml:4:1: (top level): a second YAML document" -- run "$W/two_docs.yaml" --out @OUT
+row run_stray_comma    -      "stray_comma.yaml:3:2: not valid YAML" -- run "$W/stray_comma.yaml" --out @OUT
+row run_alias_loop     -      "alias_loop.yaml:1:4: a[1]: an alias (*name) inside the value it names" -- run "$W/alias_loop.yaml" --out @OUT
+row run_adaptive_key   -      "adaptive_key.yaml:1:22: observer.gain_max: belongs to design: adaptive" -- run "$W/adaptive_key.yaml" --out @OUT
+row run_adaptive_switch -     "adaptive_switch.yaml:1:40: observer.implicit: 'yes' is not true or false" -- run "$W/adaptive_switch.yaml" --out @OUT
 row run_unknown_tag    -      "tag.yaml:1:11: duration: tag '!foo' is not supported" -- run "$W/tag.yaml" --out @OUT
 row run_not_utf8       -      "latin1.yaml:1:10: is not UTF-8 text (byte 0xe9" -- run "$W/latin1.yaml" --out @OUT
 row run_name_path      -      "name_path.yaml:1:7: name: '../../escape' must not start with '.'" -- run "$W/name_path.yaml" --out @OUT
