@@ -89,6 +89,14 @@ bool numeric_field(const YAML::Node& target) {
   return !v.empty() && end == v.c_str() + v.size();
 }
 
+/// A mapping as one line of flow YAML ("{type: lemniscate, period: 16}"), quotes kept.
+std::string flow_text(const YAML::Node& n) {
+  YAML::Emitter em;
+  em << YAML::Flow;
+  emit_keeping_quotes(em, n);
+  return em.c_str();
+}
+
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -166,6 +174,17 @@ YAML::Node node_at(const YAML::Node& root, const std::string& path) {
     }
   }
   return cur;
+}
+
+/// Sets the parameter d to `value` (as sampled) in a scenario tree: a scalar field takes the
+/// text, a section is replaced by the mapping the text holds.
+void assign(YAML::Node& root, const Distribution& d, const std::string& value) {
+  YAML::Node target = node_at(root, d.path);
+  if (d.mapping) {
+    target = YAML::Load(value);
+  } else {
+    target = value;
+  }
 }
 
 /// An integer written plainly (no sign but '-', no exponent, no fraction) in [lo, hi].
@@ -367,6 +386,7 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
       d.path = kv.first.Scalar();
       const std::string where = "parameters." + d.path;
       bool number_field = d.path == "seed";
+      bool section = false;  // the path names a mapping: its values are mappings that replace it
       for (const Distribution& other : c.parameters) {
         if (other.path == d.path) fail(source, kv.first, where, "is given twice");
       }
@@ -374,7 +394,8 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
         try {
           const YAML::Node target = node_at(YAML::Clone(resolved), d.path);
           number_field = numeric_field(target);
-          if (!target.IsDefined() || target.IsNull() || target.IsMap()) {
+          section = target.IsMap();
+          if (!target.IsDefined() || target.IsNull()) {
             fail(source, kv.first, where,
                  "is not a scenario field (see the resolved scenario.yaml for the names)");
           }
@@ -409,6 +430,13 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
         fail(source, spec, where,
              "a seed is an integer: give it as {choice: [...]} or {grid: [...]}, not " + kind);
       }
+      if (section && kind != "choice" && kind != "grid") {
+        fail(source, spec, where,
+             "is a section of keys: give {choice: [...]} or {grid: [...]} of mappings (each "
+             "replaces the section), or a field inside it, e.g. " +
+                 d.path + ".<key>");
+      }
+      d.mapping = section;
       if (kind == "uniform" || kind == "normal") {
         if (args.size() != 2) fail(source, args, where + "." + kind, "takes exactly two numbers");
         d.kind = kind == "uniform" ? Distribution::Kind::kUniform : Distribution::Kind::kNormal;
@@ -421,30 +449,34 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
       } else if (kind == "choice" || kind == "grid") {
         d.kind = kind == "choice" ? Distribution::Kind::kChoice : Distribution::Kind::kGrid;
         for (const YAML::Node& v : args) {
-          if (!v.IsScalar()) fail(source, v, where, "values must be scalars");
+          if (section && !v.IsMap())
+            fail(source, v, where,
+                 "is a section of keys: its values must be mappings (each replaces the section)");
+          if (!section && !v.IsScalar()) fail(source, v, where, "values must be scalars");
+          const std::string value = section ? flow_text(v) : v.Scalar();
           if (number_field && quoted(v))
             fail(source, v, where, "must be a number, not a string (write it without quotes)");
           if (d.path == "seed") {
             (void)integer<long long>(source, v, where, 0, std::numeric_limits<long long>::max());
           }
           if (d.kind == Distribution::Kind::kChoice && d.path != "seed" &&
-              std::find(d.values.begin(), d.values.end(), v.Scalar()) == d.values.end()) {
+              std::find(d.values.begin(), d.values.end(), value) == d.values.end()) {
             // The base with this value alone must be a valid scenario.
             std::string generated = source;
             generated += " (";
             generated += where;
             generated += " = ";
-            generated += v.Scalar();
+            generated += value;
             generated += ")";
             restated(source, v, where, "", generated, [&] {
               YAML::Node with = YAML::Clone(resolved);
-              node_at(with, d.path) = v.Scalar();
+              assign(with, d, value);
               YAML::Emitter em;
               em << with;
               (void)parse_scenario(em.c_str(), generated);
             });
           }
-          d.values.push_back(v.Scalar());
+          d.values.push_back(value);
         }
         if (d.kind == Distribution::Kind::kGrid) {
           ++grids;
@@ -535,7 +567,7 @@ Scenario scenario_for(const Campaign& c, const RunSample& s) {
   YAML::Node root = YAML::Load(c.base_yaml);
   for (std::size_t k = 0; k < c.parameters.size(); ++k) {
     if (c.parameters[k].path == "seed") continue;
-    node_at(root, c.parameters[k].path) = s.values[k];
+    assign(root, c.parameters[k], s.values[k]);
   }
   root["seed"] = std::to_string(s.seed);
   root["name"] = c.name + "_" + std::to_string(s.index);
@@ -565,6 +597,18 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
   }
   row.convergence_time = r.summary.observer.convergence_time;
   row.rms_error_ratio = r.summary.observer.rms_error_ratio;
+  // The worst over the fault windows; empty when there is none, or one of them has no value.
+  auto worst = [&](auto member) {
+    std::optional<double> w;
+    for (const FaultResponseMetrics& m : r.summary.fault_response) {
+      if (!(m.*member)) return std::optional<double>();
+      w = std::max(w.value_or(0.0), *(m.*member));
+    }
+    return w;
+  };
+  row.converged = r.summary.observer.converged;
+  row.max_abs_ez_after_onset = worst(&FaultResponseMetrics::max_abs_ez_after_onset);
+  row.max_abs_ez_after_removal = worst(&FaultResponseMetrics::max_abs_ez_after_removal);
   return row;
 }
 
@@ -584,6 +628,10 @@ std::string csv_field(const std::string& v) {
 
 std::string opt_number(double v) { return v < 0 ? "" : format_number(v); }
 
+/// The metric columns that are not per phase: max_abs_e, convergence_time,
+/// observer_rms_error_ratio, observer_converged, max_abs_ez_after_onset, max_abs_ez_after_removal.
+constexpr std::size_t kOtherMetrics = 6;
+
 /// Metric columns (after index, seed, parameters, status).
 std::vector<std::string> compute_metric_names(const Campaign& c) {
   const Scenario base = parse_scenario(c.base_yaml, c.source);
@@ -595,6 +643,9 @@ std::vector<std::string> compute_metric_names(const Campaign& c) {
   }
   names.emplace_back("convergence_time");
   names.emplace_back("observer_rms_error_ratio");
+  names.emplace_back("observer_converged");
+  names.emplace_back("max_abs_ez_after_onset");
+  names.emplace_back("max_abs_ez_after_removal");
   return names;
 }
 
@@ -614,6 +665,9 @@ std::vector<double> metric_values(const RunRow& r, std::size_t n_phases) {
   }
   v.push_back(r.convergence_time.value_or(-1.0));
   v.push_back(r.rms_error_ratio.value_or(-1.0));
+  v.push_back(r.converged ? (*r.converged ? 1.0 : 0.0) : -1.0);
+  v.push_back(r.max_abs_ez_after_onset.value_or(-1.0));
+  v.push_back(r.max_abs_ez_after_removal.value_or(-1.0));
   return v;
 }
 
@@ -648,7 +702,7 @@ std::string runs_csv_row(const Campaign& c, const RunRow& r) {
     line += flag ? '1' : '0';
   }
   const std::size_t n_metrics = metric_names(c).size();
-  const std::size_t n_phases = (n_metrics - 3) / 3;
+  const std::size_t n_phases = (n_metrics - kOtherMetrics) / 3;
   for (double x : metric_values(r, n_phases)) {
     line += ',';
     if (r.valid) line += opt_number(x);
@@ -699,7 +753,7 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
     out.diverged = f[k++] == "1";
     auto num = [&](const std::string& s) { return s.empty() ? -1.0 : std::stod(s); };
     out.max_abs_e = num(f[k++]);
-    const std::size_t n_phases = (metrics.size() - 3) / 3;
+    const std::size_t n_phases = (metrics.size() - kOtherMetrics) / 3;
     for (std::size_t p = 0; p < n_phases; ++p) {
       PhaseMetrics m;
       m.rms_ez = num(f[k++]);
@@ -712,6 +766,11 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
     };
     out.convergence_time = opt(f[k++]);
     out.rms_error_ratio = opt(f[k++]);
+    const std::string conv = f[k++];
+    if (!conv.empty() && conv != "0" && conv != "1") return false;
+    if (!conv.empty()) out.converged = conv == "1";
+    out.max_abs_ez_after_onset = opt(f[k++]);
+    out.max_abs_ez_after_removal = opt(f[k++]);
     out.error = f[k++];
   } catch (const std::exception&) {
     return false;
@@ -740,13 +799,32 @@ CampaignCounts count_outcomes(const std::vector<RunRow>& rows) {
 }
 
 CampaignAggregate::CampaignAggregate(const Campaign& c)
-    : c_(&c), values_(metric_names(c).size()), failures_(metric_names(c).size(), 0) {}
+    : c_(&c), values_(metric_names(c).size()), failures_(metric_names(c).size(), 0) {
+  const bool grid = std::any_of(c.parameters.begin(), c.parameters.end(),
+                                [](const auto& d) { return d.kind == Distribution::Kind::kGrid; });
+  if (grid && c.grid_cells() <= kMaxTableCells) cells_.resize(c.grid_cells());
+}
 
 void CampaignAggregate::add(const RunRow& r) {
   ++runs_;
   counts_.add(r);
+  if (!cells_.empty()) {
+    Cell& k = cells_[r.sample.index % cells_.size()];
+    ++k.runs;
+    if (!r.valid || r.diverged) {
+      ++k.failed;
+    } else {
+      if (r.converged) {
+        ++k.abrupt;
+        k.converged += *r.converged ? 1 : 0;
+      }
+      if (r.rms_error_ratio) k.ratio.push_back(*r.rms_error_ratio);
+      if (r.max_abs_ez_after_onset) k.onset.push_back(*r.max_abs_ez_after_onset);
+      if (r.max_abs_ez_after_removal) k.removal.push_back(*r.max_abs_ez_after_removal);
+    }
+  }
   const std::vector<std::string>& names = metric_names(*c_);
-  const std::size_t n_phases = (names.size() - 3) / 3;
+  const std::size_t n_phases = (names.size() - kOtherMetrics) / 3;
   const std::vector<double> v = metric_values(r, n_phases);
   for (std::size_t m = 0; m < names.size(); ++m) {
     // A gradual fault has no convergence time (not a failure): its error is defined without one.
@@ -754,6 +832,8 @@ void CampaignAggregate::add(const RunRow& r) {
         r.rms_error_ratio) {
       continue;
     }
+    // No abrupt window (a gradual fault, no fault, no observer): convergence is not defined.
+    if (names[m] == "observer_converged" && r.valid && !r.diverged && !r.converged) continue;
     const double x = r.valid ? v[m] : -1.0;
     if (!r.valid || r.diverged || x < 0 || !std::isfinite(x)) {
       ++failures_[m];
@@ -797,6 +877,55 @@ std::string CampaignAggregate::csv() const {
   return out;
 }
 
+std::vector<std::string> CampaignAggregate::cell_stats(const Cell& k, bool markdown) const {
+  std::vector<std::string> out;
+  char buf[64];
+  for (const std::vector<double>* v : {&k.ratio, &k.onset, &k.removal}) {
+    for (const double q : {0.5, 1.0}) {
+      if (v->empty()) {
+        out.emplace_back(markdown ? "n/a" : "");
+      } else if (markdown) {
+        std::snprintf(buf, sizeof buf, "%.3g", percentile(*v, q));
+        out.emplace_back(buf);
+      } else {
+        out.push_back(format_number(percentile(*v, q)));
+      }
+    }
+  }
+  return out;
+}
+
+std::string CampaignAggregate::cells_csv() const {
+  if (cells_.empty()) return "";
+  std::string out;
+  for (const Distribution& d : c_->parameters) {
+    if (d.kind != Distribution::Kind::kGrid) continue;
+    out += csv_field(d.path);
+    out += ',';
+  }
+  out +=
+      "runs,failed,abrupt,converged,rms_error_ratio_p50,rms_error_ratio_max,"
+      "max_abs_ez_after_onset_p50,max_abs_ez_after_onset_max,max_abs_ez_after_removal_p50,"
+      "max_abs_ez_after_removal_max\n";
+  for (std::size_t i = 0; i < cells_.size(); ++i) {
+    const RunSample cell = sample_run(*c_, i);  // the grid values of cell i
+    for (std::size_t p = 0; p < c_->parameters.size(); ++p) {
+      if (c_->parameters[p].kind != Distribution::Kind::kGrid) continue;
+      out += csv_field(cell.values[p]);
+      out += ',';
+    }
+    const Cell& k = cells_[i];
+    out += std::to_string(k.runs) + "," + std::to_string(k.failed) + "," +
+           std::to_string(k.abrupt) + "," + std::to_string(k.converged);
+    for (const std::string& v : cell_stats(k, false)) {
+      out += ',';
+      out += v;
+    }
+    out += '\n';
+  }
+  return out;
+}
+
 std::string CampaignAggregate::markdown() const {
   const CampaignCounts& k = counts_;
   std::string out = "Campaign " + c_->name + ": " + std::to_string(runs_) +
@@ -821,6 +950,46 @@ std::string CampaignAggregate::markdown() const {
                     name.c_str(), s.mean, s.p50, s.p95, s.max, s.count, s.failures);
     }
     out += buf;
+  }
+  if (cells_.empty()) return out;
+  out +=
+      "\nPer grid cell (run i is cell i mod " + std::to_string(cells_.size()) +
+      "; its other parameters and its seed vary over the cell's runs).\n"
+      "converged: runs whose every abrupt fault window converged (estimate within +-5 % of the "
+      "fault), of\n"
+      "those with an abrupt window and an observer (n/a: none); rms/size: the estimate's RMS error "
+      "over\n"
+      "its accuracy interval / the fault's size; max |e_z| [m] in the 5 s after the fault's onset "
+      "and\n"
+      "after its removal; p50 and worst over the runs that did not fail (crash, divergence, "
+      "invalid).\n\n|";
+  std::string rule = "|";
+  for (const Distribution& d : c_->parameters) {
+    if (d.kind != Distribution::Kind::kGrid) continue;
+    out += " " + d.path + " |";
+    rule += " --- |";
+  }
+  out +=
+      " runs | failed | converged | rms/size p50 | rms/size worst | onset p50 | onset worst | "
+      "removal p50 | removal worst |\n";
+  out += rule + " --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (std::size_t i = 0; i < cells_.size(); ++i) {
+    const RunSample cell = sample_run(*c_, i);
+    out += "|";
+    for (std::size_t p = 0; p < c_->parameters.size(); ++p) {
+      if (c_->parameters[p].kind != Distribution::Kind::kGrid) continue;
+      std::string v = cell.values[p];
+      for (std::size_t at = v.find('|'); at != std::string::npos; at = v.find('|', at + 2))
+        v.replace(at, 1, "\\|");
+      out += " " + v + " |";
+    }
+    const Cell& cl = cells_[i];
+    out += " " + std::to_string(cl.runs) + " | " + std::to_string(cl.failed) + " | " +
+           (cl.abrupt == 0 ? std::string("n/a")
+                           : std::to_string(cl.converged) + "/" + std::to_string(cl.abrupt)) +
+           " |";
+    for (const std::string& v : cell_stats(cl, true)) out += " " + v + " |";
+    out += '\n';
   }
   return out;
 }
@@ -1109,7 +1278,11 @@ std::size_t finalize_campaign(const std::string& dir, const Campaign& c, Campaig
     csv.append(runs_csv_row(c, r));
     agg.add(r);
   }
-  write_files_atomically({&csv}, {{"aggregate.csv", agg.csv()}, {"aggregate.md", agg.markdown()}});
+  // aggregate.md last: the marker of a complete set.
+  std::vector<std::pair<std::string, std::string>> files = {{"aggregate.csv", agg.csv()}};
+  if (std::string cells = agg.cells_csv(); !cells.empty()) files.emplace_back("cells.csv", cells);
+  files.emplace_back("aggregate.md", agg.markdown());
+  write_files_atomically({&csv}, files);
   if (counts != nullptr) *counts = agg.counts();
   return 0;
 }

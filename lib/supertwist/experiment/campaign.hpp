@@ -18,6 +18,9 @@
 //     fault.type: {choice: [additive, effectiveness]}
 //     fault.magnitude: {grid: [0.5, 1.0, 1.5]}
 //     sensors.latency: {uniform: [0.0, 0.03]}
+//     trajectory: {grid: [{type: hover}, {type: lemniscate, a: 1.5}]}   # a section: its values
+//                                     #   are mappings, each replacing the whole section (keys
+//                                     #   left out take their defaults, not the base's)
 // `base:` is resolved relative to the campaign file's folder, not the working directory (an
 // absolute path is used as it is).
 // Unless `seed` is a parameter, each run's scenario seed is derived from (campaign seed, i).
@@ -33,6 +36,9 @@
 // of its sizes) are at most 100000000. The file is read as input_file.hpp says (a regular file
 // of at most 1 MiB of UTF-8, strict YAML), and so is its `base:`.
 //
+// Parameters apply in the order given, so a field after its section overrides the replaced one.
+// A campaign with a grid also gets a per-cell table (CampaignAggregate::cells_csv()): cells.csv,
+// and the same table at the end of aggregate.md.
 // runs.csv: a metric without a value is an empty cell (a phase not flown after a crash, an observer
 // that did not converge, a gradual fault's convergence time: summary.hpp's nulls); the aggregate
 // leaves such runs out of the statistics and counts them as failures, except a gradual fault's
@@ -58,7 +64,9 @@ struct Distribution {
   std::string path;  ///< e.g. "vehicle.mass", "vehicle.inertia[2]"
   Kind kind = Kind::kUniform;
   double a = 0.0, b = 0.0;          ///< uniform [a, b]; normal (mean a, sigma b)
-  std::vector<std::string> values;  ///< choice / grid values, as YAML scalars
+  std::vector<std::string> values;  ///< choice / grid values, as YAML scalars (flow mappings)
+  /// The path names a section (a mapping): each value is a mapping that replaces it.
+  bool mapping = false;
 };
 
 struct Campaign {
@@ -106,6 +114,11 @@ struct RunRow {
   std::optional<double>
       convergence_time;                   ///< summary.hpp's observer.convergence_time (empty: null)
   std::optional<double> rms_error_ratio;  ///< observer.rms_error_ratio (empty: null)
+  /// fault_response's max |e_z| in the 5 s after the onset / the removal, the worst over the fault
+  /// windows (empty: no fault, or a window without a value) [m].
+  std::optional<double> max_abs_ez_after_onset, max_abs_ez_after_removal;
+  /// observer.converged: every abrupt window converged (empty: no abrupt window, or no observer).
+  std::optional<bool> converged;
   /// Diverged without crashing: max |e| above 2 m, the vehicle still flying.
   [[nodiscard]] bool diverged_only() const noexcept { return diverged && !crashed; }
 };
@@ -186,6 +199,15 @@ class CampaignAggregate {
   void add(const RunRow& r);
   [[nodiscard]] std::string csv() const;
   [[nodiscard]] std::string markdown() const;
+  /// The per-cell table (cells.csv): one row per grid cell (run i is cell i mod grid_cells()),
+  /// the grid parameters' values, then runs, failed (invalid, crashed or diverged), abrupt (runs
+  /// with an abrupt fault window and an observer), converged (of those, the runs whose every
+  /// abrupt window converged), and the median (p50) and worst (max) over the cell's runs that
+  /// neither failed nor lack the value of observer_rms_error_ratio, max_abs_ez_after_onset and
+  /// max_abs_ez_after_removal. Empty when the campaign has no grid, or more than kMaxTableCells
+  /// cells (markdown() then leaves the table out too).
+  [[nodiscard]] std::string cells_csv() const;
+  static constexpr std::size_t kMaxTableCells = 10000;
   [[nodiscard]] const CampaignCounts& counts() const noexcept { return counts_; }
 
  private:
@@ -194,7 +216,14 @@ class CampaignAggregate {
     std::size_t count = 0, failures = 0;
   };
   [[nodiscard]] std::vector<std::pair<std::string, Stat>> stats() const;
+  struct Cell {
+    std::size_t runs = 0, failed = 0, abrupt = 0, converged = 0;
+    std::vector<double> ratio, onset, removal;  ///< The runs with a value
+  };
+  /// Cell columns of one cell: p50 and max of each of the three, "" when there is no value.
+  [[nodiscard]] std::vector<std::string> cell_stats(const Cell& k, bool markdown) const;
   const Campaign* c_;
+  std::vector<Cell> cells_;                  ///< One per grid cell (none without a grid)
   std::vector<std::vector<double>> values_;  ///< Per metric, the runs that count
   std::vector<std::size_t> failures_;        ///< Per metric
   CampaignCounts counts_;

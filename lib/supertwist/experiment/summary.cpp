@@ -75,12 +75,22 @@ SummaryBuilder::SummaryBuilder(const Scenario& s)
     w.plateau.reserve(reserve);
     windows_.push_back(std::move(w));
   };
-  if (has_observer && s.config.fault.type != fault::FaultType::kNone &&
-      s.config.fault.profile.magnitude != 0.0) {
-    add_window(s.config.fault.profile, true);
+  // The height error after each fault's onset and removal, whatever the controller.
+  auto add_response = [&](const fault::Profile& p) {
+    Response r;
+    r.onset = p.t_start_s;
+    r.has_removal = p.t_end_s < s.config.duration_s;
+    r.removal = std::max(p.t_start_s, p.t_end_s - p.ramp_s);
+    responses_.push_back(r);
+  };
+  if (s.config.fault.type != fault::FaultType::kNone && s.config.fault.profile.magnitude != 0.0) {
+    if (has_observer) add_window(s.config.fault.profile, true);
+    add_response(s.config.fault.profile);
   }
   for (const fault::Profile& p : s.config.motor_faults.dk) {
-    if (has_observer && p.magnitude != 0.0) add_window(p, false);
+    if (p.magnitude == 0.0) continue;
+    if (has_observer) add_window(p, false);
+    add_response(p);
   }
 }
 
@@ -95,6 +105,12 @@ void SummaryBuilder::on_row(const record::LogRow& r) noexcept {
     ++a.m.samples;
   }
   max_abs_e_ = std::max(max_abs_e_, std::sqrt(r.ex * r.ex + r.ey * r.ey + r.ez * r.ez));
+  for (Response& a : responses_) {
+    if (r.t >= a.onset && r.t < a.onset + kResponseWindow)
+      a.max_onset = std::max(a.max_onset, std::abs(r.ez));
+    if (a.has_removal && r.t >= a.removal && r.t < a.removal + kResponseWindow)
+      a.max_removal = std::max(a.max_removal, std::abs(r.ez));
+  }
   const Step step{r.t, r.f_loss - r.f_loss_hat};
   try {
     for (Window& w : windows_) {
@@ -241,6 +257,21 @@ Summary SummaryBuilder::finish(const record::FlightLog& flight, std::size_t logg
   for (const Window& win : windows_)
     win.accumulate(win.profile->t_start_s, win.profile->t_end_s, sq_all, n_all);
   if (n_all > 0 && size > 0) om.rms_error_window_N = std::sqrt(sq_all / static_cast<Scalar>(n_all));
+  // A 5 s interval counts only when the flight lasted to its end (the last step is one period
+  // before it) and the scenario is that long.
+  auto flown_to = [&](Scalar t1) {
+    return t1 <= s_->config.duration_s + 1e-9 && steps_ > 0 && last_t_ >= t1 - dt_ * 1.5;
+  };
+  for (const Response& a : responses_) {
+    FaultResponseMetrics m;
+    m.onset = a.onset;
+    if (flown_to(a.onset + kResponseWindow)) m.max_abs_ez_after_onset = a.max_onset;
+    if (a.has_removal) {
+      m.removal = a.removal;
+      if (flown_to(a.removal + kResponseWindow)) m.max_abs_ez_after_removal = a.max_removal;
+    }
+    out.fault_response.push_back(m);
+  }
   return out;
 }
 
@@ -326,6 +357,16 @@ std::string summary_json(const Summary& s, bool with_timing) {
   }
   obs["faults"] = wins;
   j["observer"] = obs;
+  ordered_json resp = ordered_json::array();
+  for (const FaultResponseMetrics& m : s.fault_response) {
+    ordered_json o;
+    o["start"] = m.onset;
+    o["removal"] = opt(m.removal);
+    o["max_abs_ez_after_onset"] = opt(m.max_abs_ez_after_onset);
+    o["max_abs_ez_after_removal"] = opt(m.max_abs_ez_after_removal);
+    resp.push_back(o);
+  }
+  j["fault_response"] = resp;
   if (with_timing) {
     ordered_json t;
     t["wall_time_s"] = s.wall_time_s;

@@ -35,6 +35,15 @@
 //             rms_error_ratio   rms_error / the largest fault_size;
 //             rms_error_whole_window  RMS over the whole fault windows (onset to end), defined
 //                               whether or not the estimate converged;
+//   fault_response[]: one entry per fault window (the uniform fault, then each per-motor fault),
+//     for every controller (cascaded-pid included: it needs no observer):
+//     start, removal  the fault's onset and the start of its removal (end - ramp) [s]; removal is
+//                     null when the fault lasts to the end of the flight (end = duration);
+//     max_abs_ez_after_onset    max |z - z_d| over the controller steps with
+//                     start <= t < start + kResponseWindow (5 s) [m];
+//     max_abs_ez_after_removal  the same from the start of the removal [m];
+//                     each null when the flight ends (or crashes) before its 5 s are over, and the
+//                     latter when there is no removal;
 //   status: "completed" (the whole mission was flown), "crashed" (the simulated vehicle hit the
 //           ground, tipped over or diverged: see crash), "not_flown" (a real vehicle never took
 //           off under our control: see failure) or "aborted" (the mission was cut short: a
@@ -78,6 +87,17 @@ inline constexpr Scalar kMinHold = 2.0;
 [[nodiscard]] inline bool held_long_enough(Scalar to_converge, Scalar held) noexcept {
   return held >= kMinHold && held >= to_converge;
 }
+
+/// The interval after a fault's onset and after its removal over which max |e_z| is taken [s].
+inline constexpr Scalar kResponseWindow = 5.0;
+
+/// Height error after a fault comes on and after it goes (see fault_response at the top).
+struct FaultResponseMetrics {
+  Scalar onset = 0.0;             ///< [s]
+  std::optional<Scalar> removal;  ///< Start of the removal, end - ramp [s]; empty: none
+  std::optional<Scalar> max_abs_ez_after_onset;    ///< [m]; empty: flight ended first
+  std::optional<Scalar> max_abs_ez_after_removal;  ///< [m]; empty: no removal, or ended first
+};
 
 struct FaultWindowMetrics {
   Scalar onset = 0.0, end = 0.0;  ///< Window [s]
@@ -133,6 +153,7 @@ struct Summary {
   std::optional<CrashInfo> crash;  ///< Set exactly when status == kCrashed.
   std::vector<PhaseMetrics> phases;
   ObserverMetrics observer;
+  std::vector<FaultResponseMetrics> fault_response;  ///< One per fault window (any controller)
   Scalar wall_time_s = 0.0;
   Scalar real_time_factor = 0.0;
   [[nodiscard]] bool crashed() const noexcept { return crash.has_value(); }
@@ -177,13 +198,20 @@ class SummaryBuilder final : public record::LogSink {
     void accumulate(Scalar from, Scalar to, Scalar& sq, std::size_t& n) const;
   };
   [[nodiscard]] FaultWindowMetrics window_metrics(const Window& w) const;
+  /// max |e_z| over [onset, onset + 5 s) and [removal, removal + 5 s) of one fault window.
+  struct Response {
+    Scalar onset = 0.0, removal = 0.0;  ///< [s]
+    bool has_removal = false;
+    Scalar max_onset = 0.0, max_removal = 0.0;  ///< [m]
+  };
 
   const Scenario* s_;
   Scalar dt_;          ///< Controller period [s]
   std::size_t n_avg_;  ///< Steps in the trailing mean
   std::vector<PhaseAcc> phases_;
   std::vector<Window> windows_;
-  std::vector<Step> recent_;  ///< Ring of the last n_avg - 1 steps
+  std::vector<Response> responses_;  ///< Reserved up front (at most 5): on_row never allocates
+  std::vector<Step> recent_;         ///< Ring of the last n_avg - 1 steps
   std::size_t recent_next_ = 0, recent_count_ = 0;
   std::size_t steps_ = 0;
   Scalar last_t_ = 0.0;

@@ -503,5 +503,125 @@ TEST(Campaign, IndicesOfShardsAndRanksPartitionTheRuns) {
   }
 }
 
+TEST(Campaign, ASectionTakesMappingsThatReplaceIt) {
+  const Campaign c = parse_campaign(R"(
+scenario: {duration: 1, phases: [[0, 1]]}
+runs: 6
+parameters:
+  trajectory: {grid: [{type: hover}, {type: lemniscate, half_width: 1.5, period: 16, center: [0, 0, 1.2]}]}
+  controller: {grid: [stc-sto, cascaded-pid, stc-sto]}
+  observer: {choice: [{design: adaptive}]}
+  trajectory.yaw: {choice: [0.5]}
+)",
+                                    "c.yaml", ".");
+  ASSERT_EQ(c.parameters.size(), 4u);
+  EXPECT_TRUE(c.parameters[0].mapping);
+  EXPECT_FALSE(c.parameters[1].mapping);
+  EXPECT_EQ(c.parameters[0].values[1],
+            "{type: lemniscate, half_width: 1.5, period: 16, center: [0, 0, 1.2]}");
+  EXPECT_EQ(c.grid_cells(), 6u);
+  // A field after its section overrides the replaced section; the mapping replaces the whole
+  // section (the base circle's radius is not kept: the lemniscate is given in full).
+  for (std::size_t i = 0; i < 6; ++i) {
+    const RunSample s = sample_run(c, i);
+    const Scenario sc = scenario_for(c, s);
+    EXPECT_EQ(sc.config.controller.observer.design, control::ObserverDesign::kAdaptive);
+    if (i % 2 == 0) {
+      EXPECT_EQ(sc.trajectory.kind, TrajectoryKind::kHover);
+      EXPECT_EQ(sc.trajectory.hover_yaw, 0.5);
+    } else {
+      EXPECT_EQ(sc.trajectory.kind, TrajectoryKind::kLemniscate);
+      EXPECT_EQ(sc.trajectory.lemniscate.half_width, 1.5);
+      EXPECT_EQ(sc.trajectory.lemniscate.center.z(), 1.2);
+      EXPECT_EQ(sc.trajectory.lemniscate.yaw, 0.5);
+    }
+    EXPECT_EQ(sc.config.controller_kind, i / 2 % 3 == 1 ? control::ControllerKind::kCascadedPid
+                                                        : control::ControllerKind::kStcSto);
+  }
+  // The values are recorded as written, and the canonical text (the campaign's identity) has them.
+  EXPECT_NE(c.canonical().find("trajectory: grid [{type: hover}, {type: lemniscate"),
+            std::string::npos)
+      << c.canonical();
+  // A section takes mappings only, from a choice or a grid; a field takes scalars only.
+  EXPECT_NE(error_of("parameters: {trajectory: {grid: [hover]}}\n")
+                .find("c.yaml:1:34: parameters.trajectory: is a section of keys: its values must "
+                      "be mappings"),
+            std::string::npos)
+      << error_of("parameters: {trajectory: {grid: [hover]}}\n");
+  EXPECT_NE(error_of("parameters: {vehicle: {uniform: [1, 2]}}\n")
+                .find("parameters.vehicle: is a section of keys: give {choice: [...]} or {grid"),
+            std::string::npos);
+  EXPECT_NE(error_of("parameters: {fault.type: {grid: [{type: additive}]}}\n")
+                .find("parameters.fault.type: values must be scalars"),
+            std::string::npos);
+  // A mapping that makes an invalid section is named where the campaign file writes it.
+  EXPECT_NE(error_of("parameters: {trajectory: {choice: [{type: lemniscate, radius: 2}]}}\n")
+                .find("c.yaml:1:36: parameters.trajectory: "),
+            std::string::npos)
+      << error_of("parameters: {trajectory: {choice: [{type: lemniscate, radius: 2}]}}\n");
+}
+
+TEST(Campaign, TheCellTableHasMediansAndWorstsPerGridCell) {
+  const Campaign c = parse_campaign(R"(
+scenario: {duration: 1, phases: [[0, 1]]}
+runs: 6
+parameters:
+  vehicle.mass: {uniform: [0.7, 0.9]}
+  fault.magnitude: {grid: [0.5, 1.0]}
+)",
+                                    "c.yaml", ".");
+  std::vector<RunRow> rows(6);
+  for (std::size_t i = 0; i < 6; ++i) {
+    rows[i].sample = sample_run(c, i);
+    rows[i].phases.resize(1);
+    rows[i].converged = i != 2;
+    rows[i].rms_error_ratio = 0.01 * static_cast<double>(i + 1);
+    rows[i].max_abs_ez_after_onset = 0.125 * static_cast<double>(i + 1);
+    rows[i].max_abs_ez_after_removal = 0.0625 * static_cast<double>(i + 1);
+  }
+  rows[4].diverged = true;  // a failed run counts in `failed` only
+  rows[5].max_abs_ez_after_removal.reset();
+  CampaignAggregate agg(c);
+  for (const RunRow& r : rows) agg.add(r);
+  // Cell 0 (magnitude 0.5): runs 0, 2, 4 (4 failed): of 0 and 2, converged 1 of 2; ratios 0.01,
+  // 0.03 (median: the lower, as the aggregate's nearest-rank p50), onset 0.125, 0.375, removal
+  // 0.0625, 0.1875. Cell 1: runs 1, 3, 5; removal only 1 and 3.
+  EXPECT_EQ(agg.cells_csv(),
+            "fault.magnitude,runs,failed,abrupt,converged,rms_error_ratio_p50,rms_error_ratio_max,"
+            "max_abs_ez_after_onset_p50,max_abs_ez_after_onset_max,max_abs_ez_after_removal_p50,"
+            "max_abs_ez_after_removal_max\n"
+            "0.5,3,1,2,1,0.01,0.03,0.125,0.375,0.0625,0.1875\n"
+            "1.0,3,0,3,3,0.04,0.06,0.5,0.75,0.125,0.25\n");
+  const std::string md = agg.markdown();
+  EXPECT_NE(md.find("| fault.magnitude | runs | failed | converged | rms/size p50 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0.5 | 3 | 1 | 1/2 | 0.01 | 0.03 | 0.125 | 0.375 | 0.0625 | 0.188 |\n"),
+            std::string::npos)
+      << md;
+  // The aggregate's own rows for the new metrics: observer_converged is the converged fraction.
+  EXPECT_NE(agg.csv().find("\nobserver_converged,0.8,1,1,1,5,1\n"), std::string::npos) << agg.csv();
+  // Without a grid there is no cell table.
+  const Campaign flat = parse_campaign("scenario: {duration: 1}\nruns: 2\n", "c.yaml", ".");
+  CampaignAggregate none(flat);
+  for (const RunRow& r : rows) none.add(r);
+  EXPECT_EQ(none.cells_csv(), "");
+  EXPECT_EQ(none.markdown().find("Per grid cell"), std::string::npos);
+}
+
+TEST(Campaign, RowsRoundTripTheResponseAndConvergenceColumns) {
+  const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
+  RunRow r = run_campaign_run(c, 3);
+  ASSERT_TRUE(r.valid) << r.error;
+  r.converged = false;
+  r.max_abs_ez_after_onset = 0.125;
+  r.max_abs_ez_after_removal.reset();
+  RunRow back;
+  ASSERT_TRUE(parse_runs_csv_row(c, runs_csv_row(c, r), back));
+  EXPECT_EQ(back.converged, std::optional<bool>(false));
+  EXPECT_EQ(back.max_abs_ez_after_onset, std::optional<double>(0.125));
+  EXPECT_FALSE(back.max_abs_ez_after_removal.has_value());
+}
+
 }  // namespace
 }  // namespace supertwist::experiment

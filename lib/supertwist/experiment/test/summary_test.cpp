@@ -251,5 +251,87 @@ TEST(Summary, APhaseWithoutAControllerStepHasNoErrors) {
   EXPECT_TRUE(j["phases"][0]["max_abs_ez"].is_null());
 }
 
+// The height error after a fault's onset and after its removal: the max of |e_z| over the 5 s from
+// the onset (15 s) and from the start of the removal (end - ramp = 45 - 0.1 = 44.9 s), and nothing
+// outside them counts.
+record::FlightLog response_log() {
+  record::FlightLog log = synthetic_log();
+  auto at = [&](double t) -> record::LogRow& {
+    return log.rows[static_cast<std::size_t>(std::lround(t / 0.005))];
+  };
+  for (record::LogRow& r : log.rows) r.ez = 0.01;
+  at(14.995).ez = 0.8;   // just before the onset
+  at(17.0).ez = 0.3;     // inside [15, 20)
+  at(19.995).ez = -0.4;  // the last step inside: the answer after the onset
+  at(20.0).ez = 0.9;     // the first step after
+  at(44.85).ez = 0.7;    // before the removal begins
+  at(46.0).ez = -0.25;
+  at(49.85).ez = -0.35;  // inside [44.9, 49.9): the answer after the removal
+  at(50.0).ez = 0.95;    // after
+  return log;
+}
+
+TEST(Summary, MaxHeightErrorInTheFiveSecondsAfterOnsetAndAfterRemoval) {
+  const Summary s = summarize(synthetic_scenario(), response_log());
+  ASSERT_EQ(s.fault_response.size(), 1u);
+  const FaultResponseMetrics& m = s.fault_response[0];
+  EXPECT_EQ(m.onset, 15.0);
+  ASSERT_TRUE(m.removal.has_value());
+  EXPECT_NEAR(*m.removal, 44.9, 1e-12);
+  ASSERT_TRUE(m.max_abs_ez_after_onset.has_value());
+  EXPECT_EQ(*m.max_abs_ez_after_onset, 0.4);
+  ASSERT_TRUE(m.max_abs_ez_after_removal.has_value());
+  EXPECT_EQ(*m.max_abs_ez_after_removal, 0.35);
+  const nlohmann::json j = nlohmann::json::parse(summary_json(s, false));
+  EXPECT_EQ(j["fault_response"][0]["start"], 15.0);
+  EXPECT_EQ(j["fault_response"][0]["max_abs_ez_after_onset"], 0.4);
+  EXPECT_EQ(j["fault_response"][0]["max_abs_ez_after_removal"], 0.35);
+  // The steady-state accuracy figure is rms_error_ratio: e_f = 0.8 exp(-(t - 15) / 0.2) after
+  // convergence, over a fault of 0.8 N.
+  ASSERT_TRUE(s.observer.rms_error_ratio.has_value());
+  EXPECT_NEAR(*s.observer.rms_error_ratio, *s.observer.rms_error_N / 0.8, 1e-15);
+}
+
+TEST(Summary, MaxHeightErrorIsNullWhenTheFlightEndsFirstOrTheFaultIsNotRemoved) {
+  record::FlightLog crashed = response_log();
+  crashed.rows.resize(3600);  // up to 18 s: the 5 s after the onset were not all flown
+  crashed.crashed = true;
+  crashed.crash_time_s = 17.995;
+  crashed.crash_reason = "hit the ground";
+  const Summary c = summarize(synthetic_scenario(), crashed);
+  ASSERT_EQ(c.fault_response.size(), 1u);
+  EXPECT_FALSE(c.fault_response[0].max_abs_ez_after_onset.has_value());
+  EXPECT_FALSE(c.fault_response[0].max_abs_ez_after_removal.has_value());
+  // A fault that lasts to the end of the flight has no removal.
+  const Scenario to_end =
+      parse_scenario("fault: {type: additive, magnitude: 1.0, start: 15, end: 60}\n", "e.yaml");
+  const Summary e = summarize(to_end, response_log());
+  ASSERT_EQ(e.fault_response.size(), 1u);
+  EXPECT_EQ(e.fault_response[0].max_abs_ez_after_onset, 0.4);
+  EXPECT_FALSE(e.fault_response[0].removal.has_value());
+  const nlohmann::json j = nlohmann::json::parse(summary_json(e, false));
+  EXPECT_TRUE(j["fault_response"][0]["removal"].is_null());
+  EXPECT_TRUE(j["fault_response"][0]["max_abs_ez_after_removal"].is_null());
+  // A removal less than 5 s before the end: its 5 s are not flown.
+  const Scenario late =
+      parse_scenario("fault: {type: additive, magnitude: 1.0, start: 15, end: 58}\n", "l.yaml");
+  const Summary l = summarize(late, response_log());
+  ASSERT_TRUE(l.fault_response[0].removal.has_value());
+  EXPECT_NEAR(*l.fault_response[0].removal, 57.9, 1e-12);
+  EXPECT_FALSE(l.fault_response[0].max_abs_ez_after_removal.has_value());
+}
+
+TEST(Summary, HeightErrorAfterAFaultIsMeasuredWithoutAnObserverToo) {
+  const Scenario pid = parse_scenario(
+      "controller: cascaded-pid\nfault: {type: additive, magnitude: 1.0}\n", "pid.yaml");
+  const Summary s = summarize(pid, response_log());
+  EXPECT_TRUE(s.observer.windows.empty());
+  ASSERT_EQ(s.fault_response.size(), 1u);
+  EXPECT_EQ(s.fault_response[0].max_abs_ez_after_onset, 0.4);
+  EXPECT_EQ(s.fault_response[0].max_abs_ez_after_removal, 0.35);
+  // No fault: no entry.
+  EXPECT_TRUE(summarize(parse_scenario("{}", "none.yaml"), response_log()).fault_response.empty());
+}
+
 }  // namespace
 }  // namespace supertwist::experiment
