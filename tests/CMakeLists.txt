@@ -82,6 +82,11 @@ if(TARGET supertwist_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/quick_campaign.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/cli_quick_campaign)
   set_tests_properties(cli.quick_campaign PROPERTIES LABELS integration TIMEOUT 120)
+  # campaigns/envelope_quick.yaml: the per-cell envelope table, row by row.
+  add_test(NAME cli.envelope_campaign
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/envelope_campaign.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/cli_envelope_campaign)
+  set_tests_properties(cli.envelope_campaign PROPERTIES LABELS integration TIMEOUT 120)
 endif()
 
 if(TARGET supertwist::bridge AND TARGET supertwist_cli)

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -352,7 +353,8 @@ void register_sweep(CLI::App& app, int& exit_code) {
       "sweep",
       "Run a Monte Carlo campaign: a base scenario plus distributions over any scenario field\n"
       "(see README 'Campaigns'). Writes DIR/runs.csv (one row per run: sampled values, metrics),\n"
-      "DIR/aggregate.{csv,md} (mean, p50, p95, max, failures per metric) and DIR/runs/ (one file\n"
+      "DIR/aggregate.{csv,md} (mean, p50, p95, max, failures per metric; with a grid, then a\n"
+      "table per grid cell, also DIR/cells.csv) and DIR/runs/ (one file\n"
       "per finished run: re-running the same command resumes; raising runs: in the campaign file\n"
       "flies only the new runs, lowering it keeps the other runs' files). Run i is the same\n"
       "whatever the number of jobs, shards or MPI ranks: mpirun -n P supertwist sweep ... (MPI\n"
@@ -461,12 +463,14 @@ void register_sweep(CLI::App& app, int& exit_code) {
             wall > 0 ? static_cast<double>(flown) / wall / static_cast<double>(jobs * ranks) : 0.0);
         if (missing == 0) {
           std::ifstream agg(o->out + "/aggregate.md");
+          std::error_code ec;
+          const bool cells = std::filesystem::exists(o->out + "/cells.csv", ec);
           std::printf(
-              "%s\nresults in %s/ (runs.csv, aggregate.csv, aggregate.md); figures: supertwist "
+              "%s\nresults in %s/ (runs.csv, aggregate.csv, aggregate.md%s); figures: supertwist "
               "plot %s\n",
               std::string((std::istreambuf_iterator<char>(agg)), std::istreambuf_iterator<char>())
                   .c_str(),
-              o->out.c_str(), o->out.c_str());
+              o->out.c_str(), cells ? ", cells.csv" : "", o->out.c_str());
           if (!beyond.empty()) {
             std::printf(
                 "runs.csv and the aggregate cover runs 0-%zu (runs: %zu); %zu finished run%s "

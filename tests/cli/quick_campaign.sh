@@ -15,7 +15,7 @@ ms=$((($(date +%s%N) - start) / 1000000))
 head -n 1 "$work/quick/aggregate.md" | grep -qxF \
   "Campaign quick: 24 runs: 0 crashed, 0 diverged without crashing (max |e| > 2 m), 0 invalid samples" ||
   { echo "FAIL: $(head -n 1 "$work/quick/aggregate.md")"; exit 1; }
-[ "$(cd "$work/quick" && ls | tr '\n' ' ')" = "aggregate.csv aggregate.md campaign.txt runs runs.csv " ] ||
+[ "$(cd "$work/quick" && ls | tr '\n' ' ')" = "aggregate.csv aggregate.md campaign.txt cells.csv runs runs.csv " ] ||
   { echo "FAIL: files $(cd "$work/quick" && ls | tr '\n' ' ')"; exit 1; }
 [ "$(cd "$work/quick/runs" && ls | sort -n | tr '\n' ' ')" = "$(seq -s ' ' -f '%g.csv' 0 23) " ] ||
   { echo "FAIL: runs/ holds $(cd "$work/quick/runs" && ls | sort -n | tr '\n' ' ')"; exit 1; }
