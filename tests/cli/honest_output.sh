@@ -94,8 +94,9 @@ check "sweep with crashes exits 0 (got $rc)" test $rc -eq 0
 check "sweep: crashed and diverged-without-crashing apart" grep -q '4 runs: 2 crashed, 0 diverged without crashing (max |e| > 2 m)' "$W/sw/aggregate.md"
 check "sweep: crash count printed" grep -q '^2 of 4 runs CRASHED, 0 more diverged without crashing' "$W/sw.out"
 check "sweep: no double count" bash -c "! grep -q 'diverged (crashed or' '$W/sw.out'"
-# A crashed run's phases after the crash were not flown: empty cells, not zeros.
-check "sweep: phases not flown are empty" grep -qE '^1,[0-9]+,0\.5,1,1,1,[0-9.]+(,[0-9.e-]+){6},,,,,,$' "$W/sw/runs.csv"
+# A crashed run's phases after the crash were not flown: empty cells, not zeros; its observer did
+# not converge (0), and the 5 s after the fault's onset and removal were not flown either (empty).
+check "sweep: phases not flown are empty" grep -qE '^1,[0-9]+,0\.5,1,1,1,[0-9.]+(,[0-9.e-]+){6},,,,,,0,,,$' "$W/sw/runs.csv"
 check "sweep: a metric without values is n/a, not 0" grep -q '^| convergence_time | n/a | n/a | n/a | n/a | 0 | 4 |$' "$W/sw/aggregate.md"
 
 # ---- paper: headings ----
