@@ -28,7 +28,7 @@ scenario's YAML before it is validated, so a bad override raises :class:`Scenari
 from __future__ import annotations
 
 # Standard-library names are imported privately: the package's namespace is its documented API
-# (__all__ below, plus the submodules plot and results).
+# (__all__ below, plus the submodules plot, results, campaign_plot and observer_figure).
 import json as _json
 import os as _os
 from collections.abc import Mapping as _Mapping
