@@ -2,7 +2,8 @@
 # at 12 s, removed at 24 s, compensation on all the time, the default sensors (noise, 10 ms
 # latency). Fly it with the paper's observer (the default) or the adaptive one:
 #   build/apps/supertwist run examples/adaptive_observer.yaml --out out/adaptive_paper
-#   /usr/bin/python3 -m supertwist.observer_figure --out out/adaptive_observer   (all three flights)
+#   PYTHONPATH=build/python /usr/bin/python3 -m supertwist.observer_figure --out out/adaptive_observer
+#     (all three flights: both designs and cascaded-pid, with the figure and their numbers)
 # or choose the design in the file: observer: {design: adaptive}.
 name: adaptive_observer
 description: "lemniscate, abrupt 20 % effectiveness loss 12-24 s, compensation on"
