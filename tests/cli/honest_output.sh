@@ -105,8 +105,14 @@ rc=$?
 check "paper exits 0 when nothing crashed (got $rc)" test $rc -eq 0
 check "paper: no empty 'figures:' header with --no-figures" bash -c "! grep -q '^figures:' '$W/paper.out'"
 check "paper: says what is checked" grep -q "^Reproduction checks (the paper's claims, measured):" "$W/paper.out"
-check "paper: a convergence check that fails says 'not converged'" \
-  grep -qE '^FAIL abrupt_additive +observer convergence after the abrupt fault <= 1.5 s +not converged <= 1.5000$' "$W/paper.out"
+check "paper: the paper design's unconverged estimate is a measurement saying 'not converged'" \
+  grep -qE '^MEAS paper +abrupt_additive +observer convergence after the abrupt fault <= 1.5 s +not converged <= 1.5000$' "$W/paper.out"
+check "paper: a measurement says why on the next line" \
+  grep -qE '^ +\(a measurement: the 1 cm/s velocity noise' "$W/paper.out"
+check "paper: the adaptive observer's checks are printed" \
+  grep -qE '^(PASS|FAIL) adaptive +abrupt_additive +observer convergence after the abrupt fault <= 0.5 s' "$W/paper.out"
+check "paper: ends with the adaptive table" \
+  bash -c "tail -n 9 '$W/paper.out' | head -n 1 | grep -q '^RMS altitude error e_z \[m\] per phase with the adaptive observer'"
 check "paper: gradual convergence is n/a" grep -q 'convergence: n/a (gradual onset: tracked from the start)' "$W/paper.out"
 check "paper: no 'convergence 0.000 s'" bash -c "! grep -q 'convergence 0.000' '$W/paper.out' '$W/paper/report.md'"
 

@@ -225,7 +225,9 @@ TEST(PaperReproduction, TheAdaptiveObserverMeetsItsChecks) {
       if (k.what != "RMS e_z 15-30 s <= half the paper design's") continue;
       half_seen = true;
       EXPECT_EQ(k.measurement, gradual) << row.scenario;
-      if (gradual) EXPECT_NEAR(noisy(i).phases[1].rms_ez, nominal().phases[1].rms_ez, 5e-4);
+      if (gradual) {
+        EXPECT_NEAR(noisy(i).phases[1].rms_ez, nominal().phases[1].rms_ez, 5e-4);
+      }
     }
     EXPECT_TRUE(half_seen) << row.scenario;
   }
