@@ -52,7 +52,7 @@ void ThrustLossObserver::reset() noexcept {
   initialized_ = false;
   out_ = ObserverOutput{};
   v_hat_ = v1_ = a_known_ = 0.0;
-  f_act_ = gain_L_ = since_correction_ = e_ = e_filtered_ = s_ = offset_ = 0.0;
+  f_act_ = gain_L_ = since_correction_ = e_ = e_filtered_ = offset_ = 0.0;
   history_.fill(0.0);
   head_ = filled_ = 0;
 }
@@ -137,7 +137,7 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
     f_act_ = in.f_th_N;
     gain_L_ = ap.adaptive_gains ? ap.gain_min : 0.0;
     since_correction_ = 0.0;
-    e_ = e_filtered_ = s_ = offset_ = 0.0;
+    e_ = e_filtered_ = offset_ = 0.0;
     history_.fill(v_hat_);
     head_ = 0;
     filled_ = 1;
@@ -160,13 +160,14 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
   const Scalar h = since_correction_ + dt;
 
   // 2. Correct with a fresh sample, against the prediction of its instant (B).
-  Scalar v1 = v1_, e = e_, s = s_, L = gain_L_, shift = 0.0, e_bar = e_filtered_;
+  Scalar v1 = v1_, e = e_, L = gain_L_, shift = 0.0, e_bar = e_filtered_;
   bool corrected = false;
   if (in.fresh) {
     const Scalar v_then = ap.latency_aligned ? predicted_at(in.sample_age_s, dt, v_hat) : v_hat;
     const Scalar alpha = ap.adaptive_gains ? ap.alpha_factor * std::sqrt(L) : params_.alpha;
     const Scalar beta = ap.adaptive_gains ? 1.1 * L : params_.beta;
     const Scalar p = M * (v_then - v_z_B);
+    Scalar s = 0.0;  // the element of Sign(e) that v1 integrates
     if (ap.implicit) {
       // C: e + h alpha sig(e) + h^2 beta s = p, s in Sign(e): closed form.
       const Scalar h2b = h * h * beta;
@@ -215,7 +216,6 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
   v1_ = v1;
   e_ = e;
   e_filtered_ = e_bar;
-  s_ = s;
   gain_L_ = L;
   f_act_ = f_act;
   since_correction_ = corrected ? 0.0 : h;

@@ -53,8 +53,8 @@
 //        beta)))/2.
 //     The discrete sliding set is reached in finite time and kept without the O(h) chattering of
 //     explicit Euler (Brogliato et al. 2020, Thm. 1; Koch & Reichhartinger 2019 for the discrete-
-//     time super-twisting family). With implicit off, the explicit step of the paper's design is
-//     used (s = sign(e) of the last correction).
+//     time super-twisting family). With implicit off, an explicit step at the innovation itself:
+//     e = p, v1 <- v1 + h beta sign(p), v̂ shifted by -h alpha sig(p)/M.
 //  D. Adaptive gains for an unknown f̄1 (adaptive_gains), Remark 2's suggestion, in the form of
 //     Shtessel, Taleb & Plestan (Automatica 2012): the gains follow a bound L (N/s),
 //     alpha = alpha_factor sqrt(L), beta = 1.1 L (Remark 1 with alpha_factor 1.5), and at each
@@ -253,7 +253,6 @@ class ThrustLossObserver {
   Scalar since_correction_ = 0.0;  // h_c [s]
   Scalar e_ = 0.0;                 // e of the last correction [N s]
   Scalar e_filtered_ = 0.0;        // ē
-  Scalar s_ = 0.0;                 // s of the last correction (explicit step)
   Scalar offset_ = 0.0;            // sum of all corrections [m/s]: v̂_j = history_[j] + offset_
   std::array<Scalar, kHistory> history_{};
   int head_ = 0;    // index of v̂_k in history_
