@@ -71,5 +71,12 @@ if(SUPERTWIST_BUILD_TESTS)
                     OUTPUT_VARIABLE _libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
     list(APPEND _env "LD_PRELOAD=${_libasan}:${_libstdcxx}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
-  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${_env}" LABELS "python" TIMEOUT 180)
+  # About 80 s in a plain build; the sanitizers make the module's flights several times slower.
+  if(SUPERTWIST_SANITIZE)
+    set(_python_timeout 900)
+  else()
+    set(_python_timeout 300)
+  endif()
+  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${_env}" LABELS "python"
+                       TIMEOUT ${_python_timeout})
 endif()
