@@ -223,12 +223,9 @@ std::string paper_report(const std::string& out, const std::vector<ex::Table1Row
        "observer does not meet in this simulator, for the reason given; it is not counted as a "
        "check.\n\n| result | observer | scenario | check | measured | bound |\n| --- | --- | --- "
        "| --- | ---: | ---: |\n";
-  std::size_t passed = 0, counted = 0;
+  const std::size_t counted = ex::counted_checks(checks);
+  const std::size_t passed = counted - ex::failed_checks(checks);
   for (const ex::ReproductionCheck& c : checks) {
-    if (!c.measurement) {
-      ++counted;
-      passed += c.pass ? 1 : 0;
-    }
     const char* result = c.measurement ? "MEAS" : c.pass ? "PASS" : "**FAIL**";
     r << "| " << result << " | " << c.design << " | " << c.scenario << " | " << c.what
       << (c.measurement ? " (" + c.reason + ")" : std::string()) << " | "
@@ -438,12 +435,10 @@ void register_paper(CLI::App& app, int& exit_code) {
                   ex::format_checks(checks).c_str());
       const std::size_t failed = ex::failed_checks(checks);
       if (failed > 0) {
-        std::size_t counted = 0;
-        for (const ex::ReproductionCheck& c : checks) counted += c.measurement ? 0 : 1;
         std::printf(
             "%zu of %zu checks not met; why, with the evidence: README.md, sections "
             "\"Reproducing the paper\" and \"The adaptive observer\".\n",
-            failed, counted);
+            failed, ex::counted_checks(checks));
       }
       std::printf("\n%s\n%s", md.c_str(), md_adaptive.c_str());
     }

@@ -164,6 +164,12 @@ std::vector<ReproductionCheck> check_adaptive(const Table1Row& row, const Summar
   return out;
 }
 
+std::size_t counted_checks(const std::vector<ReproductionCheck>& checks) {
+  std::size_t n = 0;
+  for (const ReproductionCheck& c : checks) n += c.measurement ? 0 : 1;
+  return n;
+}
+
 std::size_t failed_checks(const std::vector<ReproductionCheck>& checks) {
   std::size_t failed = 0;
   for (const ReproductionCheck& c : checks) failed += c.measurement || c.pass ? 0 : 1;

@@ -64,6 +64,8 @@ std::vector<ReproductionCheck> check_adaptive(const Table1Row& row, const Summar
 
 /// Failed checks (measurements never fail).
 std::size_t failed_checks(const std::vector<ReproductionCheck>& checks);
+/// Checks, measurements not counted.
+std::size_t counted_checks(const std::vector<ReproductionCheck>& checks);
 
 /// One line per check: "PASS paper    abrupt_additive  RMS e_z 15-30 s <= paper's Table I
 /// 0.0210 <= 0.0320"; a check measured as text prints it in place of the number ("FAIL ... not
