@@ -98,9 +98,34 @@ fly_one() {
   wait  # the attack, if any
 }
 
+# fly_reference: the clean flight the attacked one is measured against, into $work/clean. It is a
+# yardstick, not the subject: when a loaded host starves it of real time (a failsafe in a flight
+# with nothing attacking the link), it is flown again, at most three times in all, and each
+# discarded try is printed. The attacked flight is never flown again.
+fly_reference() {
+  local try
+  for try in 1 2 3; do
+    fly_one clean none
+    if /usr/bin/python3 - "$work/clean" <<'PY'
+import json, sys
+d = sys.argv[1]
+s = json.load(open(f"{d}/fly/summary.json"))
+rc = int(open(f"{d}/rc").read())
+ok = rc == 0 and s["status"] == "completed" and s["fly"]["failsafes"] == []
+if not ok:
+    print(f"reference flight discarded: exit {rc}, status {s['status']}, failure {s['failure']}, "
+          f"failsafes {s['fly']['failsafes']}")
+sys.exit(0 if ok else 1)
+PY
+    then return 0; fi
+    [ "$try" -lt 3 ] && rm -rf "$work/clean"
+  done
+  return 0  # the checks below report the last try's failure
+}
+
 case "$case_name" in
 empty | junk)
-  fly_one clean none
+  fly_reference
   fly_one flood "$case_name"
   ;;
 hijack) fly_one flood hijack ;;
@@ -111,7 +136,7 @@ signed | badkey)
   key_b=5375706572547769737453696e696e67546573744b657942000102030405060b
   (umask 077 && echo "$key_a" > "$work/sitl.key")
   if [ "$case_name" = signed ]; then
-    fly_one clean none
+    fly_reference
     fly_args=(--signing-key "$key_a")
     fly_one flight none --signing-key "$work/sitl.key"
   else
@@ -157,7 +182,8 @@ if case in ("empty", "junk", "hijack"):
         assert fl["states"] > 2000, fl
     else:
         clean, _, _, rc0 = flight("clean")
-        assert rc0 == 0 and clean["status"] == "completed" and clean["fly"]["failsafes"] == [], clean["failure"]
+        assert rc0 == 0 and clean["status"] == "completed" and clean["fly"]["failsafes"] == [], (
+            "reference flight", rc0, clean["status"], clean["failure"], clean["fly"]["failsafes"])
         a, b = s["phases"][1]["rms_ez"], clean["phases"][1]["rms_ez"]
         print(f"{case}: rms_ez 5-12 s flood {a:.4f} m, clean {b:.4f} m, ratio {a / b:.3f} (bound 1.2); "
               f"{att['to_fly']} datagrams to fly and {att['to_sitl']} to sitl in {att['seconds']:.2f} s")
