@@ -36,7 +36,7 @@ bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint
   ctl_in.v_W = y.v_W;
   ctl_in.euler = y.euler;
   ctl_in.reference = ref;
-  ctl_in.v1_N = est.v1_N;
+  ctl_in.v1_N = est.compensated_N;
   ctl_in.compensation = compensation;
   if (!controller_.update(ctl_in, trig, dt)) return false;
   const ControllerOutput& u = controller_.output();

@@ -18,6 +18,9 @@
 // derivative is bounded, |dmu/dt| <= beta + f̄1, so Lemma 1 applies to the closed loop (17);
 // compensating with f̂_loss itself would leave a disturbance involving alpha sig(e_v), whose
 // derivative is not bounded (sig is not C^1 at e_v = 0). The command itself is only continuous.
+// With the observer's design adaptive the estimate has no alpha sig(e_v) term (it is v1, or the
+// refinement's loss, whose rate is bounded), and that estimate is compensated:
+// ThrustLossObserver::output().compensated_N gives the right one for either design.
 //
 // Discretisation (explicit Euler): update() at step k computes sigma_k, u_k with w_k and the
 // command from them, then advances w_k+1 = w_k - dt k2 sign(sigma_k) (subject to anti-windup).
@@ -93,8 +96,8 @@ struct ControllerInput {
   Vec3 v_W = Vec3::Zero();    ///< Measured velocity [m/s].
   Vec3 euler = Vec3::Zero();  ///< Measured attitude Phi [rad].
   TrajectoryPoint reference;  ///< x_d, v_d, a_d, psi_d.
-  /// The observer's integral part v1 of (8) [N], = f̂_loss - alpha sig(e_v): the compensation of
-  /// (13a). ThrustLossObserver::output().v1_N.
+  /// The compensation of (13a) [N]: the observer's integral part v1 of (8), = f̂_loss - alpha
+  /// sig(e_v) (design paper), or its estimate (adaptive): ThrustLossObserver::output().compensated_N.
   Scalar v1_N = 0.0;
   bool compensation = true;  ///< Adds v1 to (13a) when true.
 };

@@ -34,6 +34,13 @@ void AdaptiveObserverParams::validate() const {
                                                       " is below observer.gain_min (" +
                                                       check::format_value(gain_min) + ")");
   }
+  if (refine && adaptive_gains && !(refine_trigger > gain_min)) {
+    throw fields::FieldError("observer.refine_trigger",
+                             check::format_value(refine_trigger) +
+                                 " is not above observer.gain_min (" +
+                                 check::format_value(gain_min) +
+                                 "): every correction would declare a change");
+  }
 }
 
 void ObserverParams::validate() const {
@@ -55,6 +62,7 @@ void ThrustLossObserver::reset() noexcept {
   f_act_ = gain_L_ = since_correction_ = e_ = e_filtered_ = offset_ = 0.0;
   history_.fill(0.0);
   head_ = filled_ = 0;
+  refine_ = Refinement{};
 }
 
 Scalar ThrustLossObserver::known_acceleration_z(const VehicleModel& m, const ObserverInput& in,
@@ -108,16 +116,73 @@ bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& 
   out_.f_loss_hat_N = f_hat;
   out_.v1_N = v1;
   out_.v_hat_z = v_hat;
+  out_.compensated_N = v1;
   return true;
+}
+
+Scalar ThrustLossObserver::ExpMemo::operator()(Scalar a) noexcept {
+  if (a == arg[0]) return value[0];
+  if (a == arg[1]) return value[1];
+  arg[next] = a;
+  value[next] = std::exp(a);
+  const Scalar v = value[next];
+  next = 1 - next;
+  return v;
+}
+
+void ThrustLossObserver::Refinement::predict(Scalar h, Scalar v1, Scalar q_f,
+                                             Scalar q_r) noexcept {
+  const Scalar q = 0.5 * h * h;
+  d += h * (v1 - f) - q * r;
+  f += h * r;
+  // Rows of F P, then (F P) F^T; P symmetric, so six entries.
+  const Scalar r0d = p_dd - h * p_df - q * p_dr, r0f = p_df - h * p_ff - q * p_fr,
+               r0r = p_dr - h * p_fr - q * p_rr;
+  const Scalar r1f = p_ff + h * p_fr, r1r = p_fr + h * p_rr;
+  p_dd = r0d - h * r0f - q * r0r;
+  p_df = r0f + h * r0r;
+  p_dr = r0r;
+  p_ff = r1f + h * r1r + q_f * h;
+  p_fr = r1r;
+  p_rr += q_r * h;
+}
+
+void ThrustLossObserver::Refinement::reopen(Scalar var, Scalar lead) noexcept {
+  p_dd += lead * lead * var;
+  p_df -= lead * var;
+  p_ff += var;
+}
+
+void ThrustLossObserver::Refinement::correct(Scalar innovation, Scalar noise_var) noexcept {
+  const Scalar inv_s = 1.0 / (p_dd + noise_var);
+  const Scalar k_d = p_dd * inv_s, k_f = p_df * inv_s, k_r = p_dr * inv_s;
+  d += k_d * innovation;
+  f += k_f * innovation;
+  r += k_r * innovation;
+  // P -= K P.row(0), keeping the symmetric entries (K P.row(0) = P.col(0) P.row(0) / s).
+  p_ff -= k_f * p_df;
+  p_fr -= k_f * p_dr;
+  p_rr -= k_r * p_dr;
+  p_dr -= k_d * p_dr;
+  p_df -= k_d * p_df;
+  p_dd -= k_d * p_dd;
+}
+
+bool ThrustLossObserver::Refinement::finite() const noexcept {
+  return std::isfinite(d) && std::isfinite(f) && std::isfinite(r) && std::isfinite(p_dd) &&
+         std::isfinite(p_df) && std::isfinite(p_dr) && std::isfinite(p_ff) &&
+         std::isfinite(p_fr) && std::isfinite(p_rr);
 }
 
 Scalar ThrustLossObserver::predicted_at(Scalar age, Scalar dt, Scalar v_now) const noexcept {
   // Step 0 back is v_now (t_k); step i >= 1 back is history_[head_ - (i - 1)] + offset_
   // (t_k - i dt), for i up to filled_.
+  static_assert((kHistory & (kHistory - 1)) == 0, "kHistory is a power of two (index mask)");
   const auto back = [&](int i) {
     if (i == 0) return v_now;
-    return history_[static_cast<std::size_t>((head_ - (i - 1) + kHistory) % kHistory)] + offset_;
+    return history_[static_cast<std::size_t>((head_ - (i - 1)) & (kHistory - 1))] + offset_;
   };
+  if (!(age > 0.0)) return v_now;  // a sample of this instant (the bridge's, for now)
   const Scalar steps = age / dt;
   if (!(steps < static_cast<Scalar>(filled_))) return back(filled_);
   const int j = static_cast<int>(steps);  // 0 <= steps < filled_
@@ -142,8 +207,14 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
     head_ = 0;
     filled_ = 1;
     a_known_ = a_known;
+    // E starts from v1 with the reopened variance (the loss is not known yet) and no rate.
+    const Scalar r_meas = M * ap.refine_velocity_noise;
+    refine_ = Refinement{};
+    refine_.f = v1_;
+    refine_.p_dd = r_meas * r_meas;
+    refine_.p_ff = ap.refine_reopen;
     initialized_ = true;
-    out_ = ObserverOutput{v1_, 0.0, v1_, v_hat_, gain_L_};
+    out_ = ObserverOutput{v1_, 0.0, v1_, v_hat_, gain_L_, v1_};
     return true;
   }
 
@@ -152,12 +223,16 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
   Scalar f_act = in.f_th_N;
   if (ap.motor_lag) {
     const Scalar tau = ap.motor_time_constant_s;
-    const Scalar decay = std::exp(-dt / tau);
+    const Scalar decay = exp_lag_(-dt / tau);
     thrust_integral += (f_act_ - in.f_th_N) * tau * (1.0 - decay);
     f_act += (f_act_ - in.f_th_N) * decay;
   }
   Scalar v_hat = v_hat_ + dt * a_known_ + (thrust_integral - dt * v1_) / M;
   const Scalar h = since_correction_ + dt;
+  // E: the refinement's prediction differs from (7)'s by the loss it subtracts (f + r t instead
+  // of v1): d' = v1 - f - r t, f' = r, r' = 0, plus the random walks of f and r.
+  Refinement x = refine_;
+  if (ap.refine) x.predict(dt, v1_, ap.refine_loss_noise, ap.refine_rate_noise);
 
   // 2. Correct with a fresh sample, against the prediction of its instant (B).
   Scalar v1 = v1_, e = e_, L = gain_L_, shift = 0.0, e_bar = e_filtered_;
@@ -190,25 +265,37 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
     v1 = math::clamp(v1 + h * beta * s, -v1_limit_, v1_limit_);
     if (ap.adaptive_gains) {  // D
       if (e * e_ < 0.0) L = ap.gain_min + (L - ap.gain_min) * ap.gain_drop;
-      e_bar = ap.band_filter_s > 0.0 ? e_bar + (e - e_bar) * (1.0 - std::exp(-h / ap.band_filter_s))
+      e_bar = ap.band_filter_s > 0.0 ? e_bar + (e - e_bar) * (1.0 - exp_filter_(-h / ap.band_filter_s))
                                      : e;
       if (std::abs(e_bar) > ap.band) {
         L = std::min(L + h * ap.gain_rise, ap.gain_max);
       } else {
-        L = ap.gain_min + (L - ap.gain_min) * std::exp(-h * ap.gain_decay);
+        L = ap.gain_min + (L - ap.gain_min) * exp_decay_(-h * ap.gain_decay);
       }
+    }
+    if (ap.refine) {  // E
+      // A change declared by D: the loss's variance is re-opened (once per change) as if the
+      // change had begun refine_lead seconds ago, so the innovation it has built since is
+      // explained by the loss, g = [-lead, 1, 0].
+      if (ap.adaptive_gains && L > ap.refine_trigger && x.p_ff < ap.refine_reopen)
+        x.reopen(ap.refine_reopen, ap.refine_lead);
+      // The measurement is M v_z^B = M v̂_E(t_k - age) + noise: innovation -(p + d).
+      const Scalar r_meas = M * ap.refine_velocity_noise;
+      x.correct(-(p + x.d), r_meas * r_meas);
+      x.d -= e - p;  // (7)'s prediction moved by the correction above
     }
     corrected = true;
   }
   const Scalar new_offset = offset_ + shift;
   const Scalar v_hat_out = v_hat + shift;
   if (!std::isfinite(v_hat_out) || !std::isfinite(v1) || !std::isfinite(e) ||
-      !std::isfinite(new_offset) || !std::isfinite(L) || !std::isfinite(f_act))
+      !std::isfinite(new_offset) || !std::isfinite(L) || !std::isfinite(f_act) ||
+      !x.finite())
     return false;  // keeps the last estimate
 
   // Commit: push v̂_k relative to the offset before this correction (history + offset is the
   // corrected trajectory), then the new offset.
-  head_ = (head_ + 1) % kHistory;
+  head_ = (head_ + 1) & (kHistory - 1);
   history_[static_cast<std::size_t>(head_)] = v_hat - offset_;
   filled_ = std::min(filled_ + 1, kHistory);
   offset_ = new_offset;
@@ -220,7 +307,10 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
   f_act_ = f_act;
   since_correction_ = corrected ? 0.0 : h;
   a_known_ = a_known;  // 4.
-  out_.f_loss_hat_N = v1;
+  refine_ = x;
+  const Scalar f_hat = ap.refine ? x.f : v1;
+  out_.f_loss_hat_N = f_hat;
+  out_.compensated_N = f_hat;
   out_.v1_N = v1;
   out_.e_v_Ns = e;
   out_.v_hat_z = v_hat_out;

@@ -23,7 +23,7 @@
 // leaves state and output untouched.
 //
 // ---- design: adaptive (opt-in; ObserverParams::design) ------------------------------------
-// The same sliding variable and the same model (7), with four changes, each switchable so that
+// The same sliding variable and the same model (7), with five changes, each switchable so that
 // its effect can be measured alone (AdaptiveObserverParams):
 //
 //  A. The thrust the vehicle really makes (motor_lag). The motors follow the command through a
@@ -71,19 +71,44 @@
 //     of the order of `band` (a real, not an ideal, sliding mode). The drop at a sign change
 //     limits the overshoot of v1 that large gains would carry past the loss. With adaptive_gains
 //     off, alpha and beta are the fixed gains of ObserverParams.
+//  E. A least-squares refinement of the estimate (refine). The pair's v1 moves by at most
+//     h beta sign(e) per correction: after the gains of D have caught a change, the last 5-10 %
+//     of it are closed at the resting gain, slowly, because the sign of a noisy innovation says
+//     little about a small bias (with 1 cm/s of noise a 0.05 N residual takes about 0.5 s). The
+//     information is there: a least-squares fit of the loss to the same innovations is within
+//     3 % of a 0.8 N step 0.2 s after it. So the estimate is the Kalman filter of
+//        x = [d, f, r]:  d' = v1 - f - r t  (d = M (v̂_E - v̂): its prediction against (7)'s),
+//                        f' = r + w_f,  r' = w_r   (E[w_f^2] = q_f, E[w_r^2] = q_r),
+//     measured through the same aligned innovation: M v_z^B = M v̂(t_k - age) + d + n,
+//     E[n^2] = (M refine_velocity_noise)^2, i.e. an innovation of -(p + d). Between changes its
+//     gains are the steady ones of q_f, q_r (the loss as a slow random walk with a rate, so a
+//     ramp is followed without lag). When D declares a change (L above refine_trigger) the loss's
+//     variance is re-opened once, P += refine_reopen g g^T with g = [-refine_lead, 1, 0]: a jump
+//     of the loss that began refine_lead seconds before it was detected, so the innovation built
+//     up since then is explained by the loss and not by the velocity. After that the gains fall
+//     as least squares' do (as 1/t) back to the steady ones: fast right after a change, quiet
+//     later. The pair (C, D) keeps running unchanged: it is the detector, and its v1 is reported
+//     (ObserverOutput::v1_N). With refine off, the estimate is v1.
+//     Convergence: the filter's error is that of a linear, stable (observable [d, f, r] from d)
+//     estimator; after a change its mean follows least squares, so for a constant loss it falls
+//     as the information grows (as 1/t^(3/2) in time for white velocity noise) whatever the
+//     size of the change. The pair's finite-time argument (D) is untouched.
 //
-// The estimate (adaptive): f̂_loss = v1, the integral part, which is what (13a) compensates (in
-// both designs). On the sliding set e = 0 and the paper's f̂ = alpha sig(e) + v1 equals v1; off
-// it, alpha sig(e) is mostly the measurement's noise (1 cm/s turns into 0.12 N through alpha =
-// 1.3), which v1 integrates away.
+// The estimate (adaptive): f̂_loss = the refinement's f (E), or v1 with refine off: the integral
+// part, without the paper's alpha sig(e) (on the sliding set e = 0 and the paper's f̂ = alpha
+// sig(e) + v1 equals v1; off it, alpha sig(e) is mostly the measurement's noise: 1 cm/s turns
+// into 0.12 N through alpha = 1.3). (13a) compensates f̂_loss (ObserverOutput::compensated_N);
+// the paper's design compensates v1.
 //
 // Order of one adaptive update() at step k (h = dt):
 //   1. propagate: v̂ += h a_known,k-1 + (I_k - h v1)/M   (I_k of A, or h f_th,k-1), f_act moves;
 //      push v̂ into the ring; h_c += h (time since the last correction);
+//      E predicts x and P over the step (with v1 of the last correction);
 //   2. if the sample is fresh: p against v̂(t_k - age) (B; age 0 when not aligned), then the
 //      implicit (C) or explicit step over h_c, v̂ shifted by (e - p)/M, v1 clamped to ±v1_limit,
-//      L updated (D), h_c = 0;
-//   3. output f̂ = v1, e_v = e (of the last correction), v̂ = v̂_k;
+//      L updated (D); E re-opens on a change (L of this correction), corrects with -(p + d),
+//      then d -= e - p (the shift of v̂); h_c = 0;
+//   3. output f̂ = f of E (or v1), e_v = e (of the last correction), v̂ = v̂_k;
 //   4. store a_known,k from y_k.
 #pragma once
 
@@ -123,8 +148,23 @@ struct AdaptiveObserverParams {
   bool motor_lag = true;  ///< A: integrate the thrust through the motor lag.
   Scalar motor_time_constant_s = 0.025;  ///< tau of A [s] (the vehicle's motors).
   bool latency_aligned = true;  ///< B: compare with the prediction of the sample's instant.
+  /// E: the estimate is the least-squares refinement of the loss and its rate from the same
+  /// innovations, re-opened when L shows a change (else the estimate is v1).
+  bool refine = true;
+  /// Standard deviation of the measured vertical velocity the refinement weighs by [m/s] (the
+  /// vehicle's velocity noise).
+  Scalar refine_velocity_noise = 0.01;
+  Scalar refine_loss_noise = 0.01;   ///< q_f: random walk of the loss between changes [N^2/s].
+  Scalar refine_rate_noise = 0.001;  ///< q_r: random walk of its rate [N^2/s^3].
+  /// L above which a change is declared and the loss's variance re-opened [N/s], > gain_min.
+  Scalar refine_trigger = 10.0;
+  Scalar refine_reopen = 1.0;  ///< Variance added to the loss at a declared change [N^2].
+  /// How long before its detection a change is taken to have begun [s] (the detection delay).
+  Scalar refine_lead = 0.06;
 
-  void validate() const;  ///< The table, then gain_max >= gain_min (FieldError).
+  /// The table, then gain_max >= gain_min and (refine with adaptive_gains) refine_trigger >
+  /// gain_min (FieldError).
+  void validate() const;
 
   static constexpr const char* kSection = "observer";
   template <class Self, class V>
@@ -143,6 +183,13 @@ struct AdaptiveObserverParams {
     v(Field{"motor_lag", "", {}}, p.motor_lag);
     v(Field{"motor_time_constant", "s", Range::positive(1.0)}, p.motor_time_constant_s);
     v(Field{"latency_aligned", "", {}}, p.latency_aligned);
+    v(Field{"refine", "", {}}, p.refine);
+    v(Field{"refine_velocity_noise", "m/s", Range::positive(10.0)}, p.refine_velocity_noise);
+    v(Field{"refine_loss_noise", "N^2/s", Range::non_negative(1e6)}, p.refine_loss_noise);
+    v(Field{"refine_rate_noise", "N^2/s^3", Range::non_negative(1e6)}, p.refine_rate_noise);
+    v(Field{"refine_trigger", "N/s", Range::positive(1e6)}, p.refine_trigger);
+    v(Field{"refine_reopen", "N^2", Range::non_negative(1e6)}, p.refine_reopen);
+    v(Field{"refine_lead", "s", Range::closed(0.0, 1.0)}, p.refine_lead);
   }
 };
 
@@ -202,6 +249,8 @@ struct ObserverOutput {
   Scalar v_hat_z = 0.0;       ///< Predicted body-z velocity v̂ [m/s].
   /// The gain bound L [N/s] that alpha and beta follow (adaptive, adaptive_gains); else 0.
   Scalar gain_L = 0.0;
+  /// The loss the controller compensates in (13a) [N]: v1 (design paper), f̂_loss (adaptive).
+  Scalar compensated_N = 0.0;
 };
 
 class ThrustLossObserver {
@@ -254,6 +303,31 @@ class ThrustLossObserver {
   Scalar e_ = 0.0;                 // e of the last correction [N s]
   Scalar e_filtered_ = 0.0;        // ē
   Scalar offset_ = 0.0;            // sum of all corrections [m/s]: v̂_j = history_[j] + offset_
+  /// E: the state x = [d, f, r] (d = M (v̂_E - v̂) [N s], the refined loss f [N], its rate r
+  /// [N/s]) and the six entries of its symmetric covariance, updated entry by entry (F is
+  /// upper triangular and H picks d: a third of the work of 3 x 3 products).
+  struct Refinement {
+    Scalar d = 0.0, f = 0.0, r = 0.0;
+    Scalar p_dd = 0.0, p_df = 0.0, p_dr = 0.0, p_ff = 0.0, p_fr = 0.0, p_rr = 0.0;
+    /// Over h with (7)'s loss v1: x <- F x + [h v1, 0, 0], P <- F P F^T + diag(0, q_f, q_r) h,
+    /// F = [[1, -h, -h^2/2], [0, 1, h], [0, 0, 1]].
+    void predict(Scalar h, Scalar v1, Scalar q_f, Scalar q_r) noexcept;
+    /// P += var g g^T, g = [-lead, 1, 0].
+    void reopen(Scalar var, Scalar lead) noexcept;
+    /// The measurement d + n (E[n^2] = noise_var) has the innovation `innovation`.
+    void correct(Scalar innovation, Scalar noise_var) noexcept;
+    [[nodiscard]] bool finite() const noexcept;
+  };
+  Refinement refine_{};
+  /// exp(a), remembering the last two arguments: a step's exponentials depend on dt and on the
+  /// time since the last correction, which takes one or two values at a fixed sampling rate.
+  struct ExpMemo {
+    Scalar arg[2] = {0.0, 0.0};
+    Scalar value[2] = {1.0, 1.0};
+    int next = 0;
+    Scalar operator()(Scalar a) noexcept;
+  };
+  ExpMemo exp_lag_{}, exp_filter_{}, exp_decay_{};
   std::array<Scalar, kHistory> history_{};
   int head_ = 0;    // index of v̂_k in history_
   int filled_ = 0;  // entries of history_ in use

@@ -189,8 +189,8 @@ TEST(FieldTables, EveryKeyIsStatedOncePerSection) {
   for (const Row& r : default_rows()) EXPECT_TRUE(keys.insert(name_of(r)).second) << name_of(r);
   // The scenario's numbers outside fault, compensation, motor_faults and phases: 66, plus the
   // trajectory's for type circle (5), lemniscate (4) and hover (2), and the observer's for design
-  // adaptive (9; its switches have no range).
-  EXPECT_EQ(keys.size(), 66u + 5 + 4 + 2 + 9);
+  // adaptive (15; its switches have no range).
+  EXPECT_EQ(keys.size(), 66u + 5 + 4 + 2 + 15);
   // The emitted scenario writes each of them, as "key: value" in its section.
   const std::string yaml = emit_scenario(parse_scenario("{}", "test.yaml"));
   for (const Row& r : default_rows()) {
