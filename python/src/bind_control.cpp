@@ -207,7 +207,11 @@ void bind_control(py::module_& m) {
           "Innovation e_v = M (v̂ - v_z^B) [N s].")
       .def_property_readonly(
           "v1", [](const ThrustLossObserver& o) { return o.output().v1_N; },
-          "Integral part v1 of (8) [N] (= f̂_loss - alpha sig(e_v)).")
+          "Integral part v1 of (8) [N] (design 'paper': = f̂_loss - alpha sig(e_v)).")
+      .def_property_readonly(
+          "compensated", [](const ThrustLossObserver& o) { return o.output().compensated_N; },
+          "The loss to compensate in (13a) [N]: v1 (design 'paper'), f̂_loss ('adaptive'). Pass\n"
+          "it as PositionController.update(v1=...).")
       .def_property_readonly(
           "v_hat_z", [](const ThrustLossObserver& o) { return o.output().v_hat_z; },
           "Predicted body-z velocity v̂ [m/s].")
@@ -311,8 +315,9 @@ void bind_control(py::module_& m) {
           "    euler: measured attitude [phi, theta, psi] [rad].\n"
           "    x_d, v_d, a_d: reference position [m], velocity [m/s], acceleration [m/s^2].\n"
           "    yaw_d: reference yaw psi_d [rad].\n"
-          "    v1: the observer's integral part v1 of (8) [N] (ThrustLossObserver.v1), which is\n"
-          "        f̂_loss - alpha sig(e_v): the compensation of (13a).\n"
+          "    v1: the compensation of (13a) [N]: ThrustLossObserver.compensated, i.e. the\n"
+          "        observer's integral part v1 of (8), f̂_loss - alpha sig(e_v) (design 'paper'),\n"
+          "        or its estimate (design 'adaptive').\n"
           "    compensation: add v1 to the thrust (13a).\n"
           "    dt: step [s], > 0 (default 0.005).\n\n"
           "Returns:\n"

@@ -64,7 +64,15 @@ def test_adaptive_observer_design_and_parameters():
         vz += dt * ((f_th - 2.0) / M - G)
     assert caught is not None and caught < 0.3, caught
     assert obs.f_loss_hat == pytest.approx(2.0, abs=0.02)
-    assert obs.f_loss_hat == obs.v1  # the adaptive estimate is the integral part
+    # The estimate is the refinement's (the pair's v1 beside it), and it is what is compensated.
+    assert obs.adaptive["refine"] is True and obs.compensated == obs.f_loss_hat
+    assert obs.v1 == pytest.approx(2.0, abs=0.05)
+    pair = supertwist.ThrustLossObserver(mass=M, c_lift=0.0, c_drag=0.0, design="adaptive",
+                                         adaptive={"refine": False})
+    assert pair.update([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], M * G, dt)
+    assert pair.update([0.0, 0.0, -0.01], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], M * G, dt)
+    assert pair.f_loss_hat == pair.v1 == pair.compensated  # without it, the integral part
+    assert paper.compensated == paper.v1
     with pytest.raises(ValueError, match="design"):
         supertwist.ThrustLossObserver(design="fancy")
     with pytest.raises(ValueError, match="unknown key 'gain_maxx'"):

@@ -41,7 +41,7 @@ def test_the_shipped_flight_adaptive_against_paper(tmp_path):
     m = {k: of.metrics(r) for k, r in runs.items()}
     paper, adaptive, pid = m["stc-sto_paper"], m["stc-sto_adaptive"], m["cascaded-pid"]
     assert paper["drop_onset"] == pytest.approx(0.537, abs=5e-4)
-    assert adaptive["drop_onset"] == pytest.approx(0.033, abs=5e-4)
+    assert adaptive["drop_onset"] == pytest.approx(0.035, abs=5e-4)
     assert adaptive["rms_ez"] < paper["rms_ez"] / 10
     assert adaptive["settle_onset"] < 1.0 < paper["settle_onset"] < 5.0
     assert adaptive["settle_removal"] < 1.0 < paper["settle_removal"] < 5.0

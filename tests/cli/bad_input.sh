@@ -41,6 +41,7 @@ printf 'fault:\n  start: 15\n ,ramp: 15 # a stray comma\n' > "$W/stray_comma.yam
 printf 'a: &x [1, *x]\n' > "$W/alias_loop.yaml"
 printf 'observer: {gain_max: 50}\n' > "$W/adaptive_key.yaml"
 printf 'observer: {design: adaptive, implicit: yes}\n' > "$W/adaptive_switch.yaml"
+printf 'observer: {design: adaptive, gain_min: 2, refine_trigger: 1.5}\n' > "$W/adaptive_trigger.yaml"
 printf 'duration: !foo 5\n' > "$W/tag.yaml"
 printf 'name: caf\351\nduration: 2\n' > "$W/latin1.yaml"
 printf 'name: ../../escape\nduration: 2\n' > "$W/name_path.yaml"
@@ -140,6 +141,7 @@ row run_stray_comma    -      "stray_comma.yaml:3:2: not valid YAML" -- run "$W/
 row run_alias_loop     -      "alias_loop.yaml:1:4: a[1]: an alias (*name) inside the value it names" -- run "$W/alias_loop.yaml" --out @OUT
 row run_adaptive_key   -      "adaptive_key.yaml:1:22: observer.gain_max: belongs to design: adaptive" -- run "$W/adaptive_key.yaml" --out @OUT
 row run_adaptive_switch -     "adaptive_switch.yaml:1:40: observer.implicit: 'yes' is not true or false" -- run "$W/adaptive_switch.yaml" --out @OUT
+row run_adaptive_trigger -    "adaptive_trigger.yaml:1:59: observer.refine_trigger: 1.5 is not above observer.gain_min (2)" -- run "$W/adaptive_trigger.yaml" --out @OUT
 row run_unknown_tag    -      "tag.yaml:1:11: duration: tag '!foo' is not supported" -- run "$W/tag.yaml" --out @OUT
 row run_not_utf8       -      "latin1.yaml:1:10: is not UTF-8 text (byte 0xe9" -- run "$W/latin1.yaml" --out @OUT
 row run_name_path      -      "name_path.yaml:1:7: name: '../../escape' must not start with '.'" -- run "$W/name_path.yaml" --out @OUT

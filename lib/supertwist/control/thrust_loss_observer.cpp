@@ -53,6 +53,11 @@ ThrustLossObserver::ThrustLossObserver(const VehicleModel& model, const Observer
   model_.validate();
   params_.validate();
   v1_limit_ = params_.v1_limit_ratio * model_.mass_kg * model_.gravity;
+  inv_mass_ = 1.0 / model_.mass_kg;
+  const AdaptiveObserverParams& ap = params_.adaptive;
+  decay_lag_.rate = 1.0 / ap.motor_time_constant_s;
+  decay_filter_.rate = ap.band_filter_s > 0.0 ? 1.0 / ap.band_filter_s : 0.0;
+  decay_gain_.rate = ap.gain_decay;
 }
 
 void ThrustLossObserver::reset() noexcept {
@@ -120,11 +125,11 @@ bool ThrustLossObserver::update(const ObserverInput& in, const math::EulerTrig& 
   return true;
 }
 
-Scalar ThrustLossObserver::ExpMemo::operator()(Scalar a) noexcept {
-  if (a == arg[0]) return value[0];
-  if (a == arg[1]) return value[1];
-  arg[next] = a;
-  value[next] = std::exp(a);
+Scalar ThrustLossObserver::DecayMemo::operator()(Scalar step) noexcept {
+  if (step == h[0]) return value[0];
+  if (step == h[1]) return value[1];
+  h[next] = step;
+  value[next] = std::exp(-rate * step);
   const Scalar v = value[next];
   next = 1 - next;
   return v;
@@ -169,9 +174,9 @@ void ThrustLossObserver::Refinement::correct(Scalar innovation, Scalar noise_var
 }
 
 bool ThrustLossObserver::Refinement::finite() const noexcept {
-  return std::isfinite(d) && std::isfinite(f) && std::isfinite(r) && std::isfinite(p_dd) &&
-         std::isfinite(p_df) && std::isfinite(p_dr) && std::isfinite(p_ff) &&
-         std::isfinite(p_fr) && std::isfinite(p_rr);
+  // A NaN or an infinity in any entry makes the sum non-finite (and so would a sum beyond
+  // 1e308, which no physical state reaches).
+  return std::isfinite(d + f + r + p_dd + p_df + p_dr + p_ff + p_fr + p_rr);
 }
 
 Scalar ThrustLossObserver::predicted_at(Scalar age, Scalar dt, Scalar v_now) const noexcept {
@@ -207,12 +212,12 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
     head_ = 0;
     filled_ = 1;
     a_known_ = a_known;
-    // E starts from v1 with the reopened variance (the loss is not known yet) and no rate.
+    // E starts where the pair does: the loss is initial_loss (taken as known: a loss that is
+    // there from the start is a change that D declares), no rate, d within the noise.
     const Scalar r_meas = M * ap.refine_velocity_noise;
     refine_ = Refinement{};
     refine_.f = v1_;
     refine_.p_dd = r_meas * r_meas;
-    refine_.p_ff = ap.refine_reopen;
     initialized_ = true;
     out_ = ObserverOutput{v1_, 0.0, v1_, v_hat_, gain_L_, v1_};
     return true;
@@ -223,11 +228,11 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
   Scalar f_act = in.f_th_N;
   if (ap.motor_lag) {
     const Scalar tau = ap.motor_time_constant_s;
-    const Scalar decay = exp_lag_(-dt / tau);
+    const Scalar decay = decay_lag_(dt);
     thrust_integral += (f_act_ - in.f_th_N) * tau * (1.0 - decay);
     f_act += (f_act_ - in.f_th_N) * decay;
   }
-  Scalar v_hat = v_hat_ + dt * a_known_ + (thrust_integral - dt * v1_) / M;
+  Scalar v_hat = v_hat_ + dt * a_known_ + (thrust_integral - dt * v1_) * inv_mass_;
   const Scalar h = since_correction_ + dt;
   // E: the refinement's prediction differs from (7)'s by the loss it subtracts (f + r t instead
   // of v1): d' = v1 - f - r t, f' = r, r' = 0, plus the random walks of f and r.
@@ -255,7 +260,7 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
         s = math::sign(p);
         e = s * root * root;
       }
-      shift = (e - p) / M;
+      shift = (e - p) * inv_mass_;
     } else {
       // Explicit: the correction terms at the innovation itself.
       e = p;
@@ -265,12 +270,12 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
     v1 = math::clamp(v1 + h * beta * s, -v1_limit_, v1_limit_);
     if (ap.adaptive_gains) {  // D
       if (e * e_ < 0.0) L = ap.gain_min + (L - ap.gain_min) * ap.gain_drop;
-      e_bar = ap.band_filter_s > 0.0 ? e_bar + (e - e_bar) * (1.0 - exp_filter_(-h / ap.band_filter_s))
+      e_bar = ap.band_filter_s > 0.0 ? e_bar + (e - e_bar) * (1.0 - decay_filter_(h))
                                      : e;
       if (std::abs(e_bar) > ap.band) {
         L = std::min(L + h * ap.gain_rise, ap.gain_max);
       } else {
-        L = ap.gain_min + (L - ap.gain_min) * exp_decay_(-h * ap.gain_decay);
+        L = ap.gain_min + (L - ap.gain_min) * decay_gain_(h);
       }
     }
     if (ap.refine) {  // E

@@ -319,15 +319,17 @@ class ThrustLossObserver {
     [[nodiscard]] bool finite() const noexcept;
   };
   Refinement refine_{};
-  /// exp(a), remembering the last two arguments: a step's exponentials depend on dt and on the
-  /// time since the last correction, which takes one or two values at a fixed sampling rate.
-  struct ExpMemo {
-    Scalar arg[2] = {0.0, 0.0};
+  /// exp(-rate h) for a fixed rate, remembering the last two h: a step's exponentials depend on
+  /// dt and on the time since the last correction, which take one or two values at fixed rates.
+  struct DecayMemo {
+    Scalar rate = 0.0;
+    Scalar h[2] = {0.0, 0.0};
     Scalar value[2] = {1.0, 1.0};
     int next = 0;
-    Scalar operator()(Scalar a) noexcept;
+    Scalar operator()(Scalar step) noexcept;
   };
-  ExpMemo exp_lag_{}, exp_filter_{}, exp_decay_{};
+  DecayMemo decay_lag_{}, decay_filter_{}, decay_gain_{};
+  Scalar inv_mass_ = 0.0;
   std::array<Scalar, kHistory> history_{};
   int head_ = 0;    // index of v̂_k in history_
   int filled_ = 0;  // entries of history_ in use

@@ -274,7 +274,7 @@ TEST(AdaptiveObserver, RefinementIsExactOnAConstantLossAndFollowsARampWithoutLag
   // Noise-free: the filter's model holds exactly (a loss with a constant rate), so its estimate
   // converges to the loss itself, for a step and for a ramp of 0.2 N/s alike.
   ThrustLossObserver step(level_model(), adaptive(true, true, false, false, true));
-  const std::vector<Scalar> f_step = fly_loss(step, [](Scalar) { return 1.5; }, 2000, 0.0);
+  const std::vector<Scalar> f_step = fly_loss(step, [](Scalar) { return 1.5; }, 4000, 0.0);
   EXPECT_NEAR(f_step.back(), 1.5, 1e-6);
   ThrustLossObserver ramp(level_model(), adaptive(true, true, false, false, true));
   const auto loss = [](Scalar t) { return 0.3 + 0.2 * t; };
