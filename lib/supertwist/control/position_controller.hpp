@@ -97,7 +97,8 @@ struct ControllerInput {
   Vec3 euler = Vec3::Zero();  ///< Measured attitude Phi [rad].
   TrajectoryPoint reference;  ///< x_d, v_d, a_d, psi_d.
   /// The compensation of (13a) [N]: the observer's integral part v1 of (8), = f̂_loss - alpha
-  /// sig(e_v) (design paper), or its estimate (adaptive): ThrustLossObserver::output().compensated_N.
+  /// sig(e_v) (design paper), or its estimate (adaptive):
+  /// ThrustLossObserver::output().compensated_N.
   Scalar v1_N = 0.0;
   bool compensation = true;  ///< Adds v1 to (13a) when true.
 };

@@ -35,11 +35,10 @@ void AdaptiveObserverParams::validate() const {
                                                       check::format_value(gain_min) + ")");
   }
   if (refine && adaptive_gains && !(refine_trigger > gain_min)) {
-    throw fields::FieldError("observer.refine_trigger",
-                             check::format_value(refine_trigger) +
-                                 " is not above observer.gain_min (" +
-                                 check::format_value(gain_min) +
-                                 "): every correction would declare a change");
+    throw fields::FieldError(
+        "observer.refine_trigger",
+        check::format_value(refine_trigger) + " is not above observer.gain_min (" +
+            check::format_value(gain_min) + "): every correction would declare a change");
   }
 }
 
@@ -135,8 +134,7 @@ Scalar ThrustLossObserver::DecayMemo::operator()(Scalar step) noexcept {
   return v;
 }
 
-void ThrustLossObserver::Refinement::predict(Scalar h, Scalar v1, Scalar q_f,
-                                             Scalar q_r) noexcept {
+void ThrustLossObserver::Refinement::predict(Scalar h, Scalar v1, Scalar q_f, Scalar q_r) noexcept {
   const Scalar q = 0.5 * h * h;
   d += h * (v1 - f) - q * r;
   f += h * r;
@@ -270,8 +268,7 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
     v1 = math::clamp(v1 + h * beta * s, -v1_limit_, v1_limit_);
     if (ap.adaptive_gains) {  // D
       if (e * e_ < 0.0) L = ap.gain_min + (L - ap.gain_min) * ap.gain_drop;
-      e_bar = ap.band_filter_s > 0.0 ? e_bar + (e - e_bar) * (1.0 - decay_filter_(h))
-                                     : e;
+      e_bar = ap.band_filter_s > 0.0 ? e_bar + (e - e_bar) * (1.0 - decay_filter_(h)) : e;
       if (std::abs(e_bar) > ap.band) {
         L = std::min(L + h * ap.gain_rise, ap.gain_max);
       } else {
@@ -294,8 +291,7 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
   const Scalar new_offset = offset_ + shift;
   const Scalar v_hat_out = v_hat + shift;
   if (!std::isfinite(v_hat_out) || !std::isfinite(v1) || !std::isfinite(e) ||
-      !std::isfinite(new_offset) || !std::isfinite(L) || !std::isfinite(f_act) ||
-      !x.finite())
+      !std::isfinite(new_offset) || !std::isfinite(L) || !std::isfinite(f_act) || !x.finite())
     return false;  // keeps the last estimate
 
   // Commit: push v̂_k relative to the offset before this correction (history + offset is the

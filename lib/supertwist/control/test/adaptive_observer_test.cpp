@@ -274,7 +274,8 @@ TEST(AdaptiveObserver, RefinementIsExactOnAConstantLossAndFollowsARampWithoutLag
   // Noise-free: the filter's model holds exactly (a loss with a constant rate), so its estimate
   // converges to the loss itself, for a step and for a ramp of 0.2 N/s alike.
   ThrustLossObserver step(level_model(), adaptive(true, true, false, false, true));
-  const std::vector<Scalar> f_step = fly_loss(step, [](Scalar) { return 1.5; }, 4000, 0.0);
+  const std::vector<Scalar> f_step = fly_loss(
+      step, [](Scalar) { return 1.5; }, 4000, 0.0);
   EXPECT_NEAR(f_step.back(), 1.5, 1e-6);
   ThrustLossObserver ramp(level_model(), adaptive(true, true, false, false, true));
   const auto loss = [](Scalar t) { return 0.3 + 0.2 * t; };
@@ -293,8 +294,8 @@ TEST(AdaptiveObserver, RefinementClosesAStepFasterThanThePairAloneInNoise) {
   // are those of a loss that may move), within 5 % of the loss.
   auto judge = [](bool refine, Scalar& settle, Scalar& rms) {
     ThrustLossObserver obs(level_model(), adaptive(true, true, false, false, refine));
-    const std::vector<Scalar> f =
-        fly_loss(obs, [](Scalar t) { return t >= 5.0 ? 0.8 : 0.0; }, 3000, 0.01);
+    const std::vector<Scalar> f = fly_loss(
+        obs, [](Scalar t) { return t >= 5.0 ? 0.8 : 0.0; }, 3000, 0.01);
     settle = 0.0;
     for (std::size_t k = f.size(); k-- > 1050;) {
       Scalar mean = 0.0;
