@@ -198,10 +198,8 @@ TEST(PaperReproduction, ObserverWithDefaultNoiseHoldsATwelvePercentBandAfterTwoS
 }
 
 TEST(PaperReproduction, TheAdaptiveObserverMeetsItsChecks) {
-  // The same four flights with observer.design: adaptive. Every check passes but one, asserted at
-  // a margin above what is measured: convergence after the abrupt additive fault with the default
-  // noise (measured 0.605 s against 0.5 s: the estimate catches the loss within 0.2 s, overshoots
-  // it by ~0.2 N and returns to the ±5 % band at the resting gain).
+  // The same four flights with observer.design: adaptive: every check passes (the convergence
+  // after an abrupt fault, at most 0.5 s, measured 0.40 s and 0.475 s with the default noise).
   for (std::size_t i = 0; i < 4; ++i) {
     const Table1Row& row = paper_table1()[i];
     const std::vector<ReproductionCheck> c =
@@ -209,11 +207,8 @@ TEST(PaperReproduction, TheAdaptiveObserverMeetsItsChecks) {
     ASSERT_GE(c.size(), 4u) << row.scenario;  // 6 for an abrupt fault (convergence twice)
     for (const ReproductionCheck& k : c) {
       EXPECT_EQ(k.design, "adaptive");
-      if (k.what == "observer convergence after the abrupt fault <= 0.5 s") {
+      if (k.what == "observer convergence after the abrupt fault <= 0.5 s")
         ASSERT_TRUE(k.measured_text.empty()) << row.scenario << ": " << k.measured_text;
-        EXPECT_LE(k.measured, 0.8) << row.scenario;
-        continue;
-      }
       EXPECT_TRUE(k.pass) << row.scenario << ": " << k.what << ": " << k.measured << " vs "
                           << k.bound;
     }
