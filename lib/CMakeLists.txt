@@ -10,5 +10,6 @@ add_subdirectory(supertwist/sim)         # supertwist::sim      6-DOF plant, PX4
 add_subdirectory(supertwist/record)      # supertwist::record   the flight record: log rows, log.csv text, number format
 add_subdirectory(supertwist/experiment)
 add_subdirectory(supertwist/mavlink)     # supertwist::mavlink  MAVLink v2 codec, frame conversion, UDP, PacketIo/Clock
+add_subdirectory(supertwist/ulog)        # supertwist::ulog     PX4 ULog flight-log reader (standard library only)
 add_subdirectory(supertwist/bridge)      # supertwist::bridge   the PX4 offboard bridge (`fly`)
 add_subdirectory(supertwist/sitl)        # supertwist::sitl     the simulator as a MAVLink vehicle (`sitl`)

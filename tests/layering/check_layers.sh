@@ -22,6 +22,7 @@ sim           sim                              math
 record        record                           math control
 experiment    experiment                       math control reference baselines fault sim record
 mavlink       mavlink                          math
+ulog          ulog                             -
 bridge        bridge                           math control reference baselines fault record mavlink
 sitl          sitl                             math control baselines fault sim mavlink
 '
