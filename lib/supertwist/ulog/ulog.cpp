@@ -19,6 +19,7 @@ constexpr std::array<std::uint8_t, 7> kMagic = {0x55, 0x4c, 0x6f, 0x67, 0x01, 0x
 constexpr std::array<std::uint8_t, 8> kSyncMagic = {0x2f, 0x73, 0x13, 0x20, 0x25, 0x0c, 0xbb, 0x12};
 constexpr std::size_t kFlagBitsSize = 8 + 8 + 3 * 8;
 constexpr std::size_t kMaxNesting = 32;
+constexpr std::size_t kMaxLeaves = std::size_t{1} << 20;
 // Large enough for the largest message (3 + 65535 bytes) next to a partly consumed chunk.
 constexpr std::size_t kBufferSize = 2 * kChunkSize + kMessageHeaderSize;
 
@@ -208,7 +209,7 @@ namespace {
 class Parser {
  public:
   Parser(std::istream& in, std::string name, Visitor& visitor)
-      : in_(in), name_(std::move(name)), visitor_(visitor), buffer_(kBufferSize) {}
+      : in_(in), name_(std::move(name)), visitor_(visitor), buffer_(std::make_unique_for_overwrite<std::uint8_t[]>(kBufferSize)) {}
 
   ReadResult run() {
     read_header();
@@ -219,7 +220,7 @@ class Parser {
         }
         break;
       }
-      const std::uint8_t* h = buffer_.data() + start_;
+      const std::uint8_t* h = buffer_.get() + start_;
       const std::size_t size = load<std::uint16_t>(h);
       const auto type = static_cast<char>(h[2]);
       const std::size_t total = kMessageHeaderSize + size;
@@ -233,7 +234,7 @@ class Parser {
         break;
       }
       message_offset_ = position_;
-      handle(type, std::span<const std::uint8_t>(buffer_.data() + start_ + kMessageHeaderSize,
+      handle(type, std::span<const std::uint8_t>(buffer_.get() + start_ + kMessageHeaderSize,
                                                  size));
       consume(total);
       ++result_.messages;
@@ -267,13 +268,13 @@ class Parser {
   // At least n bytes buffered (false at the end of the file with fewer).
   bool ensure(std::size_t n) {
     while (available() < n && !eof_) {
-      if (start_ > 0 && (buffer_.size() - end_ < kChunkSize || start_ == end_)) {
-        std::memmove(buffer_.data(), buffer_.data() + start_, available());
+      if (start_ > 0 && (kBufferSize - end_ < kChunkSize || start_ == end_)) {
+        std::memmove(buffer_.get(), buffer_.get() + start_, available());
         end_ -= start_;
         start_ = 0;
       }
-      const std::size_t room = std::min(buffer_.size() - end_, kChunkSize);
-      in_.read(reinterpret_cast<char*>(buffer_.data() + end_), static_cast<std::streamsize>(room));
+      const std::size_t room = std::min(kBufferSize - end_, kChunkSize);
+      in_.read(reinterpret_cast<char*>(buffer_.get() + end_), static_cast<std::streamsize>(room));
       const auto got = static_cast<std::size_t>(in_.gcount());
       if (in_.bad()) {
         throw std::runtime_error(name_ + ": read error at offset " +
@@ -340,7 +341,7 @@ class Parser {
       fail("not a ULog file: " + std::to_string(available()) + " bytes, the header needs " +
            std::to_string(kHeaderSize));
     }
-    const std::uint8_t* p = buffer_.data() + start_;
+    const std::uint8_t* p = buffer_.get() + start_;
     if (!std::equal(kMagic.begin(), kMagic.end(), p)) {
       fail("not a ULog file: bad magic (expected \"ULog\" 01 12 35)");
     }
@@ -481,6 +482,16 @@ class Parser {
     }
     std::size_t offset = 0;
     std::vector<Leaf> leaves;
+    // Checked before the leaves are made: a format is at most one message long, and all formats
+    // together flatten to at most kMaxLeaves scalars (bounded memory for any input).
+    auto check_size = [&](std::size_t size, std::size_t new_leaves) {
+      if (size > 65535) {
+        error("size past 65535 bytes (a message cannot hold it)");
+      }
+      if (total_leaves_ + leaves.size() + new_leaves > kMaxLeaves) {
+        error("the formats flatten to more than " + std::to_string(kMaxLeaves) + " scalars");
+      }
+    };
     for (auto& field : f.fields) {
       field.offset = offset;
       if (field.type == BaseType::Nested) {
@@ -490,6 +501,7 @@ class Parser {
         }
         const Format& nested = resolve(it->second, depth + 1);
         field.size = nested.size * field.count;
+        check_size(offset + field.size, nested.leaves.size() * field.count);
         if (!field.is_padding()) {
           for (std::size_t i = 0; i < field.count; ++i) {
             std::string prefix = field.name;
@@ -507,6 +519,7 @@ class Parser {
       } else {
         const std::size_t element = base_size(field.type);
         field.size = element * field.count;
+        check_size(offset + field.size, field.type == BaseType::Char ? 1 : field.count);
         if (!field.is_padding()) {
           if (field.type == BaseType::Char && field.is_array) {
             leaves.push_back({field.name, field.type, offset, field.count});
@@ -521,15 +534,13 @@ class Parser {
         }
       }
       offset += field.size;
-      if (offset > 65535) {
-        error("size past 65535 bytes (a message cannot hold it)");
-      }
     }
     f.size = offset;
     f.trailing_padding = 0;
     for (auto it = f.fields.rbegin(); it != f.fields.rend() && it->is_padding(); ++it) {
       f.trailing_padding += it->size;
     }
+    total_leaves_ += leaves.size();
     f.leaves = std::move(leaves);
     f.resolved = true;
     return f;
@@ -689,7 +700,7 @@ class Parser {
   std::istream& in_;
   std::string name_;
   Visitor& visitor_;
-  std::vector<std::uint8_t> buffer_;
+  std::unique_ptr<std::uint8_t[]> buffer_;
   std::size_t start_ = 0;
   std::size_t end_ = 0;
   bool eof_ = false;
@@ -702,6 +713,7 @@ class Parser {
   std::map<std::string, Format, std::less<>> formats_;
   std::map<std::uint16_t, std::unique_ptr<Subscription>> subscriptions_;
   std::vector<std::unique_ptr<Subscription>> retired_;
+  std::size_t total_leaves_ = 0;
   ReadResult result_;
 };
 

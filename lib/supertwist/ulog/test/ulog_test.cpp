@@ -540,6 +540,18 @@ TEST(UlogErrors, FormatsThatDoNotDefineATypeProperly) {
   LogBuilder too_big;
   too_big.format("a:uint8_t[40000] x;uint8_t[40000] y;");
   EXPECT_NE(error_of(too_big).find("size past 65535 bytes"), std::string::npos);
+  LogBuilder too_many;  // 20 formats, each nesting one of 65472 one-byte leaves: refused
+  std::string wide = "w:";
+  for (int i = 0; i < 64; ++i) {
+    wide += "uint8_t[1023] f" + std::to_string(i) + ";";
+  }
+  too_many.format(wide);
+  for (int i = 0; i < 20; ++i) {
+    too_many.format("m" + std::to_string(i) + ":w a;");
+  }
+  EXPECT_NE(error_of(too_many).find("the formats flatten to more than 1048576 scalars"),
+            std::string::npos)
+      << error_of(too_many);
   LogBuilder unknown_topic;
   unknown_topic.format(kPos).add(0, 1, "vehicle_gps");
   EXPECT_NE(error_of(unknown_topic)
