@@ -8,7 +8,7 @@ set -uo pipefail
 build=${1:?usage: run.sh BUILD_DIR SECONDS}
 seconds=${2:-60}
 here=$(cd "$(dirname "$0")" && pwd)
-targets=(fuzz_mavlink_parser fuzz_mavlink_frames fuzz_scenario fuzz_controller_step)
+targets=(fuzz_mavlink_parser fuzz_mavlink_frames fuzz_scenario fuzz_controller_step fuzz_ulog_parser)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 mkdir -p "$build/fuzz-artifacts"
