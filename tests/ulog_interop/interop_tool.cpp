@@ -1,8 +1,8 @@
 // The supertwist side of the ULog interoperability test (tests/ulog_interop/README.md): reads one
 // log with supertwist::ulog and prints, as JSON on stdout, what interop.cjs compares with
 // @foxglove/ulog: header, per topic instance the number of messages and the sum of every numeric
-// leaf over them (in file order), the final value of every parameter and default parameter, the info values and the
-// number of logged strings.
+// leaf over them (in file order), the final value of every parameter and default parameter, the
+// info values and the number of logged strings.
 //   ulog_interop_tool FILE
 #include <cmath>
 #include <cstdio>
@@ -25,7 +25,8 @@ std::string quoted(const std::string& s) {
       out += c;
     } else if (static_cast<unsigned char>(c) < 0x20) {
       char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      std::snprintf(buf, sizeof buf, "\\u%04x",
+                    static_cast<unsigned>(static_cast<unsigned char>(c)));
       out += buf;
     } else {
       out += c;
@@ -78,8 +79,8 @@ int main(int argc, char** argv) {
     const auto s = summarize(argv[1]);
     std::ostringstream o;
     o << "{\"version\":" << int(s.header.version) << ",\"timestamp\":\"" << s.header.timestamp
-      << "\",\"truncated\":" << (r.truncated ? "true" : "false") << ",\"logs\":"
-      << s.log_messages.size() << ",\"topics\":{";
+      << "\",\"truncated\":" << (r.truncated ? "true" : "false")
+      << ",\"logs\":" << s.log_messages.size() << ",\"topics\":{";
     bool first = true;
     for (const auto& [key, t] : sums.topics) {
       o << (first ? "" : ",") << quoted(key) << ":{\"count\":" << t.count << ",\"sums\":{";
@@ -112,7 +113,8 @@ int main(int argc, char** argv) {
     for (const auto& i : s.infos) {
       o << (first ? "" : ",") << quoted(i.name) << ":"
         << (i.value.base == BaseType::Char ? quoted(i.value.text())
-                                           : i.value.count == 1 ? number(i.value.number()) : "null");
+            : i.value.count == 1           ? number(i.value.number())
+                                           : "null");
       first = false;
     }
     o << "}}\n";

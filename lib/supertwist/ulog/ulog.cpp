@@ -59,19 +59,32 @@ bool scalar_of(std::string_view name, BaseType& out) {
 
 double number_at(BaseType type, const std::uint8_t* p) {
   switch (type) {
-    case BaseType::Int8: return load<std::int8_t>(p);
-    case BaseType::UInt8: return load<std::uint8_t>(p);
-    case BaseType::Int16: return load<std::int16_t>(p);
-    case BaseType::UInt16: return load<std::uint16_t>(p);
-    case BaseType::Int32: return load<std::int32_t>(p);
-    case BaseType::UInt32: return load<std::uint32_t>(p);
-    case BaseType::Int64: return static_cast<double>(load<std::int64_t>(p));
-    case BaseType::UInt64: return static_cast<double>(load<std::uint64_t>(p));
-    case BaseType::Float: return load<float>(p);
-    case BaseType::Double: return load<double>(p);
-    case BaseType::Bool: return *p != 0 ? 1.0 : 0.0;
-    case BaseType::Char: return static_cast<double>(static_cast<unsigned char>(*p));
-    case BaseType::Nested: break;
+    case BaseType::Int8:
+      return load<std::int8_t>(p);
+    case BaseType::UInt8:
+      return load<std::uint8_t>(p);
+    case BaseType::Int16:
+      return load<std::int16_t>(p);
+    case BaseType::UInt16:
+      return load<std::uint16_t>(p);
+    case BaseType::Int32:
+      return load<std::int32_t>(p);
+    case BaseType::UInt32:
+      return load<std::uint32_t>(p);
+    case BaseType::Int64:
+      return static_cast<double>(load<std::int64_t>(p));
+    case BaseType::UInt64:
+      return static_cast<double>(load<std::uint64_t>(p));
+    case BaseType::Float:
+      return load<float>(p);
+    case BaseType::Double:
+      return load<double>(p);
+    case BaseType::Bool:
+      return *p != 0 ? 1.0 : 0.0;
+    case BaseType::Char:
+      return static_cast<double>(static_cast<unsigned char>(*p));
+    case BaseType::Nested:
+      break;
   }
   throw std::invalid_argument("ulog: a nested field has no numeric value");
 }
@@ -122,16 +135,21 @@ std::size_t base_size(BaseType type) {
     case BaseType::Int8:
     case BaseType::UInt8:
     case BaseType::Bool:
-    case BaseType::Char: return 1;
+    case BaseType::Char:
+      return 1;
     case BaseType::Int16:
-    case BaseType::UInt16: return 2;
+    case BaseType::UInt16:
+      return 2;
     case BaseType::Int32:
     case BaseType::UInt32:
-    case BaseType::Float: return 4;
+    case BaseType::Float:
+      return 4;
     case BaseType::Int64:
     case BaseType::UInt64:
-    case BaseType::Double: return 8;
-    case BaseType::Nested: return 0;
+    case BaseType::Double:
+      return 8;
+    case BaseType::Nested:
+      return 0;
   }
   return 0;
 }
@@ -209,7 +227,10 @@ namespace {
 class Parser {
  public:
   Parser(std::istream& in, std::string name, Visitor& visitor)
-      : in_(in), name_(std::move(name)), visitor_(visitor), buffer_(std::make_unique_for_overwrite<std::uint8_t[]>(kBufferSize)) {}
+      : in_(in),
+        name_(std::move(name)),
+        visitor_(visitor),
+        buffer_(std::make_unique_for_overwrite<std::uint8_t[]>(kBufferSize)) {}
 
   ReadResult run() {
     read_header();
@@ -228,14 +249,14 @@ class Parser {
         continue;
       }
       if (!ensure(total)) {
-        truncate(std::string("message '") + printable(type) + "' of " + std::to_string(size) +
-                     " bytes",
-                 total);
+        truncate(
+            std::string("message '") + printable(type) + "' of " + std::to_string(size) + " bytes",
+            total);
         break;
       }
       message_offset_ = position_;
-      handle(type, std::span<const std::uint8_t>(buffer_.get() + start_ + kMessageHeaderSize,
-                                                 size));
+      handle(type,
+             std::span<const std::uint8_t>(buffer_.get() + start_ + kMessageHeaderSize, size));
       consume(total);
       ++result_.messages;
       first_message_ = false;
@@ -329,8 +350,8 @@ class Parser {
       if (!ensure(1)) {
         return;
       }
-      const auto n = static_cast<std::size_t>(
-          std::min<std::uint64_t>(available(), offset - position_));
+      const auto n =
+          static_cast<std::size_t>(std::min<std::uint64_t>(available(), offset - position_));
       consume(n);
     }
   }
@@ -363,17 +384,37 @@ class Parser {
 
   void handle(char type, std::span<const std::uint8_t> p) {
     switch (type) {
-      case 'B': flag_bits(p); break;
-      case 'F': format(p); break;
-      case 'I': info(p, false); break;
-      case 'M': info(p, true); break;
-      case 'P': parameter(p, false); break;
-      case 'Q': parameter(p, true); break;
-      case 'A': subscribe(p); break;
-      case 'R': unsubscribe(p); break;
-      case 'D': data(p); break;
+      case 'B':
+        flag_bits(p);
+        break;
+      case 'F':
+        format(p);
+        break;
+      case 'I':
+        info(p, false);
+        break;
+      case 'M':
+        info(p, true);
+        break;
+      case 'P':
+        parameter(p, false);
+        break;
+      case 'Q':
+        parameter(p, true);
+        break;
+      case 'A':
+        subscribe(p);
+        break;
+      case 'R':
+        unsubscribe(p);
+        break;
+      case 'D':
+        data(p);
+        break;
       case 'L':
-      case 'C': log_message(p, type == 'C'); break;
+      case 'C':
+        log_message(p, type == 'C');
+        break;
       case 'O': {
         need(p, 2, type);
         visitor_.on_dropout(load<std::uint16_t>(p.data()));
@@ -387,7 +428,9 @@ class Parser {
         visitor_.on_sync(message_offset_);
         break;
       }
-      default: ++result_.unknown_messages; break;
+      default:
+        ++result_.unknown_messages;
+        break;
     }
   }
 
@@ -441,13 +484,12 @@ class Parser {
       }
       const auto space = item.find(' ');
       if (space == std::string_view::npos || space == 0 || space + 1 == item.size()) {
-        fail("format '" + f.name + "': field \"" + std::string(item) +
-             "\" is not \"type name\"");
+        fail("format '" + f.name + "': field \"" + std::string(item) + "\" is not \"type name\"");
       }
       Field field;
       field.name = std::string(item.substr(space + 1));
-      const auto err = parse_type(item.substr(0, space), field.type_name, field.count,
-                                  field.is_array);
+      const auto err =
+          parse_type(item.substr(0, space), field.type_name, field.count, field.is_array);
       if (!err.empty()) {
         fail("format '" + f.name + "' field '" + field.name + "': " + err);
       }
@@ -477,7 +519,8 @@ class Parser {
       throw ParseError(name_, f.file_offset, "format '" + f.name + "': " + what);
     };
     if (depth > kMaxNesting) {
-      error("nested more than " + std::to_string(kMaxNesting) + " deep (a format that contains "
+      error("nested more than " + std::to_string(kMaxNesting) +
+            " deep (a format that contains "
             "itself?)");
     }
     std::size_t offset = 0;
@@ -510,9 +553,8 @@ class Parser {
             }
             prefix.push_back('.');
             for (const auto& leaf : nested.leaves) {
-              leaves.push_back(
-                  {prefix + leaf.path, leaf.type, offset + i * nested.size + leaf.offset,
-                   leaf.count});
+              leaves.push_back({prefix + leaf.path, leaf.type,
+                                offset + i * nested.size + leaf.offset, leaf.count});
             }
           }
         }
@@ -563,7 +605,8 @@ class Parser {
       fail(what + ": " + err);
     }
     if (!scalar_of(name, v.base)) {
-      fail(what + ": type '" + name + "' is not a scalar type (allowed: int8_t..uint64_t, float, "
+      fail(what + ": type '" + name +
+           "' is not a scalar type (allowed: int8_t..uint64_t, float, "
            "double, bool, char)");
     }
     const std::size_t expected = v.count * base_size(v.base);
@@ -770,19 +813,31 @@ void push(Column& c, T v) {
 
 ColumnData empty_column(BaseType type) {
   switch (type) {
-    case BaseType::Int8: return std::vector<std::int8_t>{};
-    case BaseType::UInt8: return std::vector<std::uint8_t>{};
-    case BaseType::Int16: return std::vector<std::int16_t>{};
-    case BaseType::UInt16: return std::vector<std::uint16_t>{};
-    case BaseType::Int32: return std::vector<std::int32_t>{};
-    case BaseType::UInt32: return std::vector<std::uint32_t>{};
-    case BaseType::Int64: return std::vector<std::int64_t>{};
-    case BaseType::UInt64: return std::vector<std::uint64_t>{};
-    case BaseType::Float: return std::vector<float>{};
-    case BaseType::Double: return std::vector<double>{};
-    case BaseType::Bool: return std::vector<bool>{};
+    case BaseType::Int8:
+      return std::vector<std::int8_t>{};
+    case BaseType::UInt8:
+      return std::vector<std::uint8_t>{};
+    case BaseType::Int16:
+      return std::vector<std::int16_t>{};
+    case BaseType::UInt16:
+      return std::vector<std::uint16_t>{};
+    case BaseType::Int32:
+      return std::vector<std::int32_t>{};
+    case BaseType::UInt32:
+      return std::vector<std::uint32_t>{};
+    case BaseType::Int64:
+      return std::vector<std::int64_t>{};
+    case BaseType::UInt64:
+      return std::vector<std::uint64_t>{};
+    case BaseType::Float:
+      return std::vector<float>{};
+    case BaseType::Double:
+      return std::vector<double>{};
+    case BaseType::Bool:
+      return std::vector<bool>{};
     case BaseType::Char:
-    case BaseType::Nested: break;
+    case BaseType::Nested:
+      break;
   }
   return std::vector<std::string>{};
 }
@@ -861,19 +916,43 @@ class ColumnVisitor : public Visitor {
   };
   static void append(Column& c, const Leaf& leaf, const std::uint8_t* p) {
     switch (leaf.type) {
-      case BaseType::Int8: push(c, load<std::int8_t>(p)); break;
-      case BaseType::UInt8: push(c, load<std::uint8_t>(p)); break;
-      case BaseType::Int16: push(c, load<std::int16_t>(p)); break;
-      case BaseType::UInt16: push(c, load<std::uint16_t>(p)); break;
-      case BaseType::Int32: push(c, load<std::int32_t>(p)); break;
-      case BaseType::UInt32: push(c, load<std::uint32_t>(p)); break;
-      case BaseType::Int64: push(c, load<std::int64_t>(p)); break;
-      case BaseType::UInt64: push(c, load<std::uint64_t>(p)); break;
-      case BaseType::Float: push(c, load<float>(p)); break;
-      case BaseType::Double: push(c, load<double>(p)); break;
-      case BaseType::Bool: push(c, *p != 0); break;
+      case BaseType::Int8:
+        push(c, load<std::int8_t>(p));
+        break;
+      case BaseType::UInt8:
+        push(c, load<std::uint8_t>(p));
+        break;
+      case BaseType::Int16:
+        push(c, load<std::int16_t>(p));
+        break;
+      case BaseType::UInt16:
+        push(c, load<std::uint16_t>(p));
+        break;
+      case BaseType::Int32:
+        push(c, load<std::int32_t>(p));
+        break;
+      case BaseType::UInt32:
+        push(c, load<std::uint32_t>(p));
+        break;
+      case BaseType::Int64:
+        push(c, load<std::int64_t>(p));
+        break;
+      case BaseType::UInt64:
+        push(c, load<std::uint64_t>(p));
+        break;
+      case BaseType::Float:
+        push(c, load<float>(p));
+        break;
+      case BaseType::Double:
+        push(c, load<double>(p));
+        break;
+      case BaseType::Bool:
+        push(c, *p != 0);
+        break;
       case BaseType::Char:
-      case BaseType::Nested: push(c, text_at(p, leaf.count)); break;
+      case BaseType::Nested:
+        push(c, text_at(p, leaf.count));
+        break;
     }
   }
   std::span<const ColumnRequest> requests_;

@@ -8,14 +8,15 @@
 //   ends at the first 'A'; the data section holds 'A', 'R', 'D', 'I', 'M', 'P', 'Q', 'L', 'C',
 //   'O', 'S'. Message types this reader does not know are skipped (counted in unknown_messages).
 //
-// The file is read in chunks through a fixed buffer (kChunkSize, grown once to hold the largest
-// possible message), never as a whole: a visitor sees each message as it is parsed, and
-// read_columns() keeps only the topics and fields it is asked for.
+// The file is read in 64 KiB chunks (kChunkSize) into one fixed buffer of 128 KiB + 3 bytes (room
+// for the largest message, 3 + 65535 bytes, next to a partly consumed chunk), never as a whole: a
+// visitor sees each message as it is parsed, and read_columns() keeps only the topics and fields
+// it is asked for.
 //
 // Errors: a log cut short (the logger stopped mid-message) is read up to its last whole message and
-// reported through ReadResult::truncated and ReadResult::warning. Anything else that does not follow
-// the format throws ParseError, whose message names the file, the byte offset of the offending
-// message and what is wrong.
+// reported through ReadResult::truncated and ReadResult::warning. Anything else that does not
+// follow the format throws ParseError, whose message names the file, the byte offset of the
+// offending message and what is wrong.
 #pragma once
 
 #include <array>
@@ -36,7 +37,7 @@ namespace supertwist::ulog {
 
 inline constexpr std::size_t kHeaderSize = 16;
 inline constexpr std::size_t kMessageHeaderSize = 3;
-inline constexpr std::size_t kChunkSize = 64 * 1024;
+inline constexpr std::size_t kChunkSize = std::size_t{64} * 1024;
 /// Incompatible flag bit 0 of byte 0: data appended to the log (appended_offsets are valid).
 inline constexpr std::uint8_t kIncompatDataAppended = 0x01;
 /// Compatible flag bit 0 of byte 0: the log holds default-parameter messages 'Q'.
@@ -54,7 +55,19 @@ class ParseError : public std::runtime_error {
 
 /// The scalar types of a field. Nested is a field whose type is another format.
 enum class BaseType : std::uint8_t {
-  Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float, Double, Bool, Char, Nested
+  Int8,
+  UInt8,
+  Int16,
+  UInt16,
+  Int32,
+  UInt32,
+  Int64,
+  UInt64,
+  Float,
+  Double,
+  Bool,
+  Char,
+  Nested
 };
 /// Size of one element of a scalar type [bytes] (0 for Nested).
 std::size_t base_size(BaseType type);
@@ -66,7 +79,7 @@ struct Field {
   std::string name;
   std::string type_name;  ///< "float", "char", or the name of a nested format
   BaseType type = BaseType::UInt8;
-  std::size_t count = 1;   ///< array length (1 for a scalar)
+  std::size_t count = 1;  ///< array length (1 for a scalar)
   bool is_array = false;
   std::size_t offset = 0;  ///< from the start of the message's data [bytes] (set on resolve)
   std::size_t size = 0;    ///< count * element size [bytes] (set on resolve)
@@ -91,7 +104,7 @@ struct Format {
   std::size_t trailing_padding = 0;  ///< bytes of top-level _padding fields at the end [bytes]
   std::vector<Leaf> leaves;          ///< every non-padding scalar, nested formats flattened
   bool resolved = false;
-  std::uint64_t file_offset = 0;     ///< where its 'F' message starts
+  std::uint64_t file_offset = 0;  ///< where its 'F' message starts
   /// The leaf with this path, or nullptr.
   [[nodiscard]] const Leaf* find(std::string_view path) const;
 };
@@ -209,11 +222,11 @@ class Visitor {
 
 /// What a whole read saw besides the messages themselves.
 struct ReadResult {
-  std::uint64_t bytes_read = 0;  ///< offset after the last whole message [bytes]
-  std::uint64_t messages = 0;    ///< whole messages read (header excluded)
+  std::uint64_t bytes_read = 0;        ///< offset after the last whole message [bytes]
+  std::uint64_t messages = 0;          ///< whole messages read (header excluded)
   std::uint64_t unknown_messages = 0;  ///< messages of a type this reader does not know, skipped
-  bool truncated = false;        ///< the log ends inside a message
-  std::string warning;           ///< why, when truncated (empty otherwise)
+  bool truncated = false;              ///< the log ends inside a message
+  std::string warning;                 ///< why, when truncated (empty otherwise)
 };
 
 /// Stream the log in `path` through `visitor`. Throws ParseError (malformed log) or
@@ -235,9 +248,9 @@ struct Summary {
   Header header;
   FlagBits flags;
   std::map<std::string, Format, std::less<>> formats;
-  std::vector<TopicStats> topics;  ///< one per 'A', in file order
-  std::vector<Info> infos;         ///< 'I'
-  std::vector<Info> multi_infos;   ///< 'M', continued values not merged
+  std::vector<TopicStats> topics;             ///< one per 'A', in file order
+  std::vector<Info> infos;                    ///< 'I'
+  std::vector<Info> multi_infos;              ///< 'M', continued values not merged
   std::vector<Parameter> parameters;          ///< 'P', in file order (changes included)
   std::vector<Parameter> default_parameters;  ///< 'Q'
   std::vector<LogMessage> log_messages;       ///< 'L' and 'C'
@@ -281,7 +294,7 @@ struct ColumnRequest {
 struct TopicColumns {
   std::string topic;
   std::uint8_t multi_id = 0;
-  bool found = false;                   ///< the log subscribed this topic instance
+  bool found = false;                    ///< the log subscribed this topic instance
   std::vector<std::uint64_t> timestamp;  ///< [us]
   std::vector<Column> columns;           ///< in request order
   /// The column of a field (throws std::out_of_range naming it if it was not requested).

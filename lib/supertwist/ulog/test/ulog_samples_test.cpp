@@ -19,8 +19,8 @@ std::string sample(const std::string& name) {
   return std::string(SUPERTWIST_ULOG_DATA) + "/" + name;
 }
 
-#define SKIP_WITHOUT(file)                                                          \
-  if (!std::filesystem::exists(sample(file))) {                                     \
+#define SKIP_WITHOUT(file)                                                             \
+  if (!std::filesystem::exists(sample(file))) {                                        \
     GTEST_SKIP() << "sample log " << sample(file) << " absent (SUPERTWIST_ULOG_DATA)"; \
   }
 
@@ -130,10 +130,9 @@ TEST(UlogSamples, SitlFlightCountsParametersAndHoverThrust) {
   EXPECT_EQ(s.formats.at("esc_status").size, 336U);
   EXPECT_NE(s.formats.at("esc_status").find("esc[7].esc_rpm"), nullptr);
 
-  const std::vector<ColumnRequest> req = {
-      {"hover_thrust_estimate", 0, {"hover_thrust", "valid"}},
-      {"vehicle_land_detected", 0, {"landed"}},
-      {"vehicle_thrust_setpoint", 0, {"xyz[2]"}}};
+  const std::vector<ColumnRequest> req = {{"hover_thrust_estimate", 0, {"hover_thrust", "valid"}},
+                                          {"vehicle_land_detected", 0, {"landed"}},
+                                          {"vehicle_thrust_setpoint", 0, {"xyz[2]"}}};
   const auto c = read_columns(path, req);
   const auto& h = c.topics[0];
   ASSERT_TRUE(h.found);

@@ -1,13 +1,13 @@
 // The ULog reader on synthetic logs built byte by byte: every message type, the streaming buffer's
 // chunk boundaries, a truncated log, appended data, and each kind of malformed input.
+#include "supertwist/ulog/ulog.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "supertwist/ulog/ulog.hpp"
 
 namespace supertwist::ulog {
 namespace {
@@ -108,8 +108,9 @@ std::string error_of(const LogBuilder& log) {
   return "";
 }
 
-const std::string kPos = "vehicle_pos:uint64_t timestamp;float x;float y;uint8_t valid;"
-                         "uint8_t[3] _padding0;";
+const std::string kPos =
+    "vehicle_pos:uint64_t timestamp;float x;float y;uint8_t valid;"
+    "uint8_t[3] _padding0;";
 
 std::string pos_data(std::uint64_t t, float x, float y, std::uint8_t valid) {
   return u64(t) + bytes_of(x) + bytes_of(y) + u8(valid);  // trailing padding not written
@@ -193,8 +194,9 @@ TEST(UlogFlagBits, AppendedDataIsReadAfterACutMessage) {
 TEST(UlogFormat, NestedArraysCharsAndPaddingFlattenToLeaves) {
   LogBuilder log;
   log.format("esc_report:int32_t rpm;float[2] current;")
-      .format("esc_status:uint64_t timestamp;char[4] tag;bool armed;uint8_t[3] _padding0;"
-              "esc_report[2] esc;int16_t count;double total;uint8_t[6] _padding1;")
+      .format(
+          "esc_status:uint64_t timestamp;char[4] tag;bool armed;uint8_t[3] _padding0;"
+          "esc_report[2] esc;int16_t count;double total;uint8_t[6] _padding1;")
       .add(1, 3, "esc_status");
   std::string d = u64(55) + std::string("ab\0\0", 4) + u8(1) + std::string(3, '\0');
   d += bytes_of<std::int32_t>(-1500) + bytes_of(0.5F) + bytes_of(0.25F);
@@ -229,10 +231,17 @@ TEST(UlogFormat, NestedArraysCharsAndPaddingFlattenToLeaves) {
   ASSERT_NE(v.f, nullptr);
   EXPECT_EQ(v.f->size, 8U + 4 + 1 + 3 + 2 * 12 + 2 + 8 + 6);
   EXPECT_EQ(v.f->trailing_padding, 6U);
-  const std::vector<std::string> want = {"timestamp",         "tag",        "armed",
-                                         "esc[0].rpm",        "esc[0].current[0]",
-                                         "esc[0].current[1]", "esc[1].rpm", "esc[1].current[0]",
-                                         "esc[1].current[1]", "count",      "total"};
+  const std::vector<std::string> want = {"timestamp",
+                                         "tag",
+                                         "armed",
+                                         "esc[0].rpm",
+                                         "esc[0].current[0]",
+                                         "esc[0].current[1]",
+                                         "esc[1].rpm",
+                                         "esc[1].current[0]",
+                                         "esc[1].current[1]",
+                                         "count",
+                                         "total"};
   EXPECT_EQ(v.paths, want);
   EXPECT_EQ(v.f->find("esc[1].rpm")->offset, 28U);
   EXPECT_EQ(v.f->find("total")->offset, 42U);
@@ -284,8 +293,7 @@ TEST(UlogData, ColumnsHoldOnlyTheRequestedTopicAndFieldsTyped) {
   EXPECT_EQ(t.timestamp, (std::vector<std::uint64_t>{100, 101, 102, 103, 104}));
   ASSERT_EQ(t.columns.size(), 2U);
   EXPECT_EQ(t.column("x").type, BaseType::Float);
-  EXPECT_EQ(std::get<std::vector<float>>(t.column("x").data),
-            (std::vector<float>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(std::get<std::vector<float>>(t.column("x").data), (std::vector<float>{0, 1, 2, 3, 4}));
   EXPECT_EQ(std::get<std::vector<std::uint8_t>>(t.column("valid").data),
             (std::vector<std::uint8_t>{0, 1, 0, 1, 0}));
   EXPECT_DOUBLE_EQ(t.column("x").number(3), 3.0);
@@ -554,9 +562,9 @@ TEST(UlogErrors, FormatsThatDoNotDefineATypeProperly) {
       << error_of(too_many);
   LogBuilder unknown_topic;
   unknown_topic.format(kPos).add(0, 1, "vehicle_gps");
-  EXPECT_NE(error_of(unknown_topic)
-                .find("subscription 'A' msg_id 1 to unknown format 'vehicle_gps'"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(unknown_topic).find("subscription 'A' msg_id 1 to unknown format 'vehicle_gps'"),
+      std::string::npos);
   LogBuilder reused;
   reused.format(kPos).add(0, 1, "vehicle_pos").add(1, 1, "vehicle_pos");
   EXPECT_NE(error_of(reused).find("msg_id 1 ('vehicle_pos') already in use"), std::string::npos);
