@@ -7,6 +7,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 namespace supertwist::ulog {
 
@@ -206,7 +207,11 @@ T DataView::get(const Leaf& leaf) const {
     throw std::invalid_argument("ulog: leaf " + leaf.path + " is " +
                                 std::string(base_name(leaf.type)));
   }
-  return load<T>(bytes_.data() + leaf.offset);
+  if constexpr (std::is_same_v<T, bool>) {
+    return bytes_[leaf.offset] != 0;  // any non-zero byte is true, never an invalid bool
+  } else {
+    return load<T>(bytes_.data() + leaf.offset);
+  }
 }
 template std::int8_t DataView::get<std::int8_t>(const Leaf&) const;
 template std::uint8_t DataView::get<std::uint8_t>(const Leaf&) const;

@@ -198,7 +198,8 @@ TEST(UlogFormat, NestedArraysCharsAndPaddingFlattenToLeaves) {
           "esc_status:uint64_t timestamp;char[4] tag;bool armed;uint8_t[3] _padding0;"
           "esc_report[2] esc;int16_t count;double total;uint8_t[6] _padding1;")
       .add(1, 3, "esc_status");
-  std::string d = u64(55) + std::string("ab\0\0", 4) + u8(1) + std::string(3, '\0');
+  std::string d =
+      u64(55) + std::string("ab\0\0", 4) + u8(2) + std::string(3, '\0');  // bool 2: true
   d += bytes_of<std::int32_t>(-1500) + bytes_of(0.5F) + bytes_of(0.25F);
   d += bytes_of<std::int32_t>(1600) + bytes_of(1.5F) + bytes_of(1.25F);
   d += bytes_of<std::int16_t>(-7) + bytes_of(3.5);
@@ -551,11 +552,12 @@ TEST(UlogErrors, FormatsThatDoNotDefineATypeProperly) {
   LogBuilder too_many;  // 20 formats, each nesting one of 65472 one-byte leaves: refused
   std::string wide = "w:";
   for (int i = 0; i < 64; ++i) {
-    wide += "uint8_t[1023] f" + std::to_string(i) + ";";
+    wide.append("uint8_t[1023] f").append(std::to_string(i)).append(";");
   }
   too_many.format(wide);
   for (int i = 0; i < 20; ++i) {
-    too_many.format("m" + std::to_string(i) + ":w a;");
+    std::string name = std::to_string(i);
+    too_many.format(name.insert(0, "m").append(":w a;"));
   }
   EXPECT_NE(error_of(too_many).find("the formats flatten to more than 1048576 scalars"),
             std::string::npos)
