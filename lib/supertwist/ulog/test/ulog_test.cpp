@@ -556,8 +556,9 @@ TEST(UlogErrors, FormatsThatDoNotDefineATypeProperly) {
   }
   too_many.format(wide);
   for (int i = 0; i < 20; ++i) {
-    std::string name = std::to_string(i);
-    too_many.format(name.insert(0, "m").append(":w a;"));
+    std::string text = "m";
+    text.append(std::to_string(i)).append(":w a;");
+    too_many.format(text);
   }
   EXPECT_NE(error_of(too_many).find("the formats flatten to more than 1048576 scalars"),
             std::string::npos)
