@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -206,7 +207,7 @@ TEST(UlogFormat, NestedArraysCharsAndPaddingFlattenToLeaves) {
   log.data(3, d);
 
   struct V : Visitor {
-    const Format* f = nullptr;
+    std::optional<Format> f;  // a copy: the reader's formats live only while it reads
     std::vector<std::string> paths;
     std::string tag;
     bool armed = false;
@@ -214,7 +215,7 @@ TEST(UlogFormat, NestedArraysCharsAndPaddingFlattenToLeaves) {
     double current0_1 = 0;
     std::int16_t count = 0;
     double total = 0;
-    void on_subscription(const Subscription& s) override { f = s.format; }
+    void on_subscription(const Subscription& s) override { f = *s.format; }
     void on_data(const DataView& d) override {
       for (const auto& l : d.format().leaves) {
         paths.push_back(l.path);
@@ -229,7 +230,7 @@ TEST(UlogFormat, NestedArraysCharsAndPaddingFlattenToLeaves) {
   } v;
   std::istringstream in(log.bytes);
   read(in, "t.ulg", v);
-  ASSERT_NE(v.f, nullptr);
+  ASSERT_TRUE(v.f.has_value());
   EXPECT_EQ(v.f->size, 8U + 4 + 1 + 3 + 2 * 12 + 2 + 8 + 6);
   EXPECT_EQ(v.f->trailing_padding, 6U);
   const std::vector<std::string> want = {"timestamp",
