@@ -207,8 +207,9 @@ TEST(PaperReproduction, TheAdaptiveObserverMeetsItsChecks) {
     ASSERT_GE(c.size(), 4u) << row.scenario;  // 6 for an abrupt fault (convergence twice)
     for (const ReproductionCheck& k : c) {
       EXPECT_EQ(k.design, "adaptive");
-      if (k.what == "observer convergence after the abrupt fault <= 0.5 s")
+      if (k.what == "observer convergence after the abrupt fault <= 0.5 s") {
         ASSERT_TRUE(k.measured_text.empty()) << row.scenario << ": " << k.measured_text;
+      }
       EXPECT_TRUE(k.pass) << row.scenario << ": " << k.what << ": " << k.measured << " vs "
                           << k.bound;
     }

@@ -53,6 +53,8 @@ ThrustLossObserver::ThrustLossObserver(const VehicleModel& model, const Observer
   params_.validate();
   v1_limit_ = params_.v1_limit_ratio * model_.mass_kg * model_.gravity;
   inv_mass_ = 1.0 / model_.mass_kg;
+  const Scalar r_meas = model_.mass_kg * params_.adaptive.refine_velocity_noise;
+  refine_noise_var_ = r_meas * r_meas;
   const AdaptiveObserverParams& ap = params_.adaptive;
   decay_lag_.rate = 1.0 / ap.motor_time_constant_s;
   decay_filter_.rate = ap.band_filter_s > 0.0 ? 1.0 / ap.band_filter_s : 0.0;
@@ -212,10 +214,9 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
     a_known_ = a_known;
     // E starts where the pair does: the loss is initial_loss (taken as known: a loss that is
     // there from the start is a change that D declares), no rate, d within the noise.
-    const Scalar r_meas = M * ap.refine_velocity_noise;
     refine_ = Refinement{};
     refine_.f = v1_;
-    refine_.p_dd = r_meas * r_meas;
+    refine_.p_dd = refine_noise_var_;
     initialized_ = true;
     out_ = ObserverOutput{v1_, 0.0, v1_, v_hat_, gain_L_, v1_};
     return true;
@@ -282,8 +283,7 @@ bool ThrustLossObserver::update_adaptive(const ObserverInput& in, Scalar v_z_B, 
       if (ap.adaptive_gains && L > ap.refine_trigger && x.p_ff < ap.refine_reopen)
         x.reopen(ap.refine_reopen, ap.refine_lead);
       // The measurement is M v_z^B = M v̂_E(t_k - age) + noise: innovation -(p + d).
-      const Scalar r_meas = M * ap.refine_velocity_noise;
-      x.correct(-(p + x.d), r_meas * r_meas);
+      x.correct(-(p + x.d), refine_noise_var_);
       x.d -= e - p;  // (7)'s prediction moved by the correction above
     }
     corrected = true;

@@ -330,6 +330,7 @@ class ThrustLossObserver {
   };
   DecayMemo decay_lag_{}, decay_filter_{}, decay_gain_{};
   Scalar inv_mass_ = 0.0;
+  Scalar refine_noise_var_ = 0.0;  // E: (M refine_velocity_noise)^2 [(N s)^2]
   std::array<Scalar, kHistory> history_{};
   int head_ = 0;    // index of v̂_k in history_
   int filled_ = 0;  // entries of history_ in use
