@@ -52,10 +52,17 @@ if(TARGET supertwist_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/honest_output.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_honest_output)
   set_tests_properties(cli.honest_output PROPERTIES LABELS integration TIMEOUT 300)
-  # `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials).
+  # `run` and `sweep` killed with SIGKILL at random moments (30 + 15 trials; 8 + 4 in the
+  # instrumented build, where each flight is about ten times slower and the kills land in the
+  # same code).
+  if(SUPERTWIST_SANITIZE)
+    set(_kill_trials 8 4)
+  else()
+    set(_kill_trials 30 15)
+  endif()
   add_test(NAME cli.kill_safety
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_safety.sh $<TARGET_FILE:supertwist_cli>
-                   ${PROJECT_BINARY_DIR}/cli_kill_safety 30 15)
+                   ${PROJECT_BINARY_DIR}/cli_kill_safety ${_kill_trials})
   # run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards.
   add_test(NAME cli.determinism
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh $<TARGET_FILE:supertwist_cli>

@@ -1,6 +1,7 @@
 #include "supertwist/control/thrust_normalizer.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "supertwist/math/params_check.hpp"
 #include "supertwist/math/scalar_math.hpp"
@@ -26,6 +27,15 @@ ThrustNormalizer::ThrustNormalizer(const VehicleModel& model, const ThrustNormal
 Scalar ThrustNormalizer::normalize(Scalar f_N) const noexcept {
   if (!std::isfinite(f_N)) return p_.min_thrust;
   return math::clamp(f_N * scale_, p_.min_thrust, p_.max_thrust);
+}
+
+Scalar effective_hover_thrust(Scalar hover_thrust, Scalar f_th_N, Scalar f_loss_N) noexcept {
+  const Scalar made = f_th_N - f_loss_N;
+  if (!std::isfinite(hover_thrust) || !std::isfinite(f_th_N) || !std::isfinite(made) ||
+      made <= 0.0) {
+    return std::numeric_limits<Scalar>::quiet_NaN();
+  }
+  return hover_thrust * f_th_N / made;
 }
 
 }  // namespace supertwist::control

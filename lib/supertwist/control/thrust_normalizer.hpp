@@ -29,6 +29,16 @@ struct ThrustNormalizerParams {
   }
 };
 
+/// The hover thrust a thrust-loss estimate implies. The normaliser turns T_norm into
+/// f_th = T_norm (M g) / hover_thrust newtons; if the motors make f_th - f_loss instead, and the
+/// thrust is proportional to T_norm (an effectiveness loss, the model of PX4's hover thrust
+/// estimator), the normalised thrust that really hovers the vehicle is
+///   hover_thrust * f_th / (f_th - f_loss).
+/// Near hover f_th is about M g, so an additive loss gives the same to first order. NaN when
+/// f_th - f_loss <= 0 or an input is not finite. The mass cancels: only the ratio matters.
+[[nodiscard]] Scalar effective_hover_thrust(Scalar hover_thrust, Scalar f_th_N,
+                                            Scalar f_loss_N) noexcept;
+
 class ThrustNormalizer {
  public:
   explicit ThrustNormalizer(const VehicleModel& model = {}, const ThrustNormalizerParams& p = {});

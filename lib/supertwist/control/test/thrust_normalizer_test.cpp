@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 namespace supertwist::control {
@@ -30,6 +31,20 @@ TEST(ThrustNormalizer, RejectsBadParameters) {
   p.min_thrust = 0.9;
   p.max_thrust = 0.5;
   EXPECT_THROW(ThrustNormalizer({}, p), std::invalid_argument);
+}
+
+TEST(ThrustNormalizer, EffectiveHoverThrustUndoesAnEffectivenessLoss) {
+  // Motors 20 % weaker than the normaliser believes: at hover the vehicle needs 0.2803 / 0.8.
+  const Scalar h = 0.2803;
+  const Scalar mg = 0.80 * kGravity;
+  const Scalar u = h / 0.8;  // what actually hovers
+  const Scalar f_th = u * mg / h;
+  const Scalar loss = 0.2 * f_th;  // the motors make 80 % of f_th = M g
+  EXPECT_NEAR(effective_hover_thrust(h, f_th, loss), 0.350375, 1e-12);
+  EXPECT_DOUBLE_EQ(effective_hover_thrust(h, mg, 0.0), h);
+  EXPECT_LT(effective_hover_thrust(h, mg, -1.0), h);  // a thrust gain: less is needed
+  EXPECT_TRUE(std::isnan(effective_hover_thrust(h, mg, mg)));
+  EXPECT_TRUE(std::isnan(effective_hover_thrust(h, std::nan(""), 0.0)));
 }
 
 }  // namespace
