@@ -11,5 +11,6 @@ add_subdirectory(supertwist/record)      # supertwist::record   the flight recor
 add_subdirectory(supertwist/experiment)
 add_subdirectory(supertwist/mavlink)     # supertwist::mavlink  MAVLink v2 codec, frame conversion, UDP, PacketIo/Clock
 add_subdirectory(supertwist/ulog)        # supertwist::ulog     PX4 ULog flight-log reader (standard library only)
+add_subdirectory(supertwist/learn)       # supertwist::learn    recorded flights: ULog / log.csv, observer replay, hover thrust
 add_subdirectory(supertwist/bridge)      # supertwist::bridge   the PX4 offboard bridge (`fly`)
 add_subdirectory(supertwist/sitl)        # supertwist::sitl     the simulator as a MAVLink vehicle (`sitl`)

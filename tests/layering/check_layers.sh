@@ -23,6 +23,7 @@ record        record                           math control
 experiment    experiment                       math control reference baselines fault sim record
 mavlink       mavlink                          math
 ulog          ulog                             -
+learn         learn                            math control record mavlink ulog
 bridge        bridge                           math control reference baselines fault record mavlink
 sitl          sitl                             math control baselines fault sim mavlink
 '

@@ -1,0 +1,218 @@
+// The observer replayed on recorded flights: synthetic flights with a known hover thrust, the
+// rule that a sample is used only once it has arrived, log.csv reading, and the PX4 sample logs
+// (SUPERTWIST_ULOG_DATA; those tests skip when the folder is absent).
+#include "supertwist/learn/replay.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "supertwist/control/thrust_normalizer.hpp"
+
+namespace supertwist::learn {
+namespace {
+
+std::string sample(const std::string& name) {
+  return std::string(SUPERTWIST_ULOG_DATA) + "/" + name;
+}
+
+#define SKIP_WITHOUT(file)                                                             \
+  if (!std::filesystem::exists(sample(file))) {                                        \
+    GTEST_SKIP() << "sample log " << sample(file) << " absent (SUPERTWIST_ULOG_DATA)"; \
+  }
+
+/// A level hover at rest for `seconds`, every signal at `hz`, published `delay` after it was
+/// measured, with the normalised thrust `u` that really holds the vehicle.
+FlightData hover(Scalar u, Scalar seconds, Scalar hz = 50.0, Scalar delay = 0.0) {
+  FlightData d;
+  d.source = "synthetic";
+  d.format = "test";
+  for (Scalar t = 0.0; t <= seconds; t += 1.0 / hz) {
+    d.position_W.push(t + delay, t, {0.0, 0.0, 1.5});
+    d.velocity_W.push(t + delay, t, Vec3::Zero());
+    d.euler.push(t + delay, t, Vec3::Zero());
+    d.omega_B.push(t + delay, t, Vec3::Zero());
+    d.thrust.push(t, t, u);
+  }
+  d.end_s = seconds + delay;
+  d.airborne.push_back({0.0, seconds, false});  // already flying when the log starts
+  return d;
+}
+
+TEST(Replay, FindsTheHoverThrustOfMotorsWeakerThanConfigured) {
+  // The normaliser believes 0.2803; the vehicle needs 0.3504 (motors 20 % weaker).
+  FlightData d = hover(0.3504, 10.0);
+  d.configured_hover = 0.2803;
+  d.configured_hover_from = "thrust.hover";
+  for (const auto design : {control::ObserverDesign::kPaper, control::ObserverDesign::kAdaptive}) {
+    ReplayOptions o;
+    o.model.aero = {0.0, 0.0};
+    o.observer.design = design;
+    const ReplayResult r = replay(d, o);
+    EXPECT_NEAR(r.estimate.median, 0.3504, 2e-4) << static_cast<int>(design);
+    EXPECT_EQ(r.px4.n, 0U);
+    // The window starts settle_s after takeoff and ends before_landing_s before touchdown.
+    ASSERT_EQ(r.window.size(), 1U);
+    EXPECT_NEAR(r.window[0].start_s, 1.0, 1e-9);
+    EXPECT_NEAR(r.window[0].end_s, 9.0, 1e-9);
+    EXPECT_NEAR(r.window_s, 8.0, 0.01);
+  }
+}
+
+TEST(Replay, TheMassCancels) {
+  // The gains act in newtons, so a heavier vehicle converges more slowly: a longer hover.
+  FlightData d = hover(0.45, 30.0);
+  d.configured_hover = 0.5;
+  ReplayOptions light, heavy;
+  light.model.mass_kg = 0.5;
+  heavy.model.mass_kg = 5.0;
+  light.model.aero = heavy.model.aero = {0.0, 0.0};
+  light.settle_s = heavy.settle_s = 15.0;
+  const Scalar a = replay(d, light).estimate.median;
+  const Scalar b = replay(d, heavy).estimate.median;
+  EXPECT_NEAR(a, 0.45, 2e-4);
+  EXPECT_NEAR(b, 0.45, 2e-4);
+}
+
+TEST(Replay, UsesASampleOnlyOnceItHasArrivedAndKnowsItsAge) {
+  // Every state sample is published 40 ms after it was measured.
+  FlightData d = hover(0.5, 5.0, 20.0, 0.04);
+  d.configured_hover = 0.5;
+  ReplayOptions o;
+  const ReplayResult r = replay(d, o);
+  ASSERT_FALSE(r.rows.empty());
+  // The first step with every signal is the first arrival of the state, 40 ms after takeoff.
+  EXPECT_NEAR(r.rows.front().t, 0.04, 1e-9);
+  std::size_t fresh = 0;
+  for (const ReplayRow& row : r.rows) {
+    // The state in use was measured at least 40 ms earlier and at most 40 ms + one period.
+    EXPECT_GE(row.age_s, 0.04 - 1e-9);
+    EXPECT_LE(row.age_s, 0.04 + 0.05 + 1e-9);
+    fresh += row.fresh ? 1 : 0;
+  }
+  // 200 Hz steps on 20 Hz samples: one step in ten sees a new sample.
+  EXPECT_NEAR(static_cast<double>(fresh) / static_cast<double>(r.rows.size()), 0.1, 0.01);
+}
+
+TEST(Replay, RefusesWhatItCannotReplay) {
+  FlightData d = hover(0.5, 5.0);
+  ReplayOptions o;
+  // No configured hover thrust and none given.
+  EXPECT_THROW(replay(d, o), DataError);
+  o.hover_thrust = 0.5;
+  EXPECT_NO_THROW(replay(d, o));
+  // A flight too short for the window.
+  FlightData shortd = hover(0.5, 1.5);
+  try {
+    (void)replay(shortd, o);
+    ADD_FAILURE() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("no near-hover flight"), std::string::npos) << e.what();
+  }
+  o.rate_hz = 1.0;
+  EXPECT_THROW(replay(d, o), std::invalid_argument);
+}
+
+TEST(Replay, WritesItsColumnsAndAFragment) {
+  FlightData d = hover(0.3504, 8.0);
+  d.configured_hover = 0.2803;
+  d.configured_hover_from = "thrust.hover";
+  ReplayOptions o;
+  o.model.aero = {0.0, 0.0};
+  const ReplayResult r = replay(d, o);
+  const std::string csv = replay_log_csv(r);
+  const std::string head = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(head.rfind("t,flight,fresh,age,", 0), 0U) << head;
+  EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), r.rows.size() + 1);
+  const std::string frag = calibration_fragment(r);
+  EXPECT_NE(frag.find("thrust:\n  hover: 0.3504\n"), std::string::npos) << frag;
+  const std::string json = replay_summary_json(r);
+  EXPECT_NE(json.find("\"px4\": null"), std::string::npos) << json;
+}
+
+TEST(LogCsv, ReadsTheFlownStateAndNormalisesTheCommandedThrust) {
+  const auto dir = std::filesystem::temp_directory_path() / "supertwist_learn_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "log.csv").string();
+  {
+    std::ofstream f(path);
+    f << "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,f_th,throttle\n"
+         "0,0,0,1.5,0,0,0.1,0,0,0,0,0,0,7.848,0.28\n"
+         "0.005,0,0,1.5,0,0,0.1,0,0,0,0,0,0,15.696,0.56\n";
+  }
+  const FlightData d = load_log_csv(path, {0.2803, 0.02, 0.95, 7.848});
+  ASSERT_EQ(d.thrust.size(), 2U);
+  EXPECT_NEAR(d.thrust.value[0], 0.2803, 1e-12);
+  EXPECT_NEAR(d.thrust.value[1], 0.5606, 1e-12);
+  EXPECT_NEAR(d.velocity_W.value[1].z(), 0.1, 1e-12);
+  ASSERT_EQ(d.airborne.size(), 1U);
+  EXPECT_DOUBLE_EQ(d.airborne[0].end_s, 0.005);
+  {
+    std::ofstream f(path);
+    f << "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r\n0,0,0,0,0,0,0,0,0,0,0,0,0\n";
+  }
+  try {
+    (void)load_log_csv(path, {0.2803, 0.02, 0.95, 7.848});
+    ADD_FAILURE() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("no column f_th"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream f(path);
+    f << "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,f_th\n0,0,0,0,0,0,0,0,0,0,0,0,0,7\n0,0,0,1\n";
+  }
+  try {
+    (void)load_log_csv(path, {0.2803, 0.02, 0.95, 7.848});
+    ADD_FAILURE() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("log.csv:3: 4 values"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReplaySamples, PX4FlightHoverThrustAgreesWithPX4sEstimator) {
+  SKIP_WITHOUT("sample_px4_events.ulg");
+  std::string warning;
+  const FlightData d = load_ulog(sample("sample_px4_events.ulg"), &warning);
+  EXPECT_TRUE(warning.empty()) << warning;
+  ASSERT_TRUE(d.configured_hover.has_value());
+  EXPECT_DOUBLE_EQ(*d.configured_hover, 0.5);
+  ASSERT_EQ(d.airborne.size(), 1U);
+  EXPECT_NEAR(d.airborne[0].start_s, 16.74, 0.01);
+  EXPECT_NEAR(d.airborne[0].end_s, 28.13, 0.01);
+  EXPECT_EQ(d.px4_hover.size(), 57U);
+  for (const auto design : {control::ObserverDesign::kPaper, control::ObserverDesign::kAdaptive}) {
+    ReplayOptions o;
+    o.model.aero = {0.0, 0.0};
+    o.observer.design = design;
+    const ReplayResult r = replay(d, o);
+    ASSERT_GT(r.px4.n, 0U);
+    EXPECT_GT(r.window_s, 2.5);  // the steady descent: this flight hardly hovers
+    EXPECT_NEAR(r.px4.median, 0.487, 0.01);
+    EXPECT_NEAR(r.estimate.median, r.px4.median, 0.01) << static_cast<int>(design);
+  }
+}
+
+TEST(ReplaySamples, LogsWithoutAFlightAreRefusedNamingWhatIsMissing) {
+  SKIP_WITHOUT("sample.ulg");
+  auto message = [](const std::string& file) -> std::string {
+    try {
+      (void)load_ulog(sample(file));
+    } catch (const DataError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string bench = message("sample.ulg");
+  EXPECT_NE(bench.find("no landing state"), std::string::npos) << bench;
+  EXPECT_NE(bench.find("vehicle_land_detected"), std::string::npos) << bench;
+  const std::string ground = message("sample_logging_tagged_and_default_params.ulg");
+  EXPECT_NE(ground.find("no multicopter flight"), std::string::npos) << ground;
+  EXPECT_NE(ground.find("airborne"), std::string::npos) << ground;
+}
+
+}  // namespace
+}  // namespace supertwist::learn
