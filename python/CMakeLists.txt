@@ -29,7 +29,7 @@ target_link_libraries(supertwist_python PRIVATE supertwist::experiment yaml-cpp)
 target_compile_definitions(supertwist_python PRIVATE SUPERTWIST_VERSION="${PROJECT_VERSION}")
 
 # Pure-Python files, copied next to the extension at build time (re-copied when they change).
-set(_py_files __init__.py results.py plot.py campaign_plot.py observer_figure.py)
+set(_py_files __init__.py results.py plot.py campaign_plot.py observer_figure.py replay_plot.py)
 set(_py_outputs "")
 foreach(f ${_py_files})
   add_custom_command(OUTPUT ${_pkg_dir}/${f}

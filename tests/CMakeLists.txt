@@ -33,6 +33,13 @@ if(TARGET supertwist_cli)
   if(SUPERTWIST_MPIRUN AND SUPERTWIST_WITH_MPI AND MPI_CXX_FOUND)
     set(_mpirun ${SUPERTWIST_MPIRUN})
   endif()
+  # replay and calibrate: the shipped PX4 flight, the other sample logs (SUPERTWIST_ULOG_DATA)
+  # and a simulated flight.
+  add_test(NAME cli.learn
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/learn.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_learn ${PROJECT_SOURCE_DIR}/examples/logs/px4_sitl_hover.ulg
+                   ${SUPERTWIST_ULOG_DATA})
+  set_tests_properties(cli.learn PROPERTIES LABELS integration TIMEOUT 300)
   # Bad input to every subcommand (table-driven).
   add_test(NAME cli.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:supertwist_cli>

@@ -50,6 +50,10 @@ void register_sitl(CLI::App& app, int& exit_code);
 void register_compare(CLI::App& app, int& exit_code);
 /// `supertwist sweep CAMPAIGN --out DIR`: Monte Carlo campaigns (threads, shards, MPI).
 void register_sweep(CLI::App& app, int& exit_code);
+/// `supertwist replay LOG --out DIR`: the observer on a recorded flight (ULog or log.csv).
+void register_replay(CLI::App& app, int& exit_code);
+/// `supertwist calibrate LOG --out FILE.yaml`: the hover thrust of a recorded flight.
+void register_calibrate(CLI::App& app, int& exit_code);
 /// `supertwist plot DIR`: PNG figures of a `run` or `paper` directory (Python + matplotlib).
 void register_plot(CLI::App& app, int& exit_code);
 

@@ -10,6 +10,8 @@
 #include "supertwist/commands.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/scenario.hpp"
+#include "supertwist/learn/flight_data.hpp"
+#include "supertwist/ulog/ulog.hpp"
 
 namespace {
 
@@ -118,6 +120,8 @@ int main(int argc, char** argv) {
   supertwist::cli::register_sitl(app, exit_code);
   supertwist::cli::register_compare(app, exit_code);
   supertwist::cli::register_sweep(app, exit_code);
+  supertwist::cli::register_replay(app, exit_code);
+  supertwist::cli::register_calibrate(app, exit_code);
   supertwist::cli::register_plot(app, exit_code);
   supertwist::cli::register_observe_demo(app, exit_code);
   readable_help(&app);
@@ -149,6 +153,8 @@ int main(int argc, char** argv) {
         dynamic_cast<const supertwist::experiment::ScenarioError*>(&e) != nullptr ||
         dynamic_cast<const supertwist::experiment::OutputError*>(&e) != nullptr ||
         dynamic_cast<const supertwist::bridge::RecorderError*>(&e) != nullptr ||
+        dynamic_cast<const supertwist::learn::DataError*>(&e) != nullptr ||
+        dynamic_cast<const supertwist::ulog::ParseError*>(&e) != nullptr ||
         dynamic_cast<const std::invalid_argument*>(&e) != nullptr;
     return bad_input ? supertwist::cli::kExitBadInput : supertwist::cli::kExitFailed;
   }

@@ -616,6 +616,9 @@ def plot_directory(directory: Union[str, "os.PathLike[str]"], out_dir: Optional[
         return plot_campaign(directory, out_dir, dpi)
     if os.path.exists(os.path.join(directory, "table1.csv")):
         return plot_paper(directory, out_dir, dpi, include_noiseless)
+    from .replay_plot import is_replay_directory, plot_replay
+    if is_replay_directory(directory):  # a `supertwist replay` directory
+        return plot_replay(directory, out_dir, dpi)
     if os.path.exists(os.path.join(directory, "comparison.csv")):
         return plot_compare(directory, out_dir, dpi)
     if os.path.exists(os.path.join(directory, "summary.json")):

@@ -12,5 +12,6 @@ supertwist_add_test(learn_test
   test/replay_test.cpp
   LIBS supertwist::learn supertwist::record)
 if(TARGET learn_test)
-  target_compile_definitions(learn_test PRIVATE SUPERTWIST_ULOG_DATA="${SUPERTWIST_ULOG_DATA}")
+  target_compile_definitions(learn_test PRIVATE SUPERTWIST_ULOG_DATA="${SUPERTWIST_ULOG_DATA}"
+    SUPERTWIST_FLIGHT_LOG="${PROJECT_SOURCE_DIR}/examples/logs/px4_sitl_hover.ulg")
 endif()

@@ -332,8 +332,10 @@ std::string calibration_fragment(const ReplayResult& r) {
                 e.median, e.q05, e.q95, r.window_s, e.n, r.options.rate_hz);
   out += buf;
   if (r.px4.n > 0) {
-    std::snprintf(buf, sizeof buf, "# PX4's hover thrust estimator over the same steps: %.4f\n",
-                  r.px4.median);
+    std::snprintf(
+        buf, sizeof buf,
+        "# PX4's hover thrust estimator over the window: %.4f (valid at %zu of its steps)\n",
+        r.px4.median, r.px4.n);
     out += buf;
   }
   std::snprintf(

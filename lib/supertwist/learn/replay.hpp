@@ -52,7 +52,7 @@ struct ReplayOptions {
   Scalar max_speed = 1.0;         ///< |v| at most [m/s]
   Scalar max_accel = 0.5;         ///< |a| at most [m/s^2]
   Scalar accel_window_s = 0.5;    ///< a from velocity samples this far apart [s]
-  Scalar max_tilt = 0.1745;       ///< tilt at most [rad] (10 deg)
+  Scalar max_tilt = kPi / 18.0;   ///< tilt at most [rad] (10 deg)
   void validate() const;          ///< Throws std::invalid_argument naming the option.
 };
 

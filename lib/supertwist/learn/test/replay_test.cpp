@@ -1,6 +1,6 @@
 // The observer replayed on recorded flights: synthetic flights with a known hover thrust, the
-// rule that a sample is used only once it has arrived, log.csv reading, and the PX4 sample logs
-// (SUPERTWIST_ULOG_DATA; those tests skip when the folder is absent).
+// rule that a sample is used only once it has arrived, log.csv reading, the shipped PX4 flight
+// (examples/logs) and the other PX4 sample logs (SUPERTWIST_ULOG_DATA; skipped when absent).
 #include "supertwist/learn/replay.hpp"
 
 #include <gtest/gtest.h>
@@ -174,9 +174,9 @@ TEST(LogCsv, ReadsTheFlownStateAndNormalisesTheCommandedThrust) {
 }
 
 TEST(ReplaySamples, PX4FlightHoverThrustAgreesWithPX4sEstimator) {
-  SKIP_WITHOUT("sample_px4_events.ulg");
+  // The shipped flight (examples/logs), the SITL flight of the sample logs.
   std::string warning;
-  const FlightData d = load_ulog(sample("sample_px4_events.ulg"), &warning);
+  const FlightData d = load_ulog(SUPERTWIST_FLIGHT_LOG, &warning);
   EXPECT_TRUE(warning.empty()) << warning;
   ASSERT_TRUE(d.configured_hover.has_value());
   EXPECT_DOUBLE_EQ(*d.configured_hover, 0.5);
