@@ -40,7 +40,7 @@ endfunction()
 # supertwist_install(TARGET COMPONENT): installs an area's library into the package component
 # COMPONENT of find_package(supertwist COMPONENTS ...) -- one export set per component, so that a
 # user of one component never needs the dependencies of another (cmake/supertwistConfig.cmake.in).
-set(SUPERTWIST_COMPONENTS core fault sim record experiment mavlink bridge sitl)
+set(SUPERTWIST_COMPONENTS core fault sim record experiment mavlink ulog learn bridge sitl)
 function(supertwist_install target component)
   if(NOT component IN_LIST SUPERTWIST_COMPONENTS)
     message(FATAL_ERROR "supertwist_install(${target}): unknown component ${component}")

@@ -3,7 +3,8 @@
 #     controller alone needs Eigen only);
 #  2. experiment, which finds its packages;
 #  3. experiment where yaml-cpp cannot be found: find_package must fail, naming yaml-cpp;
-#  4. mavlink, whose static library needs nettle (found by the package through pkg-config).
+#  4. mavlink, whose static library needs nettle (found by the package through pkg-config);
+#  5. learn: the shipped PX4 log read (ulog) and the observer replayed on it.
 # Invoked by ctest with -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=...
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
@@ -54,3 +55,4 @@ consumer(experiment runs -DCONSUMER=experiment)
 consumer(experiment_without_yaml configure-fails -DCONSUMER=experiment
          -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON)
 consumer(mavlink runs -DCONSUMER=mavlink)
+consumer(learn runs -DCONSUMER=learn -DFLIGHT_LOG=${SOURCE_DIR}/examples/logs/px4_sitl_hover.ulg)

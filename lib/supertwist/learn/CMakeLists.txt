@@ -7,6 +7,7 @@ supertwist_add_library(supertwist_learn learn
   replay.cpp
   PUBLIC_DEPS supertwist::control supertwist::ulog supertwist::math
   PRIVATE_DEPS supertwist::mavlink supertwist::record nlohmann_json::nlohmann_json)
+supertwist_install(supertwist_learn learn)
 
 supertwist_add_test(learn_test
   test/replay_test.cpp

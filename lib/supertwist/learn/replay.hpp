@@ -40,8 +40,18 @@
 
 namespace supertwist::learn {
 
+/// The default model with neither drag nor lift.
+[[nodiscard]] inline control::VehicleModel unknown_vehicle() noexcept {
+  control::VehicleModel m;
+  m.aero = {0.0, 0.0};
+  return m;
+}
+
 struct ReplayOptions {
-  control::VehicleModel model;  ///< M, g, C_L, C_D the observer assumes
+  /// M, g, C_L, C_D the observer assumes. By default the model's mass and gravity without drag
+  /// or lift: a foreign vehicle's aerodynamics are unknown (the paper's lift, C_L |v|^2 along z,
+  /// would be wrong in a climb). Give the scenario's model for a log of ours.
+  control::VehicleModel model = unknown_vehicle();
   control::ObserverParams observer;
   Scalar rate_hz = 200.0;
   /// The hover thrust f_th is computed with; NaN: the log's configured_hover (else DataError).

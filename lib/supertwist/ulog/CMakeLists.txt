@@ -3,6 +3,7 @@
 # on nothing but the standard library.
 supertwist_add_library(supertwist_ulog ulog
   ulog.cpp)
+supertwist_install(supertwist_ulog ulog)
 
 supertwist_add_test(ulog_test
   test/ulog_test.cpp
