@@ -1,6 +1,8 @@
 #include "supertwist/learn_input.hpp"
 
 #include <array>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -25,6 +27,9 @@ FlightInput read_flight(const FlightInputOptions& o) {
   std::error_code ec;
   if (!fs::is_regular_file(o.log, ec)) {
     throw learn::DataError(o.log + ": " + (fs::exists(o.log, ec) ? "not a file" : "no such file"));
+  }
+  if (std::ifstream probe(o.log, std::ios::binary); !probe) {
+    throw learn::DataError(o.log + ": cannot open (" + std::strerror(errno) + ")");
   }
   FlightInput in;
   const bool ulog = is_ulog(o.log);

@@ -182,6 +182,28 @@ if [ $have_matplotlib = 1 ]; then
 else
   row plot_no_matplotlib -    "matplotlib" -- plot "$W/good" --out @OUT
 fi
+# ---- replay, calibrate ----
+flight=$(cd "$(dirname "$0")/../.." && pwd)/examples/logs/px4_sitl_hover.ulg
+printf 'ULog\001\0225' > "$W/magic_only.ulg"
+head -c 3000 /dev/urandom > "$W/junk.ulg"
+mkdir -p "$W/csv_junk" && cp "$W/ok.yaml" "$W/csv_junk/scenario.yaml" && printf 'a,b\n1,2\n' > "$W/csv_junk/log.csv"
+cp "$flight" "$W/flight_unreadable.ulg" && chmod 000 "$W/flight_unreadable.ulg"
+row replay_missing     -      "does_not_exist.ulg: no such file" -- replay "$W/does_not_exist.ulg" --out @OUT
+row replay_directory   -      "dir.yaml: not a file" -- replay "$W/dir.yaml" --out @OUT
+row replay_fifo        -      "fifo.yaml: not a file" -- replay "$W/fifo.yaml" --out @OUT
+row replay_unreadable  nobody "flight_unreadable.ulg: cannot open (Permission denied)" -- replay "$W/flight_unreadable.ulg" --out @OUT
+row replay_junk        -      "junk.ulg: not a ULog, and no scenario.yaml beside it" -- replay "$W/junk.ulg" --out @OUT
+row replay_magic_only  -      "magic_only.ulg" -- replay "$W/magic_only.ulg" --out @OUT
+row replay_csv_columns -      "csv_junk/log.csv: no column t " -- replay "$W/csv_junk/log.csv" --out @OUT
+row replay_bad_scenario -     "'heavy' is not a number" -- replay "$flight" --scenario "$W/wrong_type.yaml" --out @OUT
+row replay_observer    -      "kalman not in {paper,adaptive}" -- replay "$flight" --observer kalman --out @OUT
+row replay_rate        -      "--rate" -- replay "$flight" --rate 5 --out @OUT
+row replay_hover       -      "--hover" -- replay "$flight" --hover 1.5 --out @OUT
+row replay_no_out      -      "--out is required" -- replay "$flight"
+row replay_out_is_file -      "a_file" -- replay "$flight" --out "$W/a_file/sub"
+row calibrate_no_flight -     "magic_only.ulg" -- calibrate "$W/magic_only.ulg" --out @OUT
+row calibrate_exists   -      "a_file: exists (give --force to replace it)" -- calibrate "$flight" --out "$W/a_file"
+[ "$(cat "$W/a_file")" = x ] || { echo "FAIL calibrate_exists: the existing file was changed"; fail=1; }
 # ---- compare ----
 row compare_missing    -      "does_not_exist.yaml: cannot open the scenario file" -- compare "$W/does_not_exist.yaml" --out @OUT
 row compare_unreadable nobody "unreadable.yaml: cannot open the scenario file" -- compare "$W/unreadable.yaml" --out @OUT
