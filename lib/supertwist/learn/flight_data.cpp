@@ -256,6 +256,9 @@ FlightData load_ulog(const std::string& path, std::string* warning) {
 
 // ---- log.csv ----
 
+/// The bridge's phase number of "flying the mission" (bridge::BridgePhase::kMission).
+constexpr double kFlyMissionPhase = 4.0;
+
 FlightData load_log_csv(const std::string& path, const LogCsvThrust& th) {
   std::ifstream in(path);
   if (!in) throw DataError(path + ": cannot open");
@@ -282,6 +285,15 @@ FlightData load_log_csv(const std::string& path, const LogCsvThrust& th) {
   d.format = "log.csv";
   d.sources = {"position and velocity: x, y, z, vx, vy, vz", "attitude: phi, theta, psi",
                "body rates: p, q, r", "thrust: f_th (before any injected fault), normalised"};
+  // fly's extra columns (docs/design.md): the state's age and the bridge's phase.
+  const auto optional_col = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t age_col = optional_col("state_age");
+  const std::size_t phase_col = optional_col("phase");
+  const std::size_t fault_col = optional_col("fault_active");
+  bool in_fault = false;
+  bool in_air = false;
   std::vector<double> v(header.size());
   std::size_t line_no = 1;
   while (std::getline(in, line)) {
@@ -311,16 +323,30 @@ FlightData load_log_csv(const std::string& path, const LogCsvThrust& th) {
                       " (a cut or malformed line)");
     }
     const Scalar t = v[col[0]];
-    d.position_W.push(t, t, {v[col[1]], v[col[2]], v[col[3]]});
-    d.velocity_W.push(t, t, {v[col[4]], v[col[5]], v[col[6]]});
-    d.euler.push(t, t, {v[col[7]], v[col[8]], v[col[9]]});
+    // fly's log: the state's age at the step gives when it was measured.
+    const Scalar age = age_col < header.size() && v[age_col] >= 0.0 ? v[age_col] : 0.0;
+    const Scalar ts = t - age;
+    d.position_W.push(t, ts, {v[col[1]], v[col[2]], v[col[3]]});
+    d.velocity_W.push(t, ts, {v[col[4]], v[col[5]], v[col[6]]});
+    d.euler.push(t, ts, {v[col[7]], v[col[8]], v[col[9]]});
     d.omega_B.push(t, t, {v[col[10]], v[col[11]], v[col[12]]});
     const Scalar u =
         std::clamp(v[col[13]] * th.hover_thrust / th.weight_N, th.min_thrust, th.max_thrust);
     d.thrust.push(t, t, u);
+    // fly's log: airborne under our control while the phase is the mission.
+    const bool air = phase_col >= header.size() || v[phase_col] == kFlyMissionPhase;
+    if (air && !in_air) d.airborne.push_back({t, t, false});
+    if (air) d.airborne.back().end_s = t;
+    in_air = air;
+    const bool fault = fault_col < header.size() && v[fault_col] != 0.0;
+    if (fault && !in_fault) d.injected_fault.push_back({t, t, false});
+    if (fault) d.injected_fault.back().end_s = t;
+    in_fault = fault;
   }
   if (d.velocity_W.empty()) throw DataError(path + ": no rows after the header");
-  d.airborne.push_back({d.velocity_W.arrival_s.front(), d.velocity_W.arrival_s.back(), false});
+  if (d.airborne.empty()) {
+    throw DataError(path + ": no flight: no row in the mission phase (column phase)");
+  }
   d.end_s = d.velocity_W.arrival_s.back();
   d.configured_hover = th.hover_thrust;
   d.configured_hover_from = "thrust.hover";

@@ -66,6 +66,9 @@ struct FlightData {
   /// before any fault this project injected.
   Samples<Scalar> thrust;
   std::vector<Interval> airborne;  ///< in time order, never overlapping
+  /// Where this project injected a fault (a log.csv's fault_active): the observer sees the loss,
+  /// but it is not the vehicle's, so the hover thrust is not estimated there. In time order.
+  std::vector<Interval> injected_fault;
   /// PX4's hover thrust estimate (topic hover_thrust_estimate, valid messages only); empty when not
   /// logged.
   Samples<Scalar> px4_hover;
@@ -87,11 +90,12 @@ struct FlightData {
 /// `warning` (when given) receives the reader's warning.
 FlightData load_ulog(const std::string& path, std::string* warning = nullptr);
 
-/// Reads a log.csv of `run` or `fly` (docs/design.md's columns; fly's extra columns are ignored).
-/// Its state columns are the flown state; its thrust is the controller's f_th before any injected
-/// fault, normalised with `hover_thrust`, `min_thrust` and `max_thrust` and the model's M g
-/// (the run's scenario.yaml). The whole log counts as airborne. Throws DataError naming a missing
-/// column or a malformed line ("FILE:LINE: ...").
+/// Reads a log.csv of `run` or `fly` (docs/design.md's columns). Its state columns are the flown
+/// state; its thrust is the controller's f_th before any injected fault, normalised with
+/// `hover_thrust`, `min_thrust` and `max_thrust` and the model's M g (the run's scenario.yaml).
+/// A `run` log is airborne throughout; a `fly` log while its `phase` is the mission (4), and its
+/// `state_age` dates each state sample. Throws DataError naming a missing column or a malformed
+/// line ("FILE:LINE: ...").
 struct LogCsvThrust {
   Scalar hover_thrust = 0.0;
   Scalar min_thrust = 0.0;

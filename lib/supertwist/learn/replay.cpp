@@ -95,7 +95,8 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
     observer.reset();
     long iv = -1, ia = -1, iw = -1, it = -1, ih = -1;
     long last_v = -1, iv_old = 0;
-    Scalar z0 = kNaN;  // takeoff height
+    std::size_t next_fault = 0;  // the first injected-fault interval not yet over
+    Scalar z0 = kNaN;            // takeoff height
     // When the vehicle had risen min_height (already flying: from the start).
     Scalar rose_at = air.from_ground ? kNaN : air.start_s;
     const auto steps = static_cast<long>(std::floor(air.length() / dt));
@@ -148,7 +149,12 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
                       : kNaN;
       const Scalar tilt =
           std::acos(std::clamp(std::cos(row.euler.x()) * std::cos(row.euler.y()), -1.0, 1.0));
-      row.near_hover = !std::isnan(rose_at) && t >= rose_at + options.settle_s &&
+      while (next_fault < data.injected_fault.size() && data.injected_fault[next_fault].end_s < t) {
+        ++next_fault;
+      }
+      const bool injected =
+          next_fault < data.injected_fault.size() && data.injected_fault[next_fault].start_s <= t;
+      row.near_hover = !injected && !std::isnan(rose_at) && t >= rose_at + options.settle_s &&
                        (!air.from_ground || row.height >= options.min_height) &&
                        t <= air.end_s - options.before_landing_s &&
                        row.v_W.norm() <= options.max_speed && row.accel <= options.max_accel &&

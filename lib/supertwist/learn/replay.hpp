@@ -25,7 +25,8 @@
 // `settle_s` earlier (a land detector reports a takeoff while the motors still spool up on the
 // ground, where the ground carries part of the weight), is at least `min_height` above that point
 // and `before_landing_s` before touchdown, |v| <= max_speed, |a| <= max_accel (from the velocity
-// samples `accel_window_s` apart, both already arrived) and the tilt is at most max_tilt. The
+// samples `accel_window_s` apart, both already arrived), the tilt is at most max_tilt and no fault
+// this project injected is active (a log.csv's fault_active: that loss is not the vehicle's). The
 // hover thrust is the median of ĥ over the window; PX4's is the median of its estimate in force
 // at the same steps.
 #pragma once

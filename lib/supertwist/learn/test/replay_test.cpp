@@ -62,6 +62,19 @@ TEST(Replay, FindsTheHoverThrustOfMotorsWeakerThanConfigured) {
   }
 }
 
+TEST(Replay, LeavesAnInjectedFaultOutOfTheWindow) {
+  FlightData d = hover(0.3504, 10.0);
+  d.configured_hover = 0.2803;
+  d.injected_fault.push_back({2.0, 5.0, false});
+  ReplayOptions o;
+  const ReplayResult r = replay(d, o);
+  ASSERT_EQ(r.window.size(), 2U);
+  EXPECT_NEAR(r.window[0].start_s, 1.0, 1e-9);
+  EXPECT_LT(r.window[0].end_s, 2.0);
+  EXPECT_GT(r.window[1].start_s, 5.0);
+  EXPECT_NEAR(r.window_s, 5.0, 0.02);  // [1, 9] without [2, 5]
+}
+
 TEST(Replay, TheMassCancels) {
   // The gains act in newtons, so a heavier vehicle converges more slowly: a longer hover.
   FlightData d = hover(0.45, 30.0);
@@ -170,6 +183,20 @@ TEST(LogCsv, ReadsTheFlownStateAndNormalisesTheCommandedThrust) {
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("log.csv:3: 4 values"), std::string::npos) << e.what();
   }
+  {  // fly's log: airborne only in the mission phase (4); state_age dates the state
+    std::ofstream f(path);
+    f << "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,f_th,state_age,failsafe,phase,offboard\n";
+    const int phases[] = {3, 4, 4, 4, 5, 4};
+    for (int i = 0; i < 6; ++i) {
+      f << 0.005 * i << ",0,0,1.5,0,0,0,0,0,0,0,0,0,7.848,0.02,0," << phases[i] << ",1\n";
+    }
+  }
+  const FlightData fly = load_log_csv(path, {0.2803, 0.02, 0.95, 7.848});
+  ASSERT_EQ(fly.airborne.size(), 2U);
+  EXPECT_DOUBLE_EQ(fly.airborne[0].start_s, 0.005);
+  EXPECT_DOUBLE_EQ(fly.airborne[0].end_s, 0.015);
+  EXPECT_DOUBLE_EQ(fly.airborne[1].start_s, 0.025);
+  EXPECT_NEAR(fly.velocity_W.sample_s[3], 0.015 - 0.02, 1e-12);
   std::filesystem::remove_all(dir);
 }
 
