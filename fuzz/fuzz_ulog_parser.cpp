@@ -1,16 +1,22 @@
-// Fuzz target: the ULog reader (ulog::read, ulog::summarize) on arbitrary bytes.
+// Fuzz target: the ULog reader (ulog::read, ulog::summarize) on arbitrary bytes, and the flight
+// `replay` reads from them (learn::load_ulog, learn::replay).
 //
 // Properties: no memory error or UB (ASan, UBSan); the only exception a malformed log raises is
 // ParseError, and its message names the file and an offset inside it; a log that reads says it
 // read no more than it was given, all of it unless it is truncated, and gives a warning exactly
 // when it is truncated; every scalar leaf of every data message decodes (inside the message's
-// bytes) and two reads see the same data.
+// bytes) and two reads see the same data. A log that reads is either refused as a flight
+// (learn::DataError, naming the file) or replayed, every sample in time order of arrival within
+// its topic being the log's business, not ours: the replay only must not crash, and its hover
+// thrust, when it has one, is finite.
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
 
+#include "supertwist/learn/replay.hpp"
 #include "supertwist/ulog/ulog.hpp"
 
 namespace {
@@ -66,5 +72,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::uint64_t data_messages = 0;
   for (const auto& t : s.topics) data_messages += t.messages;
   if (data_messages != a.data || s.result.messages != r.messages) fail("second read differs");
+
+  // The flight in it, as `replay` reads it.
+  try {
+    std::istringstream flight(bytes);
+    const supertwist::learn::FlightData d = supertwist::learn::load_ulog(flight, "fuzz.ulg");
+    supertwist::learn::ReplayOptions o;
+    o.max_airborne_s = 60.0;  // a minute of flight per input keeps the fuzzer fast
+    const supertwist::learn::ReplayResult rr = supertwist::learn::replay(d, o);
+    if (!std::isfinite(rr.estimate.median)) fail("a replay without a finite hover thrust");
+  } catch (const supertwist::learn::DataError& e) {
+    if (std::string(e.what()).rfind("fuzz.ulg: ", 0) != 0) fail("refusal without the file's name");
+  }
   return 0;
 }

@@ -84,7 +84,19 @@ std::pair<Scalar, Scalar> times(const ulog::TopicColumns& t, std::size_t i, bool
 }  // namespace
 
 FlightData load_ulog(const std::string& path, std::string* warning) {
-  const ulog::Summary s = ulog::summarize(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  return load_ulog(in, path, warning);
+}
+
+FlightData load_ulog(std::istream& in, const std::string& path, std::string* warning) {
+  // Three passes over the log: its summary, then the columns (the vehicle type, the signals).
+  auto columns = [&](const std::vector<ulog::ColumnRequest>& req) {
+    in.clear();
+    in.seekg(0);
+    return ulog::read_columns(in, path, req);
+  };
+  const ulog::Summary s = ulog::summarize(in, path);
   if (warning != nullptr) *warning = s.result.warning;
 
   // A multicopter? vehicle_status says so in every log that has it (vehicle_type 1: rotary wing;
@@ -95,7 +107,7 @@ FlightData load_ulog(const std::string& path, std::string* warning) {
                                                                            : nullptr;
     if (field != nullptr) {
       const std::vector<ulog::ColumnRequest> req{{"vehicle_status", 0, {field}}};
-      const ulog::Columns c = ulog::read_columns(path, req);
+      const ulog::Columns c = columns(req);
       const ulog::Column& col = c.topics[0].columns[0];
       const bool rotary = col.size() > 0 && col.number(col.size() - 1) == 1.0;
       if (!rotary) {
@@ -159,7 +171,7 @@ FlightData load_ulog(const std::string& path, std::string* warning) {
     req.push_back(request_of(s, {"hover_thrust_estimate", {"hover_thrust", "valid"}, ""}, &ws));
     with_sample.push_back(ws);
   }
-  const ulog::Columns cols = ulog::read_columns(path, req);
+  const ulog::Columns cols = columns(req);
   const Clock clock{s.header.timestamp};
 
   FlightData d;

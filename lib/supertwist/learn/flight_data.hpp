@@ -12,6 +12,7 @@
 // once it has arrived and knows its age.
 #pragma once
 
+#include <istream>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -89,6 +90,8 @@ struct FlightData {
 /// ulog::ParseError for a malformed log. A truncated log is read to its last whole message and
 /// `warning` (when given) receives the reader's warning.
 FlightData load_ulog(const std::string& path, std::string* warning = nullptr);
+/// The same from a seekable stream (read three times from its start); `path` names it in errors.
+FlightData load_ulog(std::istream& in, const std::string& path, std::string* warning = nullptr);
 
 /// Reads a log.csv of `run` or `fly` (docs/design.md's columns). Its state columns are the flown
 /// state; its thrust is the controller's f_th before any injected fault, normalised with

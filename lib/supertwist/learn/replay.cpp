@@ -66,6 +66,7 @@ void ReplayOptions::validate() const {
   require(std::isfinite(max_accel) && max_accel > 0.0, "max-accel: must be > 0 m/s^2");
   require(std::isfinite(accel_window_s) && accel_window_s > 0.0 && accel_window_s <= 10.0,
           "accel-window: must be in (0, 10] s");
+  require(std::isfinite(max_airborne_s) && max_airborne_s > 0.0, "max-airborne: must be > 0 s");
   require(std::isfinite(max_tilt) && max_tilt > 0.0 && max_tilt < 1.5708,
           "max-tilt: must be in (0, 90) deg");
 }
@@ -86,6 +87,14 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
                     " is not in (0, 1) (give --hover)");
   }
   r.hover_thrust_used = h;
+  Scalar airborne_s = 0.0;
+  for (const Interval& a : data.airborne) airborne_s += std::max(0.0, a.length());
+  if (!(airborne_s <= options.max_airborne_s)) {
+    throw DataError(data.source + ": " + record::format_number(airborne_s / 3600.0) +
+                    " h airborne, more than the " +
+                    record::format_number(options.max_airborne_s / 3600.0) +
+                    " h a replay takes (are its timestamps right?)");
+  }
   const Scalar weight = options.model.mass_kg * options.model.gravity;
   const Scalar dt = 1.0 / options.rate_hz;
   control::ThrustLossObserver observer(options.model, options.observer);

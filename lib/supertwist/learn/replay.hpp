@@ -64,7 +64,10 @@ struct ReplayOptions {
   Scalar max_accel = 0.5;         ///< |a| at most [m/s^2]
   Scalar accel_window_s = 0.5;    ///< a from velocity samples this far apart [s]
   Scalar max_tilt = kPi / 18.0;   ///< tilt at most [rad] (10 deg)
-  void validate() const;          ///< Throws std::invalid_argument naming the option.
+  /// The longest airborne time replayed [s] (4 h: about 600 MB of steps at 200 Hz); a longer one
+  /// is refused (a log's timestamps gone wrong would otherwise mean billions of steps).
+  Scalar max_airborne_s = 4.0 * 3600.0;
+  void validate() const;  ///< Throws std::invalid_argument naming the option.
 };
 
 /// One controller step of the replay.

@@ -125,6 +125,16 @@ TEST(Replay, RefusesWhatItCannotReplay) {
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("no near-hover flight"), std::string::npos) << e.what();
   }
+  // Timestamps gone wrong: a day in the air.
+  FlightData day = hover(0.5, 5.0);
+  day.airborne[0].end_s = 86400.0;
+  try {
+    (void)replay(day, o);
+    ADD_FAILURE() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("24 h airborne, more than the 4 h"), std::string::npos)
+        << e.what();
+  }
   o.rate_hz = 1.0;
   EXPECT_THROW(replay(d, o), std::invalid_argument);
 }
