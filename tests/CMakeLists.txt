@@ -70,11 +70,16 @@ if(TARGET supertwist_cli)
   add_test(NAME cli.kill_safety
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_safety.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_kill_safety ${_kill_trials})
-  # run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards.
-  add_test(NAME cli.determinism
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh $<TARGET_FILE:supertwist_cli>
-                   ${PROJECT_BINARY_DIR}/cli_determinism)
-  set_tests_properties(cli.kill_safety cli.determinism PROPERTIES LABELS integration TIMEOUT 600)
+  set_tests_properties(cli.kill_safety PROPERTIES LABELS integration TIMEOUT 600)
+  # run, paper, compare, sweep give the same bytes (figures too) for any --jobs / shards. Not in
+  # sanitizer builds (it flies the paper three times, over 2.5 min there): the same runner and
+  # writers run instrumented in cli.sweep, cli.run_end_to_end and the experiment tests.
+  if(NOT SUPERTWIST_SANITIZE)
+    add_test(NAME cli.determinism
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.sh $<TARGET_FILE:supertwist_cli>
+                     ${PROJECT_BINARY_DIR}/cli_determinism)
+    set_tests_properties(cli.determinism PROPERTIES LABELS integration TIMEOUT 600)
+  endif()
   add_test(NAME cli.sweep
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:supertwist_cli>
                    ${PROJECT_BINARY_DIR}/cli_sweep ${_mpirun})
