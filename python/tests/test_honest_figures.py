@@ -102,7 +102,8 @@ def test_package_namespace_is_the_documented_api():
     public = {n for n in dir(supertwist) if not n.startswith("_")}
     for leaked in ("os", "json", "Any", "Union", "Mapping", "annotations"):
         assert leaked not in public, leaked
-    assert public <= set(supertwist.__all__) | {"plot", "results", "campaign_plot", "observer_figure"}, public - set(supertwist.__all__)
+    assert public <= set(supertwist.__all__) | {"plot", "results", "campaign_plot", "observer_figure",
+                                                  "replay_plot"}, public - set(supertwist.__all__)
     for name in supertwist.__all__:
         assert hasattr(supertwist, name), name
 
