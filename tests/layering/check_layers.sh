@@ -33,11 +33,13 @@ control       reference
 baselines     reference
 bridge        sitl experiment
 sitl          experiment
+learn         experiment
 '
 # Why: the controller tests fly reference trajectories; the bridge's test rig flies the bridge
 # against the simulated vehicle on in-memory queues, turning the shipped scenario into a mission
 # and a vehicle and comparing the flight with the same scenario run in-process; the vehicle's tests
-# take it from the shipped scenario too.
+# take it from the shipped scenario too; the identification's tests fly the simulator to know
+# the plant the fit must find.
 
 here=$(cd "$(dirname "$0")" && pwd)
 
