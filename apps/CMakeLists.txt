@@ -9,7 +9,8 @@ add_executable(supertwist_cli
   supertwist/experiment_commands.cpp
   supertwist/campaign_commands.cpp
   supertwist/mpi_session.cpp
-  supertwist/plot_command.cpp)
+  supertwist/plot_command.cpp
+  supertwist/identify_command.cpp)
 set_target_properties(supertwist_cli PROPERTIES OUTPUT_NAME supertwist)
 target_include_directories(supertwist_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(supertwist_cli PRIVATE SUPERTWIST_VERSION="${PROJECT_VERSION}")
@@ -20,7 +21,7 @@ endif()
 target_compile_definitions(supertwist_cli PRIVATE
   SUPERTWIST_PYTHON_INSTALL_DIR="${SUPERTWIST_PYTHON_INSTALL_DIR}"
   SUPERTWIST_PYTHON_SOURCE_DIR="${PROJECT_SOURCE_DIR}/python")
-target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge supertwist::sitl CLI11::CLI11
+target_link_libraries(supertwist_cli PRIVATE supertwist::experiment supertwist::bridge supertwist::sitl supertwist::learn CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 install(TARGETS supertwist_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

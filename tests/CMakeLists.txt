@@ -47,6 +47,12 @@ if(TARGET supertwist_cli)
                      ${PROJECT_BINARY_DIR}/cli_output_lock)
     set_tests_properties(cli.output_lock PROPERTIES LABELS integration TIMEOUT 300)
   endif()
+  # `identify`: a simulated flight's plant found, the fragment flown, hovers and bad logs refused,
+  # the PX4 sample hop (when the sample logs are there).
+  add_test(NAME cli.identify
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/identify.sh $<TARGET_FILE:supertwist_cli>
+                   ${PROJECT_BINARY_DIR}/cli_identify ${SUPERTWIST_ULOG_DATA})
+  set_tests_properties(cli.identify PROPERTIES LABELS integration TIMEOUT 120)
   # What a user reads: crashes, exit statuses, headings, --help types and defaults.
   add_test(NAME cli.honest_output
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/honest_output.sh $<TARGET_FILE:supertwist_cli>

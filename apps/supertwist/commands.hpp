@@ -52,6 +52,9 @@ void register_compare(CLI::App& app, int& exit_code);
 void register_sweep(CLI::App& app, int& exit_code);
 /// `supertwist plot DIR`: PNG figures of a `run` or `paper` directory (Python + matplotlib).
 void register_plot(CLI::App& app, int& exit_code);
+/// `supertwist identify LOG --out FILE.yaml`: hover thrust, C_L and C_D fitted to a recorded
+/// flight.
+void register_identify(CLI::App& app, int& exit_code);
 
 /// A validator whose description stays out of the option's type in --help (CLI11 appends it as
 /// "FLOAT:FLOAT in [5 - 3600]"); the option's help text states the range instead.

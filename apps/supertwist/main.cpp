@@ -64,10 +64,10 @@ void readable_help(CLI::App* app) {
     }
     const std::string base = opt->get_type_name().substr(0, opt->get_type_name().find(':'));
     std::string type;
-    if (name == "--out" || name == "dir")
+    if ((name == "--out" || name == "dir") && opt->get_type_name() != "FILE")
       type = "DIR";
     else if (name == "scenario" || name == "--scenario" || name == "scenarios" ||
-             name == "campaign" || name == "--events")
+             name == "campaign" || name == "--events" || name == "log" || name == "--out")
       type = "FILE";
     else if (name == "--connect" || name == "--listen")
       type = "URL";
@@ -119,6 +119,7 @@ int main(int argc, char** argv) {
   supertwist::cli::register_compare(app, exit_code);
   supertwist::cli::register_sweep(app, exit_code);
   supertwist::cli::register_plot(app, exit_code);
+  supertwist::cli::register_identify(app, exit_code);
   supertwist::cli::register_observe_demo(app, exit_code);
   readable_help(&app);
   try {

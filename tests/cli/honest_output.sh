@@ -127,7 +127,7 @@ check "observe-demo gradual" grep -qE '^gradual \(ramp +1\.60 s, 0\.50 N/s <= be
 check "top-level help has the exit statuses" grep -q '^  3  run, paper, sweep --run: a simulated flight crashed' "$W/help_top.txt"
 "$cli" run --help > "$W/help_run.txt"
 check "run --help has the exit statuses" grep -q '^Exit status:' "$W/help_run.txt"
-for sub in run paper compare sweep plot observe-demo fly sitl; do
+for sub in run paper compare sweep plot observe-demo fly sitl identify; do
   "$cli" $sub --help > "$W/help_$sub.txt" 2>&1 || { echo "FAIL: $sub --help exits non-zero"; fail=1; }
   if grep -nE 'FLOAT|UINT|:INT|INT:| in \[[-0-9.e+]+ - ' "$W/help_$sub.txt"; then
     echo "FAIL: $sub --help shows CLI11's raw types"
