@@ -4,12 +4,12 @@
 # noise), and the fragment merged into a scenario flies with `supertwist run` (its commented
 # vehicle: section too); a hover cannot give lift and drag: exit 2, one line, nothing written
 # (an older fragment left as it was), and --only hover gives the hover thrust; bad logs are
-# refused in one line; the PX4 sample hop (when ULOG_DIR is given and holds it) gives 0.49.
-#   identify.sh SUPERTWIST_BINARY WORK_DIR [ULOG_DIR]
+# refused in one line; the shipped PX4 hop refuses lift and drag and gives the hover thrust 0.49.
+#   identify.sh SUPERTWIST_BINARY WORK_DIR PX4_HOP_ULOG
 set -uo pipefail
 cli=$1
 W=$2
-ulog_dir=${3:-}
+hop=$3
 rm -rf "$W" && mkdir -p "$W"
 fail=0
 check() {  # description, command...
@@ -96,8 +96,15 @@ printf 'name: still\nduration: 15\ntrajectory: {type: hover, position: [0, 0, 1.
 "$cli" run "$W/still.yaml" --out "$W/still" --quiet || { echo "FAIL: run still"; exit 1; }
 refused "a hover" "C_L and C_D are not identifiable from this log: it has no horizontal manoeuvre (max horizontal speed 0" "$W/still/log.csv"
 echo "an older fragment" > "$W/old.yaml"
-"$cli" identify "$W/still/log.csv" --out "$W/old.yaml" > /dev/null 2>&1
+"$cli" identify "$W/still/log.csv" --out "$W/old.yaml" --force > /dev/null 2>&1
 check "a refused identify leaves an older fragment as it was" test "$(cat "$W/old.yaml")" = "an older fragment"
+"$cli" identify "$W/still/log.csv" --only hover --out "$W/old.yaml" > /dev/null 2> "$W/stderr"
+rc=$?
+check "an existing fragment without --force: exit 2 (got $rc)" test $rc -eq 2
+check "an existing fragment without --force: says so" grep -qF 'old.yaml: exists (give --force to replace it)' "$W/stderr"
+check "an existing fragment without --force: left as it was" test "$(cat "$W/old.yaml")" = "an older fragment"
+"$cli" identify "$W/still/log.csv" --only hover --out "$W/old.yaml" --force > /dev/null 2>&1
+check "--force replaces it" grep -qx '  hover: 0.2803' "$W/old.yaml"
 "$cli" identify "$W/still/log.csv" --out "$W/still_id.yaml" --only hover > "$W/still.out" 2>&1
 rc=$?
 check "a hover, --only hover: exit 0 (got $rc)" test $rc -eq 0
@@ -108,7 +115,7 @@ check "a hover, --only hover: says lift and drag were not fitted" grep -qF 'c_li
 # ---- Bad logs ----
 refused "a missing log" "no_such.csv: no such file" "$W/no_such.csv"
 mkdir -p "$W/lonely" && cp "$W/still/log.csv" "$W/lonely/log.csv"
-refused "a log.csv without its scenario" "no scenario.yaml beside it" "$W/lonely/log.csv"
+refused "a log.csv without its scenario" "not a ULog, and no scenario.yaml beside it" "$W/lonely/log.csv"
 mkdir -p "$W/cut" && cp "$W/still/scenario.yaml" "$W/cut/" && printf 't,x,y\n0,0,0\n' > "$W/cut/log.csv"
 refused "a log.csv without the thrust column" "no column z" "$W/cut/log.csv"
 head -c 300 "$W/still/log.csv" > "$W/cut/log.csv"
@@ -120,19 +127,18 @@ refused "a short flight" "too little usable flight" "$W/cut/log.csv"
 printf 'vehicle: {mass: -1}\n' > "$W/bad_scenario.yaml"
 refused "a scenario that is not one" "vehicle.mass" "$W/still/log.csv" --scenario "$W/bad_scenario.yaml"
 head -c 2000 /dev/urandom > "$W/noise.ulg"
-refused "a file that is not a ULog" "noise.ulg" "$W/noise.ulg"
+refused "a file that is neither a ULog nor a log.csv" "noise.ulg: not a ULog" "$W/noise.ulg"
+{ printf 'ULog\001\0225'; head -c 100 /dev/urandom; } > "$W/cut.ulg"
+refused "a ULog cut in its header" "cut.ulg" "$W/cut.ulg"
 
-# ---- The PX4 sample hop ----
-if [ -n "$ulog_dir" ] && [ -f "$ulog_dir/sample_px4_events.ulg" ]; then
-  refused "the PX4 hop" "it has no horizontal manoeuvre" "$ulog_dir/sample_px4_events.ulg"
-  "$cli" identify "$ulog_dir/sample_px4_events.ulg" --only hover --out "$W/hop.yaml" > "$W/hop.out" 2>&1
-  rc=$?
-  check "the PX4 hop, --only hover: exit 0 (got $rc)" test $rc -eq 0
-  check "the PX4 hop, --only hover: 0.48-0.50" grep -qE '^  hover: 0\.(48|49)[0-9]*$' "$W/hop.yaml"
-  check "the PX4 hop: MPC_THR_HOVER named" grep -qF '(MPC_THR_HOVER)' "$W/hop.yaml"
-else
-  echo "skipped: the PX4 sample hop (no sample_px4_events.ulg in '${ulog_dir}')"
-fi
+# ---- The shipped PX4 hop ----
+refused "the PX4 hop" "it has no horizontal manoeuvre (max horizontal speed 0.03 m/s" "$hop"
+"$cli" identify "$hop" --only hover --out "$W/hop.yaml" > "$W/hop.out" 2>&1
+rc=$?
+check "the PX4 hop, --only hover: exit 0 (got $rc)" test $rc -eq 0
+check "the PX4 hop, --only hover: 0.48-0.50" grep -qE '^  hover: 0\.(48|49)[0-9]*$' "$W/hop.yaml"
+check "the PX4 hop: MPC_THR_HOVER named" grep -qF '(MPC_THR_HOVER)' "$W/hop.yaml"
+check "the PX4 hop: lift and drag zero for an unknown vehicle" grep -qF 'taken as 0, 0' "$W/hop.out"
 
 [ $fail -eq 0 ] && echo "identify: all checks passed"
 exit $fail

@@ -9,11 +9,13 @@ supertwist_add_library(supertwist_learn learn
   replay.cpp
   PUBLIC_DEPS supertwist::control supertwist::ulog supertwist::math
   PRIVATE_DEPS supertwist::mavlink supertwist::record nlohmann_json::nlohmann_json)
+supertwist_install(supertwist_learn learn)
 
 supertwist_add_test(learn_test
   test/replay_test.cpp
   test/identify_test.cpp
   LIBS supertwist::learn supertwist::record supertwist::experiment)
 if(TARGET learn_test)
-  target_compile_definitions(learn_test PRIVATE SUPERTWIST_ULOG_DATA="${SUPERTWIST_ULOG_DATA}")
+  target_compile_definitions(learn_test PRIVATE SUPERTWIST_ULOG_DATA="${SUPERTWIST_ULOG_DATA}"
+    SUPERTWIST_FLIGHT_LOG="${PROJECT_SOURCE_DIR}/examples/logs/px4_sitl_hover.ulg")
 endif()

@@ -1,6 +1,6 @@
 // Identifying the hover thrust, C_L and C_D of (1b): synthetic flights of (1b) with known values,
 // a hover that cannot give lift and drag, the simulator's circle and lemniscate (the plant's
-// values are the answer), and the PX4 sample hop (SUPERTWIST_ULOG_DATA; skipped when absent).
+// values are the answer), and the shipped PX4 hop.
 #include "supertwist/learn/identify.hpp"
 
 #include <gtest/gtest.h>
@@ -238,26 +238,24 @@ TEST(IdentifySimulated, LemniscateWithAMisconfiguredHoverGivesThePlantsValues) {
   EXPECT_DOUBLE_EQ(*r.configured_hover, 0.30);
 }
 
-std::string sample(const std::string& name) {
-  return std::string(SUPERTWIST_ULOG_DATA) + "/" + name;
-}
-
 TEST(IdentifySamples, PX4HopGivesTheHoverThrustAndRefusesLiftAndDrag) {
-  const std::string path = sample("sample_px4_events.ulg");
-  if (!std::filesystem::exists(path)) {
-    GTEST_SKIP() << "sample log " << path << " absent (SUPERTWIST_ULOG_DATA)";
-  }
-  const FlightData d = load_ulog(path);
+  // The shipped PX4 SITL flight (examples/logs; the sample log sample_px4_events.ulg unchanged):
+  // a vertical hop, PX4's own estimator says 0.49.
+  const FlightData d = load_ulog(SUPERTWIST_FLIGHT_LOG);
   IdentifyOptions o;
   const std::string why = message_of(d, o);
   EXPECT_NE(why.find("C_L and C_D are not identifiable from this log: it has no horizontal "
-                     "manoeuvre"),
+                     "manoeuvre (max horizontal speed 0.03 m/s; 0 s at or above 0.3 m/s"),
             std::string::npos)
       << why;
   o.fit = IdentifyFit::kHoverOnly;
   const IdentifyResult r = identify(d, o);
-  EXPECT_NEAR(r.hover.value, 0.49, 0.01);
+  EXPECT_NEAR(r.hover.value, 0.489, 0.002);
   EXPECT_LT(r.hover.ci95, 0.01);
+  EXPECT_GT(r.hover.ci95, 0.0);
+  // Velocity at about 10 Hz in flight: windows of 5 sample intervals.
+  EXPECT_NEAR(r.window_s, 0.48, 0.03);
+  EXPECT_GE(r.windows, 5U);
 }
 
 }  // namespace
