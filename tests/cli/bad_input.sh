@@ -182,7 +182,7 @@ if [ $have_matplotlib = 1 ]; then
 else
   row plot_no_matplotlib -    "matplotlib" -- plot "$W/good" --out @OUT
 fi
-# ---- replay, calibrate ----
+# ---- replay, calibrate (and identify below: the same logs) ----
 flight=$(cd "$(dirname "$0")/../.." && pwd)/examples/logs/px4_sitl_hover.ulg
 printf 'ULog\001\0225' > "$W/magic_only.ulg"
 head -c 3000 /dev/urandom > "$W/junk.ulg"
@@ -204,6 +204,18 @@ row replay_out_is_file -      "a_file" -- replay "$flight" --out "$W/a_file/sub"
 row calibrate_no_flight -     "magic_only.ulg" -- calibrate "$W/magic_only.ulg" --out @OUT
 row calibrate_exists   -      "a_file: exists (give --force to replace it)" -- calibrate "$flight" --out "$W/a_file"
 [ "$(cat "$W/a_file")" = x ] || { echo "FAIL calibrate_exists: the existing file was changed"; fail=1; }
+# ---- identify ----
+row identify_missing   -      "does_not_exist.ulg: no such file" -- identify "$W/does_not_exist.ulg" --out @OUT
+row identify_junk      -      "junk.ulg: not a ULog, and no scenario.yaml beside it" -- identify "$W/junk.ulg" --out @OUT
+row identify_csv_columns -    "csv_junk/log.csv: no column t " -- identify "$W/csv_junk/log.csv" --out @OUT
+row identify_hop       -      "C_L and C_D are not identifiable from this log: it has no horizontal manoeuvre" -- identify "$flight" --out @OUT
+row identify_only      -      "lift not in {all,hover}" -- identify "$flight" --only lift --out @OUT
+row identify_motor_lag -      "--motor-lag" -- identify "$flight" --motor-lag 2 --out @OUT
+row identify_window    -      "--window" -- identify "$flight" --window -1 --out @OUT
+row identify_mass      -      "--mass" -- identify "$flight" --mass 0 --out @OUT
+row identify_no_out    -      "--out is required" -- identify "$flight"
+row identify_exists    -      "a_file: exists (give --force to replace it)" -- identify "$flight" --only hover --out "$W/a_file"
+[ "$(cat "$W/a_file")" = x ] || { echo "FAIL identify_exists: the existing file was changed"; fail=1; }
 # ---- compare ----
 row compare_missing    -      "does_not_exist.yaml: cannot open the scenario file" -- compare "$W/does_not_exist.yaml" --out @OUT
 row compare_unreadable nobody "unreadable.yaml: cannot open the scenario file" -- compare "$W/unreadable.yaml" --out @OUT
