@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/experiment/results_writer.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
@@ -186,6 +187,7 @@ TEST(Identify, DropsWindowsWithAGapOrANonFiniteSample) {
 
 // The target: flights of the simulator, whose plant the fit must find. The log.csv state columns
 // are the true state (no sensor noise); its thrust is the command, normalised with thrust.hover.
+// sensed_flight() below takes what the mocap measured instead.
 IdentifyResult identify_flight(const experiment::Scenario& s, const std::string& name) {
   const experiment::RunResult run = experiment::run_scenario(s);
   EXPECT_FALSE(run.summary.crash.has_value());
@@ -236,6 +238,78 @@ TEST(IdentifySimulated, LemniscateWithAMisconfiguredHoverGivesThePlantsValues) {
   EXPECT_NEAR(r.c_drag.value, plant.aero.c_drag, 0.05 * plant.aero.c_drag);
   ASSERT_TRUE(r.configured_hover.has_value());
   EXPECT_DOUBLE_EQ(*r.configured_hover, 0.30);
+}
+
+/// The same flight as the controller saw it: the mocap's samples (noise, 120 Hz, latency: measured
+/// at their sample tick, arrived when delivered) and the thrust each controller step commanded.
+FlightData sensed_flight(const experiment::Scenario& s) {
+  const auto trajectory = s.trajectory.make();
+  experiment::ClosedLoop loop(s.config, *trajectory);
+  loop.reset();
+  FlightData d;
+  d.source = "sensed";
+  d.format = "test";
+  std::int64_t last_tick = -1;
+  std::size_t rows = 0;
+  while (loop.step()) {
+    const sim::Simulator& sim = loop.simulator();
+    const sim::SensorReadout m = sim.measurement();
+    if (m.sample_tick != last_tick) {
+      last_tick = m.sample_tick;
+      const Scalar sampled = static_cast<Scalar>(m.sample_tick) * sim.dt();
+      const Scalar arrived = sampled + m.sample_age_s;
+      d.position_W.push(arrived, sampled, m.x_W);
+      d.velocity_W.push(arrived, sampled, m.v_W);
+      d.euler.push(arrived, sampled, m.euler);
+      d.omega_B.push(arrived, sampled, m.omega_B);
+    }
+    if (loop.log().rows.size() > rows) {
+      rows = loop.log().rows.size();
+      const record::LogRow& r = loop.log().rows.back();
+      d.thrust.push(r.t, r.t, r.throttle);
+    }
+  }
+  d.end_s = loop.last_row_time();
+  d.airborne.push_back({0.0, d.end_s, false});
+  return d;
+}
+
+TEST(IdentifySimulated, CircleFromTheNoisySensorsHasTheDragWithinItsWideInterval) {
+  // The paper's circle at 0.5 m/s has a drag of 0.01 N: in the mocap's noise (velocity 0.01 m/s,
+  // attitude 0.2 deg) the hover thrust and the lift stay sharp, the drag is known to about 50 %,
+  // and its interval says so.
+  const experiment::Scenario s =
+      experiment::parse_scenario(experiment::embedded_scenario_text("nominal"), "nominal");
+  const sim::VehicleParams& plant = s.config.sim.vehicle;
+  const IdentifyResult r = identify(sensed_flight(s), IdentifyOptions{});
+  EXPECT_NEAR(r.hover.value, plant.hover_thrust(), 0.01 * plant.hover_thrust());
+  EXPECT_NEAR(r.c_lift.value, plant.aero.c_lift, 0.05 * plant.aero.c_lift);
+  EXPECT_LT(std::abs(r.c_lift.value - plant.aero.c_lift), r.c_lift.ci95);
+  EXPECT_LT(std::abs(r.c_drag.value - plant.aero.c_drag), r.c_drag.ci95);
+  EXPECT_GT(r.c_drag.ci95, 0.25 * plant.aero.c_drag);
+  EXPECT_LT(r.c_drag.ci95, 0.75 * plant.aero.c_drag);
+}
+
+TEST(IdentifySimulated, LemniscateFromTheNoisySensorsGivesThePlantsValues) {
+  // Faster (to 1.1 m/s) and heavier: the drag is five times larger and found within 5 %.
+  const experiment::Scenario s = experiment::parse_scenario(
+      "name: lemniscate_sensed\n"
+      "duration: 30\n"
+      "vehicle: {mass: 0.85, motor_max_thrust: 6.5, c_lift: 1.0, c_drag: 0.06}\n"
+      "model: {mass: 0.85, c_lift: 1.0, c_drag: 0.06}\n"
+      "trajectory: {type: lemniscate, half_width: 1.5, period: 10, center: [0, 0, 1.5]}\n"
+      "fault: {type: none}\n",
+      "lemniscate_sensed");
+  IdentifyOptions o;
+  o.mass_kg = 0.85;
+  const IdentifyResult r = identify(sensed_flight(s), o);
+  const sim::VehicleParams& plant = s.config.sim.vehicle;
+  EXPECT_NEAR(r.hover.value, plant.hover_thrust(), 0.01 * plant.hover_thrust());
+  EXPECT_NEAR(r.c_lift.value, plant.aero.c_lift, 0.05 * plant.aero.c_lift);
+  EXPECT_NEAR(r.c_drag.value, plant.aero.c_drag, 0.05 * plant.aero.c_drag);
+  EXPECT_LT(std::abs(r.hover.value - plant.hover_thrust()), r.hover.ci95);
+  EXPECT_LT(std::abs(r.c_lift.value - plant.aero.c_lift), r.c_lift.ci95);
+  EXPECT_LT(std::abs(r.c_drag.value - plant.aero.c_drag), r.c_drag.ci95);
 }
 
 TEST(IdentifySamples, PX4HopGivesTheHoverThrustAndRefusesLiftAndDrag) {
