@@ -70,7 +70,7 @@ class ThrustAxis {
     const std::size_t n = s_.size();
     if (n == 0 || t < s_.sample_s[0] || t > s_.sample_s[n - 1]) return Vec3::Constant(kNaN);
     while (k_ + 1 < n && s_.sample_s[k_ + 1] <= t) ++k_;
-    const Vec3 a = math::rotation_from_euler(s_.value[k_]).col(2);
+    Vec3 a = math::rotation_from_euler(s_.value[k_]).col(2);
     if (k_ + 1 >= n || s_.sample_s[k_ + 1] <= s_.sample_s[k_]) return a;
     const Vec3 b = math::rotation_from_euler(s_.value[k_ + 1]).col(2);
     const Scalar w = (t - s_.sample_s[k_]) / (s_.sample_s[k_ + 1] - s_.sample_s[k_]);
@@ -285,7 +285,7 @@ IdentifyResult identify(const FlightData& data, const IdentifyOptions& o) {
   }
   const Eigen::MatrixXd As = A * norms.cwiseInverse().asDiagonal();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(As);
-  const Eigen::VectorXd sv = svd.singularValues();
+  const Eigen::VectorXd& sv = svd.singularValues();
   r.condition = sv(0) / sv(sv.size() - 1);
   if (!(r.condition <= o.max_condition)) {
     throw DataError(data.source +

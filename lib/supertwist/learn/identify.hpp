@@ -12,7 +12,8 @@
 // each integral the trapezoid over the velocity samples inside the window; every window gives three
 // rows (x, y, z) of A θ = y, solved by least squares. Then h = g/θ1, C_D = M θ2, C_L = M θ3: the
 // flight determines C/M, so C_L and C_D are in the units of the mass given (the model's, 0.8 kg by
-// default); h does not depend on M.
+// default); h does not depend on M. The thrust is taken as proportional to u (the simulator's mixer
+// makes it so; on PX4, THR_MDL_FAC).
 //
 // Signals on the velocity samples' times (sample_s): the thrust direction R e3 from the attitude
 // samples either side, interpolated and renormalised; u is the commanded normalised thrust, held
