@@ -84,7 +84,19 @@ std::pair<Scalar, Scalar> times(const ulog::TopicColumns& t, std::size_t i, bool
 }  // namespace
 
 FlightData load_ulog(const std::string& path, std::string* warning) {
-  const ulog::Summary s = ulog::summarize(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  return load_ulog(in, path, warning);
+}
+
+FlightData load_ulog(std::istream& in, const std::string& path, std::string* warning) {
+  // Three passes over the log: its summary, then the columns (the vehicle type, the signals).
+  auto columns = [&](const std::vector<ulog::ColumnRequest>& req) {
+    in.clear();
+    in.seekg(0);
+    return ulog::read_columns(in, path, req);
+  };
+  const ulog::Summary s = ulog::summarize(in, path);
   if (warning != nullptr) *warning = s.result.warning;
 
   // A multicopter? vehicle_status says so in every log that has it (vehicle_type 1: rotary wing;
@@ -95,7 +107,7 @@ FlightData load_ulog(const std::string& path, std::string* warning) {
                                                                            : nullptr;
     if (field != nullptr) {
       const std::vector<ulog::ColumnRequest> req{{"vehicle_status", 0, {field}}};
-      const ulog::Columns c = ulog::read_columns(path, req);
+      const ulog::Columns c = columns(req);
       const ulog::Column& col = c.topics[0].columns[0];
       const bool rotary = col.size() > 0 && col.number(col.size() - 1) == 1.0;
       if (!rotary) {
@@ -159,7 +171,7 @@ FlightData load_ulog(const std::string& path, std::string* warning) {
     req.push_back(request_of(s, {"hover_thrust_estimate", {"hover_thrust", "valid"}, ""}, &ws));
     with_sample.push_back(ws);
   }
-  const ulog::Columns cols = ulog::read_columns(path, req);
+  const ulog::Columns cols = columns(req);
   const Clock clock{s.header.timestamp};
 
   FlightData d;
@@ -256,6 +268,9 @@ FlightData load_ulog(const std::string& path, std::string* warning) {
 
 // ---- log.csv ----
 
+/// The bridge's phase number of "flying the mission" (bridge::BridgePhase::kMission).
+constexpr double kFlyMissionPhase = 4.0;
+
 FlightData load_log_csv(const std::string& path, const LogCsvThrust& th) {
   std::ifstream in(path);
   if (!in) throw DataError(path + ": cannot open");
@@ -282,6 +297,15 @@ FlightData load_log_csv(const std::string& path, const LogCsvThrust& th) {
   d.format = "log.csv";
   d.sources = {"position and velocity: x, y, z, vx, vy, vz", "attitude: phi, theta, psi",
                "body rates: p, q, r", "thrust: f_th (before any injected fault), normalised"};
+  // fly's extra columns (docs/design.md): the state's age and the bridge's phase.
+  const auto optional_col = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t age_col = optional_col("state_age");
+  const std::size_t phase_col = optional_col("phase");
+  const std::size_t fault_col = optional_col("fault_active");
+  bool in_fault = false;
+  bool in_air = false;
   std::vector<double> v(header.size());
   std::size_t line_no = 1;
   while (std::getline(in, line)) {
@@ -311,16 +335,30 @@ FlightData load_log_csv(const std::string& path, const LogCsvThrust& th) {
                       " (a cut or malformed line)");
     }
     const Scalar t = v[col[0]];
-    d.position_W.push(t, t, {v[col[1]], v[col[2]], v[col[3]]});
-    d.velocity_W.push(t, t, {v[col[4]], v[col[5]], v[col[6]]});
-    d.euler.push(t, t, {v[col[7]], v[col[8]], v[col[9]]});
+    // fly's log: the state's age at the step gives when it was measured.
+    const Scalar age = age_col < header.size() && v[age_col] >= 0.0 ? v[age_col] : 0.0;
+    const Scalar ts = t - age;
+    d.position_W.push(t, ts, {v[col[1]], v[col[2]], v[col[3]]});
+    d.velocity_W.push(t, ts, {v[col[4]], v[col[5]], v[col[6]]});
+    d.euler.push(t, ts, {v[col[7]], v[col[8]], v[col[9]]});
     d.omega_B.push(t, t, {v[col[10]], v[col[11]], v[col[12]]});
     const Scalar u =
         std::clamp(v[col[13]] * th.hover_thrust / th.weight_N, th.min_thrust, th.max_thrust);
     d.thrust.push(t, t, u);
+    // fly's log: airborne under our control while the phase is the mission.
+    const bool air = phase_col >= header.size() || v[phase_col] == kFlyMissionPhase;
+    if (air && !in_air) d.airborne.push_back({t, t, false});
+    if (air) d.airborne.back().end_s = t;
+    in_air = air;
+    const bool fault = fault_col < header.size() && v[fault_col] != 0.0;
+    if (fault && !in_fault) d.injected_fault.push_back({t, t, false});
+    if (fault) d.injected_fault.back().end_s = t;
+    in_fault = fault;
   }
   if (d.velocity_W.empty()) throw DataError(path + ": no rows after the header");
-  d.airborne.push_back({d.velocity_W.arrival_s.front(), d.velocity_W.arrival_s.back(), false});
+  if (d.airborne.empty()) {
+    throw DataError(path + ": no flight: no row in the mission phase (column phase)");
+  }
   d.end_s = d.velocity_W.arrival_s.back();
   d.configured_hover = th.hover_thrust;
   d.configured_hover_from = "thrust.hover";

@@ -66,6 +66,7 @@ void ReplayOptions::validate() const {
   require(std::isfinite(max_accel) && max_accel > 0.0, "max-accel: must be > 0 m/s^2");
   require(std::isfinite(accel_window_s) && accel_window_s > 0.0 && accel_window_s <= 10.0,
           "accel-window: must be in (0, 10] s");
+  require(std::isfinite(max_airborne_s) && max_airborne_s > 0.0, "max-airborne: must be > 0 s");
   require(std::isfinite(max_tilt) && max_tilt > 0.0 && max_tilt < 1.5708,
           "max-tilt: must be in (0, 90) deg");
 }
@@ -86,6 +87,14 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
                     " is not in (0, 1) (give --hover)");
   }
   r.hover_thrust_used = h;
+  Scalar airborne_s = 0.0;
+  for (const Interval& a : data.airborne) airborne_s += std::max(0.0, a.length());
+  if (!(airborne_s <= options.max_airborne_s)) {
+    throw DataError(data.source + ": " + record::format_number(airborne_s / 3600.0) +
+                    " h airborne, more than the " +
+                    record::format_number(options.max_airborne_s / 3600.0) +
+                    " h a replay takes (are its timestamps right?)");
+  }
   const Scalar weight = options.model.mass_kg * options.model.gravity;
   const Scalar dt = 1.0 / options.rate_hz;
   control::ThrustLossObserver observer(options.model, options.observer);
@@ -95,7 +104,8 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
     observer.reset();
     long iv = -1, ia = -1, iw = -1, it = -1, ih = -1;
     long last_v = -1, iv_old = 0;
-    Scalar z0 = kNaN;  // takeoff height
+    std::size_t next_fault = 0;  // the first injected-fault interval not yet over
+    Scalar z0 = kNaN;            // takeoff height
     // When the vehicle had risen min_height (already flying: from the start).
     Scalar rose_at = air.from_ground ? kNaN : air.start_s;
     const auto steps = static_cast<long>(std::floor(air.length() / dt));
@@ -148,7 +158,12 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
                       : kNaN;
       const Scalar tilt =
           std::acos(std::clamp(std::cos(row.euler.x()) * std::cos(row.euler.y()), -1.0, 1.0));
-      row.near_hover = !std::isnan(rose_at) && t >= rose_at + options.settle_s &&
+      while (next_fault < data.injected_fault.size() && data.injected_fault[next_fault].end_s < t) {
+        ++next_fault;
+      }
+      const bool injected =
+          next_fault < data.injected_fault.size() && data.injected_fault[next_fault].start_s <= t;
+      row.near_hover = !injected && !std::isnan(rose_at) && t >= rose_at + options.settle_s &&
                        (!air.from_ground || row.height >= options.min_height) &&
                        t <= air.end_s - options.before_landing_s &&
                        row.v_W.norm() <= options.max_speed && row.accel <= options.max_accel &&

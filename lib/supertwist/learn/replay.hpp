@@ -25,7 +25,8 @@
 // `settle_s` earlier (a land detector reports a takeoff while the motors still spool up on the
 // ground, where the ground carries part of the weight), is at least `min_height` above that point
 // and `before_landing_s` before touchdown, |v| <= max_speed, |a| <= max_accel (from the velocity
-// samples `accel_window_s` apart, both already arrived) and the tilt is at most max_tilt. The
+// samples `accel_window_s` apart, both already arrived), the tilt is at most max_tilt and no fault
+// this project injected is active (a log.csv's fault_active: that loss is not the vehicle's). The
 // hover thrust is the median of ĥ over the window; PX4's is the median of its estimate in force
 // at the same steps.
 #pragma once
@@ -63,7 +64,10 @@ struct ReplayOptions {
   Scalar max_accel = 0.5;         ///< |a| at most [m/s^2]
   Scalar accel_window_s = 0.5;    ///< a from velocity samples this far apart [s]
   Scalar max_tilt = kPi / 18.0;   ///< tilt at most [rad] (10 deg)
-  void validate() const;          ///< Throws std::invalid_argument naming the option.
+  /// The longest airborne time replayed [s] (4 h: about 600 MB of steps at 200 Hz); a longer one
+  /// is refused (a log's timestamps gone wrong would otherwise mean billions of steps).
+  Scalar max_airborne_s = 4.0 * 3600.0;
+  void validate() const;  ///< Throws std::invalid_argument naming the option.
 };
 
 /// One controller step of the replay.
