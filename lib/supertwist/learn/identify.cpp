@@ -150,6 +150,8 @@ IdentifyResult identify(const FlightData& data, const IdentifyOptions& o) {
   const Samples<Vec3>& vel = data.velocity_W;
   const bool have_position = data.position_W.size() == vel.size();
   std::size_t i = 0;
+  std::size_t next_fault = 0;
+  const Scalar fault_margin = 5.0 * o.motor_lag_s;
   for (std::size_t f = 0; f < data.airborne.size(); ++f) {
     const Interval air = data.airborne[f];
     Scalar z0 = kNaN, rose_at = air.from_ground ? kNaN : air.start_s;
@@ -165,6 +167,16 @@ IdentifyResult identify(const FlightData& data, const IdentifyOptions& o) {
         const Scalar height = z - z0;
         if (std::isnan(rose_at) && height >= o.min_height) rose_at = t;
         use = use && !std::isnan(rose_at) && t >= rose_at + o.settle_s && height >= o.min_height;
+      }
+      // An injected fault: the logged thrust is not what the motors made (until they settle).
+      while (next_fault < data.injected_fault.size() &&
+             data.injected_fault[next_fault].end_s + fault_margin < t) {
+        ++next_fault;
+      }
+      if (use && next_fault < data.injected_fault.size() &&
+          data.injected_fault[next_fault].start_s <= t) {
+        r.fault_samples += 1;
+        use = false;
       }
       if (!use) continue;
       pts.push_back({t, vel.value[i], b, u, static_cast<int>(f)});
@@ -373,6 +385,10 @@ std::string identification_summary(const IdentifyResult& r) {
          num(r.residual_rms_accel, 3) + " m/s^2), condition number " + num(r.condition, 3) +
          ", lag-1 autocorrelation " + num(r.autocorrelation, 2) + " (intervals x" +
          num(r.ci_inflation, 3) + ")\n";
+  if (r.fault_samples > 0) {
+    out += "  left out: " + std::to_string(r.fault_samples) +
+           " samples during an injected fault (the logged thrust is not the motors')\n";
+  }
   out += "  max speed " + num(r.max_speed, 3) + " m/s (horizontal " +
          num(r.max_horizontal_speed, 3) + " m/s), motor lag " +
          record::format_number(r.options.motor_lag_s) + " s\n";
@@ -396,6 +412,10 @@ std::string identification_fragment(const IdentifyResult& r) {
   } else {
     out += " (95 %); c_lift and c_drag not fitted (taken as " + num(r.c_lift.value) + ", " +
            num(r.c_drag.value) + ")\n";
+  }
+  if (r.fault_samples > 0) {
+    out += "# " + std::to_string(r.fault_samples) +
+           " samples during an injected fault left out (the logged thrust is not the motors')\n";
   }
   if (r.configured_hover) {
     out += "# the log's thrust was normalised with hover " + num(*r.configured_hover) + " (" +

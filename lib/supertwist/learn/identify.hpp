@@ -24,9 +24,10 @@
 // Which samples: every sample of an airborne interval that starts with the vehicle flying (a
 // log.csv); after a takeoff, from `settle_s` after the vehicle first rose `min_height` above the
 // takeoff point, at least `min_height` above it, until `before_landing_s` before touchdown (clear
-// of the ground, as the replay's near-hover window). A window is dropped if a sample in it is not
-// finite or two samples are further apart than 2.5 median sample intervals and a quarter of the
-// window (at most half the window).
+// of the ground, as the replay's near-hover window); none while this project injected a fault
+// (a log.csv's fault_active) or within 5 τ after it, where the logged thrust is not the motors'. A
+// window is dropped if a sample in it is not finite or two samples are further apart than 2.5
+// median sample intervals and a quarter of the window (at most half the window).
 //
 // Confidence intervals (95 %): σ² (AᵀA)⁻¹ with σ² = RSS / (rows - fitted), the parameter's ± 1.96 σ
 // mapped through h = g/θ1 (first order) and C = M θ, then inflated for the correlation left between
@@ -95,6 +96,7 @@ struct IdentifyResult {
   Scalar window_s = 0.0;              ///< the window used [s]
   Scalar sample_interval_s = 0.0;     ///< median interval of the velocity samples used [s]
   std::size_t windows = 0;            ///< used
+  std::size_t fault_samples = 0;      ///< left out: during an injected fault (and 5 τ after)
   std::size_t dropped_windows = 0;    ///< with a gap or a non-finite sample
   Scalar seconds = 0.0;               ///< flight time in the windows [s]
   Scalar residual_rms = 0.0;          ///< of the rows, as a velocity change [m/s]

@@ -274,6 +274,47 @@ FlightData sensed_flight(const experiment::Scenario& s) {
   return d;
 }
 
+TEST(IdentifySimulated, InjectedFaultsAreLeftOut) {
+  // A 20 % effectiveness loss 10-20 s and a weak motor 22-26 s: the logged thrust is the command
+  // before the fault, not what the motors made.
+  const experiment::Scenario s = experiment::parse_scenario(
+      "name: lemniscate_faults\n"
+      "duration: 40\n"
+      "vehicle: {mass: 0.85, motor_max_thrust: 6.5, c_lift: 1.0, c_drag: 0.06}\n"
+      "model: {mass: 0.85, c_lift: 1.0, c_drag: 0.06}\n"
+      "trajectory: {type: lemniscate, half_width: 1.5, period: 10, center: [0, 0, 1.5]}\n"
+      "fault: {type: effectiveness, shape: abrupt, magnitude: 0.2, start: 10, end: 20}\n"
+      "motor_faults: [{motor: 3, dk: 0.2, start: 22, end: 26}]\n"
+      "phases: [[0, 40]]\n",
+      "lemniscate_faults");
+  const sim::VehicleParams& plant = s.config.sim.vehicle;
+  const experiment::RunResult run = experiment::run_scenario(s);
+  ASSERT_FALSE(run.summary.crash.has_value());
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "identify_test_faults").string();
+  experiment::write_run_results(dir, s, run.log, run.summary, false);
+  const auto& c = s.config.controller;
+  FlightData d =
+      load_log_csv(dir + "/log.csv", {c.normalizer.hover_thrust, c.normalizer.min_thrust,
+                                      c.normalizer.max_thrust, c.model.mass_kg * c.model.gravity});
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(d.injected_fault.size(), 2U);
+  IdentifyOptions o;
+  o.mass_kg = 0.85;
+  const IdentifyResult r = identify(d, o);
+  // 14 s of faults at 200 Hz, and 5 tau = 0.125 s after each.
+  EXPECT_NEAR(static_cast<double>(r.fault_samples), 14.25 * 200.0, 4.0);
+  EXPECT_NEAR(r.hover.value, plant.hover_thrust(), 0.01 * plant.hover_thrust());
+  EXPECT_NEAR(r.c_lift.value, plant.aero.c_lift, 0.05 * plant.aero.c_lift);
+  EXPECT_NEAR(r.c_drag.value, plant.aero.c_drag, 0.05 * plant.aero.c_drag);
+  EXPECT_NE(identification_fragment(r).find("samples during an injected fault left out"),
+            std::string::npos);
+  // Kept in, the faults spoil the fit: the drag is lost in the residual.
+  d.injected_fault.clear();
+  const std::string why = message_of(d, o);
+  EXPECT_NE(why.find("C_D is not identifiable from this log"), std::string::npos) << why;
+}
+
 TEST(IdentifySimulated, CircleFromTheNoisySensorsHasTheDragWithinItsWideInterval) {
   // The paper's circle at 0.5 m/s has a drag of 0.01 N: in the mocap's noise (velocity 0.01 m/s,
   // attitude 0.2 deg) the hover thrust and the lift stay sharp, the drag is known to about 50 %,
