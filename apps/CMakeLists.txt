@@ -11,7 +11,8 @@ add_executable(supertwist_cli
   supertwist/mpi_session.cpp
   supertwist/plot_command.cpp
   supertwist/learn_commands.cpp
-  supertwist/learn_input.cpp)
+  supertwist/learn_input.cpp
+  supertwist/identify_command.cpp)
 set_target_properties(supertwist_cli PROPERTIES OUTPUT_NAME supertwist)
 target_include_directories(supertwist_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(supertwist_cli PRIVATE SUPERTWIST_VERSION="${PROJECT_VERSION}")
