@@ -10,19 +10,13 @@
 #include <fstream>
 #include <string>
 
+#include "sample_logs.hpp"
 #include "supertwist/control/thrust_normalizer.hpp"
 
 namespace supertwist::learn {
 namespace {
 
-std::string sample(const std::string& name) {
-  return std::string(SUPERTWIST_ULOG_DATA) + "/" + name;
-}
-
-#define SKIP_WITHOUT(file)                                                             \
-  if (!std::filesystem::exists(sample(file))) {                                        \
-    GTEST_SKIP() << "sample log " << sample(file) << " absent (SUPERTWIST_ULOG_DATA)"; \
-  }
+using supertwist::test::sample_log;
 
 /// A level hover at rest for `seconds`, every signal at `hz`, published `delay` after it was
 /// measured, with the normalised thrust `u` that really holds the vehicle.
@@ -234,10 +228,10 @@ TEST(ReplaySamples, PX4FlightHoverThrustAgreesWithPX4sEstimator) {
 }
 
 TEST(ReplaySamples, LogsWithoutAFlightAreRefusedNamingWhatIsMissing) {
-  SKIP_WITHOUT("sample.ulg");
+  SUPERTWIST_SKIP_WITHOUT_SAMPLE_LOG("sample.ulg");
   auto message = [](const std::string& file) -> std::string {
     try {
-      (void)load_ulog(sample(file));
+      (void)load_ulog(sample_log(file));
     } catch (const DataError& e) {
       return e.what();
     }

@@ -10,19 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "sample_logs.hpp"
 #include "supertwist/ulog/ulog.hpp"
 
 namespace supertwist::ulog {
 namespace {
 
-std::string sample(const std::string& name) {
-  return std::string(SUPERTWIST_ULOG_DATA) + "/" + name;
-}
-
-#define SKIP_WITHOUT(file)                                                             \
-  if (!std::filesystem::exists(sample(file))) {                                        \
-    GTEST_SKIP() << "sample log " << sample(file) << " absent (SUPERTWIST_ULOG_DATA)"; \
-  }
+using supertwist::test::sample_log;
 
 std::uint64_t total_data(const Summary& s) {
   std::uint64_t n = 0;
@@ -33,14 +27,14 @@ std::uint64_t total_data(const Summary& s) {
 }
 
 TEST(UlogSamples, OldFormatBenchLog) {
-  SKIP_WITHOUT("sample.ulg");
-  const auto s = summarize(sample("sample.ulg"));
+  SUPERTWIST_SKIP_WITHOUT_SAMPLE_LOG("sample.ulg");
+  const auto s = summarize(sample_log("sample.ulg"));
   EXPECT_FALSE(s.result.truncated);
   EXPECT_EQ(s.result.unknown_messages, 0U);
   EXPECT_EQ(s.header.version, 0);
   EXPECT_EQ(s.header.timestamp, 112500176U);
   EXPECT_EQ(s.result.messages, 65199U);
-  EXPECT_EQ(s.result.bytes_read, std::filesystem::file_size(sample("sample.ulg")));
+  EXPECT_EQ(s.result.bytes_read, std::filesystem::file_size(sample_log("sample.ulg")));
   EXPECT_EQ(s.formats.size(), 103U);
   EXPECT_EQ(s.topics.size(), 43U);
   EXPECT_EQ(s.parameters.size(), 499U);
@@ -67,8 +61,8 @@ TEST(UlogSamples, OldFormatBenchLog) {
 }
 
 TEST(UlogSamples, TaggedStringsAndDefaultParameters) {
-  SKIP_WITHOUT("sample_logging_tagged_and_default_params.ulg");
-  const auto s = summarize(sample("sample_logging_tagged_and_default_params.ulg"));
+  SUPERTWIST_SKIP_WITHOUT_SAMPLE_LOG("sample_logging_tagged_and_default_params.ulg");
+  const auto s = summarize(sample_log("sample_logging_tagged_and_default_params.ulg"));
   EXPECT_FALSE(s.result.truncated);
   EXPECT_EQ(s.result.unknown_messages, 0U);
   EXPECT_EQ(s.header.version, 1);
@@ -100,8 +94,8 @@ TEST(UlogSamples, TaggedStringsAndDefaultParameters) {
 }
 
 TEST(UlogSamples, SitlFlightCountsParametersAndHoverThrust) {
-  SKIP_WITHOUT("sample_px4_events.ulg");
-  const auto path = sample("sample_px4_events.ulg");
+  SUPERTWIST_SKIP_WITHOUT_SAMPLE_LOG("sample_px4_events.ulg");
+  const auto path = sample_log("sample_px4_events.ulg");
   const auto s = summarize(path);
   EXPECT_FALSE(s.result.truncated);
   EXPECT_EQ(s.result.messages, 30910U);
@@ -189,7 +183,7 @@ TEST(UlogSamples, SitlFlightCountsParametersAndHoverThrust) {
 TEST(UlogSamples, EverySampleStreamsWithTheVisitor) {
   for (const auto* file :
        {"sample.ulg", "sample_logging_tagged_and_default_params.ulg", "sample_px4_events.ulg"}) {
-    SKIP_WITHOUT(file);
+    SUPERTWIST_SKIP_WITHOUT_SAMPLE_LOG(file);
     struct Count : Visitor {
       std::uint64_t data = 0;
       std::uint64_t leaves = 0;
@@ -203,8 +197,8 @@ TEST(UlogSamples, EverySampleStreamsWithTheVisitor) {
         }
       }
     } v;
-    const auto r = read(sample(file), v);
-    const auto s = summarize(sample(file));
+    const auto r = read(sample_log(file), v);
+    const auto s = summarize(sample_log(file));
     EXPECT_EQ(v.data, total_data(s)) << file;
     EXPECT_GT(v.leaves, v.data) << file;
     EXPECT_FALSE(r.truncated) << file;
@@ -212,8 +206,8 @@ TEST(UlogSamples, EverySampleStreamsWithTheVisitor) {
 }
 
 TEST(UlogSamples, ACutCopyReadsToItsLastWholeMessage) {
-  SKIP_WITHOUT("sample_px4_events.ulg");
-  const auto path = sample("sample_px4_events.ulg");
+  SUPERTWIST_SKIP_WITHOUT_SAMPLE_LOG("sample_px4_events.ulg");
+  const auto path = sample_log("sample_px4_events.ulg");
   std::ifstream in(path, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   bytes.resize(bytes.size() / 2 + 1);
