@@ -137,7 +137,9 @@ void register_calibrate(CLI::App& app, int& exit_code) {
       "thrust.");
   cmd->footer(kExitStatusHelp);
   add_common_options(cmd, *o);
-  cmd->add_option("--out,-o", o->out, "The fragment to write (YAML)")->required()->type_name("FILE");
+  cmd->add_option("--out,-o", o->out, "The fragment to write (YAML)")
+      ->required()
+      ->type_name("FILE");
   cmd->add_flag("--force", o->force, "Replace --out if it exists");
   cmd->callback([o, &exit_code]() {
     const learn::ReplayResult r = replay_flight(*o);
