@@ -7,6 +7,7 @@ supertwist_add_library(supertwist_control control
   thrust_loss_observer.cpp
   position_controller.cpp
   thrust_normalizer.cpp
+  hover_calibration.cpp
   fault_tolerant_controller.cpp
   PUBLIC_DEPS supertwist::math)
 supertwist_install(supertwist_control core)
@@ -18,4 +19,5 @@ supertwist_add_test(control_test
   test/thrust_normalizer_test.cpp
   test/super_twisting_test.cpp
   test/fault_tolerant_controller_test.cpp
+  test/hover_calibration_test.cpp
   LIBS supertwist::control supertwist::reference)  # the tests fly reference trajectories

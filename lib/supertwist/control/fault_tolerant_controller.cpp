@@ -24,6 +24,14 @@ void FaultTolerantController::reset() noexcept {
   cmd_ = hover_command();
 }
 
+bool FaultTolerantController::recalibrate_hover(Scalar hover_thrust) noexcept {
+  const Scalar old_scale = normalizer_.scale();
+  if (!normalizer_.set_hover_thrust(hover_thrust)) return false;
+  cmd_.f_th_N *= old_scale / normalizer_.scale();
+  observer_.reset();
+  return true;
+}
+
 bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint& ref,
                                      bool compensation, Scalar dt) noexcept {
   const math::EulerTrig trig(y.euler);  // shared by (4)/(7) and (14)

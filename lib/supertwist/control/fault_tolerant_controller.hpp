@@ -31,6 +31,12 @@ class FaultTolerantController {
   explicit FaultTolerantController(const FaultTolerantControllerParams& p = {});
 
   void reset() noexcept;
+  /// After a hover calibration (hover_calibration.hpp): the normaliser takes `hover_thrust`, the
+  /// observer is reset (the loss it estimated is now in the normaliser) and the last command's
+  /// thrust is restated in the new scale (the newtons its normalised thrust now stands for), which
+  /// the observer's next step takes as f_th,k-1. The STC's state is kept (the flight goes on).
+  /// False, and nothing changes, when hover_thrust is outside (0, 1). Allocation-free.
+  bool recalibrate_hover(Scalar hover_thrust) noexcept;
   /// One step; dt [s] > 0. Returns false (keeping the last command) on non-finite input.
   bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
               Scalar dt) noexcept;

@@ -21,7 +21,15 @@ ThrustNormalizer::ThrustNormalizer(const VehicleModel& model, const ThrustNormal
     : p_(p) {
   model.validate();
   p_.validate();
-  scale_ = p_.hover_thrust / (model.mass_kg * model.gravity);
+  weight_N_ = model.mass_kg * model.gravity;
+  scale_ = p_.hover_thrust / weight_N_;
+}
+
+bool ThrustNormalizer::set_hover_thrust(Scalar hover_thrust) noexcept {
+  if (!(hover_thrust > 0.0 && hover_thrust < 1.0)) return false;  // NaN fails too
+  p_.hover_thrust = hover_thrust;
+  scale_ = p_.hover_thrust / weight_N_;
+  return true;
 }
 
 Scalar ThrustNormalizer::normalize(Scalar f_N) const noexcept {

@@ -16,6 +16,10 @@ struct ThrustNormalizerParams {
   Scalar hover_thrust = 0.80 * kGravity / 28.0;
   Scalar min_thrust = 0.02;  ///< Lower limit [0..1]: keeps the motors spinning (idle).
   Scalar max_thrust = 0.95;  ///< Upper limit [0..1]: leaves headroom for attitude control.
+  /// Hover calibration before the mission [s]; 0: off. Not used by the normaliser itself: the
+  /// simulator's closed loop and the PX4 bridge hover this long at trajectory(0) and set
+  /// hover_thrust from the observer (hover_calibration.hpp) before the mission starts.
+  Scalar calibrate_hover_s = 0.0;
   /// The table, plus min < max. Throws fields::FieldError ("thrust.hover").
   void validate() const;
 
@@ -26,6 +30,7 @@ struct ThrustNormalizerParams {
     v(Field{"hover", "", Range::open(0.0, 1.0)}, p.hover_thrust);
     v(Field{"min", "", Range::closed(0.0, 1.0)}, p.min_thrust);
     v(Field{"max", "", Range::closed(0.0, 1.0)}, p.max_thrust);
+    v(Field{"calibrate_hover", "s", Range::closed(0.0, 120.0)}, p.calibrate_hover_s);
   }
 };
 
@@ -53,9 +58,13 @@ class ThrustNormalizer {
   [[nodiscard]] Scalar max_newtons() const noexcept { return to_newtons(p_.max_thrust); }
   [[nodiscard]] Scalar scale() const noexcept { return scale_; }  ///< [1/N]
   [[nodiscard]] const ThrustNormalizerParams& params() const noexcept { return p_; }
+  /// A new hover thrust (a hover calibration's result), in (0, 1); the limits stay. Returns false
+  /// and changes nothing when it is outside (0, 1) or not finite. Allocation-free.
+  bool set_hover_thrust(Scalar hover_thrust) noexcept;
 
  private:
   ThrustNormalizerParams p_;
+  Scalar weight_N_;  ///< M g of the model [N]
   Scalar scale_;
 };
 

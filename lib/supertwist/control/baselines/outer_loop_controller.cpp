@@ -42,6 +42,13 @@ class StcController final : public OuterLoopController {
   [[nodiscard]] ControllerKind kind() const noexcept override {
     return compensate_ ? ControllerKind::kStcSto : ControllerKind::kStcOnly;
   }
+  [[nodiscard]] bool supports_hover_calibration() const noexcept override { return true; }
+  [[nodiscard]] Scalar compensated_loss_N() const noexcept override {
+    return ftc_.observer().output().compensated_N;
+  }
+  bool recalibrate_hover(Scalar hover_thrust) noexcept override {
+    return ftc_.recalibrate_hover(hover_thrust);
+  }
 
  private:
   FaultTolerantController ftc_;

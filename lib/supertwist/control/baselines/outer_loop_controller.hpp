@@ -9,6 +9,7 @@
 // update() never allocates and never produces a non-finite command (it keeps the last one).
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,18 @@ class OuterLoopController {
   /// True when command().f_loss_hat_N is a thrust-loss estimate (false for cascaded-pid).
   [[nodiscard]] virtual bool estimates_thrust_loss() const noexcept = 0;
   [[nodiscard]] virtual ControllerKind kind() const noexcept = 0;
+
+  // Hover calibration (hover_calibration.hpp): only the controllers built on the paper's observer
+  // (stc-sto, stc-only) support it.
+  [[nodiscard]] virtual bool supports_hover_calibration() const noexcept { return false; }
+  /// The loss the observer's last step compensates (or would: stc-only) [N]: v1 for the paper's
+  /// design, f̂ for the adaptive one (ObserverOutput::compensated_N); NaN without the observer.
+  [[nodiscard]] virtual Scalar compensated_loss_N() const noexcept {
+    return std::numeric_limits<Scalar>::quiet_NaN();
+  }
+  /// Sets the normaliser's hover thrust and resets the observer
+  /// (FaultTolerantController::recalibrate_hover); false when not supported or out of (0, 1).
+  virtual bool recalibrate_hover(Scalar /*hover_thrust*/) noexcept { return false; }
 };
 
 struct CascadedPidParams;  // cascaded_pid_controller.hpp

@@ -1,0 +1,78 @@
+// Hover calibration: the normalised thrust that really hovers the vehicle, found in flight from
+// the thrust-loss observer before the mission (thrust.calibrate_hover: S seconds, 0 = off).
+//
+// The vehicle holds trajectory(0) (zero velocity and acceleration, its yaw) for S seconds with the
+// observer running and the controller compensating as usual, and no scheduled fault. If the
+// configured thrust.hover h_cfg is wrong (motors weaker or stronger than believed), the observer
+// sees a constant loss. Each controller step k of the second half of the window (elapsed time
+// >= S / 2: the climb to trajectory(0) and the observer's convergence are over by then) gives
+//   h_k = effective_hover_thrust(h_cfg, f_th,k, c_k)      (thrust_normalizer.hpp)
+// with f_th,k the thrust the controller computed and c_k the loss it compensates (the paper
+// design's v1, the adaptive design's f̂: ObserverOutput::compensated_N). The estimate is the
+// median of the h_k (robust to the noise of the estimate and to a few bad steps). It is accepted
+// when it is within kMaxHoverDeviation (30 %) of h_cfg and inside (0, 1); otherwise it is refused
+// and the mission must not be flown with it.
+//
+// The caller then sets the normaliser to it and resets the observer (the loss it saw is now in
+// the normaliser): OuterLoopController::recalibrate_hover().
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "supertwist/math/types.hpp"
+
+namespace supertwist::control {
+
+/// The largest relative difference |h - h_cfg| / h_cfg a calibration may find and be accepted.
+inline constexpr Scalar kMaxHoverDeviation = 0.30;
+
+/// Why a calibration was not accepted.
+enum class HoverRefusal : std::uint8_t {
+  kNone,         ///< Accepted.
+  kNoEstimate,   ///< No finite estimate in the second half of the hover.
+  kOutOfRange,   ///< The estimate is outside (0, 1).
+  kDeviation,    ///< More than kMaxHoverDeviation from the configured hover thrust.
+  kCrashed,      ///< The vehicle crashed during the hover (simulator).
+  kInterrupted,  ///< The hover was cut short (a failsafe, the user: the PX4 bridge).
+};
+
+struct HoverCalibrationResult {
+  Scalar seconds = 0.0;  ///< Length of the calibration hover [s].
+  Scalar configured = std::numeric_limits<Scalar>::quiet_NaN();    ///< h_cfg (thrust.hover).
+  Scalar hover_thrust = std::numeric_limits<Scalar>::quiet_NaN();  ///< Median; NaN: no sample.
+  Scalar deviation = std::numeric_limits<Scalar>::quiet_NaN();     ///< (h - h_cfg) / h_cfg.
+  std::size_t samples = 0;  ///< Controller steps the median was taken over.
+  bool accepted = false;
+  HoverRefusal refusal = HoverRefusal::kNone;
+  const char* detail = "";  ///< A static text for kCrashed, kInterrupted (the crash's reason).
+};
+
+/// Why it was refused, one line ("" when accepted): e.g. "estimated hover thrust 0.4100 is
+/// +46.3 % from the configured 0.2803 (allowed within 30 %)".
+std::string refusal_text(const HoverCalibrationResult& r);
+
+class HoverCalibrator {
+ public:
+  /// `configured` = h_cfg in (0, 1), `seconds` > 0, `controller_hz` > 0: reserves room for every
+  /// step of the second half of the window (add() never allocates).
+  HoverCalibrator(Scalar configured, Scalar seconds, Scalar controller_hz);
+  /// One controller step, `elapsed_s` after the calibration started: kept when elapsed_s >=
+  /// seconds / 2 and the estimate is finite (and there is room). Allocation-free.
+  void add(Scalar elapsed_s, Scalar f_th_N, Scalar compensated_loss_N) noexcept;
+  /// The median and the decision (see the top of the file). Sorts the samples in place;
+  /// allocation-free.
+  [[nodiscard]] HoverCalibrationResult finish() noexcept;
+  [[nodiscard]] Scalar seconds() const noexcept { return seconds_; }
+  [[nodiscard]] Scalar configured() const noexcept { return configured_; }
+
+ private:
+  Scalar configured_;
+  Scalar seconds_;
+  std::vector<Scalar> samples_;
+};
+
+}  // namespace supertwist::control
