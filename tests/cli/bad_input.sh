@@ -22,6 +22,10 @@ printf 'duration: 2\nphases: [[0, 1], [1, 2]]\nfault: {start: 0.5, end: 1.5}\nco
 printf 'vehicle: {mass: heavy}\n' > "$W/wrong_type.yaml"
 printf 'vehicle: {mass: -0.8}\n' > "$W/out_of_range.yaml"
 printf 'duration: .nan\n' > "$W/nan.yaml"
+printf 'thrust: {calibrate_hover: 121}\n' > "$W/calib_long.yaml"
+printf 'thrust: {calibrate_hover: -1}\n' > "$W/calib_negative.yaml"
+printf 'controller: cascaded-pid\nthrust: {calibrate_hover: 5}\n' > "$W/calib_pid.yaml"
+printf 'duration: 2\ncontroller: cascaded-pid\n' > "$W/pid.yaml"
 printf 'duration: "20"\n' > "$W/quoted_number.yaml"
 printf 'log: {decimation: '"'2'"'}\n' > "$W/quoted_integer.yaml"
 printf 'name: twin\nduration: 2\nphases: [[0, 2]]\n' > "$W/twin_a.yaml"
@@ -148,6 +152,9 @@ row run_name_path      -      "name_path.yaml:1:7: name: '../../escape' must not
 row run_seed_big       -      "seed_big.yaml:1:7: seed: 18446744073709551616 is out of range" -- run "$W/seed_big.yaml" --out @OUT
 row run_wrong_type     -      "vehicle.mass: 'heavy' is not a number" -- run "$W/wrong_type.yaml" --out @OUT
 row run_out_of_range   -      "vehicle.mass: -0.8 is out of range" -- run "$W/out_of_range.yaml" --out @OUT
+row run_calib_too_long -      "calib_long.yaml:1:27: thrust.calibrate_hover: 121 is out of range (allowed [0, 120] s)" -- run "$W/calib_long.yaml" --out @OUT
+row run_calib_negative -      "calib_negative.yaml:1:27: thrust.calibrate_hover: -1 is out of range (allowed [0, 120] s)" -- run "$W/calib_negative.yaml" --out @OUT
+row run_calib_no_observer -   "calib_pid.yaml:2:27: thrust.calibrate_hover: needs the paper's observer: controller stc-sto or stc-only (not cascaded-pid)" -- run "$W/calib_pid.yaml" --out @OUT
 row run_non_finite     -      "duration: '.nan' is not finite" -- run "$W/nan.yaml" --out @OUT
 row run_quoted_number  -      "quoted_number.yaml:1:11: duration: must be a number, not a string" -- run "$W/quoted_number.yaml" --out @OUT
 row run_quoted_integer -      "log.decimation: must be an integer, not a string" -- run "$W/quoted_integer.yaml" --out @OUT
@@ -249,6 +256,8 @@ if "$cli" fly --help > /dev/null 2>&1; then
   row fly_no_scenario  -      "--scenario is required" -- fly --out @OUT
   row fly_bad_sysid    -      "--sysid" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --sysid 300
   row fly_bad_number   -      "--land-speed" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --land-speed fast
+  row fly_calib_too_long -    "--calibrate-hover" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --calibrate-hover 121
+  row fly_calib_no_observer -  "--calibrate-hover: thrust.calibrate_hover: needs the paper's observer" -- fly --connect udp://127.0.0.1:9 --scenario "$W/pid.yaml" --out @OUT --calibrate-hover 5
   row fly_unknown_option -    "--bogus" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --bogus
   # A signing key is never echoed: neither a mistyped one nor a key file's content.
   row fly_short_key    -      "--signing-key: 62 hexadecimal characters given instead of 64, and no such file" -- fly --connect udp://127.0.0.1:9 --scenario "$W/ok.yaml" --out @OUT --signing-key c0ffee00c0ffee00c0ffee00c0ffee00c0ffee00c0ffee00c0ffee00c0ffee

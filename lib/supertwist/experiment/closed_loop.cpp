@@ -29,6 +29,14 @@ void ClosedLoopConfig::validate() const {
   }
   fields::check_fields(*this);
   visit_log_fields(*this, fields::Checker(kLogSection));
+  if (controller.normalizer.calibrate_hover_s > 0.0 &&
+      controller_kind != control::ControllerKind::kStcSto &&
+      controller_kind != control::ControllerKind::kStcOnly) {
+    throw fields::FieldError(
+        "thrust.calibrate_hover",
+        std::string("needs the paper's observer: controller stc-sto or stc-only (not ") +
+            control::controller_kind_name(controller_kind) + ")");
+  }
 }
 
 namespace {
@@ -56,8 +64,19 @@ ClosedLoop::ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& t
       ctrl_(control::make_outer_loop_controller(cfg_.controller_kind, cfg_.controller, cfg_.pid)),
       ctrl_div_(cfg_.sim.rates.controller_hz, cfg_.sim.rates.physics_hz),
       ctrl_dt_(1.0 / cfg_.sim.rates.controller_hz),
-      total_ticks_(std::llround(cfg_.duration_s * cfg_.sim.rates.physics_hz)),
+      calib_ticks_(std::llround(cfg_.controller.normalizer.calibrate_hover_s *
+                                cfg_.sim.rates.controller_hz) *
+                   (cfg_.sim.rates.physics_hz / cfg_.sim.rates.controller_hz)),
+      total_ticks_(calib_ticks_ + std::llround(cfg_.duration_s * cfg_.sim.rates.physics_hz)),
       motor_faults_(cfg_.motor_faults.any()) {
+  const control::TrajectoryPoint p0 = trajectory.sample(0.0);
+  hover_ref_.position = p0.position;
+  hover_ref_.yaw = p0.yaw;
+  if (calib_ticks_ > 0 && !ctrl_->supports_hover_calibration()) {
+    throw std::invalid_argument(std::string("thrust.calibrate_hover: controller ") +
+                                control::controller_kind_name(cfg_.controller_kind) +
+                                " has no thrust-loss observer to calibrate from");
+  }
   reset();
 }
 
@@ -68,10 +87,16 @@ void ClosedLoop::reset() {
   sim_.set_setpoint({ctrl_->command().thrust_norm, Vec3::Zero()});
   ctrl_steps_ = 0;
   finished_ = false;
+  calibrator_.reset();
+  calibration_.reset();
+  if (calib_ticks_ > 0) {
+    calibrator_.emplace(cfg_.controller.normalizer.hover_thrust, calibration_seconds(),
+                        static_cast<Scalar>(cfg_.sim.rates.controller_hz));
+  }
   last_f_loss_ = 0.0;
   log_.rows.clear();
   if (log_sink_ == nullptr) {
-    const std::int64_t n_ctrl = ctrl_div_.count(total_ticks_);
+    const std::int64_t n_ctrl = ctrl_div_.count(total_ticks_ - calib_ticks_);
     // + 1 for the rounding, + 1 for the row at a crash.
     log_.rows.reserve(
         std::min(kMaxReservedRows, static_cast<std::size_t>(n_ctrl / cfg_.log_decimation + 2)));
@@ -93,12 +118,16 @@ void ClosedLoop::reset() {
 bool ClosedLoop::step() noexcept {
   if (finished_) return false;
   const std::int64_t n = sim_.tick();
-  const Scalar t = sim_.time();
+  const Scalar t = mission_time(n);  // sim_.time() when there is no calibration
+  const bool calibrating = n < calib_ticks_;
 
-  if (motor_faults_) sim_.set_motor_effectiveness(cfg_.motor_faults.effectiveness(t));
+  if (motor_faults_ && !calibrating)
+    sim_.set_motor_effectiveness(cfg_.motor_faults.effectiveness(t));
   sim_.sample_sensors();
 
-  if (ctrl_div_.fires(n)) {
+  if (calibrating && ctrl_div_.fires(n)) {
+    calibration_step(sim_.time());
+  } else if (ctrl_div_.fires(n)) {
     const control::TrajectoryPoint ref = traj_->sample(t);
     const bool comp = cfg_.compensation.active(t);
     // On failure the last command is kept.
@@ -131,7 +160,31 @@ bool ClosedLoop::step() noexcept {
 
   sim_.advance();
   if (check_crash() || sim_.tick() >= total_ticks_) finished_ = true;
+  if (calibrating && !finished_ && sim_.tick() == calib_ticks_) finish_calibration();
   return !finished_;
+}
+
+void ClosedLoop::calibration_step(Scalar elapsed_s) noexcept {
+  const sim::SensorReadout readout = sim_.measurement();
+  control::Measurement y = to_measurement(readout);
+  y.fresh = readout.sample_tick != last_sample_tick_;
+  last_sample_tick_ = readout.sample_tick;
+  ctrl_->update(y, hover_ref_, true, ctrl_dt_);
+  const control::Command& cmd = ctrl_->command();
+  sim_.set_setpoint({cmd.thrust_norm, cmd.omega_d_B});
+  last_f_loss_ = 0.0;
+  last_throttle_ = cmd.thrust_norm;
+  calibrator_->add(elapsed_s, cmd.f_th_N, ctrl_->compensated_loss_N());
+}
+
+void ClosedLoop::finish_calibration() noexcept {
+  control::HoverCalibrationResult r = calibrator_->finish();
+  if (r.accepted && !ctrl_->recalibrate_hover(r.hover_thrust)) {
+    r.accepted = false;  // not reached: the estimate is in (0, 1)
+    r.refusal = control::HoverRefusal::kOutOfRange;
+  }
+  if (!r.accepted) finished_ = true;  // refused: nothing of the mission is flown
+  calibration_ = r;
 }
 
 bool ClosedLoop::check_crash() noexcept {
@@ -145,7 +198,7 @@ bool ClosedLoop::check_crash() noexcept {
   else if (sim_.cos_tilt() < 0.0)
     reason = "tipped over (tilt > 90 deg)";
   if (reason == nullptr) return false;
-  const Scalar t = sim_.time();
+  const Scalar t = mission_time(sim_.tick());
   log_.crashed = true;
   log_.crash_time_s = t;
   log_.crash_reason = reason;
@@ -153,6 +206,14 @@ bool ClosedLoop::check_crash() noexcept {
   log_.crash_vz_mps = finite ? x(sim::kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
   // The last row, at the crash instant (a non-finite state is not logged: the log stays finite).
   // Each consumer gets it unless its last row is already at this instant.
+  if (calib_ticks_ > 0 && !calibration_) {  // during the calibration hover: no row
+    control::HoverCalibrationResult r = calibrator_->finish();
+    r.accepted = false;
+    r.refusal = control::HoverRefusal::kCrashed;
+    r.detail = reason;
+    calibration_ = r;
+    return true;
+  }
   const bool to_log = finite && last_logged_t_ < t;
   const bool to_steps = finite && step_sink_ != nullptr && (ctrl_steps_ == 0 || last_row_t_ < t);
   if (to_log || to_steps) {

@@ -25,15 +25,28 @@
 // (kept in log(), or streamed to a record::LogSink: set_log_sink), and every one of them to the
 // step sink if there is one (set_step_sink: the metrics, which so never depend on the decimation).
 // The observer sees only the measurement and the thrust the controller computed, never f_loss.
+//
+// Hover calibration (thrust.calibrate_hover = S > 0, control/hover_calibration.hpp): before the
+// mission the loop flies S seconds (rounded to whole controller steps) holding trajectory(0)'s
+// position and yaw with zero velocity and acceleration, compensation on, no fault injected (the
+// uniform and per-motor faults are scheduled on mission time), and no row made (neither the log
+// nor the metrics see the calibration). Mission time t = 0 is the first tick after it, so a
+// calibrated run's t is the time since the calibration ended and the schedule keeps its meaning.
+// At its end the estimate is accepted (the controller's normaliser takes it and its observer is
+// reset: OuterLoopController::recalibrate_hover) and the mission flies; or refused (more than
+// 30 % from thrust.hover, no estimate) and the run ends there, nothing of the mission flown. A
+// crash during the calibration ends the run as any crash (its time is then negative).
 #pragma once
 
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/control/fault_tolerant_controller.hpp"
+#include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/control/measurement.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/command_injection.hpp"
@@ -151,12 +164,29 @@ class ClosedLoop {
   [[nodiscard]] Scalar last_row_time() const noexcept { return last_row_t_; }
   /// Rows logged so far (in log() or handed to the log sink).
   [[nodiscard]] std::size_t logged_rows() const noexcept { return logged_rows_; }
+  /// The hover calibration's result once it is over (accepted, refused, or cut short by a crash);
+  /// empty while it runs and when thrust.calibrate_hover is 0.
+  [[nodiscard]] const std::optional<control::HoverCalibrationResult>& calibration() const noexcept {
+    return calibration_;
+  }
+  /// The calibration hover's length as flown (whole controller steps) [s]; 0 when off.
+  [[nodiscard]] Scalar calibration_seconds() const noexcept {
+    return static_cast<Scalar>(calib_ticks_) / cfg_.sim.rates.physics_hz;
+  }
 
  private:
   /// The row of the state now; to the step sink if `step`, to the log if `logged`.
   void emit_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
                 bool fault_active, bool comp_active, bool step, bool logged) noexcept;
   bool check_crash() noexcept;
+  /// Mission time of physics tick n [s] (negative during the calibration).
+  [[nodiscard]] Scalar mission_time(std::int64_t n) const noexcept {
+    return static_cast<Scalar>(n - calib_ticks_) * sim_.dt();
+  }
+  /// One controller step of the calibration hover (no fault, no row).
+  void calibration_step(Scalar elapsed_s) noexcept;
+  /// The end of the calibration: accept (recalibrate the controller) or refuse (end the run).
+  void finish_calibration() noexcept;
 
   ClosedLoopConfig cfg_;
   const control::Trajectory* traj_;
@@ -165,7 +195,11 @@ class ClosedLoop {
   std::unique_ptr<control::OuterLoopController> ctrl_;
   sim::RateDivider ctrl_div_;
   Scalar ctrl_dt_;
-  std::int64_t total_ticks_;
+  std::int64_t calib_ticks_;            ///< Physics ticks of the calibration hover (0: off)
+  std::int64_t total_ticks_;            ///< Calibration + mission
+  control::TrajectoryPoint hover_ref_;  ///< trajectory(0) at rest: the calibration's reference
+  std::optional<control::HoverCalibrator> calibrator_;
+  std::optional<control::HoverCalibrationResult> calibration_;
   std::int64_t ctrl_steps_ = 0;
   bool motor_faults_ = false;
   bool finished_ = false;

@@ -27,6 +27,12 @@ RunResult run_scenario(const Scenario& s, const LogOutput& log) {
   RunResult r;
   r.log = loop.run();
   r.summary = metrics.finish(r.log, loop.logged_rows());
+  r.summary.calibration = loop.calibration();
+  if (loop.calibration() && !loop.calibration()->accepted && !r.summary.crashed()) {
+    // Refused: the run ended after the calibration hover (closed_loop.hpp), the mission unflown.
+    r.summary.status = FlightStatus::kNotFlown;
+    r.summary.failure = "hover calibration refused: " + control::refusal_text(*loop.calibration());
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.summary.wall_time_s = wall;
   const double flown = loop.logged_rows() == 0 ? 0.0 : loop.last_row_time();

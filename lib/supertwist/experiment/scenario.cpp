@@ -732,7 +732,14 @@ std::string emit_scenario(const Scenario& s) {
   e.line("controller", control::controller_kind_name(c.controller_kind), 0);
   emit_section(e, c.controller.controller);
   emit_section(e, c.pid);
-  emit_section(e, c.controller.normalizer);
+  // thrust.calibrate_hover is written only when on: a scenario without it emits as it always has.
+  e.section(control::ThrustNormalizerParams::kSection);
+  const EmitFields emit_thrust(e);
+  control::ThrustNormalizerParams::visit_fields(
+      c.controller.normalizer, [&](const Field& f, const Scalar& v) {
+        if (&v == &c.controller.normalizer.calibrate_hover_s && v == 0.0) return;
+        emit_thrust(f, v);
+      });
   e.section(control::CircleParams::kSection);
   const TrajectorySpec& tr = s.trajectory;
   switch (tr.kind) {

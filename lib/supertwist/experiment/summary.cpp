@@ -95,6 +95,7 @@ SummaryBuilder::SummaryBuilder(const Scenario& s)
 }
 
 void SummaryBuilder::on_row(const record::LogRow& r) noexcept {
+  if (r.t < 0.0) return;  // a hover calibration's row (fly logs them): not the mission's
   ++steps_;
   last_t_ = r.t;
   for (PhaseAcc& a : phases_) {
@@ -320,6 +321,19 @@ std::string summary_json(const Summary& s, bool with_timing) {
     j["crash"] = c;
   } else {
     j["crash"] = nullptr;
+  }
+  if (s.calibration) {  // absent when thrust.calibrate_hover is 0
+    const control::HoverCalibrationResult& c = *s.calibration;
+    ordered_json o;
+    o["hover_thrust"] = num(c.hover_thrust);
+    o["configured"] = c.configured;
+    o["seconds"] = c.seconds;
+    o["accepted"] = c.accepted;
+    o["deviation"] = num(c.deviation);
+    o["samples"] = c.samples;
+    o["max_deviation"] = control::kMaxHoverDeviation;
+    o["reason"] = c.accepted ? ordered_json(nullptr) : ordered_json(control::refusal_text(c));
+    j["calibration"] = o;
   }
   ordered_json phases = ordered_json::array();
   for (const PhaseMetrics& p : s.phases) {

@@ -53,6 +53,12 @@
 //          where the vehicle was (the last log row is at the crash instant). The ground is the
 //          plane z = 0 of the paper's frame (z up): "hit the ground" means the vehicle's centre
 //          went below z = 0;
+//   calibration: present only when thrust.calibrate_hover > 0 (control/hover_calibration.hpp):
+//          {hover_thrust (the median estimate; null: none), configured (thrust.hover), seconds
+//          (the hover as flown), accepted, deviation ((hover_thrust - configured) / configured),
+//          samples (steps of the median), max_deviation (0.3), reason (null when accepted)}; a
+//          refused calibration is status "not_flown" with the reason in failure. Rows before the
+//          mission (t < 0, as fly logs the calibration hover) are ignored by every metric;
 //   and the flight's rows and timing (wall time, real-time factor).
 #pragma once
 
@@ -60,6 +66,7 @@
 #include <string>
 #include <vector>
 
+#include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/record/flight_log.hpp"
 
@@ -151,6 +158,8 @@ struct Summary {
   FlightStatus status = FlightStatus::kCompleted;
   std::string failure;  ///< Why the mission did not fly or was cut short (kNotFlown, kAborted).
   std::optional<CrashInfo> crash;  ///< Set exactly when status == kCrashed.
+  /// The hover calibration before the mission (thrust.calibrate_hover > 0); empty when off.
+  std::optional<control::HoverCalibrationResult> calibration;
   std::vector<PhaseMetrics> phases;
   ObserverMetrics observer;
   std::vector<FaultResponseMetrics> fault_response;  ///< One per fault window (any controller)

@@ -187,12 +187,17 @@ const std::vector<Row>& default_rows() {
 TEST(FieldTables, EveryKeyIsStatedOncePerSection) {
   std::set<std::string> keys;
   for (const Row& r : default_rows()) EXPECT_TRUE(keys.insert(name_of(r)).second) << name_of(r);
-  // The scenario's numbers outside fault, compensation, motor_faults and phases: 66, plus the
+  // The scenario's numbers outside fault, compensation, motor_faults and phases: 67, plus the
   // trajectory's for type circle (5), lemniscate (4) and hover (2), and the observer's for design
   // adaptive (15; its switches have no range).
-  EXPECT_EQ(keys.size(), 66u + 5 + 4 + 2 + 15);
-  // The emitted scenario writes each of them, as "key: value" in its section.
-  const std::string yaml = emit_scenario(parse_scenario("{}", "test.yaml"));
+  EXPECT_EQ(keys.size(), 67u + 5 + 4 + 2 + 15);
+  // The emitted scenario writes each of them, as "key: value" in its section;
+  // thrust.calibrate_hover only when on (so that a scenario without it is written as before it
+  // existed).
+  const std::string yaml =
+      emit_scenario(parse_scenario("thrust: {calibrate_hover: 1}\n", "test.yaml"));
+  EXPECT_EQ(emit_scenario(parse_scenario("{}", "test.yaml")).find("calibrate_hover"),
+            std::string::npos);
   for (const Row& r : default_rows()) {
     if (!r.type.empty() && r.type != "circle") continue;  // the default trajectory is a circle
     const std::string line = (r.section.empty() ? "\n" : "\n  ") + std::string(r.field.key) + ": ";
