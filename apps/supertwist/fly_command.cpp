@@ -13,6 +13,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -51,6 +52,7 @@ struct FlyOptions {
   int sysid = 245, compid = 191, target_sysid = 1, target_compid = 1;
   int rt_priority = 0;
   int local_port = 0;
+  Scalar calibrate_hover_s = std::numeric_limits<Scalar>::quiet_NaN();  ///< NaN: the scenario's
   bool quiet = false;
 };
 
@@ -114,6 +116,7 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   experiment::Summary sum = experiment::summarize(s, r.log);
   sum.status = flight_status(r.outcome.status);
   sum.failure = r.outcome.failure;
+  sum.calibration = r.calibration;
   sum.crash.reset();  // fly's crash is what the vehicle's state showed, not the simulator's
   if (r.outcome.status == bridge::MissionStatus::kCrashed) {
     sum.crash = experiment::CrashInfo{r.outcome.touchdown_t_s, "hard touchdown",
@@ -222,6 +225,11 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_option("--duration", o->bridge.duration_s,
                   "Mission length [s] (default: the scenario's)")
       ->check(CLI::Range(0.1, 1e6));
+  cmd->add_option("--calibrate-hover", o->calibrate_hover_s,
+                  "Before the mission, hover this long at trajectory(0) and set the hover thrust "
+                  "from the observer; more than 30 % off thrust.hover: refuse and land [s] (0: "
+                  "off; default: the scenario's thrust.calibrate_hover)")
+      ->check(CLI::Range(0.0, 120.0));
   cmd->add_option("--state-timeout", o->bridge.state_timeout_s,
                   "State older than this -> hover [s]")
       ->default_val(0.1)
@@ -283,6 +291,14 @@ void register_fly(CLI::App& app, int& exit_code) {
                 "No progress lines (events and failsafes are still printed)");
   cmd->callback([o, &exit_code]() {
     experiment::Scenario s = experiment::load_scenario(o->scenario);
+    if (!std::isnan(o->calibrate_hover_s)) {  // the flag overrides thrust.calibrate_hover
+      s.config.controller.normalizer.calibrate_hover_s = o->calibrate_hover_s;
+      try {
+        s.config.validate();
+      } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError("--calibrate-hover", e.what());
+      }
+    }
     bridge::OffboardBridgeParams p = o->bridge;
     p.own_sysid = static_cast<std::uint8_t>(o->sysid);
     p.own_compid = static_cast<std::uint8_t>(o->compid);

@@ -183,6 +183,8 @@ const char* to_string(BridgeEventKind k) noexcept {
       return "vehicle_disarmed";
     case BridgeEventKind::kHardTouchdown:
       return "hard_touchdown";
+    case BridgeEventKind::kCalibration:
+      return "calibration";
   }
   return "?";
 }
@@ -234,7 +236,21 @@ OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParam
   }
   ctrl_->reset();
   created_ns_ = phase_since_ns_ = last_step_ns_ = clock_->now_ns();
-  const auto rows = static_cast<std::size_t>((duration_s_ + p_.land_timeout_s + 10.0) / dt_) + 16;
+  if (mission_.controller.normalizer.calibrate_hover_s > 0.0) {
+    if (!ctrl_->supports_hover_calibration()) {
+      throw std::invalid_argument(
+          std::string("hover calibration needs the paper's observer: controller stc-sto or "
+                      "stc-only (not ") +
+          control::controller_kind_name(mission_.controller_kind) + ")");
+    }
+    calib_s_ = static_cast<Scalar>(std::llround(mission_.controller.normalizer.calibrate_hover_s *
+                                                mission_.controller_hz)) *
+               dt_;
+    calibrator_.emplace(mission_.controller.normalizer.hover_thrust, calib_s_,
+                        static_cast<Scalar>(mission_.controller_hz));
+  }
+  const auto rows =
+      static_cast<std::size_t>((calib_s_ + duration_s_ + p_.land_timeout_s + 10.0) / dt_) + 16;
   log_.rows.reserve(rows);
   extra_.reserve(rows);
   events_.reserve(64);
@@ -513,6 +529,16 @@ void OffboardBridge::stop_now(const std::string& why) {
 }
 
 void OffboardBridge::cut_short(std::string why, bool by_user) {
+  if (calibrating_) {  // during the calibration hover: the mission is not flown
+    calibrating_ = false;
+    control::HoverCalibrationResult r = calibrator_->finish();
+    r.accepted = false;
+    r.refusal = control::HoverRefusal::kInterrupted;
+    r.detail = by_user ? "by the user" : "by a failsafe";
+    calibration_ = r;
+    if (not_flown_reason_.empty()) not_flown_reason_ = "during the hover calibration: " + why;
+    return;
+  }
   if (!mission_started_ || mission_completed_ || !cut_reason_.empty()) return;
   cut_reason_ = std::move(why);
   cut_by_user_ = by_user;
@@ -629,13 +655,21 @@ void OffboardBridge::startup(std::int64_t now) {
       if (armed_ && (!p_.arm || cmd_acked_ || pending_cmd_ == 0)) {
         if (p_.arm || pending_cmd_ != 0) event(BridgeEventKind::kArmed, now, "armed");
         phase_ = BridgePhase::kMission;
-        mission_t0_ns_ = now;
+        mission_t0_ns_ = now + ns(calib_s_);  // t = 0 after the calibration hover, if any
         phase_since_ns_ = now;
         offboard_seen_in_mission_ = true;
-        mission_started_ = true;
         ctrl_->reset();
-        event(BridgeEventKind::kMissionStart, now,
-              fmt("mission started: %.1f s of ", duration_s_) + mission_.name);
+        if (calib_s_ > 0.0) {
+          calibrating_ = true;
+          event(BridgeEventKind::kCalibration, now,
+                fmt("hover calibration: %.1f s at trajectory(0) before the mission "
+                    "(thrust.hover %.4f)",
+                    calib_s_, mission_.controller.normalizer.hover_thrust));
+        } else {
+          mission_started_ = true;
+          event(BridgeEventKind::kMissionStart, now,
+                fmt("mission started: %.1f s of ", duration_s_) + mission_.name);
+        }
         fly(now);
         return;
       }
@@ -656,6 +690,7 @@ void OffboardBridge::fly(std::int64_t now) {
   const Scalar t = flight_time(now);
   // The failsafe policy decides the phase.
   if (!watch_armed(now, t)) return;
+  if (calibrating_ && t >= 0.0) finish_calibration(now);
   watch_offboard(now, t);
   watch_state_age(now, t);
   watch_geofence(now, t);
@@ -777,6 +812,29 @@ bool OffboardBridge::watch_mission_end(std::int64_t now, Scalar t) {
   return true;
 }
 
+void OffboardBridge::finish_calibration(std::int64_t now) {
+  calibrating_ = false;
+  control::HoverCalibrationResult r = calibrator_->finish();
+  if (r.accepted && !ctrl_->recalibrate_hover(r.hover_thrust)) {
+    r.accepted = false;  // not reached: the estimate is in (0, 1)
+    r.refusal = control::HoverRefusal::kOutOfRange;
+  }
+  calibration_ = r;
+  if (r.accepted) {
+    event(BridgeEventKind::kCalibration, now,
+          fmt("hover calibration accepted: hover thrust %.4f (configured %.4f, %+.1f %%, median of "
+              "%zu steps); observer reset",
+              r.hover_thrust, r.configured, 100.0 * r.deviation, r.samples));
+    mission_started_ = true;
+    event(BridgeEventKind::kMissionStart, now,
+          fmt("mission started: %.1f s of ", duration_s_) + mission_.name);
+    return;
+  }
+  not_flown_reason_ = "hover calibration refused: " + control::refusal_text(r);
+  event(BridgeEventKind::kCalibration, now, not_flown_reason_ + ": land");
+  start_land(now, "hover calibration refused");
+}
+
 void OffboardBridge::update_failsafe_bits() noexcept {
   failsafe_ = static_cast<std::uint8_t>(
       (failsafe_ & kFailsafeGeofence) | (stale_ ? kFailsafeStaleState : 0) |
@@ -789,7 +847,11 @@ void OffboardBridge::update_failsafe_bits() noexcept {
 control::TrajectoryPoint OffboardBridge::reference(std::int64_t now, Scalar t, bool& comp) const {
   comp = true;
   control::TrajectoryPoint ref;
-  if (!stale_ && phase_ == BridgePhase::kMission) {
+  if (!stale_ && phase_ == BridgePhase::kMission && calibrating_) {
+    const control::TrajectoryPoint p0 = traj_->sample(0.0);  // trajectory(0), at rest
+    ref.position = p0.position;
+    ref.yaw = p0.yaw;
+  } else if (!stale_ && phase_ == BridgePhase::kMission) {
     ref = traj_->sample(t);
     comp = mission_.compensation.active(t);
   } else if (!stale_ && phase_ == BridgePhase::kLanding) {
@@ -812,7 +874,7 @@ void OffboardBridge::hover_command(Scalar t, StepCommand& c) const {
   // Hover: the thrust the controller last computed, with the mission's fault still injected during
   // the mission (the fault is part of the experiment), zero body rates: PX4's rate loop holds the
   // attitude it has.
-  if (phase_ == BridgePhase::kMission) {
+  if (phase_ == BridgePhase::kMission && !calibrating_) {
     control::Command hold = ctrl_->command();
     hold.f_th_N = hold_f_th_;
     inject_fault(t, hold, c);
@@ -829,10 +891,12 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
     const auto periods = std::clamp<std::int64_t>(
         (now - last_step_ns_ + period_ns_ / 2) / period_ns_, 1, kMaxStepPeriods);
     ctrl_->update(measurement(), c.ref, c.comp, dt_ * static_cast<Scalar>(periods));
+    if (calibrating_)
+      calibrator_->add(t + calib_s_, ctrl_->command().f_th_N, ctrl_->compensated_loss_N());
   }
   const control::Command& cmd = ctrl_->command();
   c.rates = cmd.omega_d_B;
-  if (phase_ == BridgePhase::kMission) {
+  if (phase_ == BridgePhase::kMission && !calibrating_) {
     inject_fault(t, cmd, c);
   } else {
     c.throttle = ctrl_->normalizer().normalize(cmd.f_th_N);

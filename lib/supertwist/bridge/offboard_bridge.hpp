@@ -31,6 +31,18 @@
 // the same way; without it the pilot arms. Flight time t = 0 when OFFBOARD and armed are both seen.
 // Trajectory positions are absolute, in the vehicle's local frame (ENU of PX4's local origin).
 //
+// Hover calibration (the mission's controller.normalizer.calibrate_hover_s = S > 0, `fly
+// --calibrate-hover S` or the scenario's thrust.calibrate_hover; control/hover_calibration.hpp):
+// when OFFBOARD and armed are both seen, the bridge first hovers S seconds (whole controller
+// periods) at trajectory(0) (its position and yaw, zero velocity and acceleration), compensation
+// on, no fault injected, and flight time t = 0 is put S seconds later: the hover's periods run at
+// t in [-S, 0) (their log rows too: every metric ignores t < 0) and it is part of the mission
+// phase, under the same failsafes. At t = 0 the estimate (the median over the hover's second
+// half) is accepted -- the normaliser takes it, the observer is reset (event calibration), the
+// mission starts (event mission_start) -- or refused (more than 30 % from thrust.hover, or no
+// estimate): event calibration, controlled land, status not_flown with the reason. A failsafe or
+// an interrupt during the hover ends it as it would the mission, and the flight is not_flown.
+//
 // Failsafe policy, looked at in this order every period of the mission and of the landings (each
 // failsafe an event: events(), summary.json, a line on stderr):
 //   vehicle disarmed (kill switch, PX4 landed or crashed) -> done: nothing to fly or land any more;
@@ -89,6 +101,7 @@
 
 #include "supertwist/bridge/mission.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
+#include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_counters.hpp"
@@ -205,6 +218,7 @@ enum class BridgeEventKind : std::uint8_t {
   kStartupFailed,
   kVehicleDisarmed,  ///< failsafe: the vehicle disarmed during the mission
   kHardTouchdown,    ///< failsafe: ground contact faster than hard_touchdown_mps (crashed)
+  kCalibration,      ///< The hover calibration started, was accepted or refused.
 };
 const char* to_string(BridgeEventKind k) noexcept;
 /// True for the kinds that are failsafes (counted in summary.json's "failsafes").
@@ -301,6 +315,15 @@ class OffboardBridge {
     return last_sp_;
   }
   [[nodiscard]] std::uint8_t failsafe_bits() const noexcept { return failsafe_; }
+  /// The hover calibration's length (whole controller periods) [s]; 0: none.
+  [[nodiscard]] Scalar calibration_seconds() const noexcept { return calib_s_; }
+  /// True while the calibration hover flies (t < 0 in the mission phase).
+  [[nodiscard]] bool calibrating() const noexcept { return calibrating_; }
+  /// The calibration's result once it is over (accepted, refused or cut short); empty before, and
+  /// without a calibration.
+  [[nodiscard]] const std::optional<control::HoverCalibrationResult>& calibration() const noexcept {
+    return calibration_;
+  }
 
  private:
   void receive(std::int64_t now);
@@ -321,6 +344,8 @@ class OffboardBridge {
   void watch_geofence(std::int64_t now, Scalar t);
   [[nodiscard]] bool watch_mission_end(std::int64_t now, Scalar t);
   void update_failsafe_bits() noexcept;
+  /// t >= 0 during the calibration hover: accept (start the mission) or refuse (land).
+  void finish_calibration(std::int64_t now);
 
   /// What one period commands and logs.
   struct StepCommand {
@@ -411,6 +436,12 @@ class OffboardBridge {
   std::int64_t land_start_ns_ = 0;
   bool pilot_ = false;
   Scalar pilot_since_t_ = 0.0;
+
+  // Hover calibration.
+  Scalar calib_s_ = 0.0;
+  bool calibrating_ = false;
+  std::optional<control::HoverCalibrator> calibrator_;
+  std::optional<control::HoverCalibrationResult> calibration_;
 
   // Outcome.
   bool mission_started_ = false;

@@ -107,6 +107,7 @@ FlyRunResult flight_result(const OffboardBridge& bridge, const LoopTimingStats& 
   r.exit_status = fly_exit_status(r.outcome);
   r.log = bridge.log();
   r.events = bridge.events();
+  r.calibration = bridge.calibration();
   r.link = bridge.link_stats();
   r.timing = timing;
   r.wall_time_s = wall_time_s;

@@ -82,6 +82,8 @@ struct FlyRunResult {
   bool failed = false;                 ///< Start-up failed (OffboardBridge::failed()).
   bool armed_by_bridge = false;        ///< OffboardBridgeParams::arm.
   std::optional<std::string> vehicle;  ///< The vehicle's UDP address, once it was heard.
+  /// The hover calibration's result (OffboardBridge::calibration()); empty without one.
+  std::optional<control::HoverCalibrationResult> calibration;
 };
 
 /// The result of `bridge` as it stands, with the loop's timing and wall time.

@@ -367,6 +367,85 @@ TEST(OffboardBridge, InterruptLandsAndFinishes) {
   EXPECT_TRUE(r.bridge.outcome().stopped_by_user);
 }
 
+// Hover calibration through the bridge: motors 20 % weaker than thrust.hover says (true hover
+// thrust 0.3504, configured 0.2803), 5 s at trajectory(0) after arming, then the 20 s mission.
+TEST(OffboardBridge, CalibratesTheHoverThrustBeforeTheMission) {
+  const experiment::Scenario s = short_scenario(
+      "vehicle: {motor_max_thrust: 5.6}\nthrust: {hover: 0.2803, calibrate_hover: 5}\n");
+  Rig r(s, armed_params());
+  EXPECT_EQ(r.bridge.calibration_seconds(), 5.0);
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  EXPECT_TRUE(r.bridge.calibrating());
+  EXPECT_EQ(r.find(BridgeEventKind::kMissionStart), nullptr);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 45.0));
+  ASSERT_TRUE(r.bridge.calibration().has_value());
+  const control::HoverCalibrationResult& c = *r.bridge.calibration();
+  const Scalar true_hover = 0.80 * 9.81 / (4 * 5.6);
+  std::printf("bridge calibration: %.5f (true %.5f, %zu steps)\n", c.hover_thrust, true_hover,
+              c.samples);
+  EXPECT_TRUE(c.accepted);
+  EXPECT_NEAR(c.hover_thrust, true_hover, 0.02 * true_hover);
+  EXPECT_EQ(c.samples, 500u);
+  EXPECT_DOUBLE_EQ(r.bridge.controller().normalizer().params().hover_thrust, c.hover_thrust);
+  // The events: calibration started, accepted, then the mission at t = 0.
+  const BridgeEvent* start = r.find(BridgeEventKind::kCalibration);
+  const BridgeEvent* mission = r.find(BridgeEventKind::kMissionStart);
+  ASSERT_NE(start, nullptr);
+  ASSERT_NE(mission, nullptr);
+  EXPECT_NEAR(start->t, -5.0, 1e-9);
+  EXPECT_GE(mission->t, 0.0);
+  EXPECT_LT(mission->t, 0.005);
+  EXPECT_NEAR(mission->since_start_s - start->since_start_s, 5.0, 0.006);
+  // The hover's rows are logged at t < 0, and the metrics ignore them.
+  std::size_t before = 0;
+  for (const record::LogRow& row : r.bridge.log().rows) before += row.t < 0.0 ? 1 : 0;
+  EXPECT_EQ(before, 1000u);
+  const experiment::Summary sum = experiment::summarize(s, r.bridge.log());
+  EXPECT_EQ(sum.phases[0].samples, 1000u);  // [0, 5) s at 200 Hz
+  EXPECT_LT(sum.phases[1].rms_ez, 0.05);    // the fault, compensated, on calibrated motors
+  expect_outcome(r.bridge, MissionStatus::kCompleted, "", 0);
+}
+
+TEST(OffboardBridge, RefusedCalibrationLandsAndIsNotFlown) {
+  // Default motors (true hover 0.2803) told 0.2: more than 30 % off.
+  Rig r(short_scenario("thrust: {hover: 0.2, calibrate_hover: 5}\n"), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 30.0));
+  ASSERT_TRUE(r.bridge.calibration().has_value());
+  EXPECT_FALSE(r.bridge.calibration()->accepted);
+  EXPECT_GT(r.bridge.calibration()->deviation, 0.3);
+  EXPECT_EQ(r.find(BridgeEventKind::kMissionStart), nullptr);
+  const BridgeEvent* landing = r.find(BridgeEventKind::kLanding);
+  ASSERT_NE(landing, nullptr);
+  EXPECT_NE(landing->text.find("hover calibration refused"), std::string::npos) << landing->text;
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kDone);
+  EXPECT_TRUE(r.vehicle.touched_down());
+  EXPECT_DOUBLE_EQ(r.bridge.controller().normalizer().params().hover_thrust, 0.2);  // unchanged
+  // Nothing of the mission was flown: no row on the trajectory, no fault injected.
+  for (std::size_t i = 0; i < r.bridge.log().rows.size(); ++i) {
+    EXPECT_NE(r.bridge.log_extra()[i].phase == static_cast<std::uint8_t>(BridgePhase::kMission) &&
+                  r.bridge.log().rows[i].t >= 0.0,
+              true);
+    EXPECT_EQ(r.bridge.log().rows[i].fault_active, 0.0);
+  }
+  expect_outcome(r.bridge, MissionStatus::kNotFlown,
+                 "hover calibration refused: estimated hover thrust 0.2", 1);
+}
+
+TEST(OffboardBridge, InterruptDuringTheCalibrationLandsAndIsNotFlown) {
+  Rig r(short_scenario("thrust: {calibrate_hover: 5}\n"), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(2.0);
+  r.bridge.request_land("SIGINT");
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kLanding);
+  EXPECT_FALSE(r.bridge.calibrating());
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
+  ASSERT_TRUE(r.bridge.calibration().has_value());
+  EXPECT_EQ(r.bridge.calibration()->refusal, control::HoverRefusal::kInterrupted);
+  EXPECT_EQ(r.find(BridgeEventKind::kMissionStart), nullptr);
+  expect_outcome(r.bridge, MissionStatus::kNotFlown,
+                 "during the hover calibration: interrupted by the user (SIGINT) at t = -3.0 s", 1);
+}
+
 TEST(OffboardBridge, StateLostDuringTheTouchdownRampDoesNotHoverAgain) {
   OffboardBridgeParams p = armed_params();
   p.duration_s = 2.0;
