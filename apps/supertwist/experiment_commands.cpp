@@ -79,7 +79,14 @@ void print_run_summary(const ex::Summary& s) {
       "%s: %zu rows, %s\n", s.scenario.c_str(), s.rows,
       s.crash
           ? ("CRASHED at " + fmtd("%.2f", s.crash->time_s) + " s: " + crash_text(*s.crash)).c_str()
-          : "flight completed");
+      : s.status == ex::FlightStatus::kNotFlown ? ("not flown: " + s.failure).c_str()
+                                                : "flight completed");
+  if (s.calibration) {
+    const control::HoverCalibrationResult& c = *s.calibration;
+    std::printf("  hover calibration (%.2f s): %s %.4f, configured %.4f (%+.1f %%)\n", c.seconds,
+                c.accepted ? "hover thrust" : "refused", c.hover_thrust, c.configured,
+                100.0 * c.deviation);
+  }
   std::printf("  %-12s %10s %10s %12s\n", "phase [s]", "rms_ez [m]", "rms_e [m]", "max|ez| [m]");
   for (const ex::PhaseMetrics& p : s.phases) {
     if (p.samples == 0) {
@@ -108,7 +115,8 @@ void register_run(CLI::App& app, int& exit_code) {
       "  DIR/summary.json  per-phase RMS errors, observer convergence, timing\n"
       "  DIR/scenario.yaml the fully resolved scenario (re-runnable, byte for byte)\n"
       "A crashed flight (the vehicle hit the ground z = 0, tipped over or diverged)\n"
-      "still writes its results, and exits 3.");
+      "still writes its results, and exits 3. A refused hover calibration\n"
+      "(thrust.calibrate_hover) writes them with status not_flown, and exits 1.");
   cmd->footer(kExitStatusHelp);
   cmd->add_option("scenario", o->scenario, "Scenario file (YAML); see README 'Writing a scenario'")
       ->required();
@@ -138,7 +146,12 @@ void register_run(CLI::App& app, int& exit_code) {
       std::fprintf(stderr, "supertwist run: %s CRASHED at %.2f s: %s (exit 3)\n", s.name.c_str(),
                    r.summary.crash->time_s, crash_text(*r.summary.crash).c_str());
     }
-    exit_code = r.summary.crash ? kExitCrashed : kExitOk;
+    const bool refused = !r.summary.crash && r.summary.status == ex::FlightStatus::kNotFlown;
+    if (refused) {
+      std::fprintf(stderr, "supertwist run: %s not flown: %s (exit 1)\n", s.name.c_str(),
+                   r.summary.failure.c_str());
+    }
+    exit_code = r.summary.crash ? kExitCrashed : refused ? kExitFailed : kExitOk;
   });
 }
 
