@@ -4,7 +4,8 @@
 # constant 2 N "loss" from the start: the paper's flight drops 0.5 m, its RMS altitude error over
 # 0-15 s is 0.21 m, and it crashes once the compensation is switched off at 30 s.
 # thrust.calibrate_hover first hovers 15 s at trajectory(0), takes the hover thrust the observer
-# implies (the median over the hover's second half; refused if more than 30 % from thrust.hover),
+# implies (the median over the hover's second half; refused if more than 30 % from thrust.hover
+# or still moving),
 # sets the normaliser to it, resets the observer and then flies the paper's abrupt additive flight,
 # its t = 0 after the hover. 15 s, not 5: 5 s find the hover thrust as well (0.3507), but the
 # paper's observer and STC have not brought the vehicle back to trajectory(0) after the initial

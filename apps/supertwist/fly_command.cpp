@@ -227,8 +227,8 @@ void register_fly(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.1, 1e6));
   cmd->add_option("--calibrate-hover", o->calibrate_hover_s,
                   "Before the mission, hover this long at trajectory(0) and set the hover thrust "
-                  "from the observer; more than 30 % off thrust.hover: refuse and land [s] (0: "
-                  "off; default: the scenario's thrust.calibrate_hover)")
+                  "from the observer; more than 30 % off thrust.hover, or still moving: refuse and "
+                  "land [s] (0: off; default: the scenario's thrust.calibrate_hover)")
       ->check(CLI::Range(0.0, 120.0));
   cmd->add_option("--state-timeout", o->bridge.state_timeout_s,
                   "State older than this -> hover [s]")

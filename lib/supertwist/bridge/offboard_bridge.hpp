@@ -39,9 +39,10 @@
 // t in [-S, 0) (their log rows too: every metric ignores t < 0) and it is part of the mission
 // phase, under the same failsafes. At t = 0 the estimate (the median over the hover's second
 // half) is accepted -- the normaliser takes it, the observer is reset (event calibration), the
-// mission starts (event mission_start) -- or refused (more than 30 % from thrust.hover, or no
-// estimate): event calibration, controlled land, status not_flown with the reason. A failsafe or
-// an interrupt during the hover ends it as it would the mission, and the flight is not_flown.
+// mission starts (event mission_start) -- or refused (more than 30 % from thrust.hover, not
+// settled, or no estimate): event calibration, controlled land, status not_flown with the
+// reason. A failsafe or an interrupt during the hover ends it as it would the mission, and the
+// flight is not_flown.
 //
 // Failsafe policy, looked at in this order every period of the mission and of the landings (each
 // failsafe an event: events(), summary.json, a line on stderr):

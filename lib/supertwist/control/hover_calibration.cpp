@@ -16,7 +16,17 @@ HoverCalibrator::HoverCalibrator(Scalar configured, Scalar seconds, Scalar contr
         "HoverCalibrator: needs a hover thrust in (0, 1), seconds > 0 and a rate > 0");
   }
   samples_.reserve(static_cast<std::size_t>(std::ceil(seconds * controller_hz / 2.0)) + 2);
+  scratch_.reserve(samples_.capacity());
 }
+
+namespace {
+/// The median of [first, last) (sorted in place); not empty.
+Scalar median_of(std::vector<Scalar>::iterator first, std::vector<Scalar>::iterator last) {
+  std::sort(first, last);
+  const auto n = static_cast<std::size_t>(last - first);
+  return n % 2 == 1 ? first[n / 2] : 0.5 * (first[n / 2 - 1] + first[n / 2]);
+}
+}  // namespace
 
 void HoverCalibrator::add(Scalar elapsed_s, Scalar f_th_N, Scalar compensated_loss_N) noexcept {
   if (!(elapsed_s >= 0.5 * seconds_) || samples_.size() == samples_.capacity()) return;
@@ -33,14 +43,20 @@ HoverCalibrationResult HoverCalibrator::finish() noexcept {
     r.refusal = HoverRefusal::kNoEstimate;
     return r;
   }
-  std::sort(samples_.begin(), samples_.end());
   const std::size_t n = samples_.size();
-  r.hover_thrust = n % 2 == 1 ? samples_[n / 2] : 0.5 * (samples_[n / 2 - 1] + samples_[n / 2]);
+  scratch_.assign(samples_.begin(), samples_.end());  // within the reserved room
+  const auto mid = scratch_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  const Scalar first_half = n >= 2 ? median_of(scratch_.begin(), mid) : samples_[0];
+  const Scalar second_half = median_of(mid, scratch_.end());
+  r.hover_thrust = median_of(samples_.begin(), samples_.end());
   r.deviation = (r.hover_thrust - configured_) / configured_;
+  r.drift = (second_half - first_half) / configured_;
   if (!(r.hover_thrust > 0.0 && r.hover_thrust < 1.0)) {
     r.refusal = HoverRefusal::kOutOfRange;
   } else if (std::abs(r.deviation) > kMaxHoverDeviation) {
     r.refusal = HoverRefusal::kDeviation;
+  } else if (!(std::abs(r.drift) <= kMaxHoverDrift)) {
+    r.refusal = HoverRefusal::kNotSettled;
   } else {
     r.accepted = true;
   }
@@ -63,6 +79,12 @@ std::string refusal_text(const HoverCalibrationResult& r) {
                     "estimated hover thrust %.4f is %+.1f %% from the configured %.4f (allowed "
                     "within %.0f %%)",
                     r.hover_thrust, 100.0 * r.deviation, r.configured, 100.0 * kMaxHoverDeviation);
+      return buf;
+    case HoverRefusal::kNotSettled:
+      std::snprintf(buf, sizeof buf,
+                    "the estimate had not settled: it moved by %+.1f %% of the configured %.4f "
+                    "over the hover's second half (allowed within %.0f %%); hover longer",
+                    100.0 * r.drift, r.configured, 100.0 * kMaxHoverDrift);
       return buf;
     case HoverRefusal::kCrashed:
       return std::string("the vehicle crashed during the calibration hover (") + r.detail + ")";

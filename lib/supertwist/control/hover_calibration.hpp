@@ -10,8 +10,10 @@
 // with f_th,k the thrust the controller computed and c_k the loss it compensates (the paper
 // design's v1, the adaptive design's f̂: ObserverOutput::compensated_N). The estimate is the
 // median of the h_k (robust to the noise of the estimate and to a few bad steps). It is accepted
-// when it is within kMaxHoverDeviation (30 %) of h_cfg and inside (0, 1); otherwise it is refused
-// and the mission must not be flown with it.
+// when it is within kMaxHoverDeviation (30 %) of h_cfg, inside (0, 1), and settled: the medians
+// of the first and the second half of the h_k differ by at most kMaxHoverDrift (2 %) of h_cfg --
+// a hover too short for the observer to converge (the estimate still moving) is refused, not
+// flown on. Otherwise it is refused and the mission must not be flown with it.
 //
 // The caller then sets the normaliser to it and resets the observer (the loss it saw is now in
 // the normaliser): OuterLoopController::recalibrate_hover().
@@ -29,6 +31,8 @@ namespace supertwist::control {
 
 /// The largest relative difference |h - h_cfg| / h_cfg a calibration may find and be accepted.
 inline constexpr Scalar kMaxHoverDeviation = 0.30;
+/// The largest difference between the medians of the window's two halves, relative to h_cfg.
+inline constexpr Scalar kMaxHoverDrift = 0.02;
 
 /// Why a calibration was not accepted.
 enum class HoverRefusal : std::uint8_t {
@@ -36,6 +40,7 @@ enum class HoverRefusal : std::uint8_t {
   kNoEstimate,   ///< No finite estimate in the second half of the hover.
   kOutOfRange,   ///< The estimate is outside (0, 1).
   kDeviation,    ///< More than kMaxHoverDeviation from the configured hover thrust.
+  kNotSettled,   ///< The estimate still moved by more than kMaxHoverDrift over the window.
   kCrashed,      ///< The vehicle crashed during the hover (simulator).
   kInterrupted,  ///< The hover was cut short (a failsafe, the user: the PX4 bridge).
 };
@@ -45,6 +50,8 @@ struct HoverCalibrationResult {
   Scalar configured = std::numeric_limits<Scalar>::quiet_NaN();    ///< h_cfg (thrust.hover).
   Scalar hover_thrust = std::numeric_limits<Scalar>::quiet_NaN();  ///< Median; NaN: no sample.
   Scalar deviation = std::numeric_limits<Scalar>::quiet_NaN();     ///< (h - h_cfg) / h_cfg.
+  /// (median of the window's second half - median of its first half) / h_cfg.
+  Scalar drift = std::numeric_limits<Scalar>::quiet_NaN();
   std::size_t samples = 0;  ///< Controller steps the median was taken over.
   bool accepted = false;
   HoverRefusal refusal = HoverRefusal::kNone;
@@ -72,7 +79,8 @@ class HoverCalibrator {
  private:
   Scalar configured_;
   Scalar seconds_;
-  std::vector<Scalar> samples_;
+  std::vector<Scalar> samples_;  ///< In time order until finish() sorts them
+  std::vector<Scalar> scratch_;  ///< For the halves' medians (reserved: no allocation)
 };
 
 }  // namespace supertwist::control

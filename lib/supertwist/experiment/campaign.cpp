@@ -588,6 +588,11 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
     return row;
   }
   const RunResult r = run_scenario(s, {nullptr, false});  // metrics only: no log kept
+  if (!r.summary.crashed() && r.summary.status == FlightStatus::kNotFlown) {
+    row.valid = false;  // a refused hover calibration: the sample's mission was not flown
+    row.error = r.summary.failure;
+    return row;
+  }
   row.crashed = r.summary.crashed();
   row.max_abs_e = r.summary.max_abs_e;
   row.diverged = row.crashed || row.max_abs_e > 2.0;

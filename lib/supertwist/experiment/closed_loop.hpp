@@ -34,7 +34,8 @@
 // calibrated run's t is the time since the calibration ended and the schedule keeps its meaning.
 // At its end the estimate is accepted (the controller's normaliser takes it and its observer is
 // reset: OuterLoopController::recalibrate_hover) and the mission flies; or refused (more than
-// 30 % from thrust.hover, no estimate) and the run ends there, nothing of the mission flown. A
+// 30 % from thrust.hover, not settled, no estimate) and the run ends there, nothing of the
+// mission flown. A
 // crash during the calibration ends the run as any crash (its time is then negative).
 #pragma once
 

@@ -330,8 +330,10 @@ std::string summary_json(const Summary& s, bool with_timing) {
     o["seconds"] = c.seconds;
     o["accepted"] = c.accepted;
     o["deviation"] = num(c.deviation);
+    o["drift"] = num(c.drift);
     o["samples"] = c.samples;
     o["max_deviation"] = control::kMaxHoverDeviation;
+    o["max_drift"] = control::kMaxHoverDrift;
     o["reason"] = c.accepted ? ordered_json(nullptr) : ordered_json(control::refusal_text(c));
     j["calibration"] = o;
   }

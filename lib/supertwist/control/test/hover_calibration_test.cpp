@@ -15,14 +15,16 @@ TEST(HoverCalibrator, MedianOfTheSecondHalfOnly) {
   HoverCalibrator cal(0.28, 1.0, 10.0);  // 10 steps, the last 5 count
   // First half: a loss that would say 0.56 (f_th 10 N, 5 N lost); ignored.
   for (int k = 0; k < 5; ++k) cal.add(0.1 * k, 10.0, 5.0);
-  // Second half: losses 1, 2, 2, 2, 9 N of 10 N -> 0.28 * 10 / 8 = 0.35 is the median.
-  const Scalar losses[] = {1.0, 2.0, 9.0, 2.0, 2.0};
+  // Second half: losses 2, 2, 1, 9, 2 N of 10 N -> 0.28 * 10 / 8 = 0.35 is the median (of both
+  // halves too: settled).
+  const Scalar losses[] = {2.0, 2.0, 1.0, 9.0, 2.0};
   for (int k = 0; k < 5; ++k) cal.add(0.5 + 0.1 * k, 10.0, losses[k]);
   cal.add(0.99, 10.0, std::numeric_limits<Scalar>::quiet_NaN());  // not finite: dropped
   const HoverCalibrationResult r = cal.finish();
   EXPECT_EQ(r.samples, 5u);
   EXPECT_DOUBLE_EQ(r.hover_thrust, 0.28 * 10.0 / 8.0);
   EXPECT_DOUBLE_EQ(r.deviation, 0.25);
+  EXPECT_EQ(r.drift, 0.0);
   EXPECT_TRUE(r.accepted);
   EXPECT_EQ(r.refusal, HoverRefusal::kNone);
   EXPECT_EQ(refusal_text(r), "");
@@ -68,6 +70,24 @@ TEST(HoverCalibrator, RefusesMoreThan30PercentEitherWayAndNoEstimate) {
   }
   EXPECT_THROW(HoverCalibrator(1.0, 1.0, 10.0), std::invalid_argument);
   EXPECT_THROW(HoverCalibrator(0.3, 0.0, 10.0), std::invalid_argument);
+}
+
+TEST(HoverCalibrator, RefusesAnEstimateStillMovingOverTheWindow) {
+  // Second half of a 2 s hover at 10 Hz: 10 steps; the loss grows 1.0 -> 1.9 N of 10 N.
+  HoverCalibrator moving(0.28, 2.0, 10.0);
+  for (int k = 0; k < 10; ++k) moving.add(1.0 + 0.1 * k, 10.0, 1.0 + 0.1 * k);
+  const HoverCalibrationResult r = moving.finish();
+  // Halves' medians: 0.28 / 0.88 = 0.3182 and 0.28 / 0.83 = 0.3373: +6.8 % of 0.28.
+  EXPECT_NEAR(r.drift, (0.28 / 0.83 - 0.28 / 0.88) / 0.28, 1e-12);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.refusal, HoverRefusal::kNotSettled);
+  EXPECT_EQ(refusal_text(r),
+            "the estimate had not settled: it moved by +6.8 % of the configured 0.2800 over the "
+            "hover's second half (allowed within 2 %); hover longer");
+  // The same losses, settled within 2 %: 1.0 and 1.1 N alternating.
+  HoverCalibrator settled(0.28, 2.0, 10.0);
+  for (int k = 0; k < 10; ++k) settled.add(1.0 + 0.1 * k, 10.0, k % 2 == 0 ? 1.0 : 1.1);
+  EXPECT_TRUE(settled.finish().accepted);
 }
 
 TEST(HoverCalibrator, KeepsNoMoreThanTheSecondHalfHolds) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "alloc_counter.hpp"
+#include "supertwist/experiment/campaign.hpp"
 #include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
@@ -91,7 +92,7 @@ TEST(HoverCalibration, MoreThan30PercentOffIsRefusedAndNothingIsFlown) {
 }
 
 TEST(HoverCalibration, FaultsKeepTheirMissionTimes) {
-  const Scenario s = weak_motors(2,
+  const Scenario s = weak_motors(5,
                                  "fault: {type: additive, start: 4, end: 8}\n"
                                  "motor_faults: [{motor: 2, dk: 0.1, start: 10, end: 12}]\n");
   const RunResult r = run_scenario(s);
@@ -145,16 +146,36 @@ TEST(HoverCalibration, NeedsTheObserverOfTheSTCControllers) {
 }
 
 TEST(HoverCalibration, CalibrationAndItsEndAllocateNothing) {
-  const Scenario s = weak_motors(1);
+  const Scenario s = weak_motors(5);
   const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
   ClosedLoop loop(s.config, *traj);
   loop.step();
   const supertwist::test::AllocationCounter counter;
-  for (int k = 0; k < 1500; ++k) loop.step();  // 1 s of calibration, its end, 0.5 s of mission
+  for (int k = 0; k < 5500; ++k) loop.step();  // 5 s of calibration, its end, 0.5 s of mission
   EXPECT_EQ(counter.count(), 0u);
   ASSERT_TRUE(loop.calibration().has_value());
   EXPECT_TRUE(loop.calibration()->accepted);
   EXPECT_EQ(loop.log().rows.size(), 101u);  // t = 0 to 0.5 s of the mission at 200 Hz
+}
+
+// In a campaign, a run whose calibration is refused is not a flight: an invalid sample, saying why.
+// Here 2 s are too short for the observer to catch the 29 % "loss" of thrust.hover 0.2: the
+// estimate is still moving (accepted, it would crash the vehicle a second later).
+TEST(HoverCalibration, ARefusedRunOfACampaignIsAnInvalidSample) {
+  const Campaign c = parse_campaign(
+      "runs: 2\nscenario: {duration: 2, phases: [[0, 2]], thrust: {calibrate_hover: 2}}\n"
+      "parameters:\n  thrust.hover: {grid: [0.2803, 0.2]}\n",
+      "c.yaml", ".");
+  const RunRow ok = run_campaign_run(c, 0);
+  const RunRow refused = run_campaign_run(c, 1);
+  EXPECT_TRUE(ok.valid);
+  EXPECT_FALSE(ok.crashed);
+  EXPECT_FALSE(refused.valid);
+  EXPECT_EQ(refused.error.rfind("hover calibration refused: the estimate had not settled: it moved "
+                                "by +4.6 % of the configured 0.2000",
+                                0),
+            0u)
+      << refused.error;
 }
 
 }  // namespace
