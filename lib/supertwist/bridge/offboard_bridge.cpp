@@ -531,7 +531,8 @@ void OffboardBridge::stop_now(const std::string& why) {
 void OffboardBridge::cut_short(std::string why, bool by_user) {
   if (calibrating_) {  // during the calibration hover: the mission is not flown
     calibrating_ = false;
-    control::HoverCalibrationResult r = calibrator_->finish();
+    control::HoverCalibrationResult r = settling_ ? *calibration_ : calibrator_->finish();
+    settling_ = false;
     r.accepted = false;
     r.refusal = control::HoverRefusal::kInterrupted;
     r.detail = by_user ? "by the user" : "by a failsafe";
@@ -687,10 +688,15 @@ void OffboardBridge::startup(std::int64_t now) {
 // ---- one period of the mission or a landing ----
 
 void OffboardBridge::fly(std::int64_t now) {
-  const Scalar t = flight_time(now);
+  Scalar t = flight_time(now);
   // The failsafe policy decides the phase.
   if (!watch_armed(now, t)) return;
-  if (calibrating_ && t >= 0.0) finish_calibration(now);
+  // The hover calibration's end, then the settling: each moves t = 0 (the mission's start).
+  if (calibrating_ && !settling_ && t >= 0.0) {
+    finish_calibration(now);
+    t = flight_time(now);
+  }
+  if (settling_ && settle_step(now, t)) t = flight_time(now);
   watch_offboard(now, t);
   watch_state_age(now, t);
   watch_geofence(now, t);
@@ -812,6 +818,26 @@ bool OffboardBridge::watch_mission_end(std::int64_t now, Scalar t) {
   return true;
 }
 
+bool OffboardBridge::settle_step(std::int64_t now, Scalar t) {
+  if (stale_ || phase_ != BridgePhase::kMission) return false;
+  const control::Measurement y = measurement();
+  const Scalar z0 = traj_->sample(0.0).position.z();
+  const bool settled = settle_.update(y.x_W.z() - z0, y.v_W.z(), dt_);
+  if (!settled && t < 0.0) return false;
+  // The mission starts at this step.
+  calibrating_ = settling_ = false;
+  mission_t0_ns_ = now;
+  calibration_->settled = settled;
+  calibration_->settle_seconds = seconds(mission_t0_ns_ - settle_since_ns_);
+  mission_started_ = true;
+  event(BridgeEventKind::kMissionStart, now,
+        fmt("mission started: %.1f s of ", duration_s_) + mission_.name +
+            fmt(settled ? " (the altitude settled in %.2f s)"
+                        : " (the altitude had not settled after %.2f s)",
+                calibration_->settle_seconds));
+  return true;
+}
+
 void OffboardBridge::finish_calibration(std::int64_t now) {
   calibrating_ = false;
   control::HoverCalibrationResult r = calibrator_->finish();
@@ -819,15 +845,19 @@ void OffboardBridge::finish_calibration(std::int64_t now) {
     r.accepted = false;  // not reached: the estimate is in (0, 1)
     r.refusal = control::HoverRefusal::kOutOfRange;
   }
+  r.settle_seconds = calib_s_;  // until it settles sooner (settle_step)
   calibration_ = r;
   if (r.accepted) {
     event(BridgeEventKind::kCalibration, now,
           fmt("hover calibration accepted: hover thrust %.4f (configured %.4f, %+.1f %%, median of "
-              "%zu steps); observer reset",
+              "%zu steps); observer reset; holding trajectory(0) until the altitude settles",
               r.hover_thrust, r.configured, 100.0 * r.deviation, r.samples));
-    mission_started_ = true;
-    event(BridgeEventKind::kMissionStart, now,
-          fmt("mission started: %.1f s of ", duration_s_) + mission_.name);
+    // Still at trajectory(0), for at most calib_s_ more: t runs up to 0 again.
+    calibrating_ = true;
+    settling_ = true;
+    settle_since_ns_ = now;
+    settle_.reset();
+    mission_t0_ns_ = now + ns(calib_s_);
     return;
   }
   not_flown_reason_ = "hover calibration refused: " + control::refusal_text(r);
@@ -891,7 +921,7 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
     const auto periods = std::clamp<std::int64_t>(
         (now - last_step_ns_ + period_ns_ / 2) / period_ns_, 1, kMaxStepPeriods);
     ctrl_->update(measurement(), c.ref, c.comp, dt_ * static_cast<Scalar>(periods));
-    if (calibrating_)
+    if (calibrating_ && !settling_)
       calibrator_->add(t + calib_s_, ctrl_->command().f_th_N, ctrl_->compensated_loss_N());
   }
   const control::Command& cmd = ctrl_->command();

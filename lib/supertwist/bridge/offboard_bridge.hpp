@@ -347,6 +347,9 @@ class OffboardBridge {
   void update_failsafe_bits() noexcept;
   /// t >= 0 during the calibration hover: accept (start the mission) or refuse (land).
   void finish_calibration(std::int64_t now);
+  /// After an accepted calibration: starts the mission at this step (true) once the altitude has
+  /// settled, or when the wait (calib_s_) is over.
+  bool settle_step(std::int64_t now, Scalar t);
 
   /// What one period commands and logs.
   struct StepCommand {
@@ -440,7 +443,10 @@ class OffboardBridge {
 
   // Hover calibration.
   Scalar calib_s_ = 0.0;
-  bool calibrating_ = false;
+  bool calibrating_ = false;  ///< the calibration hover or the settling after it
+  bool settling_ = false;     ///< accepted; holding trajectory(0) until the altitude settles
+  std::int64_t settle_since_ns_ = 0;
+  control::HoverSettle settle_;
   std::optional<control::HoverCalibrator> calibrator_;
   std::optional<control::HoverCalibrationResult> calibration_;
 

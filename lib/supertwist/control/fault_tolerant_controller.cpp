@@ -28,7 +28,9 @@ bool FaultTolerantController::recalibrate_hover(Scalar hover_thrust) noexcept {
   const Scalar old_scale = normalizer_.scale();
   if (!normalizer_.set_hover_thrust(hover_thrust)) return false;
   cmd_.f_th_N *= old_scale / normalizer_.scale();
+  // The loss the observer and the altitude integrator were compensating is in the normaliser now.
   observer_.reset();
+  controller_.reset_vertical_integrator();
   return true;
 }
 

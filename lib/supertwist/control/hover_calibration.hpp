@@ -16,9 +16,15 @@
 // flown on. Otherwise it is refused and the mission must not be flown with it.
 //
 // The caller then sets the normaliser to it and resets the observer (the loss it saw is now in
-// the normaliser): OuterLoopController::recalibrate_hover().
+// the normaliser): OuterLoopController::recalibrate_hover(). The vehicle keeps holding
+// trajectory(0), now on the calibrated normaliser, until its altitude has settled (HoverSettle:
+// |z - z_d| <= 2 cm and |v_z| <= 5 cm/s for 0.5 s in a row, as measured), for at most another S
+// seconds; the mission's t = 0 is the step after. A hover thrust that was wrong made the vehicle
+// sag while the observer caught up (a 20 % weaker set of motors: 50 cm, still 12 cm low and
+// climbing after 5 s); starting the mission from there would cost it that recovery.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -56,6 +62,29 @@ struct HoverCalibrationResult {
   bool accepted = false;
   HoverRefusal refusal = HoverRefusal::kNone;
   const char* detail = "";  ///< A static text for kCrashed, kInterrupted (the crash's reason).
+  /// After acceptance: how long the vehicle held trajectory(0) on the new normaliser before the
+  /// mission started [s], and whether it settled (else the wait ran out at `seconds`).
+  Scalar settle_seconds = 0.0;
+  bool settled = false;
+};
+
+/// The altitude is settled: |z - z_d| <= kSettleAltitude and |v_z| <= kSettleClimb for
+/// kSettleHold seconds in a row. Allocation-free.
+inline constexpr Scalar kSettleAltitude = 0.02;  ///< [m]
+inline constexpr Scalar kSettleClimb = 0.05;     ///< [m/s]
+inline constexpr Scalar kSettleHold = 0.5;       ///< [s]
+class HoverSettle {
+ public:
+  /// One controller step of dt [s]; true once settled (and from then on).
+  bool update(Scalar e_z, Scalar v_z, Scalar dt) noexcept {
+    const bool in = std::abs(e_z) <= kSettleAltitude && std::abs(v_z) <= kSettleClimb;
+    held_s_ = in ? held_s_ + dt : 0.0;
+    return held_s_ >= kSettleHold - 1e-9;
+  }
+  void reset() noexcept { held_s_ = 0.0; }
+
+ private:
+  Scalar held_s_ = 0.0;
 };
 
 /// Why it was refused, one line ("" when accepted): e.g. "estimated hover thrust 0.4100 is

@@ -128,6 +128,9 @@ class PositionController {
   /// The same, with the sines and cosines of in.euler already computed; `trig` must be
   /// EulerTrig(in.euler).
   bool update(const ControllerInput& in, const math::EulerTrig& trig, Scalar dt) noexcept;
+  /// Zeroes the altitude integrator w_z alone: what it had built up against a constant thrust
+  /// loss is forgotten once that loss is in the thrust normaliser (a hover calibration).
+  void reset_vertical_integrator() noexcept { w_.z() = 0.0; }
   /// Stops the integrators from changing (e.g. while the pilot has control); commands still update.
   void set_integrators_frozen(bool frozen) noexcept { frozen_ = frozen; }
 

@@ -67,7 +67,7 @@ ClosedLoop::ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& t
       calib_ticks_(std::llround(cfg_.controller.normalizer.calibrate_hover_s *
                                 cfg_.sim.rates.controller_hz) *
                    (cfg_.sim.rates.physics_hz / cfg_.sim.rates.controller_hz)),
-      total_ticks_(calib_ticks_ + std::llround(cfg_.duration_s * cfg_.sim.rates.physics_hz)),
+      mission_ticks_(std::llround(cfg_.duration_s * cfg_.sim.rates.physics_hz)),
       motor_faults_(cfg_.motor_faults.any()) {
   const control::TrajectoryPoint p0 = trajectory.sample(0.0);
   hover_ref_.position = p0.position;
@@ -89,6 +89,10 @@ void ClosedLoop::reset() {
   finished_ = false;
   calibrator_.reset();
   calibration_.reset();
+  settle_.reset();
+  // The mission starts at the latest after the estimate's S seconds and S more of settling.
+  mission_start_tick_ = 2 * calib_ticks_;
+  total_ticks_ = mission_start_tick_ + mission_ticks_;
   if (calib_ticks_ > 0) {
     calibrator_.emplace(cfg_.controller.normalizer.hover_thrust, calibration_seconds(),
                         static_cast<Scalar>(cfg_.sim.rates.controller_hz));
@@ -96,7 +100,7 @@ void ClosedLoop::reset() {
   last_f_loss_ = 0.0;
   log_.rows.clear();
   if (log_sink_ == nullptr) {
-    const std::int64_t n_ctrl = ctrl_div_.count(total_ticks_ - calib_ticks_);
+    const std::int64_t n_ctrl = ctrl_div_.count(mission_ticks_);
     // + 1 for the rounding, + 1 for the row at a crash.
     log_.rows.reserve(
         std::min(kMaxReservedRows, static_cast<std::size_t>(n_ctrl / cfg_.log_decimation + 2)));
@@ -119,14 +123,14 @@ bool ClosedLoop::step() noexcept {
   if (finished_) return false;
   const std::int64_t n = sim_.tick();
   const Scalar t = mission_time(n);  // sim_.time() when there is no calibration
-  const bool calibrating = n < calib_ticks_;
+  const bool calibrating = n < mission_start_tick_;
 
   if (motor_faults_ && !calibrating)
     sim_.set_motor_effectiveness(cfg_.motor_faults.effectiveness(t));
   sim_.sample_sensors();
 
   if (calibrating && ctrl_div_.fires(n)) {
-    calibration_step(sim_.time());
+    calibration_step(n);
   } else if (ctrl_div_.fires(n)) {
     const control::TrajectoryPoint ref = traj_->sample(t);
     const bool comp = cfg_.compensation.active(t);
@@ -164,7 +168,7 @@ bool ClosedLoop::step() noexcept {
   return !finished_;
 }
 
-void ClosedLoop::calibration_step(Scalar elapsed_s) noexcept {
+void ClosedLoop::calibration_step(std::int64_t n) noexcept {
   const sim::SensorReadout readout = sim_.measurement();
   control::Measurement y = to_measurement(readout);
   y.fresh = readout.sample_tick != last_sample_tick_;
@@ -174,7 +178,20 @@ void ClosedLoop::calibration_step(Scalar elapsed_s) noexcept {
   sim_.set_setpoint({cmd.thrust_norm, cmd.omega_d_B});
   last_f_loss_ = 0.0;
   last_throttle_ = cmd.thrust_norm;
-  calibrator_->add(elapsed_s, cmd.f_th_N, ctrl_->compensated_loss_N());
+  if (n < calib_ticks_) {  // the estimate's hover
+    calibrator_->add(static_cast<Scalar>(n) * sim_.dt(), cmd.f_th_N, ctrl_->compensated_loss_N());
+    return;
+  }
+  // Accepted: holding trajectory(0) on the new normaliser until the altitude has settled; the
+  // mission then starts at the next controller step.
+  if (settle_.update(y.x_W.z() - hover_ref_.position.z(), y.v_W.z(), ctrl_dt_)) {
+    const std::int64_t per_step = cfg_.sim.rates.physics_hz / cfg_.sim.rates.controller_hz;
+    mission_start_tick_ = n + per_step;
+    total_ticks_ = mission_start_tick_ + mission_ticks_;
+    calibration_->settled = true;
+    calibration_->settle_seconds =
+        static_cast<Scalar>(mission_start_tick_ - calib_ticks_) / cfg_.sim.rates.physics_hz;
+  }
 }
 
 void ClosedLoop::finish_calibration() noexcept {
@@ -183,7 +200,8 @@ void ClosedLoop::finish_calibration() noexcept {
     r.accepted = false;  // not reached: the estimate is in (0, 1)
     r.refusal = control::HoverRefusal::kOutOfRange;
   }
-  if (!r.accepted) finished_ = true;  // refused: nothing of the mission is flown
+  if (!r.accepted) finished_ = true;         // refused: nothing of the mission is flown
+  r.settle_seconds = calibration_seconds();  // until it settles sooner (calibration_step)
   calibration_ = r;
 }
 
@@ -206,6 +224,9 @@ bool ClosedLoop::check_crash() noexcept {
   log_.crash_vz_mps = finite ? x(sim::kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
   // The last row, at the crash instant (a non-finite state is not logged: the log stays finite).
   // Each consumer gets it unless its last row is already at this instant.
+  if (calib_ticks_ > 0 && calibration_ && sim_.tick() <= mission_start_tick_) {
+    return true;  // while settling after the calibration: no row (the mission has not started)
+  }
   if (calib_ticks_ > 0 && !calibration_) {  // during the calibration hover: no row
     control::HoverCalibrationResult r = calibrator_->finish();
     r.accepted = false;

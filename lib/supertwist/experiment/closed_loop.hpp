@@ -33,7 +33,9 @@
 // nor the metrics see the calibration). Mission time t = 0 is the first tick after it, so a
 // calibrated run's t is the time since the calibration ended and the schedule keeps its meaning.
 // At its end the estimate is accepted (the controller's normaliser takes it and its observer is
-// reset: OuterLoopController::recalibrate_hover) and the mission flies; or refused (more than
+// reset: OuterLoopController::recalibrate_hover), the vehicle holds trajectory(0) until its
+// altitude has settled (control::HoverSettle, at most S more seconds, no row either) and the
+// mission flies; or refused (more than
 // 30 % from thrust.hover, not settled, no estimate) and the run ends there, nothing of the
 // mission flown. A
 // crash during the calibration ends the run as any crash (its time is then negative).
@@ -182,10 +184,11 @@ class ClosedLoop {
   bool check_crash() noexcept;
   /// Mission time of physics tick n [s] (negative during the calibration).
   [[nodiscard]] Scalar mission_time(std::int64_t n) const noexcept {
-    return static_cast<Scalar>(n - calib_ticks_) * sim_.dt();
+    return static_cast<Scalar>(n - mission_start_tick_) * sim_.dt();
   }
-  /// One controller step of the calibration hover (no fault, no row).
-  void calibration_step(Scalar elapsed_s) noexcept;
+  /// One controller step at physics tick n of the calibration hover or of the settling after it
+  /// (no fault, no row).
+  void calibration_step(std::int64_t n) noexcept;
   /// The end of the calibration: accept (recalibrate the controller) or refuse (end the run).
   void finish_calibration() noexcept;
 
@@ -196,8 +199,11 @@ class ClosedLoop {
   std::unique_ptr<control::OuterLoopController> ctrl_;
   sim::RateDivider ctrl_div_;
   Scalar ctrl_dt_;
-  std::int64_t calib_ticks_;            ///< Physics ticks of the calibration hover (0: off)
-  std::int64_t total_ticks_;            ///< Calibration + mission
+  std::int64_t calib_ticks_;             ///< Physics ticks of the calibration hover (0: off)
+  std::int64_t mission_ticks_;           ///< Physics ticks of the mission
+  std::int64_t mission_start_tick_ = 0;  ///< Its first tick (after calibration and settling)
+  std::int64_t total_ticks_ = 0;         ///< Calibration + settling + mission
+  control::HoverSettle settle_;
   control::TrajectoryPoint hover_ref_;  ///< trajectory(0) at rest: the calibration's reference
   std::optional<control::HoverCalibrator> calibrator_;
   std::optional<control::HoverCalibrationResult> calibration_;

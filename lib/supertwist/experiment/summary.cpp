@@ -335,6 +335,9 @@ std::string summary_json(const Summary& s, bool with_timing) {
     o["max_deviation"] = control::kMaxHoverDeviation;
     o["max_drift"] = control::kMaxHoverDrift;
     o["reason"] = c.accepted ? ordered_json(nullptr) : ordered_json(control::refusal_text(c));
+    // After acceptance: the hold at trajectory(0) until the altitude settled, before t = 0.
+    o["settle_seconds"] = c.accepted ? ordered_json(c.settle_seconds) : ordered_json(nullptr);
+    o["settled"] = c.accepted ? ordered_json(c.settled) : ordered_json(nullptr);
     j["calibration"] = o;
   }
   ordered_json phases = ordered_json::array();

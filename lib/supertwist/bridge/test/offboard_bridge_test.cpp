@@ -395,11 +395,15 @@ TEST(OffboardBridge, CalibratesTheHoverThrustBeforeTheMission) {
   EXPECT_NEAR(start->t, -5.0, 1e-9);
   EXPECT_GE(mission->t, 0.0);
   EXPECT_LT(mission->t, 0.005);
-  EXPECT_NEAR(mission->since_start_s - start->since_start_s, 5.0, 0.006);
-  // The hover's rows are logged at t < 0, and the metrics ignore them.
+  // 5 s of calibration, then the hold until the altitude settles (at most 5 s more).
+  EXPECT_TRUE(c.settled);
+  EXPECT_GT(c.settle_seconds, 0.45);
+  EXPECT_LT(c.settle_seconds, 5.0);
+  EXPECT_NEAR(mission->since_start_s - start->since_start_s, 5.0 + c.settle_seconds, 0.006);
+  // The hover's and the settling's rows are logged at t < 0, and the metrics ignore them.
   std::size_t before = 0;
   for (const record::LogRow& row : r.bridge.log().rows) before += row.t < 0.0 ? 1 : 0;
-  EXPECT_EQ(before, 1000u);
+  EXPECT_NEAR(static_cast<double>(before), 200.0 * (5.0 + c.settle_seconds), 2.0);
   const experiment::Summary sum = experiment::summarize(s, r.bridge.log());
   EXPECT_EQ(sum.phases[0].samples, 1000u);  // [0, 5) s at 200 Hz
   EXPECT_LT(sum.phases[1].rms_ez, 0.05);    // the fault, compensated, on calibrated motors

@@ -49,17 +49,22 @@ TEST(HoverCalibration, FindsTheHoverThrustOfWeakMotorsAndTheMissionStartsAfterIt
   }
 }
 
-// The target: the adaptive design meets the 0-15 s bound (RMS e_z < 0.02 m) after a 5 s
-// calibration; the paper's design, whose recovery from the calibration's initial drop is slower,
-// still flies far better than without one (0.21 m, and it crashes later on).
-TEST(HoverCalibration, CalibratedFlightsBeatTheUncalibratedOnes) {
+// The target: after a 5 s calibration both designs meet the 0-15 s bound (RMS e_z < 0.02 m);
+// without one the paper's flight sags 0.5 m (0.21 m RMS, and it crashes later on). The paper's
+// design needs the settling: its observer is slow to catch the miscalibration, the vehicle sags
+// meanwhile and is still 12 cm low after 5 s; the mission starts once it is back.
+TEST(HoverCalibration, CalibratedFlightsMeetTheBoundAndTheUncalibratedOnesDoNot) {
   const RunResult adaptive = run_scenario(weak_motors(5, "observer: {design: adaptive}\n"));
   EXPECT_LT(adaptive.summary.phases[0].rms_ez, 0.02);
   const RunResult paper = run_scenario(weak_motors(5));
+  EXPECT_LT(paper.summary.phases[0].rms_ez, 0.02);
+  ASSERT_TRUE(paper.summary.calibration.has_value());
+  EXPECT_TRUE(paper.summary.calibration->settled);
+  EXPECT_GT(paper.summary.calibration->settle_seconds, 1.0);  // it had to wait
+  EXPECT_LT(paper.summary.calibration->settle_seconds, 5.0);
   const RunResult uncalibrated = run_scenario(weak_motors(0));
   EXPECT_FALSE(uncalibrated.summary.calibration.has_value());
   EXPECT_GT(uncalibrated.summary.phases[0].rms_ez, 0.15);
-  EXPECT_LT(paper.summary.phases[0].rms_ez, 0.5 * uncalibrated.summary.phases[0].rms_ez);
 }
 
 TEST(HoverCalibration, MoreThan30PercentOffIsRefusedAndNothingIsFlown) {
@@ -151,11 +156,14 @@ TEST(HoverCalibration, CalibrationAndItsEndAllocateNothing) {
   ClosedLoop loop(s.config, *traj);
   loop.step();
   const supertwist::test::AllocationCounter counter;
-  for (int k = 0; k < 5500; ++k) loop.step();  // 5 s of calibration, its end, 0.5 s of mission
+  // 5 s of calibration, its end, the settling, then 0.5 s of mission.
+  for (int k = 0; k < 20000 && loop.log().rows.size() < 101; ++k) loop.step();
   EXPECT_EQ(counter.count(), 0u);
   ASSERT_TRUE(loop.calibration().has_value());
   EXPECT_TRUE(loop.calibration()->accepted);
+  EXPECT_TRUE(loop.calibration()->settled);
   EXPECT_EQ(loop.log().rows.size(), 101u);  // t = 0 to 0.5 s of the mission at 200 Hz
+  EXPECT_DOUBLE_EQ(loop.log().rows.front().t, 0.0);
 }
 
 // In a campaign, a run whose calibration is refused is not a flight: an invalid sample, saying why.
