@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <stdexcept>
 
@@ -23,8 +24,9 @@ namespace {
 /// The median of [first, last) (sorted in place); not empty.
 Scalar median_of(std::vector<Scalar>::iterator first, std::vector<Scalar>::iterator last) {
   std::sort(first, last);
-  const auto n = static_cast<std::size_t>(last - first);
-  return n % 2 == 1 ? first[n / 2] : 0.5 * (first[n / 2 - 1] + first[n / 2]);
+  const std::ptrdiff_t n = last - first;
+  const std::ptrdiff_t mid = n / 2;
+  return n % 2 == 1 ? first[mid] : 0.5 * (first[mid - 1] + first[mid]);
 }
 }  // namespace
 
