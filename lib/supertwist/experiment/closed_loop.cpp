@@ -135,10 +135,7 @@ bool ClosedLoop::step() noexcept {
     const control::TrajectoryPoint ref = traj_->sample(t);
     const bool comp = cfg_.compensation.active(t);
     // On failure the last command is kept.
-    const sim::SensorReadout readout = sim_.measurement();
-    control::Measurement y = to_measurement(readout);
-    y.fresh = readout.sample_tick != last_sample_tick_;
-    last_sample_tick_ = readout.sample_tick;
+    const control::Measurement y = measure();
     ctrl_->update(y, ref, comp, ctrl_dt_);
     const control::Command& cmd = ctrl_->command();
     const fault::InjectedCommand inj = fault::inject_command_fault(
@@ -168,11 +165,16 @@ bool ClosedLoop::step() noexcept {
   return !finished_;
 }
 
-void ClosedLoop::calibration_step(std::int64_t n) noexcept {
+control::Measurement ClosedLoop::measure() noexcept {
   const sim::SensorReadout readout = sim_.measurement();
   control::Measurement y = to_measurement(readout);
   y.fresh = readout.sample_tick != last_sample_tick_;
   last_sample_tick_ = readout.sample_tick;
+  return y;
+}
+
+void ClosedLoop::calibration_step(std::int64_t n) noexcept {
+  const control::Measurement y = measure();
   ctrl_->update(y, hover_ref_, true, ctrl_dt_);
   const control::Command& cmd = ctrl_->command();
   sim_.set_setpoint({cmd.thrust_norm, cmd.omega_d_B});

@@ -186,6 +186,9 @@ class ClosedLoop {
   [[nodiscard]] Scalar mission_time(std::int64_t n) const noexcept {
     return static_cast<Scalar>(n - mission_start_tick_) * sim_.dt();
   }
+  /// The sensors' readout as the controller's measurement (fresh when its sample is new since the
+  /// last call).
+  control::Measurement measure() noexcept;
   /// One controller step at physics tick n of the calibration hover or of the settling after it
   /// (no fault, no row).
   void calibration_step(std::int64_t n) noexcept;
