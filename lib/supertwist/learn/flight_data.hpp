@@ -12,7 +12,10 @@
 // once it has arrived and knows its age.
 #pragma once
 
+#include <cmath>
+#include <cstddef>
 #include <istream>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -52,6 +55,56 @@ struct Interval {
   /// ULog whose logging started in the air).
   bool from_ground = true;
   [[nodiscard]] Scalar length() const noexcept { return end_s - start_s; }
+};
+
+/// Within one airborne interval, queried in time order: is the vehicle clear of the ground? For
+/// an interval that starts with a takeoff, it is when at least `min_height` above the takeoff
+/// point (the first position given), from `settle_s` after it first got that high, up to
+/// `before_landing_s` before touchdown: a land detector reports the takeoff while the motors
+/// still spool up and the ground carries part of the weight. An interval that starts in the air
+/// is clear throughout. The replay's near-hover window and the identification's samples share it.
+class GroundClearance {
+ public:
+  GroundClearance(const Interval& air, Scalar min_height, Scalar settle_s,
+                  Scalar before_landing_s) noexcept
+      : air_(air),
+        min_height_(min_height),
+        settle_s_(settle_s),
+        before_landing_s_(before_landing_s) {}
+  /// At time t, the vehicle at height z [m] (ENU).
+  bool clear(Scalar t, Scalar z) noexcept {
+    if (!air_.from_ground) return true;
+    if (std::isnan(z0_)) z0_ = z;
+    height_ = z - z0_;
+    if (std::isnan(rose_at_) && height_ >= min_height_) rose_at_ = t;
+    return !std::isnan(rose_at_) && t >= rose_at_ + settle_s_ && height_ >= min_height_ &&
+           t <= air_.end_s - before_landing_s_;
+  }
+  /// Above the takeoff point at the last clear() [m]; NaN for an interval that starts in the air.
+  [[nodiscard]] Scalar height() const noexcept { return height_; }
+
+ private:
+  static constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
+  Interval air_;
+  Scalar min_height_, settle_s_, before_landing_s_;
+  Scalar z0_ = kNaN, rose_at_ = kNaN, height_ = kNaN;
+};
+
+/// Queried in time order: is t inside one of `intervals` (in time order, e.g.
+/// FlightData::injected_fault) or within `margin_s` after its end?
+class IntervalWalk {
+ public:
+  explicit IntervalWalk(const std::vector<Interval>& intervals, Scalar margin_s = 0.0) noexcept
+      : intervals_(&intervals), margin_s_(margin_s) {}
+  bool inside(Scalar t) noexcept {
+    while (next_ < intervals_->size() && (*intervals_)[next_].end_s + margin_s_ < t) ++next_;
+    return next_ < intervals_->size() && (*intervals_)[next_].start_s <= t;
+  }
+
+ private:
+  const std::vector<Interval>* intervals_;
+  Scalar margin_s_;
+  std::size_t next_ = 0;  // the first interval not yet over
 };
 
 struct FlightData {

@@ -150,31 +150,20 @@ IdentifyResult identify(const FlightData& data, const IdentifyOptions& o) {
   const Samples<Vec3>& vel = data.velocity_W;
   const bool have_position = data.position_W.size() == vel.size();
   std::size_t i = 0;
-  std::size_t next_fault = 0;
-  const Scalar fault_margin = 5.0 * o.motor_lag_s;
+  // An injected fault and 5 motor time constants after it: the logged thrust is not what the
+  // motors made (until they settle).
+  IntervalWalk injected_fault(data.injected_fault, 5.0 * o.motor_lag_s);
   for (std::size_t f = 0; f < data.airborne.size(); ++f) {
     const Interval air = data.airborne[f];
-    Scalar z0 = kNaN, rose_at = air.from_ground ? kNaN : air.start_s;
+    GroundClearance ground(air, o.min_height, o.settle_s, o.before_landing_s);
     for (; i < vel.size() && vel.sample_s[i] <= air.end_s; ++i) {
       const Scalar t = vel.sample_s[i];
       if (t < air.start_s) continue;
       const Scalar u = thrust.at(t);  // queried in time order
       const Vec3 b = axis.at(t);
-      bool use = t <= air.end_s - (air.from_ground ? o.before_landing_s : 0.0);
-      if (air.from_ground) {
-        const Scalar z = have_position ? data.position_W.value[i].z() : kNaN;
-        if (std::isnan(z0)) z0 = z;
-        const Scalar height = z - z0;
-        if (std::isnan(rose_at) && height >= o.min_height) rose_at = t;
-        use = use && !std::isnan(rose_at) && t >= rose_at + o.settle_s && height >= o.min_height;
-      }
-      // An injected fault: the logged thrust is not what the motors made (until they settle).
-      while (next_fault < data.injected_fault.size() &&
-             data.injected_fault[next_fault].end_s + fault_margin < t) {
-        ++next_fault;
-      }
-      if (use && next_fault < data.injected_fault.size() &&
-          data.injected_fault[next_fault].start_s <= t) {
+      bool use = ground.clear(t, have_position ? data.position_W.value[i].z() : kNaN);
+      const bool injected = injected_fault.inside(t);  // advanced at every sample
+      if (use && injected) {
         r.fault_samples += 1;
         use = false;
       }

@@ -104,10 +104,8 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
     observer.reset();
     long iv = -1, ia = -1, iw = -1, it = -1, ih = -1;
     long last_v = -1, iv_old = 0;
-    std::size_t next_fault = 0;  // the first injected-fault interval not yet over
-    Scalar z0 = kNaN;            // takeoff height
-    // When the vehicle had risen min_height (already flying: from the start).
-    Scalar rose_at = air.from_ground ? kNaN : air.start_s;
+    IntervalWalk injected_fault(data.injected_fault);
+    GroundClearance ground(air, options.min_height, options.settle_s, options.before_landing_s);
     const auto steps = static_cast<long>(std::floor(air.length() / dt));
     for (long k = 0; k <= steps; ++k) {
       const Scalar t = air.start_s + static_cast<Scalar>(k) * dt;
@@ -141,11 +139,10 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
       row.hover_thrust = control::effective_hover_thrust(h, row.f_th_N, row.observer.compensated_N);
       row.px4_hover = ih >= 0 ? data.px4_hover.value[static_cast<std::size_t>(ih)] : kNaN;
 
-      // Height above the takeoff point, acceleration over accel_window_s of arrived samples.
-      const Scalar z = data.position_W.value[uv].z();
-      if (std::isnan(z0)) z0 = z;
-      row.height = air.from_ground ? z - z0 : kNaN;
-      if (std::isnan(rose_at) && row.height >= options.min_height) rose_at = t;
+      // Clear of the ground (height above the takeoff point), acceleration over accel_window_s of
+      // arrived samples.
+      const bool clear = ground.clear(t, data.position_W.value[uv].z());
+      row.height = ground.height();
       const Scalar ts = data.velocity_W.sample_s[uv];
       while (iv_old + 1 <= iv && data.velocity_W.sample_s[static_cast<std::size_t>(iv_old + 1)] <=
                                      ts - options.accel_window_s) {
@@ -158,16 +155,14 @@ ReplayResult replay(const FlightData& data, const ReplayOptions& options) {
                       : kNaN;
       const Scalar tilt =
           std::acos(std::clamp(std::cos(row.euler.x()) * std::cos(row.euler.y()), -1.0, 1.0));
-      while (next_fault < data.injected_fault.size() && data.injected_fault[next_fault].end_s < t) {
-        ++next_fault;
-      }
-      const bool injected =
-          next_fault < data.injected_fault.size() && data.injected_fault[next_fault].start_s <= t;
-      row.near_hover = !injected && !std::isnan(rose_at) && t >= rose_at + options.settle_s &&
-                       (!air.from_ground || row.height >= options.min_height) &&
-                       t <= air.end_s - options.before_landing_s &&
-                       row.v_W.norm() <= options.max_speed && row.accel <= options.max_accel &&
-                       tilt <= options.max_tilt && std::isfinite(row.hover_thrust);
+      const bool injected = injected_fault.inside(t);
+      // A log that starts in the air: clear, but the observer (reset at the start) needs
+      // settle_s, and its end stands for the touchdown.
+      const bool in_time = air.from_ground || (t >= air.start_s + options.settle_s &&
+                                               t <= air.end_s - options.before_landing_s);
+      row.near_hover = !injected && clear && in_time && row.v_W.norm() <= options.max_speed &&
+                       row.accel <= options.max_accel && tilt <= options.max_tilt &&
+                       std::isfinite(row.hover_thrust);
       r.rows.push_back(row);
     }
   }
