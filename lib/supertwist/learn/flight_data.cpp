@@ -91,10 +91,20 @@ FlightData load_ulog(const std::string& path, std::string* warning) {
 
 FlightData load_ulog(std::istream& in, const std::string& path, std::string* warning) {
   // Three passes over the log: its summary, then the columns (the vehicle type, the signals).
+  // Every field it asks for must hold numbers: a log may declare any type under a known name.
   auto columns = [&](const std::vector<ulog::ColumnRequest>& req) {
     in.clear();
     in.seekg(0);
-    return ulog::read_columns(in, path, req);
+    ulog::Columns c = ulog::read_columns(in, path, req);
+    for (const ulog::TopicColumns& t : c.topics) {
+      for (const ulog::Column& col : t.columns) {
+        if (col.type == ulog::BaseType::Char) {
+          throw DataError(path + ": " + t.topic + "." + col.field + " is text (" +
+                          std::string(ulog::base_name(col.type)) + "), not a number");
+        }
+      }
+    }
+    return c;
   };
   const ulog::Summary s = ulog::summarize(in, path);
   if (warning != nullptr) *warning = s.result.warning;

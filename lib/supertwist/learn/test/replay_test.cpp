@@ -8,10 +8,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "sample_logs.hpp"
 #include "supertwist/control/thrust_normalizer.hpp"
+#include "ulog_builder.hpp"
 
 namespace supertwist::learn {
 namespace {
@@ -202,6 +204,58 @@ TEST(LogCsv, ReadsTheFlownStateAndNormalisesTheCommandedThrust) {
   EXPECT_DOUBLE_EQ(fly.airborne[1].start_s, 0.025);
   EXPECT_NEAR(fly.velocity_W.sample_s[3], 0.015 - 0.02, 1e-12);
   std::filesystem::remove_all(dir);
+}
+
+/// A ULog of a vehicle hovering at 1.5 m for 1 s, airborne from the start, every topic `replay`
+/// needs at 10 Hz; `landed` is the declaration of vehicle_land_detected's field.
+std::string ulog_hover(const std::string& landed) {
+  using supertwist::test::bytes_of;
+  using supertwist::test::u64;
+  using supertwist::test::u8;
+  supertwist::test::LogBuilder log(1, 1'000'000);
+  log.flags(0, 0);
+  log.format(
+      "vehicle_local_position:uint64_t timestamp;float x;float y;float z;float vx;float vy;"
+      "float vz;");
+  log.format("vehicle_attitude:uint64_t timestamp;float[4] q;");
+  log.format("vehicle_angular_velocity:uint64_t timestamp;float[3] xyz;");
+  log.format("vehicle_thrust_setpoint:uint64_t timestamp;float[3] xyz;");
+  log.format("vehicle_land_detected:uint64_t timestamp;" + landed + ";");
+  const char* topics[] = {"vehicle_local_position", "vehicle_attitude", "vehicle_angular_velocity",
+                          "vehicle_thrust_setpoint", "vehicle_land_detected"};
+  for (std::uint16_t id = 0; id < 5; ++id) log.add(0, id, topics[id]);
+  auto floats = [](std::initializer_list<float> v) {
+    std::string out;
+    for (const float x : v) out += bytes_of(x);
+    return out;
+  };
+  log.data(4, u64(1'000'000) + u8(0));
+  for (int k = 0; k <= 10; ++k) {
+    const std::uint64_t t = 1'000'000 + 100'000 * static_cast<std::uint64_t>(k);
+    log.data(0, u64(t) + floats({0.0F, 0.0F, -1.5F, 0.0F, 0.0F, 0.0F}));
+    log.data(1, u64(t) + floats({1.0F, 0.0F, 0.0F, 0.0F}));
+    log.data(2, u64(t) + floats({0.0F, 0.0F, 0.0F}));
+    log.data(3, u64(t) + floats({0.0F, 0.0F, -0.45F}));
+  }
+  return log.bytes;
+}
+
+TEST(ReplayUlog, AFieldDeclaredAsTextIsRefusedNamingIt) {
+  {
+    std::istringstream in(ulog_hover("bool landed"));
+    const FlightData d = load_ulog(in, "hover.ulg");
+    ASSERT_EQ(d.airborne.size(), 1U);
+    EXPECT_EQ(d.thrust.size(), 11U);
+    EXPECT_NEAR(d.thrust.value[0], 0.45, 1e-6);
+  }
+  // A log may declare any type under a known name: a char field is refused, not read as a number.
+  std::istringstream in(ulog_hover("char landed"));
+  try {
+    (void)load_ulog(in, "hover.ulg");
+    ADD_FAILURE() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_STREQ(e.what(), "hover.ulg: vehicle_land_detected.landed is text (char), not a number");
+  }
 }
 
 TEST(ReplaySamples, PX4FlightHoverThrustAgreesWithPX4sEstimator) {
