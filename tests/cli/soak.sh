@@ -12,7 +12,9 @@
 #     (state_timeout, each recovered within 0.5 s), nothing that lands;
 #   - RSS at the end of the mission within 5 % of RSS one minute into it;
 #   - deadline misses < 0.1 % of the 200 Hz periods.
-# fly runs with --rt-priority 50 (SCHED_FIFO + mlockall) when it may (root), as README recommends.
+# fly runs with --rt-priority 50 (SCHED_FIFO + mlockall) and sitl under chrt -f 40 when they may
+# (root), as README recommends: then the soak's bounds hold while the host does other work (CI runs
+# the sanitizer suite beside it).
 # mlockall also makes RSS count every page the process has allocated, so the RSS check sees any
 # growth. Without it, RSS also grows by the pages of fly's pre-reserved flight log as they are
 # first written (292 bytes per 200 Hz row: LogRow, BridgeRowExtra, loop timing); that expected
@@ -29,8 +31,8 @@ cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null 
 trap cleanup EXIT
 
 port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-rt=()
-if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50); fi
+rt=() sitl_rt=()
+if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50) sitl_rt=(chrt -f 40); fi
 
 /usr/bin/python3 - "$work/soak.yaml" "$duration" <<'PY'
 import sys
@@ -45,7 +47,7 @@ phases: {phases}
 """)
 PY
 
-"$cli" sitl --listen "udp://127.0.0.1:$port" --scenario "$work/soak.yaml" --events "$work/sitl_events.jsonl" \
+"${sitl_rt[@]}" "$cli" sitl --listen "udp://127.0.0.1:$port" --scenario "$work/soak.yaml" --events "$work/sitl_events.jsonl" \
   --max-time "$((duration + 180))" --motor-fault-period 60 \
   --drop 0.15 --delay 0.02 --delay-jitter 0.005 --duplicate 0.01 --reorder 0.01 --impair-incoming \
   --garbage-rate 200 --impair-seed 2026 2> "$work/sitl.err" &
