@@ -511,6 +511,49 @@ void read_phases(Node& parent, Scenario& s) {
   }
 }
 
+// vehicle: its table, and the plant's lift law.
+void read_vehicle(Node& top, sim::VehicleParams& v) {
+  Node n = top.map(sim::VehicleParams::kSection);
+  sim::VehicleParams::visit_fields(v, ReadFields(n));
+  n.choice("lift", v.lift,
+           {std::pair{"paper", sim::LiftLaw::kPaper},
+            std::pair{"horizontal", sim::LiftLaw::kHorizontal}});
+  n.done();
+  checked(top, [&] { v.validate(); });
+}
+
+// wind: {mean, turbulence: none | light | moderate | severe | {sigma, length}, gust: {...}}.
+void read_wind(Node& top, sim::WindParams& w, Scalar duration) {
+  Node n = top.map(sim::WindParams::kSection);
+  sim::WindParams::visit_fields(w, ReadFields(n));
+  const YAML::Node turb = n.yaml()["turbulence"];
+  if (turb.IsDefined() && turb.IsMap()) {
+    Node t = n.map("turbulence");
+    if (!t.has("sigma") || !t.has("length")) {
+      t.fail("an explicit turbulence needs both sigma: [u, v, w] (m/s) and length: [u, v, w] (m)");
+    }
+    w.turbulence.level = sim::TurbulenceLevel::kExplicit;
+    sim::TurbulenceParams::visit_fields(w.turbulence, ReadFields(t));
+    t.done();
+  } else {
+    n.choice("turbulence", w.turbulence.level,
+             {std::pair{"none", sim::TurbulenceLevel::kNone},
+              std::pair{"light", sim::TurbulenceLevel::kLight},
+              std::pair{"moderate", sim::TurbulenceLevel::kModerate},
+              std::pair{"severe", sim::TurbulenceLevel::kSevere}});
+  }
+  Node g = n.map("gust");
+  sim::GustParams::visit_fields(w.gust, ReadFields(g));
+  if (w.gust.start_s > duration) {
+    g.fail_at(g.yaml()["start"], g.sub("start"),
+              format_number(w.gust.start_s) + " is after the end of the flight (duration " +
+                  format_number(duration) + " s)");
+  }
+  g.done();
+  n.done();
+  checked(top, [&] { w.validate(); });
+}
+
 // The controller's model defaults to the true vehicle.
 void read_model(Node& top, control::VehicleModel& m, const sim::VehicleParams& v) {
   m.mass_kg = v.mass_kg;
@@ -554,7 +597,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   c.seed = static_cast<std::uint64_t>(seed);
   ClosedLoopConfig::visit_fields(c, ReadFields(top));
   read_section(top, c.sim.rates);
-  read_section(top, c.sim.vehicle);
+  read_vehicle(top, c.sim.vehicle);
   read_section(top, c.sim.rate);
   read_section(top, c.sim.sensors);
   read_model(top, c.controller.model, c.sim.vehicle);
@@ -578,6 +621,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   read_compensation(top.map("compensation"), c.compensation, c.duration_s);
   read_motor_faults(top, s, &file);
   read_phases(top, s);
+  read_wind(top, c.sim.wind, c.duration_s);
   Node log = top.map(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, ReadFields(log));
   log.done();
@@ -619,7 +663,9 @@ std::string quoted(const std::string& v) {
 
 class Emitter {
  public:
-  void section(const char* name) { os_ << name << ":\n"; }
+  void section(const char* name, int indent = 0) {
+    os_ << std::string(static_cast<std::size_t>(indent), ' ') << name << ":\n";
+  }
   void num(const char* key, Scalar v, int indent = 2) { line(key, format_number(v), indent); }
   void vec(const char* key, const Vec3& v, int indent = 2) {
     // Appends rather than operator+ chains: GCC 12 warns falsely (-Wrestrict) on "[" + std::string.
@@ -721,6 +767,10 @@ std::string emit_scenario(const Scenario& s) {
   ClosedLoopConfig::visit_fields(c, EmitFields(e, 0));
   emit_section(e, c.sim.rates);
   emit_section(e, c.sim.vehicle);
+  // vehicle.lift and wind are written only when not the default: a scenario without them emits
+  // as it always has.
+  if (c.sim.vehicle.lift != sim::LiftLaw::kPaper)
+    e.line("lift", sim::lift_law_name(c.sim.vehicle.lift));
   emit_section(e, c.sim.rate);
   emit_section(e, c.sim.sensors);
   emit_section(e, c.controller.model);
@@ -786,6 +836,21 @@ std::string emit_scenario(const Scenario& s) {
     e.raw("  - [" + format_number(ph.t0) + ", " + format_number(ph.t1) + "]\n");
   e.section(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, EmitFields(e));
+  if (c.sim.wind.any()) {
+    const sim::WindParams& w = c.sim.wind;
+    e.section(sim::WindParams::kSection);
+    sim::WindParams::visit_fields(w, EmitFields(e));
+    if (w.turbulence.level == sim::TurbulenceLevel::kExplicit) {
+      e.section("turbulence", 2);
+      sim::TurbulenceParams::visit_fields(w.turbulence, EmitFields(e, 4));
+    } else {
+      e.line("turbulence", sim::turbulence_level_name(w.turbulence.level));
+    }
+    if (w.gust.amplitude_mps > 0.0) {
+      e.section("gust", 2);
+      sim::GustParams::visit_fields(w.gust, EmitFields(e, 4));
+    }
+  }
   return e.str();
 }
 

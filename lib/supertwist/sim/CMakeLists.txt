@@ -1,4 +1,4 @@
-# Simulator: plant, PX4-like inner loop (rate controller, mixer), sensors, scheduler, random numbers
+# Simulator: plant, PX4-like inner loop (rate controller, mixer), sensors, wind, scheduler, random numbers
 # and the Simulator that steps them. It takes normalised thrust and body rates, as PX4 does, and
 # knows nothing of the controllers or the faults (the closed loop, experiment/closed_loop.hpp, brings
 # them together).
@@ -10,6 +10,7 @@ supertwist_add_library(supertwist_sim sim
   sensors.cpp
   scheduler.cpp
   simulator.cpp
+  wind.cpp
   PUBLIC_DEPS supertwist::math)
 supertwist_install(supertwist_sim sim)
 
@@ -20,4 +21,5 @@ supertwist_add_test(sim_test
   test/random_test.cpp
   test/scheduler_test.cpp
   test/simulator_test.cpp
+  test/wind_test.cpp
   LIBS supertwist::sim)

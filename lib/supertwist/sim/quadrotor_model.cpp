@@ -25,6 +25,7 @@ QuadrotorModel::QuadrotorModel(const VehicleParams& p) : p_(p) {
   a_ = p_.arm_length_m / std::sqrt(2.0);
   inv_mass_ = 1.0 / p_.mass_kg;
   inv_tau_ = 1.0 / p_.motor_time_constant_s;
+  horizontal_lift_ = p_.lift == LiftLaw::kHorizontal;
 }
 
 void QuadrotorModel::derivative(const State& x, const PlantInput& u, State& xdot) const noexcept {
@@ -42,11 +43,13 @@ void QuadrotorModel::derivative(const State& x, const PlantInput& u, State& xdot
   const Vec3 z_B_W(2.0 * (qx * qz + qw * qy) * inv_n2, 2.0 * (qy * qz - qw * qx) * inv_n2,
                    (qw * qw - qx * qx - qy * qy + qz * qz) * inv_n2);
 
-  // (1b): lift and drag in the inertial frame, both subtracted.
-  const Scalar speed2 = v.squaredNorm();
+  // (1b): lift and drag in the inertial frame, both subtracted, on the air-relative velocity.
+  const Vec3 v_air = v - u.wind_W;
+  const Scalar speed2 = v_air.squaredNorm();
   const Scalar speed = std::sqrt(speed2);
-  Vec3 accel = (thrust_N * inv_mass_) * z_B_W - (p_.aero.c_drag * speed * inv_mass_) * v;
-  accel.z() -= p_.aero.c_lift * speed2 * inv_mass_ + p_.gravity;
+  const Scalar lift2 = horizontal_lift_ ? v_air.x() * v_air.x() + v_air.y() * v_air.y() : speed2;
+  Vec3 accel = (thrust_N * inv_mass_) * z_B_W - (p_.aero.c_drag * speed * inv_mass_) * v_air;
+  accel.z() -= p_.aero.c_lift * lift2 * inv_mass_ + p_.gravity;
 
   xdot.segment<3>(kPos) = v;                     // (1a)
   xdot.segment<3>(kVel) = accel;                 // (1b)

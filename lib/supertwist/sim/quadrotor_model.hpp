@@ -2,8 +2,12 @@
 // xdot = f(x, u), kept apart from the integrator (rk4.hpp), agilib style.
 //
 //   (1a)  dx/dt     = v
-//   (1b)  dv/dt     = (R [0, 0, sum_i e_i F_i]^T - L - D - M g) / M,  L = C_L [0, 0, |v|^2]^T,
-//                     D = C_D |v| v, g = [0, 0, g]^T (inertial frame, z up)
+//   (1b)  dv/dt     = (R [0, 0, sum_i e_i F_i]^T - L - D - M g) / M,  L = C_L [0, 0, |v_a|^2]^T,
+//                     D = C_D |v_a| v_a, g = [0, 0, g]^T (inertial frame, z up), with v_a = v - w
+//                     the velocity relative to the air (w: the wind, wind.hpp; zero by default).
+//                     Lift law (VehicleParams::lift): the paper's |v_a|^2 by default; `horizontal`
+//                     takes only the horizontal part, v_a,x^2 + v_a,y^2 (Remark 5: the lift of
+//                     horizontal flight), so that a vertical fall is not pushed down ever faster.
 //   (1c)  attitude as a unit quaternion q_WB (body FLU -> inertial): dq/dt = 1/2 q ⊗ [0, omega_B];
 //         Euler angles per (2a) are derived from it (math::euler_from_quaternion), never
 //         integrated, so the representation has no singularity.
@@ -39,6 +43,7 @@ using State = Vector<kStateSize>;
 struct PlantInput {
   Vec4 motor_thrust_cmd_N = Vec4::Zero();   ///< F_cmd,i [N], in [0, F_max].
   Vec4 motor_effectiveness = Vec4::Ones();  ///< e_i = 1 - Δk_i in [0, 1].
+  Vec3 wind_W = Vec3::Zero();               ///< Wind [m/s], inertial frame (wind.hpp).
 };
 
 /// Builds a state from its parts (the quaternion from Euler angles per (2a)).
@@ -77,6 +82,7 @@ class QuadrotorModel {
   Scalar a_;         // arm / sqrt(2) [m]
   Scalar inv_mass_;  // 1/M
   Scalar inv_tau_;   // 1/tau_m
+  bool horizontal_lift_;
 };
 
 }  // namespace supertwist::sim

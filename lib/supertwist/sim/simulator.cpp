@@ -12,6 +12,7 @@ void SimulatorParams::validate() const {
   rate.validate();
   sensors.validate();
   rates.validate();
+  wind.validate();
   Mocap::check_latency(sensors.mocap, rates.physics_hz, rates.mocap_hz);
   // A motor lag shorter than the RK4 step is stiff: the step diverges (0.0001 s at 1000 Hz gave
   // a non-finite state at once).
@@ -38,6 +39,8 @@ Simulator::Simulator(const SimulatorParams& p, const State& x0, std::uint64_t se
       mixer_(p_.vehicle.thrust_model_factor),
       mocap_(p_.sensors.mocap, p_.rates.physics_hz, p_.rates.mocap_hz),
       rng_(seed),
+      wind_(p_.wind, seed),
+      wind_on_(p_.wind.any()),
       inner_div_(p_.rates.inner_loop_hz, p_.rates.physics_hz),
       mocap_div_(p_.rates.mocap_hz, p_.rates.physics_hz),
       dt_(p_.rates.physics_dt()) {
@@ -48,6 +51,7 @@ void Simulator::reset(const State& x0, std::uint64_t seed) noexcept {
   x_ = x0;
   QuadrotorModel::normalize(x_);
   rng_.seed(seed);
+  wind_.reset(seed);
   rate_.reset();
   mixer_.mix(0.0, Vec3::Zero());
   input_ = PlantInput{};
@@ -103,6 +107,7 @@ void Simulator::advance() noexcept {
     for (int i = 0; i < 4; ++i)
       input_.motor_thrust_cmd_N(i) = f_max * thrust_curve(m.throttle(i), f);
   }
+  if (wind_on_) input_.wind_W = wind_.update(time(), dt_, x_(kPos + 2), velocity());
   rk4_step(model_, x_, input_, dt_);
   QuadrotorModel::normalize(x_);
   ++tick_;

@@ -10,8 +10,10 @@
 //                      sample older than the latency; gyro sample (if an inner-loop tick).
 //   [caller: read measurement(), set_setpoint(...)]
 //   advance():         rate controller on the latest gyro sample -> mixer -> throttles -> motor
-//                      thrust commands F_max * curve(u_i) (if an inner-loop tick); then one RK4
-//                      step t_n -> t_n+1 with the inputs held; quaternion renormalised; tick n+1.
+//                      thrust commands F_max * curve(u_i) (if an inner-loop tick); the wind for
+//                      the step (if any: wind.hpp, at the height above the plane z = 0); then one
+//                      RK4 step t_n -> t_n+1 with the inputs held; quaternion renormalised; tick
+//                      n+1.
 // step() does both with the setpoint held. Nothing allocates after construction.
 #pragma once
 
@@ -25,6 +27,7 @@
 #include "supertwist/sim/scheduler.hpp"
 #include "supertwist/sim/sensors.hpp"
 #include "supertwist/sim/vehicle_params.hpp"
+#include "supertwist/sim/wind.hpp"
 
 namespace supertwist::sim {
 
@@ -33,6 +36,7 @@ struct SimulatorParams {
   RateControllerParams rate;  ///< PX4-like body-rate loop.
   SensorParams sensors;       ///< Mocap and gyro.
   Rates rates;                ///< Physics, inner loop, controller, mocap [Hz].
+  WindParams wind;            ///< Still air by default.
   void validate() const;      ///< Throws std::invalid_argument naming the bad field.
 };
 
@@ -108,6 +112,9 @@ class Simulator {
   [[nodiscard]] const MixerOutput& mixer_output() const noexcept { return mixer_.output(); }
   [[nodiscard]] const RateController& rate_controller() const noexcept { return rate_; }
   [[nodiscard]] const PlantInput& plant_input() const noexcept { return input_; }
+  /// The wind of the last step (zero in still air) and its model.
+  [[nodiscard]] const Vec3& wind_velocity() const noexcept { return input_.wind_W; }
+  [[nodiscard]] const Wind& wind() const noexcept { return wind_; }
   [[nodiscard]] const MocapSample& mocap() const noexcept { return mocap_.latest(); }
   [[nodiscard]] const Vec3& gyro() const noexcept { return gyro_; }
   /// The held mocap sample with the latest gyro as omega_B: what the controller sees.
@@ -124,6 +131,8 @@ class Simulator {
   Mixer mixer_;
   Mocap mocap_;
   Random rng_;
+  Wind wind_;
+  bool wind_on_;
   RateDivider inner_div_;
   RateDivider mocap_div_;
   Scalar dt_;

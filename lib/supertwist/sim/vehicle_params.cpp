@@ -7,6 +7,10 @@
 
 namespace supertwist::sim {
 
+const char* lift_law_name(LiftLaw law) noexcept {
+  return law == LiftLaw::kHorizontal ? "horizontal" : "paper";
+}
+
 void VehicleParams::validate() const {
   fields::check_fields(*this);
   for (int i = 0; i < 3; ++i) {

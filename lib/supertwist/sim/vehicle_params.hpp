@@ -14,6 +14,14 @@
 
 namespace supertwist::sim {
 
+/// How the plant's lift grows with the air-relative velocity v_a (quadrotor_model.hpp).
+enum class LiftLaw {
+  kPaper,       ///< C_L |v_a|^2: (1b) as written, the default (vertical motion lifts too).
+  kHorizontal,  ///< C_L (v_a,x^2 + v_a,y^2): lift from horizontal flight only (Remark 5).
+};
+/// "paper", "horizontal".
+const char* lift_law_name(LiftLaw law) noexcept;
+
 struct VehicleParams {
   Scalar mass_kg = 0.80;  ///< M [kg], > 0. ASSUMED.
   /// J [kg m^2] in the body frame (FLU), symmetric positive definite. ASSUMED
@@ -30,6 +38,9 @@ struct VehicleParams {
   Scalar thrust_model_factor = 0.3;
   Scalar gravity = kGravity;    ///< g [m/s^2], >= 0 (0 allowed for analytic tests).
   math::AeroCoefficients aero;  ///< C_L = 1.2, C_D = 0.04 [N s^2/m^2] (paper, Section IV), >= 0.
+  /// The plant's lift law (scenario key vehicle.lift, read beside the table below). The
+  /// controller's and the observer's model keep the paper's (1b) whatever it is.
+  LiftLaw lift = LiftLaw::kPaper;
 
   /// Total thrust at full throttle of all four motors [N].
   [[nodiscard]] Scalar max_total_thrust_N() const noexcept { return 4.0 * max_thrust_per_motor_N; }

@@ -108,6 +108,54 @@ TEST(ClosedLoop, FasterAttitudeGainKeepsErrorBelow5cmAfter5s) {
   EXPECT_LT(c.max_e, 0.05);
 }
 
+TEST(ClosedLoopWind, SteadyWindGivesTheAnalyticDragOffset) {
+  // Hovering in a steady 2 m/s wind along +x (no noise, the horizontal lift law, lambda_omega 4
+  // against the paper gains' horizontal limit cycle): the air-relative velocity is [-2, 0, 0], so
+  // the plant feels drag D = C_D W^2 downwind and lift L = C_L W^2 down. Holding position, the
+  // thrust T = sqrt(D^2 + (M g + L)^2) leans into the wind by atan(D / (M g + L)). The observer's
+  // model sees ground velocity zero, hence no aerodynamic force, and (7) in steady state gives
+  // f_hat = f_th - M g cos(tilt) = T - M g (M g + L) / T. C_L 0.1, not the paper's 1.2: its
+  // 4.8 N of lift at 2 m/s, arriving at once, brings the vehicle down before the observer has it.
+  ClosedLoopConfig c = paper_config(30.0);
+  c.sim.sensors = sim::SensorParams::noiseless();
+  c.sim.vehicle.lift = sim::LiftLaw::kHorizontal;
+  c.sim.vehicle.aero.c_lift = 0.1;
+  c.controller.model.aero.c_lift = 0.1;
+  c.sim.wind.mean_mps = {2.0, 0.0, 0.0};
+  c.controller.controller.lambda_omega = 4.0;
+  const control::HoverTrajectory hover({0.0, 0.0, 1.5});
+  ClosedLoop loop(c, hover);
+  const record::FlightLog log = loop.run();
+  ASSERT_FALSE(log.crashed) << log.crash_reason;
+  const sim::VehicleParams& v = c.sim.vehicle;
+  const Scalar W2 = 4.0, D = v.aero.c_drag * W2, L = v.aero.c_lift * W2;
+  const Scalar Mg = v.mass_kg * v.gravity, T = std::hypot(D, Mg + L);
+  Scalar theta = 0.0, phi = 0.0, f_hat = 0.0, f_th = 0.0, e = 0.0;
+  int n = 0;
+  for (const record::LogRow& r : log.rows) {
+    if (r.t < 20.0) continue;
+    theta += r.theta;
+    phi += r.phi;
+    f_hat += r.f_loss_hat;
+    f_th += r.f_th;
+    e = std::max(e, std::sqrt(r.ex * r.ex + r.ey * r.ey + r.ez * r.ez));
+    ++n;
+  }
+  theta /= n, phi /= n, f_hat /= n, f_th /= n;
+  std::printf(
+      "steady 2 m/s wind: roll %.5f, pitch %.5f rad (analytic %.5f), f_th %.4f N (%.4f), f_hat "
+      "%.4f N "
+      "(%.4f), max |e| %.4f m\n",
+      phi, theta, -std::atan2(D, Mg + L), f_th, T, f_hat, T - Mg * (Mg + L) / T, e);
+  // Leaning into the wind (body z towards -x), within 2 %: the vehicle is not quite still (the
+  // attitude loop's millimetre oscillation), and the mean of T sin(theta) is not T sin(mean).
+  EXPECT_NEAR(theta, -std::atan2(D, Mg + L), 0.02 * std::atan2(D, Mg + L));
+  EXPECT_NEAR(phi, 0.0, 2e-4);
+  EXPECT_NEAR(f_th, T, 2e-3);
+  EXPECT_NEAR(f_hat, T - Mg * (Mg + L) / T, 2e-3);
+  EXPECT_LT(e, 0.01);
+}
+
 TEST(ClosedLoop, LogHasOneRowPerControllerStepWithTheDesignColumns) {
   const control::CircleTrajectory circle;
   ClosedLoop loop(paper_abrupt_additive(), circle);
@@ -222,6 +270,33 @@ TEST(ClosedLoop, FullTickWithStreamedLogAndMetricsAllocatesNothing) {
   const Summary sum = metrics.finish(loop.log(), log.n);
   EXPECT_EQ(sum.steps, 800u);
   EXPECT_EQ(sum.observer.windows.size(), 2u);
+}
+
+// Wind, turbulence and a gust (the turbulence stepped every physics tick): nothing allocated, every
+// logged value finite, the same bytes from the same seed.
+TEST(ClosedLoopWind, WindyFlightAllocatesNothingStaysFiniteAndRepeats) {
+  const Scenario s = parse_scenario(
+      "duration: 6\nvehicle: {lift: horizontal, c_lift: 0.01}\n"
+      "wind: {mean: [3, 1, 0], turbulence: severe, gust: {amplitude: 4, start: 2, length: 1}}\n",
+      "windy.yaml");
+  const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
+  ClosedLoop loop(s.config, *traj);
+  loop.step();
+  {
+    const supertwist::test::AllocationCounter counter;
+    while (loop.step()) {
+    }
+    EXPECT_EQ(counter.count(), 0u);
+  }
+  const record::FlightLog a = loop.log();
+  ASSERT_FALSE(a.crashed) << a.crash_reason;
+  for (const record::LogRow& r : a.rows) {
+    for (std::size_t i = 0; i < record::LogRow::kColumnCount; ++i)
+      ASSERT_TRUE(std::isfinite(r.value(i))) << record::LogRow::column_names()[i] << " at " << r.t;
+  }
+  const record::FlightLog b = loop.run();
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  EXPECT_EQ(std::memcmp(a.rows.data(), b.rows.data(), a.rows.size() * sizeof(record::LogRow)), 0);
 }
 
 // Both observer designs through the whole closed loop (default sensor noise): a 2 m/s^2 abrupt

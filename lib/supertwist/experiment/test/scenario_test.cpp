@@ -134,6 +134,62 @@ TEST(Scenario, ObserverDesignAdaptiveIsReadWrittenAndOnlyForItsDesign) {
             std::string::npos);
 }
 
+TEST(Scenario, WindAndTheLiftLawAreReadWrittenOnlyWhenSetAndChecked) {
+  // Still air and the paper's lift write neither key (the resolved scenario is as before).
+  const std::string still = emit_scenario(parse_scenario("duration: 5\n", "p.yaml"));
+  EXPECT_EQ(still.find("wind:"), std::string::npos);
+  EXPECT_EQ(still.find("\n  lift:"), std::string::npos);
+  const Scenario s = parse_scenario(
+      "duration: 20\nvehicle: {lift: horizontal}\n"
+      "wind: {mean: [2, 0, 0], turbulence: moderate,"
+      " gust: {amplitude: 3, direction: [0, 1, 0], start: 5, length: 2}}\n",
+      "w.yaml");
+  const sim::WindParams& w = s.config.sim.wind;
+  EXPECT_EQ(s.config.sim.vehicle.lift, sim::LiftLaw::kHorizontal);
+  EXPECT_EQ(w.mean_mps, Vec3(2.0, 0.0, 0.0));
+  EXPECT_EQ(w.turbulence.level, sim::TurbulenceLevel::kModerate);
+  EXPECT_EQ(w.gust.amplitude_mps, 3.0);
+  EXPECT_EQ(w.gust.start_s, 5.0);
+  const std::string once = emit_scenario(s);
+  EXPECT_NE(once.find("  lift: horizontal\n"), std::string::npos);
+  EXPECT_NE(once.find("wind:\n  mean: [2, 0, 0]\n  turbulence: moderate\n  gust:\n"
+                      "    amplitude: 3\n"),
+            std::string::npos)
+      << once;
+  EXPECT_EQ(emit_scenario(parse_scenario(once, "resolved.yaml")), once);
+  const Scenario e =
+      parse_scenario("wind: {turbulence: {sigma: [1, 1, 0.5], length: [20, 20, 3]}}\n", "e.yaml");
+  EXPECT_EQ(e.config.sim.wind.turbulence.level, sim::TurbulenceLevel::kExplicit);
+  EXPECT_EQ(e.config.sim.wind.turbulence.scales.length_m, Vec3(20.0, 20.0, 3.0));
+  const std::string explicit_once = emit_scenario(e);
+  EXPECT_NE(explicit_once.find("  turbulence:\n    sigma: [1, 1, 0.5]\n    length: [20, 20, 3]\n"),
+            std::string::npos)
+      << explicit_once;
+  EXPECT_EQ(emit_scenario(parse_scenario(explicit_once, "r.yaml")), explicit_once);
+  // Bad wind: a level not in the list, half an explicit turbulence, a length of zero, a gust
+  // without a direction or after the flight, a mean out of range, a lift law not in the list.
+  EXPECT_NE(error_of("wind: {turbulence: strong}\n")
+                .find("wind.turbulence: 'strong' is not one of: none, light, moderate, severe"),
+            std::string::npos);
+  EXPECT_NE(error_of("wind: {turbulence: {sigma: [1, 1, 1]}}\n").find("needs both sigma"),
+            std::string::npos);
+  EXPECT_NE(error_of("wind: {turbulence: {sigma: [1, 1, 1], length: [0, 1, 1]}}\n")
+                .find("wind.turbulence.length[0]: 0 is out of range"),
+            std::string::npos)
+      << error_of("wind: {turbulence: {sigma: [1, 1, 1], length: [0, 1, 1]}}\n");
+  EXPECT_NE(error_of("wind: {gust: {amplitude: 1, direction: [0, 0, 0]}}\n")
+                .find("wind.gust.direction: must not be [0, 0, 0]"),
+            std::string::npos);
+  EXPECT_NE(error_of("duration: 10\nwind: {gust: {amplitude: 1, start: 12}}\n")
+                .find("wind.gust.start: 12 is after the end of the flight"),
+            std::string::npos);
+  EXPECT_NE(error_of("wind: {mean: [60, 0, 0]}\n").find("wind.mean[0]: 60 is out of range"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("vehicle: {lift: up}\n").find("vehicle.lift: 'up' is not one of: paper, horizontal"),
+      std::string::npos);
+}
+
 TEST(Scenario, ShortFlightsClipTheDefaultWindows) {
   const Scenario s = parse_scenario("duration: 20\nfault: {type: additive}\n", "t.yaml");
   EXPECT_DOUBLE_EQ(s.config.fault.profile.t_start_s, 15.0);
