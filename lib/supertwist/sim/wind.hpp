@@ -75,10 +75,10 @@ struct TurbulenceParams {
 };
 
 struct GustParams {
-  Scalar amplitude_mps = 0.0;    ///< A, the peak [m/s] (0: no gust), >= 0.
+  Scalar amplitude_mps = 0.0;     ///< A, the peak [m/s] (0: no gust), >= 0.
   Vec3 direction{1.0, 0.0, 0.0};  ///< Where the gust blows to; normalised on use, non-zero.
-  Scalar start_s = 0.0;          ///< t0 [s], >= 0.
-  Scalar length_s = 1.0;         ///< T [s], > 0.
+  Scalar start_s = 0.0;           ///< t0 [s], >= 0.
+  Scalar length_s = 1.0;          ///< T [s], > 0.
 
   static constexpr const char* kSection = "wind.gust";
   template <class Self, class V>
@@ -143,9 +143,9 @@ class Wind {
   Vec3 u_axis_ = Vec3::UnitX();  // turbulence axes in the inertial frame
   Vec3 v_axis_ = Vec3::UnitY();
   Random rng_;
-  Scalar u_ = 0.0;                   // unit-variance u
-  Scalar v1_ = 0.0, v2_ = 0.0;       // the two lags of v
-  Scalar w1_ = 0.0, w2_ = 0.0;       // and of w
+  Scalar u_ = 0.0;              // unit-variance u
+  Scalar v1_ = 0.0, v2_ = 0.0;  // the two lags of v
+  Scalar w1_ = 0.0, w2_ = 0.0;  // and of w
   bool started_ = false;
   DrydenScales scales_;
   Vec3 uvw_ = Vec3::Zero();
@@ -157,8 +157,8 @@ class Wind {
 /// u' = a u + sqrt(1 - a^2) n (first order), and the transition and noise covariance of the
 /// two-lag cascade (x1, x2). Exposed for the tests.
 struct DrydenStep {
-  Scalar a = 1.0;     ///< e^{-p dt}
-  Scalar phi21 = 0;   ///< e^{-p dt} p dt: x2 += phi21 x1
+  Scalar a = 1.0;                    ///< e^{-p dt}
+  Scalar phi21 = 0;                  ///< e^{-p dt} p dt: x2 += phi21 x1
   Scalar l11 = 0, l21 = 0, l22 = 0;  ///< Cholesky factor of the cascade's noise covariance
   Scalar q11 = 0, q12 = 0, q22 = 0;  ///< that covariance
   Scalar u_noise = 0;                ///< sqrt(1 - a^2)
