@@ -30,8 +30,8 @@ inline constexpr const char* kExitStatusHelp =
     "  0  done (run, paper: every flight completed; compare, sweep: also when flights crashed,\n"
     "     which they count and report; fly: flown, or stopped by Ctrl-C and landed)\n"
     "  1  a runtime error (fly: the vehicle was not flown, or a failsafe cut the flight short;\n"
-    "     run: the hover calibration was refused, the mission not flown; observe-demo: the\n"
-    "     observer did not converge)\n"
+    "     run: the hover calibration was refused, the mission not flown, or the vehicle landed\n"
+    "     before the mission's end; observe-demo: the observer did not converge)\n"
     "  2  bad input: a malformed scenario or campaign, a bad option, an output directory that\n"
     "     cannot be written (nothing is written)\n"
     "  3  run, paper, sweep --run: a simulated flight crashed (its results are still written)";

@@ -39,9 +39,19 @@ std::string fmtd(const char* f, double v) {
 /// "hit the ground (z = -0.004 m, vz = -4.21 m/s)"
 std::string crash_text(const ex::CrashInfo& c) {
   std::string t = c.reason;
+  if (c.impact_speed_mps) {
+    t += " at " + fmtd("%.2f", *c.impact_speed_mps) + " m/s, tilted " +
+         fmtd("%.0f", *c.impact_tilt_rad * 180.0 / kPi) + " deg";
+  }
   if (std::isfinite(c.z_m))
     t += " (z = " + fmtd("%.3f", c.z_m) + " m, vz = " + fmtd("%.2f", c.vz_mps) + " m/s)";
   return t;
+}
+
+std::string landing_text(const ex::LandingInfo& l) {
+  return "LANDED at " + fmtd("%.2f", l.time_s) + " s, touching down at " +
+         fmtd("%.2f", l.speed_mps) + " m/s, tilted " + fmtd("%.0f", l.tilt_rad * 180.0 / kPi) +
+         " deg, before the mission's end";
 }
 
 /// One fault window's observer figures, for a person: abrupt "converged 1.510 s after onset" or
@@ -79,6 +89,7 @@ void print_run_summary(const ex::Summary& s) {
       "%s: %zu rows, %s\n", s.scenario.c_str(), s.rows,
       s.crash
           ? ("CRASHED at " + fmtd("%.2f", s.crash->time_s) + " s: " + crash_text(*s.crash)).c_str()
+      : s.landing                               ? landing_text(*s.landing).c_str()
       : s.status == ex::FlightStatus::kNotFlown ? ("not flown: " + s.failure).c_str()
                                                 : "flight completed");
   if (s.calibration) {
@@ -151,7 +162,13 @@ void register_run(CLI::App& app, int& exit_code) {
       std::fprintf(stderr, "supertwist run: %s not flown: %s (exit 1)\n", s.name.c_str(),
                    r.summary.failure.c_str());
     }
-    exit_code = r.summary.crash ? kExitCrashed : refused ? kExitFailed : kExitOk;
+    if (r.summary.landing) {
+      std::fprintf(stderr, "supertwist run: %s %s (exit 1)\n", s.name.c_str(),
+                   landing_text(*r.summary.landing).c_str());
+    }
+    exit_code = r.summary.crash                ? kExitCrashed
+                : refused || r.summary.landing ? kExitFailed
+                                               : kExitOk;
   });
 }
 

@@ -119,8 +119,9 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   sum.calibration = r.calibration;
   sum.crash.reset();  // fly's crash is what the vehicle's state showed, not the simulator's
   if (r.outcome.status == bridge::MissionStatus::kCrashed) {
-    sum.crash = experiment::CrashInfo{r.outcome.touchdown_t_s, "hard touchdown",
-                                      r.outcome.touchdown_z_m, r.outcome.touchdown_vz_mps};
+    sum.crash = experiment::CrashInfo{r.outcome.touchdown_t_s,     "hard touchdown",
+                                      r.outcome.touchdown_z_m,     r.outcome.touchdown_vz_mps,
+                                      -r.outcome.touchdown_vz_mps, std::nullopt};
   }
   sum.wall_time_s = r.wall_time_s;
   sum.real_time_factor = r.wall_time_s > 0 && !r.log.rows.empty()

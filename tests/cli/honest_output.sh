@@ -30,7 +30,7 @@ YAML
 "$cli" run "$W/half.yaml" --out "$W/half" --no-timing > "$W/half.out" 2> "$W/half.err"
 rc=$?
 check "crashed run exits 3 (got $rc)" test $rc -eq 3
-check "crash line" grep -qE '^half_effectiveness: [0-9]+ rows, CRASHED at 15\.[0-9]{2} s: hit the ground \(z = -0\.[0-9]{3} m, vz = -[0-9.]+ m/s\)$' "$W/half.out"
+check "crash line" grep -qE '^half_effectiveness: [0-9]+ rows, CRASHED at 15\.[0-9]{2} s: hit the ground at [0-9.]+ m/s, tilted [0-9]+ deg \(z = -0\.[0-9]{3} m, vz = -[0-9.]+ m/s\)$' "$W/half.out"
 check "phases after the crash are 'not flown'" test "$(grep -c 'not flown' "$W/half.out")" -eq 2
 check "no '0.0000 from 0 samples'" bash -c "! grep -q 'from 0 samples' '$W/half.out'"
 check "crash on stderr too" grep -q "CRASHED at 15" "$W/half.err"
@@ -41,8 +41,10 @@ d = sys.argv[1]
 s = json.load(open(f"{d}/summary.json"))
 assert s["status"] == "crashed" and s["complete"] is False and s["crashed"] is True, s
 c = s["crash"]
-assert set(c) == {"time", "reason", "z", "vz"}, c
+assert set(c) == {"time", "reason", "z", "vz", "impact_speed", "tilt_deg"}, c
 assert c["reason"] == "hit the ground" and 15.0 < c["time"] < 17.0 and -0.01 < c["z"] < 0 and c["vz"] < -1, c
+assert c["impact_speed"] == -c["vz"] and 0 <= c["tilt_deg"] < 30, c
+assert s["status"] != "landed" and s["landing"] is None, s
 assert "crash_time" not in s and "crash_reason" not in s, s
 assert [p["samples"] for p in s["phases"]][2:] == [0, 0] and s["phases"][2]["rms_ez"] is None, s["phases"]
 o = s["observer"]

@@ -40,9 +40,12 @@ void ClosedLoopConfig::validate() const {
 }
 
 namespace {
-const ClosedLoopConfig& validated(const ClosedLoopConfig& c) {
+/// The config, validated, with the plant meeting the ground.
+ClosedLoopConfig validated(const ClosedLoopConfig& c) {
   c.validate();
-  return c;
+  ClosedLoopConfig out = c;
+  out.sim.ground.contact = true;
+  return out;
 }
 
 sim::State resolve_initial_state(const ClosedLoopConfig& c, const control::Trajectory& traj) {
@@ -115,6 +118,10 @@ void ClosedLoop::reset() {
   log_.crash_reason = "";
   log_.crash_z_m = 0.0;
   log_.crash_vz_mps = 0.0;
+  log_.landed = false;
+  log_.touchdown_time_s = log_.touchdown_speed_mps = log_.touchdown_tilt_rad =
+      std::numeric_limits<Scalar>::quiet_NaN();
+  climbed_ = false;
   last_throttle_ = ctrl_->command().thrust_norm;
   last_sample_tick_ = -1;
 }
@@ -160,7 +167,7 @@ bool ClosedLoop::step() noexcept {
   }
 
   sim_.advance();
-  if (check_crash() || sim_.tick() >= total_ticks_) finished_ = true;
+  if (check_end() || sim_.tick() >= total_ticks_) finished_ = true;
   if (calibrating && !finished_ && sim_.tick() == calib_ticks_) finish_calibration();
   return !finished_;
 }
@@ -207,23 +214,45 @@ void ClosedLoop::finish_calibration() noexcept {
   calibration_ = r;
 }
 
-bool ClosedLoop::check_crash() noexcept {
+bool ClosedLoop::check_end() noexcept {
   const sim::State& x = sim_.state();
+  const sim::Touchdown& td = sim_.last_touchdown();
+  const bool touched = td.tick == sim_.tick();  // in the step just flown
   const char* reason = nullptr;
   const bool finite = std::isfinite(x.sum());  // a NaN or inf anywhere poisons the sum
   if (!finite)
     reason = "non-finite state";
-  else if (x(sim::kPos + 2) < 0.0)
-    reason = "hit the ground";  // the centre below the plane z = 0
+  else if (touched && td.hard)
+    reason = "hit the ground";  // too fast or too tilted to land
   else if (sim_.cos_tilt() < 0.0)
     reason = "tipped over (tilt > 90 deg)";
-  if (reason == nullptr) return false;
+  if (reason == nullptr) {
+    // A landing ends the flight once the vehicle has flown (climbed kLiftOffClearance above the
+    // ground since it last rested there); coming back down from less is a hop, and it rests.
+    if (!sim_.on_ground() && x(sim::kPos + 2) > cfg_.sim.ground.height_m + kLiftOffClearance) {
+      climbed_ = true;
+    }
+    if (!(touched && climbed_)) {
+      if (sim_.on_ground()) climbed_ = false;
+      return false;
+    }
+  }
   const Scalar t = mission_time(sim_.tick());
-  log_.crashed = true;
-  log_.crash_time_s = t;
-  log_.crash_reason = reason;
-  log_.crash_z_m = finite ? x(sim::kPos + 2) : std::numeric_limits<Scalar>::quiet_NaN();
-  log_.crash_vz_mps = finite ? x(sim::kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
+  if (touched) {
+    log_.touchdown_time_s = t;
+    log_.touchdown_speed_mps = td.speed_mps;
+    log_.touchdown_tilt_rad = td.tilt_rad;
+  }
+  if (reason == nullptr) {
+    log_.landed = true;
+  } else {
+    log_.crashed = true;
+    log_.crash_time_s = t;
+    log_.crash_reason = reason;
+    log_.crash_z_m = finite ? x(sim::kPos + 2) : std::numeric_limits<Scalar>::quiet_NaN();
+    log_.crash_vz_mps = finite ? x(sim::kVel + 2) : std::numeric_limits<Scalar>::quiet_NaN();
+  }
+  if (reason == nullptr) reason = "touched down";  // for the calibration's refusal below
   // The last row, at the crash instant (a non-finite state is not logged: the log stays finite).
   // Each consumer gets it unless its last row is already at this instant.
   if (calib_ticks_ > 0 && calibration_ && sim_.tick() <= mission_start_tick_) {

@@ -13,13 +13,19 @@
 //      T = ctrl.normalizer().normalize(f_cmd);  sim.set_setpoint({T, omega_d});  log a row;
 //   4. sim.advance()  (rate loop, mixer, motors, RK4 to t_n+1); crash check.
 //
-// The ground is the plane z = 0 of the paper's frame (z up; the paper's flights circle at
-// z = 1.5 m). The run ends with a crash, at the first physics tick after which
-//   * the vehicle's centre is below the ground, z < 0 ("hit the ground"),
+// The ground is the plane z = ground.height (0 by default: the paper's frame, z up; its flights
+// circle at z = 1.5 m), and the plant meets it (sim::GroundParams). The run ends with a crash, at
+// the first physics tick after which
+//   * the vehicle came down through the ground faster than ground.max_landing_speed (1 m/s) or
+//     tilted more than ground.max_landing_tilt_deg (30 deg) ("hit the ground"),
 //   * it is upside down, tilt > 90 deg ("tipped over (tilt > 90 deg)"), or
 //   * its state is not finite ("non-finite state");
-// the log then gets one last row at the crash instant (state after that tick, the command in
-// force), so that it shows where the flight ended; FlightLog keeps the time, reason, z and v_z.
+// or with a landing, at the tick after which it came down through the ground more gently than that
+// having flown since it last rested there (climbed kLiftOffClearance above it: a vehicle that
+// starts on the ground rests until its thrust lifts it, and a hop lower than that rests again). The
+// log then gets one last row at that instant (state after that tick, the command in force), so
+// that it shows where the flight ended; FlightLog keeps the time, reason, z and v_z of a crash and
+// the speed and tilt of the touchdown.
 //
 // Rows: every controller step makes one (record::LogRow). Every log.decimation-th goes to the log
 // (kept in log(), or streamed to a record::LogSink: set_log_sink), and every one of them to the
@@ -147,6 +153,9 @@ class ClosedLoop {
   void set_step_sink(record::LogSink* sink) noexcept { step_sink_ = sink; }
   /// The largest in-memory log reset() reserves [rows] (264 MB).
   static constexpr std::size_t kMaxReservedRows = std::size_t{1} << 20;
+  /// How far above the ground a vehicle must have climbed for its next touchdown to end the run
+  /// [m].
+  static constexpr Scalar kLiftOffClearance = 0.1;
   /// One physics tick (see the order above). Returns false once the run is over (duration reached
   /// or crashed) and then does nothing. Allocation-free.
   bool step() noexcept;
@@ -181,7 +190,8 @@ class ClosedLoop {
   /// The row of the state now; to the step sink if `step`, to the log if `logged`.
   void emit_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
                 bool fault_active, bool comp_active, bool step, bool logged) noexcept;
-  bool check_crash() noexcept;
+  /// After a physics step: a crash or a landing ends the run (see the top). True when it ends.
+  bool check_end() noexcept;
   /// Mission time of physics tick n [s] (negative during the calibration).
   [[nodiscard]] Scalar mission_time(std::int64_t n) const noexcept {
     return static_cast<Scalar>(n - mission_start_tick_) * sim_.dt();
@@ -213,6 +223,7 @@ class ClosedLoop {
   std::int64_t ctrl_steps_ = 0;
   bool motor_faults_ = false;
   bool finished_ = false;
+  bool climbed_ = false;  ///< Flown kLiftOffClearance above the ground since it last rested
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
   std::int64_t last_sample_tick_ = -1;  // of the mocap sample handed over last (for fresh)

@@ -622,6 +622,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   read_motor_faults(top, s, &file);
   read_phases(top, s);
   read_wind(top, c.sim.wind, c.duration_s);
+  read_section(top, c.sim.ground);
   Node log = top.map(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, ReadFields(log));
   log.done();
@@ -767,8 +768,8 @@ std::string emit_scenario(const Scenario& s) {
   ClosedLoopConfig::visit_fields(c, EmitFields(e, 0));
   emit_section(e, c.sim.rates);
   emit_section(e, c.sim.vehicle);
-  // vehicle.lift and wind are written only when not the default: a scenario without them emits
-  // as it always has.
+  // vehicle.lift, ground and wind are written only when not the default: a scenario without them
+  // emits as it always has.
   if (c.sim.vehicle.lift != sim::LiftLaw::kPaper)
     e.line("lift", sim::lift_law_name(c.sim.vehicle.lift));
   emit_section(e, c.sim.rate);
@@ -836,6 +837,11 @@ std::string emit_scenario(const Scenario& s) {
     e.raw("  - [" + format_number(ph.t0) + ", " + format_number(ph.t1) + "]\n");
   e.section(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, EmitFields(e));
+  if (const sim::GroundParams g0; c.sim.ground.height_m != g0.height_m ||
+                                  c.sim.ground.max_landing_speed_mps != g0.max_landing_speed_mps ||
+                                  c.sim.ground.max_landing_tilt_rad != g0.max_landing_tilt_rad) {
+    emit_section(e, c.sim.ground);
+  }
   if (c.sim.wind.any()) {
     const sim::WindParams& w = c.sim.wind;
     e.section(sim::WindParams::kSection);

@@ -212,8 +212,16 @@ Summary SummaryBuilder::finish(const record::FlightLog& flight, std::size_t logg
   out.max_abs_e = max_abs_e_;
   if (flight.crashed) {
     out.status = FlightStatus::kCrashed;
-    out.crash =
-        CrashInfo{flight.crash_time_s, flight.crash_reason, flight.crash_z_m, flight.crash_vz_mps};
+    out.crash = CrashInfo{flight.crash_time_s, flight.crash_reason, flight.crash_z_m,
+                          flight.crash_vz_mps, std::nullopt,        std::nullopt};
+    if (std::isfinite(flight.touchdown_speed_mps)) {
+      out.crash->impact_speed_mps = flight.touchdown_speed_mps;
+      out.crash->impact_tilt_rad = flight.touchdown_tilt_rad;
+    }
+  } else if (flight.landed) {
+    out.status = FlightStatus::kLanded;
+    out.landing =
+        LandingInfo{flight.touchdown_time_s, flight.touchdown_speed_mps, flight.touchdown_tilt_rad};
   }
   for (const PhaseAcc& a : phases_) {
     PhaseMetrics m = a.m;
@@ -292,6 +300,8 @@ const char* to_string(FlightStatus s) noexcept {
       return "not_flown";
     case FlightStatus::kAborted:
       return "aborted";
+    case FlightStatus::kLanded:
+      return "landed";
   }
   return "completed";
 }
@@ -318,9 +328,21 @@ std::string summary_json(const Summary& s, bool with_timing) {
     c["reason"] = s.crash->reason;
     c["z"] = num(s.crash->z_m);
     c["vz"] = num(s.crash->vz_mps);
+    c["impact_speed"] = opt(s.crash->impact_speed_mps);
+    c["tilt_deg"] = s.crash->impact_tilt_rad ? ordered_json(*s.crash->impact_tilt_rad * 180.0 / kPi)
+                                             : ordered_json(nullptr);
     j["crash"] = c;
   } else {
     j["crash"] = nullptr;
+  }
+  if (s.landing) {
+    ordered_json l;
+    l["time"] = s.landing->time_s;
+    l["speed"] = s.landing->speed_mps;
+    l["tilt_deg"] = s.landing->tilt_rad * 180.0 / kPi;
+    j["landing"] = l;
+  } else {
+    j["landing"] = nullptr;
   }
   if (s.calibration) {  // absent when thrust.calibrate_hover is 0
     const control::HoverCalibrationResult& c = *s.calibration;

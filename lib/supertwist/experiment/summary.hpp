@@ -45,14 +45,19 @@
 //                     each null when the flight ends (or crashes) before its 5 s are over, and the
 //                     latter when there is no removal;
 //   status: "completed" (the whole mission was flown), "crashed" (the simulated vehicle hit the
-//           ground, tipped over or diverged: see crash), "not_flown" (a real vehicle never took
-//           off under our control: see failure) or "aborted" (the mission was cut short: a
-//           failsafe or an interrupt ended it early; see failure); complete = (status ==
-//           completed);
-//   crash: null, or {time [s], reason, z [m], vz [m/s]}: when and why the flight ended early and
-//          where the vehicle was (the last log row is at the crash instant). The ground is the
-//          plane z = 0 of the paper's frame (z up): "hit the ground" means the vehicle's centre
-//          went below z = 0;
+//           ground, tipped over or diverged: see crash), "landed" (the simulated vehicle came
+//           down on the ground gently enough to rest there, before the mission's end: see
+//           landing), "not_flown" (a real vehicle never took off under our control: see failure)
+//           or "aborted" (the mission was cut short: a failsafe or an interrupt ended it early;
+//           see failure); complete = (status == completed);
+//   crash: null, or {time [s], reason, z [m], vz [m/s], impact_speed [m/s], tilt_deg [deg]}: when
+//          and why the flight ended early and where the vehicle was (the last log row is at the
+//          crash instant). The ground is the plane z = ground.height (0: the paper's frame, z up):
+//          "hit the ground" means the vehicle came down through it faster or more tilted than a
+//          landing allows (ground.max_landing_speed, ground.max_landing_tilt_deg), at the vertical
+//          speed impact_speed and the tilt tilt_deg (both null for the other reasons);
+//   landing: null, or {time [s], speed [m/s], tilt_deg [deg]}: the touchdown that ended a landed
+//          flight;
 //   calibration: present only when thrust.calibrate_hover > 0 (control/hover_calibration.hpp):
 //          {hover_thrust (the median estimate; null: none), configured (thrust.hover), seconds
 //          (the hover as flown), accepted, deviation ((hover_thrust - configured) / configured),
@@ -142,11 +147,22 @@ struct CrashInfo {
   std::string reason;   ///< "hit the ground", "non-finite state", "tipped over (tilt > 90 deg)"
   Scalar z_m = 0.0;     ///< Position z at the crash [m] (paper frame, z up; the ground is z = 0)
   Scalar vz_mps = 0.0;  ///< Vertical speed at the crash [m/s] (negative: falling)
+  /// A hard touchdown's vertical speed downwards [m/s] and tilt [rad] (empty for other reasons;
+  /// fly's hard touchdown has the speed the vehicle's state showed, no tilt).
+  std::optional<Scalar> impact_speed_mps;
+  std::optional<Scalar> impact_tilt_rad;
+};
+
+/// The touchdown of a flight that landed.
+struct LandingInfo {
+  Scalar time_s = 0.0;     ///< [s]
+  Scalar speed_mps = 0.0;  ///< Vertical speed downwards [m/s]
+  Scalar tilt_rad = 0.0;   ///< [rad]
 };
 
 /// How a flight ended (summary.json "status").
-enum class FlightStatus { kCompleted, kCrashed, kNotFlown, kAborted };
-/// "completed", "crashed", "not_flown", "aborted".
+enum class FlightStatus { kCompleted, kCrashed, kNotFlown, kAborted, kLanded };
+/// "completed", "crashed", "not_flown", "aborted", "landed".
 const char* to_string(FlightStatus s) noexcept;
 
 struct Summary {
@@ -157,7 +173,8 @@ struct Summary {
   Scalar max_abs_e = 0.0;  ///< max |x - x_d| over every step [m] (campaigns; not in the JSON).
   FlightStatus status = FlightStatus::kCompleted;
   std::string failure;  ///< Why the mission did not fly or was cut short (kNotFlown, kAborted).
-  std::optional<CrashInfo> crash;  ///< Set exactly when status == kCrashed.
+  std::optional<CrashInfo> crash;      ///< Set exactly when status == kCrashed.
+  std::optional<LandingInfo> landing;  ///< Set exactly when status == kLanded.
   /// The hover calibration before the mission (thrust.calibrate_hover > 0); empty when off.
   std::optional<control::HoverCalibrationResult> calibration;
   std::vector<PhaseMetrics> phases;

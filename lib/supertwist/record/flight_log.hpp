@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -86,10 +87,18 @@ struct FlightLog {
   std::vector<LogRow> rows;
   bool crashed = false;
   Scalar crash_time_s = 0.0;  ///< Time of the crash [s] when crashed.
-  /// "hit the ground" (the centre below z = 0), "tipped over (tilt > 90 deg)", "non-finite state".
+  /// "hit the ground" (a touchdown too fast or too tilted to be a landing), "tipped over (tilt >
+  /// 90 deg)", "non-finite state".
   const char* crash_reason = "";
   Scalar crash_z_m = 0.0;     ///< Position z at the crash [m] (NaN for a non-finite state).
   Scalar crash_vz_mps = 0.0;  ///< Vertical velocity at the crash [m/s] (NaN likewise).
+  /// The flight ended on a landing: the vehicle came down on the ground softly enough to rest.
+  bool landed = false;
+  /// The touchdown that ended the flight, a landing or the hard touchdown of a "hit the ground"
+  /// crash: its time [s], vertical speed downwards [m/s] and tilt [rad]; NaN when neither.
+  Scalar touchdown_time_s = std::numeric_limits<Scalar>::quiet_NaN();
+  Scalar touchdown_speed_mps = std::numeric_limits<Scalar>::quiet_NaN();
+  Scalar touchdown_tilt_rad = std::numeric_limits<Scalar>::quiet_NaN();
 };
 
 }  // namespace supertwist::record

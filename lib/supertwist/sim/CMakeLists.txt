@@ -22,4 +22,5 @@ supertwist_add_test(sim_test
   test/scheduler_test.cpp
   test/simulator_test.cpp
   test/wind_test.cpp
+  test/ground_test.cpp
   LIBS supertwist::sim)

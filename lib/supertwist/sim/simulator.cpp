@@ -1,5 +1,6 @@
 #include "supertwist/sim/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "supertwist/math/rotation.hpp"
@@ -13,6 +14,7 @@ void SimulatorParams::validate() const {
   sensors.validate();
   rates.validate();
   wind.validate();
+  ground.validate();
   Mocap::check_latency(sensors.mocap, rates.physics_hz, rates.mocap_hz);
   // A motor lag shorter than the RK4 step is stiff: the step diverges (0.0001 s at 1000 Hz gave
   // a non-finite state at once).
@@ -61,6 +63,9 @@ void Simulator::reset(const State& x0, std::uint64_t seed) noexcept {
   last_inner_tick_ = 0;
   sensors_sampled_ = false;
   inner_due_ = false;
+  touchdown_ = Touchdown{};
+  resting_ = p_.ground.contact && x_(kPos + 2) <= p_.ground.height_m;
+  if (resting_) rest();
   MocapSample s;
   s.x_W = position();
   s.v_W = velocity();
@@ -107,12 +112,46 @@ void Simulator::advance() noexcept {
     for (int i = 0; i < 4; ++i)
       input_.motor_thrust_cmd_N(i) = f_max * thrust_curve(m.throttle(i), f);
   }
-  if (wind_on_) input_.wind_W = wind_.update(time(), dt_, x_(kPos + 2), velocity());
+  if (wind_on_) {
+    input_.wind_W = wind_.update(time(), dt_, x_(kPos + 2) - p_.ground.height_m, velocity());
+  }
   rk4_step(model_, x_, input_, dt_);
   QuadrotorModel::normalize(x_);
   ++tick_;
+  if (p_.ground.contact) meet_ground();
   sensors_sampled_ = false;
   inner_due_ = false;
+}
+
+void Simulator::meet_ground() noexcept {
+  const GroundParams& g = p_.ground;
+  if (!(x_(kPos + 2) < g.height_m)) {  // above (a NaN too: the caller sees it)
+    resting_ = false;                  // lifted off, or still flying
+    return;
+  }
+  if (resting_) {  // pushed down while resting: the ground holds it
+    rest();
+    return;
+  }
+  Touchdown t;
+  t.tick = tick_;
+  t.time_s = time();
+  t.speed_mps = -x_(kVel + 2);
+  t.tilt_rad = std::acos(std::clamp(cos_tilt(), -1.0, 1.0));
+  t.hard = t.speed_mps > g.max_landing_speed_mps || t.tilt_rad > g.max_landing_tilt_rad;
+  touchdown_ = t;
+  if (t.hard) return;  // as integrated, for the caller to end the flight
+  resting_ = true;
+  rest();
+}
+
+void Simulator::rest() noexcept {
+  x_(kPos + 2) = p_.ground.height_m;
+  x_.segment<3>(kVel).setZero();
+  x_.segment<3>(kOmega).setZero();
+  const Quat level(
+      Eigen::AngleAxis<Scalar>(math::euler_from_quaternion(attitude()).z(), Vec3::UnitZ()));
+  x_.segment<4>(kQuat) << level.w(), level.x(), level.y(), level.z();
 }
 
 Vec3 Simulator::euler() const noexcept { return math::euler_from_quaternion(attitude()); }

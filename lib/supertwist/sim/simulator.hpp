@@ -11,9 +11,9 @@
 //   [caller: read measurement(), set_setpoint(...)]
 //   advance():         rate controller on the latest gyro sample -> mixer -> throttles -> motor
 //                      thrust commands F_max * curve(u_i) (if an inner-loop tick); the wind for
-//                      the step (if any: wind.hpp, at the height above the plane z = 0); then one
-//                      RK4 step t_n -> t_n+1 with the inputs held; quaternion renormalised; tick
-//                      n+1.
+//                      the step (if any: wind.hpp, at the height above the ground); then one
+//                      RK4 step t_n -> t_n+1 with the inputs held; quaternion renormalised; the
+//                      ground (GroundParams, if contact is on); tick n+1.
 // step() does both with the setpoint held. Nothing allocates after construction.
 #pragma once
 
@@ -31,12 +31,47 @@
 
 namespace supertwist::sim {
 
+/// The ground under the vehicle: a plane z = height. With `contact` on (the closed loop's flights;
+/// sitl keeps its own touchdown logic and leaves it off) the plant meets it: a vehicle that comes
+/// down through it at a vertical speed of at most max_landing_speed and a tilt of at most
+/// max_landing_tilt has landed and rests there (z = height, at rest, level, its yaw kept) for as
+/// long as its thrust does not lift it; anything faster or more tilted is a hard touchdown, the
+/// state left as integrated (just below the ground) for the caller to end the flight. A vehicle
+/// that starts at or below the ground rests on it.
+struct GroundParams {
+  Scalar height_m = 0.0;                           ///< [m], inertial z
+  Scalar max_landing_speed_mps = 1.0;              ///< [m/s], > 0
+  Scalar max_landing_tilt_rad = 30.0 * kPi / 180;  ///< [rad], in (0, 90] deg
+  bool contact = false;                            ///< Set by the closed loop (not a YAML key)
+  void validate() const { fields::check_fields(*this); }
+
+  static constexpr const char* kSection = "ground";
+  template <class Self, class V>
+  static void visit_fields(Self& p, V&& v) {
+    using fields::Field, fields::Range;
+    v(Field{"height", "m", Range::closed(-1e4, 1e4)}, p.height_m);
+    v(Field{"max_landing_speed", "m/s", Range::closed(0.01, 100.0)}, p.max_landing_speed_mps);
+    v(Field{"max_landing_tilt_deg", "deg", Range::closed(0.1, 90.0), fields::kDegree},
+      p.max_landing_tilt_rad);
+  }
+};
+
+/// A touchdown: the step at whose end the vehicle came down through the ground.
+struct Touchdown {
+  std::int64_t tick = -1;  ///< Physics tick at its end (-1: none yet)
+  Scalar time_s = 0.0;     ///< [s]
+  Scalar speed_mps = 0.0;  ///< Vertical speed downwards, > 0 [m/s]
+  Scalar tilt_rad = 0.0;   ///< Angle of the body z axis from the vertical [rad]
+  bool hard = false;       ///< Faster or more tilted than a landing allows
+};
+
 struct SimulatorParams {
   VehicleParams vehicle;      ///< The true plant.
   RateControllerParams rate;  ///< PX4-like body-rate loop.
   SensorParams sensors;       ///< Mocap and gyro.
   Rates rates;                ///< Physics, inner loop, controller, mocap [Hz].
   WindParams wind;            ///< Still air by default.
+  GroundParams ground;        ///< The plane z = 0, no contact by default.
   void validate() const;      ///< Throws std::invalid_argument naming the bad field.
 };
 
@@ -112,6 +147,10 @@ class Simulator {
   [[nodiscard]] const MixerOutput& mixer_output() const noexcept { return mixer_.output(); }
   [[nodiscard]] const RateController& rate_controller() const noexcept { return rate_; }
   [[nodiscard]] const PlantInput& plant_input() const noexcept { return input_; }
+  /// Resting on the ground (contact on): landed, or started there, and not lifted off since.
+  [[nodiscard]] bool on_ground() const noexcept { return resting_; }
+  /// The last touchdown (tick -1: none); its tick tells whether it happened in the last step.
+  [[nodiscard]] const Touchdown& last_touchdown() const noexcept { return touchdown_; }
   /// The wind of the last step (zero in still air) and its model.
   [[nodiscard]] const Vec3& wind_velocity() const noexcept { return input_.wind_W; }
   [[nodiscard]] const Wind& wind() const noexcept { return wind_; }
@@ -144,6 +183,11 @@ class Simulator {
   std::int64_t last_inner_tick_ = 0;
   bool sensors_sampled_ = false;
   bool inner_due_ = false;
+  bool resting_ = false;
+  Touchdown touchdown_{};
+
+  void meet_ground() noexcept;  // after an RK4 step, contact on
+  void rest() noexcept;         // z = ground, at rest, level with its yaw
 };
 
 }  // namespace supertwist::sim

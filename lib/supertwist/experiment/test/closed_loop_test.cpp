@@ -352,6 +352,61 @@ TEST(ClosedLoop, AdaptiveObserverCatchesALargeLossFasterAndHoldsAltitude) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
+// The ground. A vehicle that starts on it rests until its thrust lifts it and flies the mission
+// (overshooting by half a metre: the STC's altitude integrator winds up while it waits);
+// a loss that creeps up to 85 % brings a hovering vehicle down: with the horizontal lift law it
+// touches down at 0.69 m/s and lands (the run ends there, status landed); with the paper's law,
+// whose lift grows with the sink rate, at 1.02 m/s, more than a landing allows: a crash.
+TEST(ClosedLoopGround, AGroundStartTakesOffAndACreepingLossLandsOrCrashes) {
+  Scenario up = parse_scenario(
+      "duration: 30\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
+      "initial: {position: [0, 0, 0]}\nfault: {type: none}\n",
+      "takeoff.yaml");
+  {
+    const auto traj = up.trajectory.make();
+    ClosedLoop loop(up.config, *traj);
+    EXPECT_TRUE(loop.simulator().on_ground());
+    const record::FlightLog log = loop.run();
+    EXPECT_FALSE(log.crashed);
+    EXPECT_FALSE(log.landed);
+    EXPECT_NEAR(log.rows.back().z, 1.5, 0.05);
+    EXPECT_EQ(log.rows.front().z, 0.0);
+  }
+  for (const char* lift : {"horizontal", "paper"}) {
+    Scenario creep = parse_scenario(
+        std::string("duration: 60\nvehicle: {lift: ") + lift +
+            "}\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
+            "fault: {type: effectiveness, shape: gradual, magnitude: 0.85, start: 0, end: 60, "
+            "ramp: 40}\ncompensation: {off: never}\nphases: [[0, 60]]\n",
+        "creep.yaml");
+    const auto traj = creep.trajectory.make();
+    ClosedLoop loop(creep.config, *traj);
+    SummaryBuilder metrics(creep);
+    loop.set_step_sink(&metrics);
+    const record::FlightLog log = loop.run();
+    const Summary sum = metrics.finish(log, log.rows.size());
+    std::printf("creeping loss, lift %s: %s at %.2f s, touchdown %.2f m/s\n", lift,
+                to_string(sum.status), log.touchdown_time_s, log.touchdown_speed_mps);
+    EXPECT_GT(log.touchdown_time_s, 20.0);
+    EXPECT_LT(log.touchdown_time_s, 40.0);
+    EXPECT_NEAR(log.rows.back().t, log.touchdown_time_s, 1e-9);  // the last row is the touchdown
+    if (std::string(lift) == "horizontal") {
+      EXPECT_EQ(sum.status, FlightStatus::kLanded);
+      ASSERT_TRUE(sum.landing.has_value());
+      EXPECT_LT(sum.landing->speed_mps, 1.0);
+      EXPECT_FALSE(sum.crash.has_value());
+      EXPECT_NE(summary_json(sum, false).find("\"landing\": {"), std::string::npos);
+    } else {
+      EXPECT_EQ(sum.status, FlightStatus::kCrashed);
+      ASSERT_TRUE(sum.crash.has_value());
+      EXPECT_EQ(sum.crash->reason, "hit the ground");
+      ASSERT_TRUE(sum.crash->impact_speed_mps.has_value());
+      EXPECT_GT(*sum.crash->impact_speed_mps, 1.0);
+      EXPECT_FALSE(sum.landing.has_value());
+    }
+  }
+}
+
 TEST(ClosedLoop, CrashIsTheCentreBelowTheGroundAndTheLogEndsThere) {
   const control::HoverTrajectory hover({0.0, 0.0, 1.5});
   ClosedLoopConfig c = paper_config(20.0);

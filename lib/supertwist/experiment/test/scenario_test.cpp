@@ -134,7 +134,7 @@ TEST(Scenario, ObserverDesignAdaptiveIsReadWrittenAndOnlyForItsDesign) {
             std::string::npos);
 }
 
-TEST(Scenario, WindAndTheLiftLawAreReadWrittenOnlyWhenSetAndChecked) {
+TEST(Scenario, WindLiftLawAndGroundAreReadWrittenOnlyWhenSetAndChecked) {
   // Still air and the paper's lift write neither key (the resolved scenario is as before).
   const std::string still = emit_scenario(parse_scenario("duration: 5\n", "p.yaml"));
   EXPECT_EQ(still.find("wind:"), std::string::npos);
@@ -188,6 +188,22 @@ TEST(Scenario, WindAndTheLiftLawAreReadWrittenOnlyWhenSetAndChecked) {
   EXPECT_NE(
       error_of("vehicle: {lift: up}\n").find("vehicle.lift: 'up' is not one of: paper, horizontal"),
       std::string::npos);
+  // The ground: written only when not the default, read back, checked.
+  EXPECT_EQ(still.find("ground:"), std::string::npos);
+  const Scenario g = parse_scenario(
+      "ground: {height: -2, max_landing_speed: 0.5, max_landing_tilt_deg: 20}\n", "g.yaml");
+  EXPECT_EQ(g.config.sim.ground.height_m, -2.0);
+  EXPECT_EQ(g.config.sim.ground.max_landing_speed_mps, 0.5);
+  EXPECT_NEAR(g.config.sim.ground.max_landing_tilt_rad, 20.0 * kPi / 180.0, 1e-15);
+  const std::string g_once = emit_scenario(g);
+  EXPECT_NE(g_once.find("ground:\n  height: -2\n  max_landing_speed: 0.5\n"), std::string::npos)
+      << g_once;
+  EXPECT_EQ(emit_scenario(parse_scenario(g_once, "r.yaml")), g_once);
+  EXPECT_NE(error_of("ground: {max_landing_tilt_deg: 120}\n")
+                .find("ground.max_landing_tilt_deg: 120 is out of range"),
+            std::string::npos);
+  EXPECT_NE(error_of("ground: {contact: false}\n").find("ground.contact: unknown key"),
+            std::string::npos);
 }
 
 TEST(Scenario, ShortFlightsClipTheDefaultWindows) {
