@@ -28,6 +28,11 @@ RunResult run_scenario(const Scenario& s, const LogOutput& log) {
   r.log = loop.run();
   r.summary = metrics.finish(r.log, loop.logged_rows());
   r.summary.calibration = loop.calibration();
+  if (const sim::Battery& b = loop.simulator().battery(); b.params().enabled) {
+    r.summary.battery =
+        BatteryReport{b.params().initial_charge, b.soc(),      b.used_mAh(), b.voltage(),
+                      b.thrust_ratio(),          b.px4_scale()};
+  }
   if (loop.calibration() && !loop.calibration()->accepted && !r.summary.crashed()) {
     // Refused: the run ended after the calibration hover (closed_loop.hpp), the mission unflown.
     r.summary.status = FlightStatus::kNotFlown;

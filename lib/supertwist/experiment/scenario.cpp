@@ -623,6 +623,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   read_phases(top, s);
   read_wind(top, c.sim.wind, c.duration_s);
   read_section(top, c.sim.ground);
+  read_section(top, c.sim.battery);
   Node log = top.map(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, ReadFields(log));
   log.done();
@@ -768,8 +769,8 @@ std::string emit_scenario(const Scenario& s) {
   ClosedLoopConfig::visit_fields(c, EmitFields(e, 0));
   emit_section(e, c.sim.rates);
   emit_section(e, c.sim.vehicle);
-  // vehicle.lift, ground and wind are written only when not the default: a scenario without them
-  // emits as it always has.
+  // vehicle.lift, ground, battery and wind are written only when not the default: a scenario
+  // without them emits as it always has.
   if (c.sim.vehicle.lift != sim::LiftLaw::kPaper)
     e.line("lift", sim::lift_law_name(c.sim.vehicle.lift));
   emit_section(e, c.sim.rate);
@@ -842,6 +843,7 @@ std::string emit_scenario(const Scenario& s) {
                                   c.sim.ground.max_landing_tilt_rad != g0.max_landing_tilt_rad) {
     emit_section(e, c.sim.ground);
   }
+  if (c.sim.battery.enabled) emit_section(e, c.sim.battery);
   if (c.sim.wind.any()) {
     const sim::WindParams& w = c.sim.wind;
     e.section(sim::WindParams::kSection);

@@ -344,6 +344,16 @@ std::string summary_json(const Summary& s, bool with_timing) {
   } else {
     j["landing"] = nullptr;
   }
+  if (s.battery) {  // absent without a battery
+    ordered_json b;
+    b["charge_start"] = s.battery->charge_start;
+    b["charge_end"] = s.battery->charge_end;
+    b["used_mAh"] = s.battery->used_mAh;
+    b["voltage_end"] = s.battery->voltage_end;
+    b["thrust_ratio_end"] = s.battery->thrust_ratio_end;
+    b["px4_scale_end"] = s.battery->px4_scale_end;
+    j["battery"] = b;
+  }
   if (s.calibration) {  // absent when thrust.calibrate_hover is 0
     const control::HoverCalibrationResult& c = *s.calibration;
     ordered_json o;

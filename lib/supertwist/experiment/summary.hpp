@@ -58,6 +58,8 @@
 //          speed impact_speed and the tilt tilt_deg (both null for the other reasons);
 //   landing: null, or {time [s], speed [m/s], tilt_deg [deg]}: the touchdown that ended a landed
 //          flight;
+//   battery: present only with battery.enabled: {charge_start, charge_end, used_mAh, voltage_end,
+//          thrust_ratio_end, px4_scale_end} (sim/battery.hpp);
 //   calibration: present only when thrust.calibrate_hover > 0 (control/hover_calibration.hpp):
 //          {hover_thrust (the median estimate; null: none), configured (thrust.hover), seconds
 //          (the hover as flown), accepted, deviation ((hover_thrust - configured) / configured),
@@ -160,6 +162,16 @@ struct LandingInfo {
   Scalar tilt_rad = 0.0;   ///< [rad]
 };
 
+/// The battery at the end of a flight that has one (sim/battery.hpp).
+struct BatteryReport {
+  Scalar charge_start = 1.0;  ///< State of charge at t = 0 [-]
+  Scalar charge_end = 1.0;    ///< [-]
+  Scalar used_mAh = 0.0;
+  Scalar voltage_end = 0.0;       ///< Pack, under load [V]
+  Scalar thrust_ratio_end = 1.0;  ///< What is left of the motors' full-throttle thrust [-]
+  Scalar px4_scale_end = 1.0;     ///< PX4's battery scale (1 without compensation)
+};
+
 /// How a flight ended (summary.json "status").
 enum class FlightStatus { kCompleted, kCrashed, kNotFlown, kAborted, kLanded };
 /// "completed", "crashed", "not_flown", "aborted", "landed".
@@ -173,8 +185,9 @@ struct Summary {
   Scalar max_abs_e = 0.0;  ///< max |x - x_d| over every step [m] (campaigns; not in the JSON).
   FlightStatus status = FlightStatus::kCompleted;
   std::string failure;  ///< Why the mission did not fly or was cut short (kNotFlown, kAborted).
-  std::optional<CrashInfo> crash;      ///< Set exactly when status == kCrashed.
-  std::optional<LandingInfo> landing;  ///< Set exactly when status == kLanded.
+  std::optional<CrashInfo> crash;        ///< Set exactly when status == kCrashed.
+  std::optional<LandingInfo> landing;    ///< Set exactly when status == kLanded.
+  std::optional<BatteryReport> battery;  ///< With battery.enabled (summary.json only then).
   /// The hover calibration before the mission (thrust.calibrate_hover > 0); empty when off.
   std::optional<control::HoverCalibrationResult> calibration;
   std::vector<PhaseMetrics> phases;

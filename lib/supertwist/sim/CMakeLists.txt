@@ -1,4 +1,4 @@
-# Simulator: plant, PX4-like inner loop (rate controller, mixer), sensors, wind, scheduler, random numbers
+# Simulator: plant, PX4-like inner loop (rate controller, mixer), sensors, wind, battery, scheduler, random numbers
 # and the Simulator that steps them. It takes normalised thrust and body rates, as PX4 does, and
 # knows nothing of the controllers or the faults (the closed loop, experiment/closed_loop.hpp, brings
 # them together).
@@ -11,6 +11,7 @@ supertwist_add_library(supertwist_sim sim
   scheduler.cpp
   simulator.cpp
   wind.cpp
+  battery.cpp
   PUBLIC_DEPS supertwist::math)
 supertwist_install(supertwist_sim sim)
 
@@ -23,4 +24,5 @@ supertwist_add_test(sim_test
   test/simulator_test.cpp
   test/wind_test.cpp
   test/ground_test.cpp
+  test/battery_test.cpp
   LIBS supertwist::sim)

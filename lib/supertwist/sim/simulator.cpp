@@ -15,6 +15,7 @@ void SimulatorParams::validate() const {
   rates.validate();
   wind.validate();
   ground.validate();
+  battery.validate();
   Mocap::check_latency(sensors.mocap, rates.physics_hz, rates.mocap_hz);
   // A motor lag shorter than the RK4 step is stiff: the step diverges (0.0001 s at 1000 Hz gave
   // a non-finite state at once).
@@ -43,6 +44,8 @@ Simulator::Simulator(const SimulatorParams& p, const State& x0, std::uint64_t se
       rng_(seed),
       wind_(p_.wind, seed),
       wind_on_(p_.wind.any()),
+      battery_(p_.battery, p_.vehicle.mass_kg * p_.vehicle.gravity / 4.0),
+      battery_on_(p_.battery.enabled),
       inner_div_(p_.rates.inner_loop_hz, p_.rates.physics_hz),
       mocap_div_(p_.rates.mocap_hz, p_.rates.physics_hz),
       dt_(p_.rates.physics_dt()) {
@@ -54,6 +57,7 @@ void Simulator::reset(const State& x0, std::uint64_t seed) noexcept {
   QuadrotorModel::normalize(x_);
   rng_.seed(seed);
   wind_.reset(seed);
+  battery_.reset();
   rate_.reset();
   mixer_.mix(0.0, Vec3::Zero());
   input_ = PlantInput{};
@@ -107,8 +111,17 @@ void Simulator::advance() noexcept {
                                        : static_cast<Scalar>(tick_ - last_inner_tick_) * dt_;
     last_inner_tick_ = tick_;
     const Vec3& tau = rate_.update(sp_.omega_B, gyro_, dt_inner, &mixer_.output());
-    const MixerOutput& m = mixer_.mix(sp_.thrust, tau);
-    const Scalar f = p_.vehicle.thrust_model_factor, f_max = p_.vehicle.max_thrust_per_motor_N;
+    Scalar f_max = p_.vehicle.max_thrust_per_motor_N;
+    const MixerOutput* mixed = nullptr;
+    if (battery_on_) {  // PX4's scale (1 without compensation), clipped as PX4 clips it
+      const Scalar k = battery_.px4_scale();
+      mixed = &mixer_.mix(std::min(sp_.thrust * k, 1.0), (tau * k).cwiseMax(-1.0).cwiseMin(1.0));
+      f_max *= battery_.thrust_ratio();
+    } else {
+      mixed = &mixer_.mix(sp_.thrust, tau);
+    }
+    const MixerOutput& m = *mixed;
+    const Scalar f = p_.vehicle.thrust_model_factor;
     for (int i = 0; i < 4; ++i)
       input_.motor_thrust_cmd_N(i) = f_max * thrust_curve(m.throttle(i), f);
   }
@@ -119,6 +132,7 @@ void Simulator::advance() noexcept {
   QuadrotorModel::normalize(x_);
   ++tick_;
   if (p_.ground.contact) meet_ground();
+  if (battery_on_) battery_.step(motor_thrust(), dt_);
   sensors_sampled_ = false;
   inner_due_ = false;
 }

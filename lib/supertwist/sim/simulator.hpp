@@ -10,16 +10,19 @@
 //                      sample older than the latency; gyro sample (if an inner-loop tick).
 //   [caller: read measurement(), set_setpoint(...)]
 //   advance():         rate controller on the latest gyro sample -> mixer -> throttles -> motor
-//                      thrust commands F_max * curve(u_i) (if an inner-loop tick); the wind for
+//                      thrust commands F_max * curve(u_i) (if an inner-loop tick; with a battery,
+//                      F_max falls with its voltage and PX4's compensation may scale the
+//                      setpoints: battery.hpp); the wind for
 //                      the step (if any: wind.hpp, at the height above the ground); then one
 //                      RK4 step t_n -> t_n+1 with the inputs held; quaternion renormalised; the
-//                      ground (GroundParams, if contact is on); tick n+1.
+//                      ground (GroundParams, if contact is on); the battery's state; tick n+1.
 // step() does both with the setpoint held. Nothing allocates after construction.
 #pragma once
 
 #include <cstdint>
 
 #include "supertwist/math/types.hpp"
+#include "supertwist/sim/battery.hpp"
 #include "supertwist/sim/mixer.hpp"
 #include "supertwist/sim/quadrotor_model.hpp"
 #include "supertwist/sim/random.hpp"
@@ -72,6 +75,7 @@ struct SimulatorParams {
   Rates rates;                ///< Physics, inner loop, controller, mocap [Hz].
   WindParams wind;            ///< Still air by default.
   GroundParams ground;        ///< The plane z = 0, no contact by default.
+  BatteryParams battery;      ///< Off by default: an ideal supply.
   void validate() const;      ///< Throws std::invalid_argument naming the bad field.
 };
 
@@ -154,6 +158,8 @@ class Simulator {
   /// The wind of the last step (zero in still air) and its model.
   [[nodiscard]] const Vec3& wind_velocity() const noexcept { return input_.wind_W; }
   [[nodiscard]] const Wind& wind() const noexcept { return wind_; }
+  /// The battery (its state is meaningful only when params().battery.enabled).
+  [[nodiscard]] const Battery& battery() const noexcept { return battery_; }
   [[nodiscard]] const MocapSample& mocap() const noexcept { return mocap_.latest(); }
   [[nodiscard]] const Vec3& gyro() const noexcept { return gyro_; }
   /// The held mocap sample with the latest gyro as omega_B: what the controller sees.
@@ -172,6 +178,8 @@ class Simulator {
   Random rng_;
   Wind wind_;
   bool wind_on_;
+  Battery battery_;
+  bool battery_on_;
   RateDivider inner_div_;
   RateDivider mocap_div_;
   Scalar dt_;

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "alloc_counter.hpp"
+#include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
 
@@ -405,6 +406,37 @@ TEST(ClosedLoopGround, AGroundStartTakesOffAndACreepingLossLandsOrCrashes) {
       EXPECT_FALSE(sum.landing.has_value());
     }
   }
+}
+
+// A battery that sags: the loss it implies grows as the charge goes, the observer follows it (no
+// fault is scheduled), PX4's compensation takes part of it back, and the summary reports the pack.
+TEST(ClosedLoopBattery, TheObserverFollowsTheSagAndCompensationTakesPartOfItBack) {
+  Scalar last_hat[2] = {0.0, 0.0};
+  for (const bool comp : {false, true}) {
+    const Scenario s = parse_scenario(
+        std::string("duration: 40\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
+                    "fault: {type: none}\nphases: [[0, 40]]\n"
+                    "battery: {enabled: true, capacity: 150, initial_charge: 0.9, "
+                    "px4_compensation: ") +
+            (comp ? "true" : "false") + "}\n",
+        "battery.yaml");
+    const RunResult r = run_scenario(s);
+    ASSERT_FALSE(r.summary.crashed());
+    ASSERT_TRUE(r.summary.battery.has_value());
+    const BatteryReport& b = *r.summary.battery;
+    EXPECT_LT(b.charge_end, 0.3);  // 150 mAh at about 9.5 A: 90 % to under 30 % in 40 s
+    EXPECT_NEAR(b.used_mAh, (0.9 - b.charge_end) * 150.0, 1e-6);
+    EXPECT_LT(b.thrust_ratio_end, 0.85);
+    EXPECT_EQ(b.px4_scale_end > 1.0, comp);
+    // The estimate at the end: what the sag takes, f_th (1 - ratio) without compensation.
+    const record::LogRow& end = r.log.rows.back();
+    last_hat[comp ? 1 : 0] = end.f_loss_hat;
+    if (!comp) {
+      EXPECT_NEAR(end.f_loss_hat, end.f_th * (1.0 - b.thrust_ratio_end), 0.15);
+    }
+    EXPECT_NE(summary_json(r.summary, false).find("\"battery\": {"), std::string::npos);
+  }
+  EXPECT_LT(last_hat[1], 0.8 * last_hat[0]);
 }
 
 TEST(ClosedLoop, CrashIsTheCentreBelowTheGroundAndTheLogEndsThere) {

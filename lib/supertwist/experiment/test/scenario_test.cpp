@@ -134,7 +134,7 @@ TEST(Scenario, ObserverDesignAdaptiveIsReadWrittenAndOnlyForItsDesign) {
             std::string::npos);
 }
 
-TEST(Scenario, WindLiftLawAndGroundAreReadWrittenOnlyWhenSetAndChecked) {
+TEST(Scenario, WindLiftLawGroundAndBatteryAreReadWrittenOnlyWhenSetAndChecked) {
   // Still air and the paper's lift write neither key (the resolved scenario is as before).
   const std::string still = emit_scenario(parse_scenario("duration: 5\n", "p.yaml"));
   EXPECT_EQ(still.find("wind:"), std::string::npos);
@@ -204,6 +204,24 @@ TEST(Scenario, WindLiftLawAndGroundAreReadWrittenOnlyWhenSetAndChecked) {
             std::string::npos);
   EXPECT_NE(error_of("ground: {contact: false}\n").find("ground.contact: unknown key"),
             std::string::npos);
+  // The battery: written only when enabled, read back, checked.
+  EXPECT_EQ(still.find("battery:"), std::string::npos);
+  const Scenario b = parse_scenario(
+      "battery: {enabled: true, cells: 3, capacity: 2200, px4_compensation: true}\n", "b.yaml");
+  EXPECT_TRUE(b.config.sim.battery.enabled);
+  EXPECT_EQ(b.config.sim.battery.cells, 3);
+  EXPECT_TRUE(b.config.sim.battery.px4_compensation);
+  const std::string b_once = emit_scenario(b);
+  EXPECT_NE(b_once.find("battery:\n  enabled: true\n  cells: 3\n  capacity: 2200\n"),
+            std::string::npos)
+      << b_once;
+  EXPECT_EQ(emit_scenario(parse_scenario(b_once, "r.yaml")), b_once);
+  EXPECT_NE(error_of("battery: {cells: 0}\n").find("battery.cells: 0 is out of range"),
+            std::string::npos)
+      << error_of("battery: {cells: 0}\n");
+  EXPECT_NE(
+      error_of("battery: {enabled: yes}\n").find("battery.enabled: 'yes' is not true or false"),
+      std::string::npos);
 }
 
 TEST(Scenario, ShortFlightsClipTheDefaultWindows) {
