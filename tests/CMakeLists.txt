@@ -139,13 +139,19 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
   # against a clean flight (empty, junk), a stranger trying to take sitl over (hijack), and a fall
   # that fly must report as a crash (hardland), both ends signing with one key (signed) or with
   # different keys (badkey); tests/cli/fly_sitl_hostile.sh.
-  foreach(case empty junk hijack hardland signed badkey)
+  # The clean flight empty, junk and signed are measured against is flown once (a fixture).
+  set(_hostile_reference ${PROJECT_BINARY_DIR}/cli_fly_sitl_hostile_reference)
+  foreach(case reference empty junk hijack hardland signed badkey)
     add_test(NAME cli.fly_sitl_hostile_${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_hostile.sh $<TARGET_FILE:supertwist_cli>
-                     ${PROJECT_BINARY_DIR}/cli_fly_sitl_hostile_${case} ${case})
+                     ${PROJECT_BINARY_DIR}/cli_fly_sitl_hostile_${case} ${case} ${_hostile_reference})
     set_tests_properties(cli.fly_sitl_hostile_${case} PROPERTIES LABELS "integration;realtime"
                          TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
   endforeach()
+  # The reference case's own work folder is the shared one (the 4th argument is ignored by it).
+  set_tests_properties(cli.fly_sitl_hostile_reference PROPERTIES FIXTURES_SETUP hostile_reference)
+  set_tests_properties(cli.fly_sitl_hostile_empty cli.fly_sitl_hostile_junk cli.fly_sitl_hostile_signed
+                       PROPERTIES FIXTURES_REQUIRED hostile_reference)
   # 10 minutes through an impaired sitl with repeating motor faults (tests/cli/soak.sh).
   # Label soak only: not in `make test` (ctest -LE soak), run by .ci/run after it.
   # Not in sanitizer builds (`make sanitize` runs every label): its RSS and timing bounds are for

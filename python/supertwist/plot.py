@@ -322,11 +322,20 @@ def _t_range(r: Results) -> tuple[float, float]:
     return float(t[0]), float(end) if isinstance(end, (int, float)) and end >= t[-1] else float(t[-1])
 
 
+def _landing_text(r: Results) -> str:
+    """"LANDED at t s, touching down at v m/s" for a flight that came down gently before its end."""
+    info = r.summary.get("landing")
+    if not isinstance(info, dict) or not isinstance(info.get("time"), (int, float)):
+        return ""
+    return f"LANDED at {info['time']:.2f} s, touching down at {info.get('speed', float('nan')):.2f} m/s"
+
+
 def _title(r: Results) -> str:
-    """"NAME: <the fault as flown>" with "CRASHED at t s: reason" when it crashed, built from the
-    resolved scenario and the summary, so that overrides (a shorter flight, another magnitude) show."""
+    """"NAME: <the fault as flown>" with "CRASHED at t s: reason" when it crashed (or "LANDED at t
+    s" when it landed before its end), built from the resolved scenario and the summary, so that
+    overrides (a shorter flight, another magnitude) show."""
     title = f"{r.name}: {_fault_text(r)}" if r.scenario else r.name
-    c = _crash_text(r)
+    c = _crash_text(r) or _landing_text(r)
     return f"{title}\n{c}" if c else title
 
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `supertwist fly` through `supertwist sitl` on loopback, in real time, while a third process attacks
 # the link (README "the bridge under bad conditions"). One case per call, so ctest reports them
-# separately; every case flies examples/fly_short.yaml:
+# separately; every case flies examples/fly_short.yaml (the clean reference flight of empty, junk
+# and signed once, as the case `reference`, when its folder is given as a fourth argument):
 #   empty    a clean flight first, then the same flight with 5000 zero-length datagrams/s for 2 s
 #            (from 6 s of flight time, in the 5-12 s phase) sent to fly's port and, as many, to
 #            sitl's port, from other local ports: the flight completes with no failsafe, its RMS
@@ -30,11 +31,14 @@
 # When this process may use SCHED_FIFO (root), fly runs with --rt-priority 50 and sitl under
 # chrt -f 40, as README recommends for a companion computer: the bounds are about the link, not about
 # a shared host's scheduler; otherwise normal scheduling. The attacker always runs normally.
+# Usage: fly_sitl_hostile.sh CLI WORKDIR CASE [REFERENCE_WORKDIR].
 # Random free ports; every process is killed on exit, whatever happens.
 set -euo pipefail
 cli=$1
 work=$2
 case_name=$3
+reference=${4:-}  # the folder of a reference flight already flown (case reference), if any
+[ "$case_name" = reference ] && reference=""  # the reference case flies it
 rm -rf "$work" && mkdir -p "$work"
 pids=()
 cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
@@ -44,7 +48,7 @@ free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET
 scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 case "$case_name" in
-empty | junk | hijack | hardland | signed | badkey) ;;
+reference | empty | junk | hijack | hardland | signed | badkey) ;;
 *) echo "unknown case $case_name"; exit 2 ;;
 esac
 
@@ -104,6 +108,11 @@ fly_one() {
 # discarded try is printed. The attacked flight is never flown again.
 fly_reference() {
   local try
+  if [ -n "$reference" ]; then  # flown once for every case that needs it (ctest fixture)
+    [ -s "$reference/clean/fly/summary.json" ] || { echo "no reference flight in $reference"; exit 1; }
+    cp -r "$reference/clean" "$work/clean"
+    return 0
+  fi
   for try in 1 2 3; do
     fly_one clean none
     if /usr/bin/python3 - "$work/clean" <<'PY'
@@ -124,6 +133,10 @@ PY
 }
 
 case "$case_name" in
+reference)  # the clean flight alone, for the cases that measure against it
+  fly_reference
+  exit 0
+  ;;
 empty | junk)
   fly_reference
   fly_one flood "$case_name"
