@@ -370,6 +370,7 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
                           source + (root["scenario"] ? " (scenario)" : " (default scenario)"));
   }
   c.base_yaml = emit_scenario(base);
+  c.full_yaml = emit_scenario(base, true);
   if (root["runs"]) c.runs = integer<std::size_t>(source, root["runs"], "runs", 1, kMaxRuns);
   if (root["seed"]) {
     c.seed = integer<std::uint64_t>(source, root["seed"], "seed", 0,
@@ -379,7 +380,7 @@ Campaign parse_campaign(const std::string& yaml_text, const std::string& source,
   if (params && !params.IsMap())
     fail(source, params, "parameters", "must be a mapping of scenario paths to distributions");
   if (params) {
-    const YAML::Node resolved = YAML::Load(c.base_yaml);
+    const YAML::Node resolved = YAML::Load(c.full_yaml);
     std::size_t cells = 1, grids = 0, all_values = 0;
     for (const auto& kv : params) {
       Distribution d;
@@ -564,7 +565,7 @@ RunSample sample_run(const Campaign& c, std::size_t i) {
 }
 
 Scenario scenario_for(const Campaign& c, const RunSample& s) {
-  YAML::Node root = YAML::Load(c.base_yaml);
+  YAML::Node root = YAML::Load(c.full_yaml.empty() ? c.base_yaml : c.full_yaml);
   for (std::size_t k = 0; k < c.parameters.size(); ++k) {
     if (c.parameters[k].path == "seed") continue;
     assign(root, c.parameters[k], s.values[k]);

@@ -73,6 +73,10 @@ struct Campaign {
   std::string name = "campaign";
   std::string source;     ///< file name, for messages
   std::string base_yaml;  ///< the base scenario, fully resolved
+  /// The same with every optional section written out (wind, battery, ground, the lift law, the
+  /// hover calibration), so that a parameter may name their fields: the tree the parameters are
+  /// checked against and applied to (base_yaml stays the campaign's identity).
+  std::string full_yaml;
   std::vector<Distribution> parameters;
   std::size_t runs = 1;
   std::uint64_t seed = 1;

@@ -757,7 +757,7 @@ Scenario load_scenario(const std::string& path) {
   return parse_scenario(read_input_file(path, "scenario file"), path);
 }
 
-std::string emit_scenario(const Scenario& s) {
+std::string emit_scenario(const Scenario& s, bool every_section) {
   const ClosedLoopConfig& c = s.config;
   Emitter e;
   e.raw(
@@ -771,7 +771,7 @@ std::string emit_scenario(const Scenario& s) {
   emit_section(e, c.sim.vehicle);
   // vehicle.lift, ground, battery and wind are written only when not the default: a scenario
   // without them emits as it always has.
-  if (c.sim.vehicle.lift != sim::LiftLaw::kPaper)
+  if (every_section || c.sim.vehicle.lift != sim::LiftLaw::kPaper)
     e.line("lift", sim::lift_law_name(c.sim.vehicle.lift));
   emit_section(e, c.sim.rate);
   emit_section(e, c.sim.sensors);
@@ -789,7 +789,7 @@ std::string emit_scenario(const Scenario& s) {
   const EmitFields emit_thrust(e);
   control::ThrustNormalizerParams::visit_fields(
       c.controller.normalizer, [&](const Field& f, const Scalar& v) {
-        if (&v == &c.controller.normalizer.calibrate_hover_s && v == 0.0) return;
+        if (&v == &c.controller.normalizer.calibrate_hover_s && v == 0.0 && !every_section) return;
         emit_thrust(f, v);
       });
   e.section(control::CircleParams::kSection);
@@ -838,13 +838,13 @@ std::string emit_scenario(const Scenario& s) {
     e.raw("  - [" + format_number(ph.t0) + ", " + format_number(ph.t1) + "]\n");
   e.section(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, EmitFields(e));
-  if (const sim::GroundParams g0; c.sim.ground.height_m != g0.height_m ||
+  if (const sim::GroundParams g0; every_section || c.sim.ground.height_m != g0.height_m ||
                                   c.sim.ground.max_landing_speed_mps != g0.max_landing_speed_mps ||
                                   c.sim.ground.max_landing_tilt_rad != g0.max_landing_tilt_rad) {
     emit_section(e, c.sim.ground);
   }
-  if (c.sim.battery.enabled) emit_section(e, c.sim.battery);
-  if (c.sim.wind.any()) {
+  if (every_section || c.sim.battery.enabled) emit_section(e, c.sim.battery);
+  if (every_section || c.sim.wind.any()) {
     const sim::WindParams& w = c.sim.wind;
     e.section(sim::WindParams::kSection);
     sim::WindParams::visit_fields(w, EmitFields(e));
@@ -854,7 +854,7 @@ std::string emit_scenario(const Scenario& s) {
     } else {
       e.line("turbulence", sim::turbulence_level_name(w.turbulence.level));
     }
-    if (w.gust.amplitude_mps > 0.0) {
+    if (every_section || w.gust.amplitude_mps > 0.0) {
       e.section("gust", 2);
       sim::GustParams::visit_fields(w.gust, EmitFields(e, 4));
     }

@@ -79,8 +79,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
 /// and so is anything but a regular file of at most 1 MiB of UTF-8 (input_file.hpp).
 Scenario load_scenario(const std::string& path);
 /// The fully resolved scenario as YAML: every field, in a fixed order, numbers in shortest
-/// round-trip form. parse_scenario(emit_scenario(s)) reproduces s exactly.
-std::string emit_scenario(const Scenario& s);
+/// round-trip form. parse_scenario(emit_scenario(s)) reproduces s exactly. The optional sections
+/// (vehicle.lift, thrust.calibrate_hover, ground, battery, wind) are written only when not at their
+/// defaults, unless every_section (campaigns: a parameter may then name their fields).
+std::string emit_scenario(const Scenario& s, bool every_section = false);
 
 /// Names of the scenarios shipped in scenarios/paper/ and embedded in the binary, in Table I order.
 const std::vector<std::string>& paper_scenario_names();

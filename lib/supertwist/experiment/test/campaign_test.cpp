@@ -623,5 +623,30 @@ TEST(Campaign, RowsRoundTripTheResponseAndConvergenceColumns) {
   EXPECT_FALSE(back.max_abs_ez_after_removal.has_value());
 }
 
+TEST(Campaign, ParametersMayNameTheOptionalSectionsABaseLeavesOut) {
+  // The base has no wind, battery or ground: their fields are still parameters, applied to the
+  // base with every section written out; the campaign's identity is the base as it is.
+  const Campaign c = parse_campaign(
+      "scenario: {duration: 2, fault: {type: none}, vehicle: {c_lift: 0.01}}\nruns: 4\nseed: 2\n"
+      "parameters:\n"
+      "  wind.mean[0]: {uniform: [2, 3]}\n"
+      "  wind.turbulence: {choice: [light, moderate]}\n"
+      "  battery.enabled: {choice: [true, false]}\n"
+      "  ground.height: {grid: [0, -1]}\n",
+      "optional.yaml", ".");
+  EXPECT_EQ(c.base_yaml.find("wind:"), std::string::npos);
+  EXPECT_NE(c.full_yaml.find("wind:"), std::string::npos);
+  bool battery_seen = false;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Scenario s = scenario_for(c, sample_run(c, i));
+    EXPECT_GE(s.config.sim.wind.mean_mps.x(), 2.0);
+    EXPECT_LE(s.config.sim.wind.mean_mps.x(), 3.0);
+    EXPECT_NE(s.config.sim.wind.turbulence.level, sim::TurbulenceLevel::kNone);
+    EXPECT_EQ(s.config.sim.ground.height_m, i % 2 == 0 ? 0.0 : -1.0);
+    battery_seen = battery_seen || s.config.sim.battery.enabled;
+  }
+  EXPECT_TRUE(battery_seen);
+}
+
 }  // namespace
 }  // namespace supertwist::experiment
