@@ -204,7 +204,7 @@ void bind_experiment(py::module_& m) {
           "scenario", [](const BoundRun& r) { return r.scenario; }, "The Scenario flown.")
       .def_property_readonly(
           "log", [](const BoundRun& r) { return log_array(r.result.log); },
-          "The log as an (N, 33) float64 array, columns in LOG_COLUMNS order (SI units).")
+          "The log as an (N, 34) float64 array, columns in LOG_COLUMNS order (SI units).")
       .def(
           "summary_json",
           [](const BoundRun& r, bool with_timing) {

@@ -21,11 +21,11 @@ import numpy as np
 #: The log.csv columns, in order (docs/design.md contract). Units: t [s]; x, y, z, xd, yd, zd, ex, ey,
 #: ez [m]; vx, vy, vz [m/s]; phi, theta, psi, phi_d, theta_d, psi_d [rad]; p, q, r, p_d, q_d, r_d
 #: [rad/s]; f_th, f_loss, f_loss_hat [N]; throttle [0..1]; dk_hat [-]; e_v [N s];
-#: fault_active, comp_active 0/1.
+#: fault_active, comp_active, alarm 0/1.
 LOG_COLUMNS = (
     "t", "x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r", "xd", "yd", "zd",
     "ex", "ey", "ez", "f_th", "throttle", "f_loss", "f_loss_hat", "dk_hat", "e_v", "phi_d",
-    "theta_d", "psi_d", "p_d", "q_d", "r_d", "fault_active", "comp_active",
+    "theta_d", "psi_d", "p_d", "q_d", "r_d", "fault_active", "comp_active", "alarm",
 )
 
 

@@ -39,7 +39,7 @@ def test_results_give_columns_as_numpy_arrays(short_effectiveness):
     assert r.t[1] - r.t[0] == pytest.approx(0.005)
     np.testing.assert_array_equal(r.ez, r.log["ez"])
     np.testing.assert_allclose(r.log["ez"], r.log["z"] - r.log["zd"], atol=1e-12)
-    assert set(r.log) == set(LOG_COLUMNS) and len(r.log) == 33
+    assert set(r.log) == set(LOG_COLUMNS) and len(r.log) == 34
     assert r.scenario["fault"]["type"] == "effectiveness"
     assert r.scenario["compensation"] == {"on": 0, "off": 10}
 

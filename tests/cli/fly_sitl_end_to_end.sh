@@ -88,9 +88,9 @@ assert fly["phases"][2]["rms_ez"] > 3 * a, fly["phases"]      # compensation off
 link = fly["fly"]["link"]
 assert link["foreign_address"] == 0 and link["malformed"] == 0 and link["states"] > 2000, link
 rows = list(csv.reader(open(f"{w}/fly/log.csv")))
-assert rows[0][:33] == ["t","x","y","z","vx","vy","vz","phi","theta","psi","p","q","r","xd","yd","zd","ex","ey","ez",
+assert rows[0][:34] == ["t","x","y","z","vx","vy","vz","phi","theta","psi","p","q","r","xd","yd","zd","ex","ey","ez",
                         "f_th","throttle","f_loss","f_loss_hat","dk_hat","e_v","phi_d","theta_d","psi_d","p_d","q_d","r_d",
-                        "fault_active","comp_active"], rows[0]
+                        "fault_active","comp_active","alarm"], rows[0]
 assert len(rows) - 1 == fly["rows"], (len(rows), fly["rows"])
 f_loss = [float(r[21]) for r in rows[1:] if 6 <= float(r[0]) < 15.9]
 assert all(abs(v - 0.8) < 1e-9 for v in f_loss), "f_loss must be M * 1.0 m/s^2 on the plateau"

@@ -18,7 +18,7 @@ for f in log.csv summary.json scenario.yaml; do
   [ -s "$work/a/$f" ] || { echo "missing $f"; exit 1; }
 done
 if ls -A "$work/a" | grep -q '\.tmp'; then echo "temporary files left behind"; exit 1; fi
-expected="t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,xd,yd,zd,ex,ey,ez,f_th,throttle,f_loss,f_loss_hat,dk_hat,e_v,phi_d,theta_d,psi_d,p_d,q_d,r_d,fault_active,comp_active"
+expected="t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,xd,yd,zd,ex,ey,ez,f_th,throttle,f_loss,f_loss_hat,dk_hat,e_v,phi_d,theta_d,psi_d,p_d,q_d,r_d,fault_active,comp_active,alarm"
 [ "$(head -1 "$work/a/log.csv")" = "$expected" ] || { echo "bad header"; exit 1; }
 rows=$(($(wc -l < "$work/a/log.csv") - 1))
 [ "$rows" -eq 4000 ] || { echo "expected 4000 rows (20 s at 200 Hz), got $rows"; exit 1; }

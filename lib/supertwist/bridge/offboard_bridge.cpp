@@ -1015,7 +1015,8 @@ void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Sca
   if (log_.rows.size() == log_.rows.capacity()) return;  // never reallocate in the loop
   const control::Measurement y = measurement();
   log_.rows.push_back(record::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref,
-                                           ctrl_->command(), throttle, f_loss, fault_active, comp));
+                                           ctrl_->command(), throttle, f_loss, fault_active, comp,
+                                           false));
   BridgeRowExtra e;
   e.state_age_s = have_state_ ? seconds(now - state_ns_) : -1.0;
   e.failsafe = failsafe_;

@@ -1,7 +1,7 @@
 # Control: the paper's method on one vehicle step -- the vehicle model, the thrust-loss observer
 # (STO), the super-twisting position controller (STC), the thrust normaliser and the
-# FaultTolerantController that runs them in order; measurement.hpp holds the step's input and
-# output types.
+# FaultTolerantController that runs them in order; the fault alarm and the thrust-margin failsafe
+# that decide from the estimate; measurement.hpp holds the step's input and output types.
 supertwist_add_library(supertwist_control control
   vehicle_model.cpp
   thrust_loss_observer.cpp
@@ -9,6 +9,7 @@ supertwist_add_library(supertwist_control control
   thrust_normalizer.cpp
   hover_calibration.cpp
   fault_tolerant_controller.cpp
+  fault_monitor.cpp
   PUBLIC_DEPS supertwist::math)
 supertwist_install(supertwist_control core)
 
@@ -20,4 +21,5 @@ supertwist_add_test(control_test
   test/super_twisting_test.cpp
   test/fault_tolerant_controller_test.cpp
   test/hover_calibration_test.cpp
+  test/fault_monitor_test.cpp
   LIBS supertwist::control supertwist::reference)  # the tests fly reference trajectories

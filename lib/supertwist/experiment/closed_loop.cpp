@@ -20,6 +20,8 @@ void ClosedLoopConfig::validate() const {
   fault.validate();
   compensation.validate();
   motor_faults.validate();
+  alarm.validate();
+  failsafe.validate();
   fields::check_fields(initial);
   if (initial.motor_thrust_N > sim.vehicle.max_thrust_per_motor_N) {
     throw fields::FieldError("initial.motor_thrust",
@@ -80,6 +82,11 @@ ClosedLoop::ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& t
                                 control::controller_kind_name(cfg_.controller_kind) +
                                 " has no thrust-loss observer to calibrate from");
   }
+  if (ctrl_->estimates_thrust_loss()) {
+    const Scalar hover_N = cfg_.controller.model.mass_kg * cfg_.controller.model.gravity;
+    alarm_.emplace(cfg_.alarm, hover_N);
+    margin_.emplace(cfg_.failsafe, hover_N, ctrl_->normalizer().max_newtons());
+  }
   reset();
 }
 
@@ -101,6 +108,21 @@ void ClosedLoop::reset() {
                         static_cast<Scalar>(cfg_.sim.rates.controller_hz));
   }
   last_f_loss_ = 0.0;
+  if (alarm_) alarm_->reset();
+  if (margin_) {
+    margin_->reset();
+    margin_->set_max_thrust(ctrl_->normalizer().max_newtons());
+  }
+  descending_ = false;
+  log_.alarm_events.clear();
+  log_.alarm_events.reserve(alarm_ ? record::FlightLog::kMaxAlarmEvents : 0);
+  log_.alarm_detections = 0;
+  log_.alarm_false_alarms = 0;
+  log_.monitored = alarm_.has_value();
+  log_.alarm_enabled = alarm_ && cfg_.alarm.enabled;
+  log_.failsafe_enabled = margin_ && cfg_.failsafe.enabled;
+  log_.failsafe_time_s = std::numeric_limits<Scalar>::quiet_NaN();
+  log_.failsafe_reason = "";
   log_.rows.clear();
   if (log_sink_ == nullptr) {
     const std::int64_t n_ctrl = ctrl_div_.count(mission_ticks_);
@@ -139,10 +161,10 @@ bool ClosedLoop::step() noexcept {
   if (calibrating && ctrl_div_.fires(n)) {
     calibration_step(n);
   } else if (ctrl_div_.fires(n)) {
-    const control::TrajectoryPoint ref = traj_->sample(t);
-    const bool comp = cfg_.compensation.active(t);
     // On failure the last command is kept.
     const control::Measurement y = measure();
+    const control::TrajectoryPoint ref = reference(t, y);
+    const bool comp = descending_ || cfg_.compensation.active(t);
     ctrl_->update(y, ref, comp, ctrl_dt_);
     const control::Command& cmd = ctrl_->command();
     const fault::InjectedCommand inj = fault::inject_command_fault(
@@ -157,10 +179,11 @@ bool ClosedLoop::step() noexcept {
     }
     last_f_loss_ = f_loss;
     last_throttle_ = throttle;
+    const bool fault_active =
+        cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t));
+    monitor(t, fault_active);
     const bool logged = ctrl_steps_ % cfg_.log_decimation == 0;
     if (logged || step_sink_ != nullptr) {
-      const bool fault_active =
-          cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t));
       emit_row(t, ref, throttle, f_loss, fault_active, comp, true, logged);
     }
     ++ctrl_steps_;
@@ -170,6 +193,47 @@ bool ClosedLoop::step() noexcept {
   if (check_end() || sim_.tick() >= total_ticks_) finished_ = true;
   if (calibrating && !finished_ && sim_.tick() == calib_ticks_) finish_calibration();
   return !finished_;
+}
+
+control::TrajectoryPoint ClosedLoop::reference(Scalar t, const control::Measurement& y) noexcept {
+  if (!descending_) return traj_->sample(t);
+  const Scalar height = y.x_W.z() - cfg_.sim.ground.height_m;
+  const Scalar v = margin_->descent_speed(height);
+  const Scalar target = cfg_.sim.ground.height_m - kFailsafeTargetBelowGround;
+  descent_.position.z() = std::max(target, descent_.position.z() - v * ctrl_dt_);
+  descent_.velocity = Vec3(0.0, 0.0, descent_.position.z() > target ? -v : 0.0);
+  return descent_;
+}
+
+void ClosedLoop::monitor(Scalar t, bool fault_active) noexcept {
+  const control::Command& cmd = ctrl_->command();
+  if (alarm_) {
+    const control::AlarmState& a = alarm_->update(cmd.f_loss_hat_N, ctrl_dt_);
+    if (a.detected) {
+      ++log_.alarm_detections;
+      if (!fault_active) ++log_.alarm_false_alarms;
+      if (log_.alarm_events.size() < record::FlightLog::kMaxAlarmEvents) {
+        record::AlarmEvent e;
+        e.time_s = t;
+        e.size = a.size;
+        e.false_alarm = !fault_active;
+        log_.alarm_events.push_back(e);  // capacity reserved in reset()
+      }
+    }
+    if (a.cleared && !log_.alarm_events.empty() && std::isnan(log_.alarm_events.back().cleared_s))
+      log_.alarm_events.back().cleared_s = t;
+  }
+  if (!margin_ || descending_) return;
+  if (margin_->update(cmd.f_loss_hat_N, cmd.f_th_N, ctrl_dt_)) {
+    descending_ = true;
+    log_.failsafe_time_s = t;
+    log_.failsafe_reason = control::failsafe_reason_name(margin_->reason());
+    // From where the vehicle is (as measured), at rest horizontally, its yaw held.
+    const control::Measurement y = to_measurement(sim_.measurement());
+    descent_ = control::TrajectoryPoint{};
+    descent_.position = y.x_W;
+    descent_.yaw = traj_->sample(t).yaw;
+  }
 }
 
 control::Measurement ClosedLoop::measure() noexcept {
@@ -209,7 +273,8 @@ void ClosedLoop::finish_calibration() noexcept {
     r.accepted = false;  // not reached: the estimate is in (0, 1)
     r.refusal = control::HoverRefusal::kOutOfRange;
   }
-  if (!r.accepted) finished_ = true;         // refused: nothing of the mission is flown
+  if (!r.accepted) finished_ = true;  // refused: nothing of the mission is flown
+  if (r.accepted && margin_) margin_->set_max_thrust(ctrl_->normalizer().max_newtons());
   r.settle_seconds = calibration_seconds();  // until it settles sooner (calibration_step)
   calibration_ = r;
 }
@@ -269,9 +334,9 @@ bool ClosedLoop::check_end() noexcept {
   const bool to_log = finite && last_logged_t_ < t;
   const bool to_steps = finite && step_sink_ != nullptr && (ctrl_steps_ == 0 || last_row_t_ < t);
   if (to_log || to_steps) {
-    emit_row(t, traj_->sample(t), last_throttle_, last_f_loss_,
+    emit_row(t, descending_ ? descent_ : traj_->sample(t), last_throttle_, last_f_loss_,
              cfg_.fault.active(t) || (motor_faults_ && cfg_.motor_faults.active(t)),
-             cfg_.compensation.active(t), to_steps, to_log);
+             descending_ || cfg_.compensation.active(t), to_steps, to_log);
   }
   return true;
 }
@@ -280,9 +345,10 @@ void ClosedLoop::emit_row(Scalar t, const control::TrajectoryPoint& ref, Scalar 
                           Scalar f_loss, bool fault_active, bool comp_active, bool step,
                           bool logged) noexcept {
   const sim::State& s = sim_.state();
-  const record::LogRow row = make_log_row(
-      t, s.segment<3>(sim::kPos), s.segment<3>(sim::kVel), sim_.euler(), s.segment<3>(sim::kOmega),
-      ref, ctrl_->command(), throttle, f_loss, fault_active, comp_active);
+  const record::LogRow row =
+      make_log_row(t, s.segment<3>(sim::kPos), s.segment<3>(sim::kVel), sim_.euler(),
+                   s.segment<3>(sim::kOmega), ref, ctrl_->command(), throttle, f_loss, fault_active,
+                   comp_active, alarm_ && alarm_->state().raised);
   last_row_t_ = t;
   if (step && step_sink_ != nullptr) step_sink_->on_row(row);
   if (!logged) return;

@@ -27,6 +27,17 @@
 // that it shows where the flight ended; FlightLog keeps the time, reason, z and v_z of a crash and
 // the speed and tilt of the touchdown.
 //
+// Alarm and failsafe (control/fault_monitor.hpp), for the controllers with a thrust-loss observer
+// (stc-sto, stc-only, inertial-sto), on mission time only: after each controller step the alarm
+// sees the estimate (its state is the row's `alarm` column, each detection goes to
+// FlightLog::alarm_events, a false alarm when no fault was active), and, until it triggers, the
+// thrust-margin monitor sees the estimate and the thrust. When it triggers (FlightLog::
+// failsafe_time_s, failsafe_reason) the mission's reference is left for good: x, y held where the
+// vehicle was, yaw held, z_d descending from where it was at the monitor's descent_speed() (the
+// height above the ground as measured) to kFailsafeTargetBelowGround below the ground, compensation
+// on. The fault goes on: in the simulator it is the vehicle's, not an artificial one. The run then
+// ends as the ground decides: landed (a touchdown gentle enough) or crashed.
+//
 // Rows: every controller step makes one (record::LogRow). Every log.decimation-th goes to the log
 // (kept in log(), or streamed to a record::LogSink: set_log_sink), and every one of them to the
 // step sink if there is one (set_step_sink: the metrics, which so never depend on the decimation).
@@ -54,6 +65,7 @@
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
+#include "supertwist/control/fault_monitor.hpp"
 #include "supertwist/control/fault_tolerant_controller.hpp"
 #include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/control/measurement.hpp"
@@ -114,9 +126,11 @@ struct ClosedLoopConfig {
   fault::CompensationWindow compensation;  ///< Paper: on from 0 s until 30 s.
   fault::MotorFaults motor_faults;         ///< Per-motor loss (beyond the paper). Default none.
   InitialState initial;
-  Scalar duration_s = 60.0;  ///< [s], > 0.
-  std::uint64_t seed = 1;    ///< Seed of the run's one generator.
-  int log_decimation = 1;    ///< Log every n-th controller step, >= 1.
+  control::AlarmParams alarm;        ///< The fault alarm (controllers with a thrust-loss observer).
+  control::FailsafeParams failsafe;  ///< The thrust-margin failsafe (likewise). On by default.
+  Scalar duration_s = 60.0;          ///< [s], > 0.
+  std::uint64_t seed = 1;            ///< Seed of the run's one generator.
+  int log_decimation = 1;            ///< Log every n-th controller step, >= 1.
   /// Every part's validate(), the top-level and log tables below, and initial.motor_thrust within
   /// the motors' range. Throws std::invalid_argument (a fields::FieldError naming the key).
   void validate() const;
@@ -156,6 +170,9 @@ class ClosedLoop {
   /// How far above the ground a vehicle must have climbed for its next touchdown to end the run
   /// [m].
   static constexpr Scalar kLiftOffClearance = 0.1;
+  /// The failsafe descent's z_d stops this far below the ground, so that it pushes on until the
+  /// vehicle is down [m].
+  static constexpr Scalar kFailsafeTargetBelowGround = 0.3;
   /// One physics tick (see the order above). Returns false once the run is over (duration reached
   /// or crashed) and then does nothing. Allocation-free.
   bool step() noexcept;
@@ -176,6 +193,11 @@ class ClosedLoop {
   [[nodiscard]] Scalar last_row_time() const noexcept { return last_row_t_; }
   /// Rows logged so far (in log() or handed to the log sink).
   [[nodiscard]] std::size_t logged_rows() const noexcept { return logged_rows_; }
+  /// The fault alarm and the thrust-margin monitor (empty for a controller without an observer).
+  [[nodiscard]] const std::optional<control::FaultAlarm>& alarm() const noexcept { return alarm_; }
+  [[nodiscard]] const std::optional<control::ThrustMarginMonitor>& thrust_margin() const noexcept {
+    return margin_;
+  }
   /// The hover calibration's result once it is over (accepted, refused, or cut short by a crash);
   /// empty while it runs and when thrust.calibrate_hover is 0.
   [[nodiscard]] const std::optional<control::HoverCalibrationResult>& calibration() const noexcept {
@@ -188,6 +210,11 @@ class ClosedLoop {
 
  private:
   /// The row of the state now; to the step sink if `step`, to the log if `logged`.
+  /// The mission's reference at t, or the failsafe descent's once it triggered.
+  [[nodiscard]] control::TrajectoryPoint reference(Scalar t,
+                                                   const control::Measurement& y) noexcept;
+  /// After a mission step: the alarm and the thrust-margin monitor see it.
+  void monitor(Scalar t, bool fault_active) noexcept;
   void emit_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
                 bool fault_active, bool comp_active, bool step, bool logged) noexcept;
   /// After a physics step: a crash or a landing ends the run (see the top). True when it ends.
@@ -220,6 +247,10 @@ class ClosedLoop {
   control::TrajectoryPoint hover_ref_;  ///< trajectory(0) at rest: the calibration's reference
   std::optional<control::HoverCalibrator> calibrator_;
   std::optional<control::HoverCalibrationResult> calibration_;
+  std::optional<control::FaultAlarm> alarm_;
+  std::optional<control::ThrustMarginMonitor> margin_;
+  bool descending_ = false;           ///< The failsafe triggered: the descent flies
+  control::TrajectoryPoint descent_;  ///< Its reference (z_d moves each step)
   std::int64_t ctrl_steps_ = 0;
   bool motor_faults_ = false;
   bool finished_ = false;

@@ -624,6 +624,8 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   read_wind(top, c.sim.wind, c.duration_s);
   read_section(top, c.sim.ground);
   read_section(top, c.sim.battery);
+  read_section(top, c.alarm);
+  read_section(top, c.failsafe);
   Node log = top.map(ClosedLoopConfig::kLogSection);
   ClosedLoopConfig::visit_log_fields(c, ReadFields(log));
   log.done();
@@ -769,8 +771,8 @@ std::string emit_scenario(const Scenario& s, bool every_section) {
   ClosedLoopConfig::visit_fields(c, EmitFields(e, 0));
   emit_section(e, c.sim.rates);
   emit_section(e, c.sim.vehicle);
-  // vehicle.lift, ground, battery and wind are written only when not the default: a scenario
-  // without them emits as it always has.
+  // vehicle.lift, ground, battery, alarm, failsafe and wind are written only when not the default:
+  // a scenario without them emits as it always has.
   if (every_section || c.sim.vehicle.lift != sim::LiftLaw::kPaper)
     e.line("lift", sim::lift_law_name(c.sim.vehicle.lift));
   emit_section(e, c.sim.rate);
@@ -844,6 +846,10 @@ std::string emit_scenario(const Scenario& s, bool every_section) {
     emit_section(e, c.sim.ground);
   }
   if (every_section || c.sim.battery.enabled) emit_section(e, c.sim.battery);
+  if (every_section || !fields::same_fields(c.alarm, control::AlarmParams{}))
+    emit_section(e, c.alarm);
+  if (every_section || !fields::same_fields(c.failsafe, control::FailsafeParams{}))
+    emit_section(e, c.failsafe);
   if (every_section || c.sim.wind.any()) {
     const sim::WindParams& w = c.sim.wind;
     e.section(sim::WindParams::kSection);

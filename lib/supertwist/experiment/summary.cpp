@@ -223,6 +223,27 @@ Summary SummaryBuilder::finish(const record::FlightLog& flight, std::size_t logg
     out.landing =
         LandingInfo{flight.touchdown_time_s, flight.touchdown_speed_mps, flight.touchdown_tilt_rad};
   }
+  if (flight.monitored) {
+    FailsafeReport f;
+    f.enabled = flight.failsafe_enabled;
+    if (std::isfinite(flight.failsafe_time_s)) {
+      f.triggered_s = flight.failsafe_time_s;
+      f.reason = flight.failsafe_reason;
+      if (std::isfinite(flight.touchdown_speed_mps) &&
+          flight.touchdown_time_s >= flight.failsafe_time_s) {
+        f.touchdown_speed_mps = flight.touchdown_speed_mps;
+      }
+    }
+    out.failsafe = f;
+  }
+  if (flight.monitored && flight.alarm_enabled) {
+    AlarmReport a;
+    a.detections = flight.alarm_detections;
+    a.events = flight.alarm_events;
+    a.false_alarms = flight.alarm_false_alarms;
+    if (!flight.alarm_events.empty()) a.first_detection_s = flight.alarm_events.front().time_s;
+    out.alarm = a;
+  }
   for (const PhaseAcc& a : phases_) {
     PhaseMetrics m = a.m;
     if (m.samples > 0) {
@@ -280,6 +301,16 @@ Summary SummaryBuilder::finish(const record::FlightLog& flight, std::size_t logg
       if (flown_to(a.removal + kResponseWindow)) m.max_abs_ez_after_removal = a.max_removal;
     }
     out.fault_response.push_back(m);
+  }
+  if (out.alarm && !om.windows.empty()) {
+    Scalar onset = om.windows.front().onset;
+    for (const FaultWindowMetrics& w : om.windows) onset = std::min(onset, w.onset);
+    for (const record::AlarmEvent& e : out.alarm->events) {
+      if (!e.false_alarm && e.time_s >= onset) {
+        out.alarm->detection_delay_s = e.time_s - onset;
+        break;
+      }
+    }
   }
   return out;
 }
@@ -343,6 +374,37 @@ std::string summary_json(const Summary& s, bool with_timing) {
     j["landing"] = l;
   } else {
     j["landing"] = nullptr;
+  }
+  if (s.alarm) {
+    ordered_json a;
+    a["first_detection_s"] = opt(s.alarm->first_detection_s);
+    a["detection_delay_s"] = opt(s.alarm->detection_delay_s);
+    a["false_alarms"] = s.alarm->false_alarms;
+    a["detection_count"] = s.alarm->detections;
+    ordered_json list = ordered_json::array();
+    for (const record::AlarmEvent& e : s.alarm->events) {
+      ordered_json o;
+      o["time"] = e.time_s;
+      o["size"] = e.size;
+      o["false_alarm"] = e.false_alarm;
+      o["cleared"] = num(e.cleared_s);
+      list.push_back(o);
+    }
+    a["detections"] = list;
+    j["alarm"] = a;
+  } else {
+    j["alarm"] = nullptr;
+  }
+  if (s.failsafe) {
+    ordered_json f;
+    f["enabled"] = s.failsafe->enabled;
+    f["triggered_s"] = opt(s.failsafe->triggered_s);
+    f["reason"] =
+        s.failsafe->reason.empty() ? ordered_json(nullptr) : ordered_json(s.failsafe->reason);
+    f["touchdown_speed"] = opt(s.failsafe->touchdown_speed_mps);
+    j["failsafe"] = f;
+  } else {
+    j["failsafe"] = nullptr;
   }
   if (s.battery) {  // absent without a battery
     ordered_json b;

@@ -58,6 +58,16 @@
 //          speed impact_speed and the tilt tilt_deg (both null for the other reasons);
 //   landing: null, or {time [s], speed [m/s], tilt_deg [deg]}: the touchdown that ended a landed
 //          flight;
+//   alarm: null (a controller without a thrust-loss observer, or alarm.enabled false), or
+//          {first_detection_s, detection_delay_s, false_alarms, detection_count, detections:
+//          [{time, size, false_alarm, cleared}]} (control/fault_monitor.hpp): size is the change of
+//          the loss it detected, a fraction of the hover thrust M g; a false alarm is a detection
+//          while no fault (the uniform one or a per-motor one) is active; detection_delay_s is the
+//          first detection at or after the first fault's onset, minus the onset (null: no fault, or
+//          not detected); detection_count counts them all, detections lists the first 1000;
+//   failsafe: null (no observer), or {enabled, triggered_s, reason, touchdown_speed}: when the
+//          thrust-margin failsafe triggered, why ("thrust_margin", "hover_out_of_reach"), and the
+//          vertical speed of the touchdown that followed (all null when it did not trigger);
 //   battery: present only with battery.enabled: {charge_start, charge_end, used_mAh, voltage_end,
 //          thrust_ratio_end, px4_scale_end} (sim/battery.hpp);
 //   calibration: present only when thrust.calibrate_hover > 0 (control/hover_calibration.hpp):
@@ -172,6 +182,26 @@ struct BatteryReport {
   Scalar px4_scale_end = 1.0;     ///< PX4's battery scale (1 without compensation)
 };
 
+/// The fault alarm over a flight (control/fault_monitor.hpp; see the top of the file).
+struct AlarmReport {
+  std::optional<Scalar> first_detection_s;  ///< The first detection [s]; empty: none.
+  /// The first detection that was not a false alarm, after the first fault's onset, minus that
+  /// onset [s]; empty without a fault, or when it was not detected.
+  std::optional<Scalar> detection_delay_s;
+  std::size_t false_alarms = 0;  ///< Detections while no fault was active.
+  std::size_t detections = 0;    ///< All of them (events keeps the first kMaxAlarmEvents).
+  std::vector<record::AlarmEvent> events;
+};
+
+/// The thrust-margin failsafe over a flight.
+struct FailsafeReport {
+  bool enabled = true;
+  std::optional<Scalar> triggered_s;  ///< When it triggered [s]; empty: it did not.
+  std::string reason;  ///< "thrust_margin", "hover_out_of_reach"; empty when it did not.
+  /// The touchdown's vertical speed after it triggered (a landing or a hard touchdown) [m/s].
+  std::optional<Scalar> touchdown_speed_mps;
+};
+
 /// How a flight ended (summary.json "status").
 enum class FlightStatus { kCompleted, kCrashed, kNotFlown, kAborted, kLanded };
 /// "completed", "crashed", "not_flown", "aborted", "landed".
@@ -188,6 +218,10 @@ struct Summary {
   std::optional<CrashInfo> crash;        ///< Set exactly when status == kCrashed.
   std::optional<LandingInfo> landing;    ///< Set exactly when status == kLanded.
   std::optional<BatteryReport> battery;  ///< With battery.enabled (summary.json only then).
+  /// With a controller that has a thrust-loss observer (else null in the JSON); the alarm's only
+  /// when alarm.enabled.
+  std::optional<AlarmReport> alarm;
+  std::optional<FailsafeReport> failsafe;
   /// The hover calibration before the mission (thrust.calibrate_hover > 0); empty when off.
   std::optional<control::HoverCalibrationResult> calibration;
   std::vector<PhaseMetrics> phases;

@@ -26,11 +26,14 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "supertwist/math/params_check.hpp"
 #include "supertwist/math/types.hpp"
@@ -167,6 +170,28 @@ class Checker {
 template <class T>
 void check_fields(const T& p, std::string_view section = T::kSection) {
   T::visit_fields(p, Checker(section));
+}
+
+/// Every field of a equals the same field of b (bitwise for numbers: -0 and NaN are told apart).
+template <class T>
+bool same_fields(const T& a, const T& b) {
+  std::vector<Scalar> va, vb;
+  const auto collect = [](std::vector<Scalar>& out) {
+    return [&out](const Field&, const auto& v) {
+      using V = std::decay_t<decltype(v)>;
+      if constexpr (std::is_same_v<V, Vec3>) {
+        out.insert(out.end(), v.data(), v.data() + 3);
+      } else if constexpr (std::is_same_v<V, Mat3>) {
+        out.insert(out.end(), v.data(), v.data() + 9);
+      } else {
+        out.push_back(static_cast<Scalar>(v));
+      }
+    };
+  };
+  T::visit_fields(a, collect(va));
+  T::visit_fields(b, collect(vb));
+  return va.size() == vb.size() &&
+         std::memcmp(va.data(), vb.data(), va.size() * sizeof(Scalar)) == 0;
 }
 
 }  // namespace supertwist::fields

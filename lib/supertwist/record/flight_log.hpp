@@ -33,15 +33,20 @@ struct LogRow {
   Scalar p_d = 0.0, q_d = 0.0, r_d = 0.0;          ///< omega_d (14) [rad/s]
   Scalar fault_active = 0.0;                       ///< 1 while a fault window is open
   Scalar comp_active = 0.0;                        ///< 1 while compensation is on
+  Scalar alarm = 0.0;  ///< 1 while the fault alarm is raised (control/fault_monitor.hpp)
 
-  static constexpr std::size_t kColumnCount = 33;
+  static constexpr std::size_t kColumnCount = 34;
   /// Column names, in order (docs/design.md).
   static constexpr std::array<std::string_view, kColumnCount> kColumns = {
-      "t",          "x",     "y",       "z",     "vx",       "vy",     "vz",         "phi",
-      "theta",      "psi",   "p",       "q",     "r",        "xd",     "yd",         "zd",
-      "ex",         "ey",    "ez",      "f_th",  "throttle", "f_loss", "f_loss_hat", "dk_hat",
-      "e_v",        "phi_d", "theta_d", "psi_d", "p_d",      "q_d",    "r_d",        "fault_active",
-      "comp_active"};
+      "t",           "x",      "y",          "z",
+      "vx",          "vy",     "vz",         "phi",
+      "theta",       "psi",    "p",          "q",
+      "r",           "xd",     "yd",         "zd",
+      "ex",          "ey",     "ez",         "f_th",
+      "throttle",    "f_loss", "f_loss_hat", "dk_hat",
+      "e_v",         "phi_d",  "theta_d",    "psi_d",
+      "p_d",         "q_d",    "r_d",        "fault_active",
+      "comp_active", "alarm"};
   static constexpr const std::array<std::string_view, kColumnCount>& column_names() noexcept {
     return kColumns;
   }
@@ -53,19 +58,19 @@ struct LogRow {
 
  private:
   static constexpr std::array<Scalar LogRow::*, kColumnCount> kMembers = {
-      &LogRow::t,          &LogRow::x,      &LogRow::y,          &LogRow::z,
-      &LogRow::vx,         &LogRow::vy,     &LogRow::vz,         &LogRow::phi,
-      &LogRow::theta,      &LogRow::psi,    &LogRow::p,          &LogRow::q,
-      &LogRow::r,          &LogRow::xd,     &LogRow::yd,         &LogRow::zd,
-      &LogRow::ex,         &LogRow::ey,     &LogRow::ez,         &LogRow::f_th,
-      &LogRow::throttle,   &LogRow::f_loss, &LogRow::f_loss_hat, &LogRow::dk_hat,
-      &LogRow::e_v,        &LogRow::phi_d,  &LogRow::theta_d,    &LogRow::psi_d,
-      &LogRow::p_d,        &LogRow::q_d,    &LogRow::r_d,        &LogRow::fault_active,
-      &LogRow::comp_active};
+      &LogRow::t,           &LogRow::x,      &LogRow::y,          &LogRow::z,
+      &LogRow::vx,          &LogRow::vy,     &LogRow::vz,         &LogRow::phi,
+      &LogRow::theta,       &LogRow::psi,    &LogRow::p,          &LogRow::q,
+      &LogRow::r,           &LogRow::xd,     &LogRow::yd,         &LogRow::zd,
+      &LogRow::ex,          &LogRow::ey,     &LogRow::ez,         &LogRow::f_th,
+      &LogRow::throttle,    &LogRow::f_loss, &LogRow::f_loss_hat, &LogRow::dk_hat,
+      &LogRow::e_v,         &LogRow::phi_d,  &LogRow::theta_d,    &LogRow::psi_d,
+      &LogRow::p_d,         &LogRow::q_d,    &LogRow::r_d,        &LogRow::fault_active,
+      &LogRow::comp_active, &LogRow::alarm};
 };
 
 static_assert(sizeof(LogRow) == LogRow::kColumnCount * sizeof(Scalar),
-              "LogRow must be 33 packed doubles");
+              "LogRow must be 34 packed doubles");
 
 /// Receives rows as a flight produces them (experiment::ClosedLoop hands every logged row, or every
 /// controller step's row, to one), so that a flight of any length needs no memory for its log.
@@ -80,6 +85,14 @@ class LogSink {
   LogSink() = default;
   LogSink(const LogSink&) = default;
   LogSink& operator=(const LogSink&) = default;
+};
+
+/// One detection of the fault alarm.
+struct AlarmEvent {
+  Scalar time_s = 0.0;  ///< When it was raised [s].
+  Scalar size = 0.0;    ///< The change of the loss it detected, a fraction of the hover thrust [-].
+  bool false_alarm = false;  ///< No fault (scheduled or per motor) was active then.
+  Scalar cleared_s = std::numeric_limits<Scalar>::quiet_NaN();  ///< When it cleared; NaN: never.
 };
 
 struct FlightLog {
@@ -99,6 +112,22 @@ struct FlightLog {
   Scalar touchdown_time_s = std::numeric_limits<Scalar>::quiet_NaN();
   Scalar touchdown_speed_mps = std::numeric_limits<Scalar>::quiet_NaN();
   Scalar touchdown_tilt_rad = std::numeric_limits<Scalar>::quiet_NaN();
+  /// The fault alarm's detections (control/fault_monitor.hpp), in time order: at most
+  /// kMaxAlarmEvents are kept (room reserved before the flight: recording one never allocates);
+  /// alarm_detections counts them all.
+  std::vector<AlarmEvent> alarm_events;
+  /// The alarm and the failsafe watched the flight (a controller with a thrust-loss observer);
+  /// alarm_enabled, failsafe_enabled: as configured.
+  bool monitored = false;
+  bool alarm_enabled = false;
+  bool failsafe_enabled = false;
+  std::size_t alarm_detections = 0;
+  std::size_t alarm_false_alarms = 0;  ///< Of alarm_detections, those while no fault was active
+  static constexpr std::size_t kMaxAlarmEvents = 1000;
+  /// The thrust-margin failsafe: when it triggered [s] (NaN: it did not) and why
+  /// ("thrust_margin", "hover_out_of_reach"; "" when it did not).
+  Scalar failsafe_time_s = std::numeric_limits<Scalar>::quiet_NaN();
+  const char* failsafe_reason = "";
 };
 
 }  // namespace supertwist::record

@@ -5,7 +5,7 @@ namespace supertwist::record {
 LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul,
                     const Vec3& omega_B, const control::TrajectoryPoint& ref,
                     const control::Command& cmd, Scalar throttle, Scalar f_loss, bool fault_active,
-                    bool comp_active) noexcept {
+                    bool comp_active, bool alarm) noexcept {
   LogRow r;
   r.t = t;
   r.x = x_W.x();
@@ -40,6 +40,7 @@ LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& eul,
   r.r_d = cmd.omega_d_B.z();
   r.fault_active = fault_active ? 1.0 : 0.0;
   r.comp_active = comp_active ? 1.0 : 0.0;
+  r.alarm = alarm ? 1.0 : 0.0;
   return r;
 }
 

@@ -13,10 +13,11 @@
 namespace supertwist::record {
 
 /// t [s]; x_W [m], v_W [m/s], euler [rad], omega_B [rad/s]; throttle in [0, 1] after the fault;
-/// f_loss [N] the loss injected; the flags as 0 / 1. Allocation-free.
+/// f_loss [N] the loss injected; the flags (alarm: the fault alarm is raised) as 0 / 1.
+/// Allocation-free.
 [[nodiscard]] LogRow make_log_row(Scalar t, const Vec3& x_W, const Vec3& v_W, const Vec3& euler,
                                   const Vec3& omega_B, const control::TrajectoryPoint& ref,
                                   const control::Command& cmd, Scalar throttle, Scalar f_loss,
-                                  bool fault_active, bool comp_active) noexcept;
+                                  bool fault_active, bool comp_active, bool alarm) noexcept;
 
 }  // namespace supertwist::record

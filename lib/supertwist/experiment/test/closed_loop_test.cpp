@@ -165,11 +165,11 @@ TEST(ClosedLoop, LogHasOneRowPerControllerStepWithTheDesignColumns) {
   ASSERT_EQ(log.rows.size(), 12000u);  // 60 s at 200 Hz
   EXPECT_DOUBLE_EQ(log.rows[1].t, 0.005);
   EXPECT_NEAR(log.rows.back().t, 59.995, 1e-9);
-  ASSERT_EQ(record::LogRow::column_names().size(), 33u);
+  ASSERT_EQ(record::LogRow::column_names().size(), 34u);
   EXPECT_EQ(record::LogRow::column_names().front(), "t");
   EXPECT_EQ(record::LogRow::column_names()[3], "z");
   EXPECT_EQ(record::LogRow::column_names()[21], "f_loss");
-  EXPECT_EQ(record::LogRow::column_names().back(), "comp_active");
+  EXPECT_EQ(record::LogRow::column_names().back(), "alarm");
   const record::LogRow& r = log.rows[4000];  // t = 20 s: fault on, compensation on
   EXPECT_EQ(r.value(3), r.z);
   EXPECT_EQ(r.value(21), r.f_loss);
@@ -378,7 +378,8 @@ TEST(ClosedLoopGround, AGroundStartTakesOffAndACreepingLossLandsOrCrashes) {
         std::string("duration: 60\nvehicle: {lift: ") + lift +
             "}\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
             "fault: {type: effectiveness, shape: gradual, magnitude: 0.85, start: 0, end: 60, "
-            "ramp: 40}\ncompensation: {off: never}\nphases: [[0, 60]]\n",
+            "ramp: 40}\ncompensation: {off: never}\nphases: [[0, 60]]\n"
+            "failsafe: {enabled: false}\n",
         "creep.yaml");
     const auto traj = creep.trajectory.make();
     ClosedLoop loop(creep.config, *traj);
@@ -404,6 +405,48 @@ TEST(ClosedLoopGround, AGroundStartTakesOffAndACreepingLossLandsOrCrashes) {
       ASSERT_TRUE(sum.crash->impact_speed_mps.has_value());
       EXPECT_GT(*sum.crash->impact_speed_mps, 1.0);
       EXPECT_FALSE(sum.landing.has_value());
+    }
+  }
+}
+
+// The same creeping loss with the thrust-margin failsafe on (the default): it triggers while the
+// margin is still there and the vehicle lands under either lift law, the loss still growing.
+TEST(ClosedLoopFailsafe, ACreepingLossTriggersTheFailsafeAndTheVehicleLandsUnderEitherLiftLaw) {
+  for (const char* lift : {"horizontal", "paper"}) {
+    for (const char* design : {"paper", "adaptive"}) {
+      Scenario creep = parse_scenario(
+          std::string("duration: 60\nvehicle: {lift: ") + lift + "}\nobserver: {design: " + design +
+              "}\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
+              "fault: {type: effectiveness, shape: gradual, magnitude: 0.85, start: 0, end: 60, "
+              "ramp: 40}\ncompensation: {off: never}\nphases: [[0, 60]]\n",
+          "creep.yaml");
+      const auto traj = creep.trajectory.make();
+      ClosedLoop loop(creep.config, *traj);
+      SummaryBuilder metrics(creep);
+      loop.set_step_sink(&metrics);
+      const record::FlightLog log = loop.run();
+      const Summary sum = metrics.finish(log, log.rows.size());
+      std::printf(
+          "creeping loss with the failsafe, lift %s, %s observer: %s, failsafe at %.2f s (%s), "
+          "touchdown at %.2f s, %.2f m/s\n",
+          lift, design, to_string(sum.status), log.failsafe_time_s, log.failsafe_reason,
+          log.touchdown_time_s, log.touchdown_speed_mps);
+      EXPECT_EQ(sum.status, FlightStatus::kLanded) << lift << " " << design;
+      ASSERT_TRUE(sum.failsafe.has_value());
+      ASSERT_TRUE(sum.failsafe->triggered_s.has_value());
+      EXPECT_EQ(sum.failsafe->reason, "thrust_margin");
+      EXPECT_GT(*sum.failsafe->triggered_s, 10.0);  // not before the margin is gone
+      EXPECT_LT(*sum.failsafe->triggered_s, log.touchdown_time_s);
+      ASSERT_TRUE(sum.failsafe->touchdown_speed_mps.has_value());
+      EXPECT_LT(*sum.failsafe->touchdown_speed_mps, 1.0);
+      // The descent's reference: x, y held, z_d going down at the landing speed.
+      const record::LogRow& last = log.rows.back();
+      EXPECT_LT(last.zd, 0.5);
+      EXPECT_EQ(last.comp_active, 1.0);
+      const std::string json = summary_json(sum, false);
+      EXPECT_NE(json.find("\"failsafe\": {\n    \"enabled\": true,\n    \"triggered_s\": "),
+                std::string::npos)
+          << json;
     }
   }
 }

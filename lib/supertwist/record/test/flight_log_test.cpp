@@ -45,7 +45,8 @@ TEST(FlightLog, ValueReadsAndWritesTheFieldOfEachColumnName) {
                                                         {"q_d", r.q_d},
                                                         {"r_d", r.r_d},
                                                         {"fault_active", r.fault_active},
-                                                        {"comp_active", r.comp_active}};
+                                                        {"comp_active", r.comp_active},
+                                                        {"alarm", r.alarm}};
   ASSERT_EQ(std::size(fields), LogRow::kColumnCount);
   for (std::size_t i = 0; i < LogRow::kColumnCount; ++i) {
     EXPECT_EQ(LogRow::kColumns[i], fields[i].first) << i;

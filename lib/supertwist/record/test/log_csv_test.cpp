@@ -18,7 +18,7 @@ TEST(ResultsWriter, CsvHasTheDesignColumnsAndExactNumbers) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,xd,yd,zd,ex,ey,ez,f_th,throttle,f_loss,f_loss_"
             "hat,dk_hat,e_v,"
-            "phi_d,theta_d,psi_d,p_d,q_d,r_d,fault_active,comp_active");
+            "phi_d,theta_d,psi_d,p_d,q_d,r_d,fault_active,comp_active,alarm");
   EXPECT_NE(csv.find("0.005,0,0,1.5,"), std::string::npos);
   EXPECT_NE(csv.find(",0.30000000000000004,"), std::string::npos);
 }
