@@ -89,6 +89,8 @@ bridge::Mission mission_from_scenario(const experiment::Scenario& s) {
   m.pid = s.config.pid;
   m.fault = s.config.fault;
   m.compensation = s.config.compensation;
+  m.alarm = s.config.alarm;
+  m.failsafe = s.config.failsafe;
   m.controller_hz = s.config.sim.rates.controller_hz;
   m.duration_s = s.config.duration_s;
   return m;
@@ -122,6 +124,11 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
     sum.crash = experiment::CrashInfo{r.outcome.touchdown_t_s,     "hard touchdown",
                                       r.outcome.touchdown_z_m,     r.outcome.touchdown_vz_mps,
                                       -r.outcome.touchdown_vz_mps, std::nullopt};
+  }
+  // The failsafe's touchdown is the one the vehicle's states showed after it triggered.
+  if (sum.failsafe && sum.failsafe->triggered_s && r.outcome.ground_contact &&
+      r.outcome.touchdown_t_s >= *sum.failsafe->triggered_s) {
+    sum.failsafe->touchdown_speed_mps = -r.outcome.touchdown_vz_mps;
   }
   sum.wall_time_s = r.wall_time_s;
   sum.real_time_factor = r.wall_time_s > 0 && !r.log.rows.empty()

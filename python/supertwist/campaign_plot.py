@@ -57,7 +57,7 @@ MAX_COLOUR_VALUES = 8
 _FAIL_COLOR = "tab:red"
 _INVALID_COLOR = "0.45"
 _FIXED = ("run", "seed")
-_FLAGS = ("valid", "crashed", "diverged")
+_FLAGS = ("valid", "crashed", "diverged", "landed")
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -68,7 +68,8 @@ class CampaignRuns:
 
     ``metrics[name]`` are float arrays with NaN where the file has no value; ``parameters[path]``
     the sampled values as text (``numeric(path)`` as floats, NaN where not a number); ``valid``,
-    ``crashed``, ``diverged`` boolean arrays; ``kinds[path]`` the distribution ("uniform",
+    ``crashed``, ``diverged``, ``landed`` boolean arrays (landed: the flight ended on a landing,
+    e.g. after the thrust-margin failsafe; it is not a failure); ``kinds[path]`` the distribution ("uniform",
     "normal", "grid", "choice") or "" when unknown; ``phases`` the (t0, t1) tags of the per-phase
     columns, as written in their names (e.g. "15", "30").
     """
@@ -81,6 +82,7 @@ class CampaignRuns:
     valid: np.ndarray
     crashed: np.ndarray
     diverged: np.ndarray
+    landed: np.ndarray
     metrics: dict[str, np.ndarray]
     phases: list[tuple[str, str]] = field(default_factory=list)
 
@@ -157,12 +159,12 @@ def load_campaign_runs(directory: PathLike) -> CampaignRuns:
     head = rows[0]
     if head[:2] != list(_FIXED) or "valid" not in head or head[-1] != "error":
         raise ValueError(f"{path}: not a campaign's runs.csv (expected run,seed,<parameters>,valid,crashed,"
-                         f"diverged,<metrics>,error; got {','.join(head[:4])},...)")
+                         f"diverged,landed,<metrics>,error; got {','.join(head[:4])},...)")
     k = head.index("valid")
-    if head[k:k + 3] != list(_FLAGS):
-        raise ValueError(f"{path}: expected valid,crashed,diverged after the parameters")
+    if head[k:k + len(_FLAGS)] != list(_FLAGS):
+        raise ValueError(f"{path}: expected valid,crashed,diverged,landed after the parameters")
     params = head[2:k]
-    metric_names = head[k + 3:-1]
+    metric_names = head[k + len(_FLAGS):-1]
     body = rows[1:]
     for i, r in enumerate(body):
         if len(r) != len(head):
@@ -170,7 +172,7 @@ def load_campaign_runs(directory: PathLike) -> CampaignRuns:
     try:
         run = np.array([int(r[0]) for r in body], dtype=np.int64)
         flags = {n: np.array([r[k + j] == "1" for r in body], dtype=bool) for j, n in enumerate(_FLAGS)}
-        metrics = {m: np.array([_number(r[k + 3 + j]) for r in body], dtype=float) for j, m in enumerate(metric_names)}
+        metrics = {m: np.array([_number(r[k + len(_FLAGS) + j]) for r in body], dtype=float) for j, m in enumerate(metric_names)}
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from e
     phases = []
@@ -182,7 +184,7 @@ def load_campaign_runs(directory: PathLike) -> CampaignRuns:
     return CampaignRuns(directory=directory, name=name or os.path.basename(os.path.normpath(directory)), run=run,
                         parameters={p: [r[2 + j] for r in body] for j, p in enumerate(params)},
                         kinds={p: kinds.get(p, "") for p in params}, valid=flags["valid"], crashed=flags["crashed"],
-                        diverged=flags["diverged"], metrics=metrics, phases=phases)
+                        diverged=flags["diverged"], landed=flags["landed"], metrics=metrics, phases=phases)
 
 
 def _runs(source: Union[PathLike, CampaignRuns]) -> CampaignRuns:

@@ -14,18 +14,18 @@ import supertwist.plot as sp
 
 from conftest import png_size, run_cli
 
-HEADER = ("run,seed,vehicle.mass,fault.type,valid,crashed,diverged,max_abs_e,"
+HEADER = ("run,seed,vehicle.mass,fault.type,valid,crashed,diverged,landed,max_abs_e,"
           "rms_ez_0_5,rms_e_0_5,max_abs_ez_0_5,rms_ez_5_10,rms_e_5_10,max_abs_ez_5_10,"
           "convergence_time,observer_rms_error_ratio,error")
 
 
 def _row(i, mass, kind, valid=1, crashed=0, diverged=0, max_e=None, conv="1.5", err=""):
     if not valid:
-        return f"{i},{100 + i},{mass},{kind},0,0,0,,,,,,,,,,{err}"
+        return f"{i},{100 + i},{mass},{kind},0,0,0,0,,,,,,,,,,{err}"
     max_e = 0.2 + 0.01 * i if max_e is None else max_e
     late = "" if crashed else f"{0.05 + 0.001 * i},{0.1},{0.12}"
     late = late or ",,"
-    return (f"{i},{100 + i},{mass},{kind},1,{crashed},{diverged},{max_e},"
+    return (f"{i},{100 + i},{mass},{kind},1,{crashed},{diverged},0,{max_e},"
             f"{0.01 + 0.001 * i},0.1,0.03,{late},{conv},{'' if not conv else 0.1 + 0.01 * i},")
 
 

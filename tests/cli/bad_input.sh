@@ -85,7 +85,7 @@ cp -r "$W/good" "$W/plot_text";  printf 't,x\nfoo,bar\n' > "$W/plot_text/log.csv
 cp -r "$W/good" "$W/plot_unreadable"; chmod 000 "$W/plot_unreadable/summary.json"
 mkdir -p "$W/plot_campaign_junk"; printf 'run,seed,valid\n1,2,3\n' > "$W/plot_campaign_junk/runs.csv"
 mkdir -p "$W/plot_campaign_short"
-printf 'run,seed,valid,crashed,diverged,max_abs_e,error\n0,1,1,0,0,0.5\n' > "$W/plot_campaign_short/runs.csv"
+printf 'run,seed,valid,crashed,diverged,landed,max_abs_e,error\n0,1,1,0,0,0,0.5\n' > "$W/plot_campaign_short/runs.csv"
 chmod -R a+rX "$W/good" "$W/plot_"{empty,junk,types,text}
 
 as_nobody=()
@@ -184,7 +184,7 @@ if [ $have_matplotlib = 1 ]; then
   row plot_unreadable  nobody "plot_unreadable" -- plot "$W/plot_unreadable" --out @OUT
   row plot_default_out -      "plot_types" -- plot "$W/plot_types"
   row plot_campaign_junk -    "plot_campaign_junk/runs.csv: not a campaign's runs.csv" -- plot "$W/plot_campaign_junk" --out @OUT
-  row plot_campaign_short -   "plot_campaign_short/runs.csv:2: 6 fields, the header has 7" -- plot "$W/plot_campaign_short" --out @OUT
+  row plot_campaign_short -   "plot_campaign_short/runs.csv:2: 7 fields, the header has 8" -- plot "$W/plot_campaign_short" --out @OUT
   [ -e "$W/plot_types/figures" ] && { echo "FAIL plot_default_out: partial figures left in plot_types/figures"; fail=1; }
 else
   row plot_no_matplotlib -    "matplotlib" -- plot "$W/good" --out @OUT

@@ -101,7 +101,7 @@ rows = list(csv.reader(open(sys.argv[1])))
 head, row = rows[0], rows[1 + int(sys.argv[3])]
 assert row[0] == sys.argv[3], row[0]
 s = json.load(open(sys.argv[2] + "/summary.json"))
-k = head.index("diverged") + 1
+k = head.index("landed") + 1
 got = {}
 log = list(csv.DictReader(open(sys.argv[2] + "/log.csv")))
 want = [max(math.sqrt(float(r["ex"]) ** 2 + float(r["ey"]) ** 2 + float(r["ez"]) ** 2) for r in log)]

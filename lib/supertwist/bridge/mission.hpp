@@ -10,7 +10,8 @@
 //   fault           the paper's thrust loss injected at the command, f_loss(t) on the schedule,
 //                   and the window in which the observer's estimate is compensated;
 //   controller_hz   the controller rate (one bridge step per period);
-//   duration_s      the mission length [s] (OffboardBridgeParams::duration_s overrides it).
+//   duration_s      the mission length [s] (OffboardBridgeParams::duration_s overrides it);
+//   alarm, failsafe the fault alarm and the thrust-margin failsafe on the observer's estimate.
 // The additive fault f_loss = M a(t) is sized with the model's mass M (controller.model.mass_kg):
 // what the controller believes. A real vehicle's true mass is unknown to the bridge; in the
 // simulator (`run`) the same fault is sized with the simulated plant's mass, which a scenario may
@@ -22,6 +23,7 @@
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
+#include "supertwist/control/fault_monitor.hpp"
 #include "supertwist/control/fault_tolerant_controller.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/fault/fault_profile.hpp"
@@ -37,8 +39,12 @@ struct Mission {
   control::CascadedPidParams pid;                     ///< Gains of the cascaded-pid baseline.
   fault::ThrustFault fault;                           ///< Injected at the command. Default none.
   fault::CompensationWindow compensation;             ///< Paper: on from 0 s until 30 s.
-  int controller_hz = 200;                            ///< [Hz], in [1, 1000].
-  Scalar duration_s = 60.0;                           ///< [s], in (0, 1e6).
+  /// The fault alarm and the thrust-margin failsafe (control/fault_monitor.hpp), for a controller
+  /// with a thrust-loss observer. The failsafe's controlled descent is the bridge's land_speed.
+  control::AlarmParams alarm;
+  control::FailsafeParams failsafe;
+  int controller_hz = 200;   ///< [Hz], in [1, 1000].
+  Scalar duration_s = 60.0;  ///< [s], in (0, 1e6).
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
   /// The mass the additive fault is sized with: the model's M [kg] (see the top of this file).

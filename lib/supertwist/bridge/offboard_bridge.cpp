@@ -97,6 +97,8 @@ void Mission::validate() const {
           "> 0 kg");
   fault.validate();
   compensation.validate();
+  alarm.validate();
+  failsafe.validate();
 }
 
 const char* to_string(MissionStatus s) noexcept {
@@ -185,6 +187,12 @@ const char* to_string(BridgeEventKind k) noexcept {
       return "hard_touchdown";
     case BridgeEventKind::kCalibration:
       return "calibration";
+    case BridgeEventKind::kFaultDetected:
+      return "fault_detected";
+    case BridgeEventKind::kFaultCleared:
+      return "fault_cleared";
+    case BridgeEventKind::kThrustMargin:
+      return "thrust_margin";
   }
   return "?";
 }
@@ -200,6 +208,7 @@ bool is_failsafe(BridgeEventKind k) noexcept {
     case BridgeEventKind::kInterrupt:
     case BridgeEventKind::kVehicleDisarmed:
     case BridgeEventKind::kHardTouchdown:
+    case BridgeEventKind::kThrustMargin:
       return true;
     default:
       return false;
@@ -255,6 +264,18 @@ OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParam
   extra_.reserve(rows);
   events_.reserve(64);
   last_throttle_ = ctrl_->command().thrust_norm;
+  if (ctrl_->estimates_thrust_loss()) {
+    const Scalar hover_N = mission_.controller.model.mass_kg * mission_.controller.model.gravity;
+    control::FailsafeParams fp = mission_.failsafe;
+    fp.land_speed_mps = p_.land_speed_mps;  // fly's own controlled descent
+    fp.max_descent_speed_mps = std::max(fp.max_descent_speed_mps, fp.land_speed_mps);
+    alarm_.emplace(mission_.alarm, hover_N);
+    margin_.emplace(fp, hover_N, ctrl_->normalizer().max_newtons());
+    log_.monitored = true;
+    log_.alarm_enabled = mission_.alarm.enabled;
+    log_.failsafe_enabled = mission_.failsafe.enabled;
+    log_.alarm_events.reserve(record::FlightLog::kMaxAlarmEvents);
+  }
 }
 
 BridgeLinkStats OffboardBridge::link_stats() const noexcept {
@@ -867,14 +888,15 @@ void OffboardBridge::finish_calibration(std::int64_t now) {
 
 void OffboardBridge::update_failsafe_bits() noexcept {
   failsafe_ = static_cast<std::uint8_t>(
-      (failsafe_ & kFailsafeGeofence) | (stale_ ? kFailsafeStaleState : 0) |
+      (failsafe_ & (kFailsafeGeofence | kFailsafeThrustMargin)) |
+      (stale_ ? kFailsafeStaleState : 0) |
       (phase_ == BridgePhase::kBlindLanding ? kFailsafeBlindLand : 0) |
       (pilot_ ? kFailsafePilot : 0) | (phase_ == BridgePhase::kLanding ? kFailsafeLand : 0));
 }
 
 // ---- the mission step ----
 
-control::TrajectoryPoint OffboardBridge::reference(std::int64_t now, Scalar t, bool& comp) const {
+control::TrajectoryPoint OffboardBridge::reference(std::int64_t now, Scalar t, bool& comp) {
   comp = true;
   control::TrajectoryPoint ref;
   if (!stale_ && phase_ == BridgePhase::kMission && calibrating_) {
@@ -928,9 +950,47 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
   c.rates = cmd.omega_d_B;
   if (phase_ == BridgePhase::kMission && !calibrating_) {
     inject_fault(t, cmd, c);
+    if (have_state_) monitor(now, t, c.fault_active);
   } else {
     c.throttle = ctrl_->normalizer().normalize(cmd.f_th_N);
   }
+}
+
+void OffboardBridge::monitor(std::int64_t now, Scalar t, bool fault_active) {
+  const control::Command& cmd = ctrl_->command();
+  if (alarm_) {
+    const control::AlarmState& a = alarm_->update(ctrl_->watched_loss_N(), dt_);
+    if (a.detected) {
+      ++log_.alarm_detections;
+      if (!fault_active) ++log_.alarm_false_alarms;
+      if (log_.alarm_events.size() < record::FlightLog::kMaxAlarmEvents) {
+        record::AlarmEvent e;
+        e.time_s = t;
+        e.size = a.size;
+        e.false_alarm = !fault_active;
+        log_.alarm_events.push_back(e);  // reserved
+      }
+      event(BridgeEventKind::kFaultDetected, now,
+            fmt("fault detected: the loss rose by %.1f %% of the hover thrust (threshold %.1f %%)",
+                100.0 * a.size, 100.0 * a.threshold));
+    }
+    if (a.cleared) {
+      if (!log_.alarm_events.empty() && std::isnan(log_.alarm_events.back().cleared_s))
+        log_.alarm_events.back().cleared_s = t;
+      event(BridgeEventKind::kFaultCleared, now, "fault alarm cleared");
+    }
+  }
+  if (!margin_ || margin_->triggered()) return;
+  if (!margin_->update(ctrl_->watched_loss_N(), cmd.f_th_N, dt_)) return;
+  log_.failsafe_time_s = t;
+  log_.failsafe_reason = control::failsafe_reason_name(margin_->reason());
+  failsafe_ |= kFailsafeThrustMargin;
+  const std::string what = fmt("thrust margin %.2f of the hover thrust, below %.2f",
+                               margin_->margin(), margin_->params().thrust_margin) +
+                           " (" + log_.failsafe_reason + ")";
+  event(BridgeEventKind::kThrustMargin, now, what + ": land");
+  cut_short(what + fmt(" at t = %.1f s of %.1f s: landed", t, duration_s_), false);
+  start_land(now, "thrust margin");
 }
 
 // ---- landing ----
@@ -941,18 +1001,26 @@ void OffboardBridge::start_land(std::int64_t now, const char* why) {
   land_start_ = have_state_ ? state_.x_W : hold_position_;
   land_yaw_ = have_state_ ? math::euler_from_quaternion(state_.q_WB).z() : 0.0;
   land_ramp_ = false;
+  land_z_d_ = land_start_.z();
+  land_last_ns_ = now;
   event(BridgeEventKind::kLanding, now,
         std::string("landing (") + why + ") from " +
             fmt("[%.2f, %.2f, %.2f] m", land_start_.x(), land_start_.y(), land_start_.z()));
 }
 
-control::TrajectoryPoint OffboardBridge::landing_reference(std::int64_t now) const {
-  const Scalar tl = seconds(now - land_start_ns_);
+control::TrajectoryPoint OffboardBridge::landing_reference(std::int64_t now) {
+  // z_d moves at the descent speed of each period: the landing speed, or the thrust-margin
+  // failsafe's stopping descent (faster while high, as fast as the thrust left can stop).
+  const Scalar speed = margin_ && margin_->triggered() && have_state_
+                           ? margin_->descent_speed(state_.x_W.z() - p_.ground_z_m)
+                           : p_.land_speed_mps;
   const Scalar z_floor = p_.ground_z_m - kLandTargetBelowGroundM;
-  const Scalar z_d = std::max(land_start_.z() - p_.land_speed_mps * tl, z_floor);
+  land_z_d_ = std::max(land_z_d_ - speed * seconds(now - land_last_ns_), z_floor);
+  land_last_ns_ = now;
+  const Scalar z_d = land_z_d_;
   control::TrajectoryPoint ref;
   ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
-  ref.velocity = Vec3(0.0, 0.0, z_d > z_floor ? -p_.land_speed_mps : 0.0);
+  ref.velocity = Vec3(0.0, 0.0, z_d > z_floor ? -speed : 0.0);
   ref.yaw = land_yaw_;
   return ref;
 }
@@ -1016,7 +1084,7 @@ void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Sca
   const control::Measurement y = measurement();
   log_.rows.push_back(record::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref,
                                            ctrl_->command(), throttle, f_loss, fault_active, comp,
-                                           false));
+                                           alarm_ && alarm_->state().raised));
   BridgeRowExtra e;
   e.state_age_s = have_state_ ? seconds(now - state_ns_) : -1.0;
   e.failsafe = failsafe_;

@@ -57,6 +57,11 @@
 //        reference becomes the last good position; state back within land_after_s -> mission
 //        resumes; stale longer -> blind land (below). Not once the touchdown ramp runs.
 //   outside the geofence box           -> controlled land.
+//   thrust margin (control/fault_monitor.hpp: the thrust left above hover, from the observer's
+//        estimate, below failsafe.thrust_margin)  -> controlled land, at land_speed_mps, or while
+//        hovering is out of reach at the faster stopping descent; looked at after each mission
+//        step (stc-sto, stc-only, inertial-sto). The fault alarm on the same estimate is an event
+//        (fault_detected, fault_cleared) and the log's `alarm` column, and changes nothing.
 //   end of the mission                 -> controlled land (completed); with the pilot holding the
 //        vehicle -> done, nothing for fly to land.
 //   request_land() (SIGINT/SIGTERM)    -> controlled land.
@@ -194,6 +199,8 @@ enum FailsafeBits : std::uint8_t {
   kFailsafePilot = 4,       ///< Not in OFFBOARD: controller frozen.
   kFailsafeLand = 8,        ///< Controlled land (geofence, interrupt, end of mission).
   kFailsafeGeofence = 16,   ///< The state is outside the geofence.
+  kFailsafeThrustMargin =
+      32,  ///< The thrust-margin failsafe triggered (control/fault_monitor.hpp).
 };
 
 enum class BridgeEventKind : std::uint8_t {
@@ -220,6 +227,9 @@ enum class BridgeEventKind : std::uint8_t {
   kVehicleDisarmed,  ///< failsafe: the vehicle disarmed during the mission
   kHardTouchdown,    ///< failsafe: ground contact faster than hard_touchdown_mps (crashed)
   kCalibration,      ///< The hover calibration started, was accepted or refused.
+  kFaultDetected,    ///< The fault alarm was raised (control/fault_monitor.hpp).
+  kFaultCleared,     ///< ... and cleared.
+  kThrustMargin,     ///< failsafe: the thrust left above hover fell below the margin: land
 };
 const char* to_string(BridgeEventKind k) noexcept;
 /// True for the kinds that are failsafes (counted in summary.json's "failsafes").
@@ -316,6 +326,11 @@ class OffboardBridge {
     return last_sp_;
   }
   [[nodiscard]] std::uint8_t failsafe_bits() const noexcept { return failsafe_; }
+  /// The fault alarm and the thrust-margin monitor (empty for a controller without an observer).
+  [[nodiscard]] const std::optional<control::FaultAlarm>& alarm() const noexcept { return alarm_; }
+  [[nodiscard]] const std::optional<control::ThrustMarginMonitor>& thrust_margin() const noexcept {
+    return margin_;
+  }
   /// The hover calibration's length (whole controller periods) [s]; 0: none.
   [[nodiscard]] Scalar calibration_seconds() const noexcept { return calib_s_; }
   /// True while the calibration hover flies (t < 0 in the mission phase).
@@ -361,7 +376,9 @@ class OffboardBridge {
     bool fault_active = false;
   };
   // The mission step.
-  [[nodiscard]] control::TrajectoryPoint reference(std::int64_t now, Scalar t, bool& comp) const;
+  [[nodiscard]] control::TrajectoryPoint reference(std::int64_t now, Scalar t, bool& comp);
+  /// After a mission step: the fault alarm (events) and the thrust-margin failsafe (land).
+  void monitor(std::int64_t now, Scalar t, bool fault_active);
   void hover_command(Scalar t, StepCommand& c) const;
   void controller_command(std::int64_t now, Scalar t, StepCommand& c);
   /// f_loss and the throttle of `cmd` with the mission's fault injected at t.
@@ -369,7 +386,7 @@ class OffboardBridge {
 
   // Landing.
   void start_land(std::int64_t now, const char* why);
-  [[nodiscard]] control::TrajectoryPoint landing_reference(std::int64_t now) const;
+  [[nodiscard]] control::TrajectoryPoint landing_reference(std::int64_t now);
   /// Touchdown (or land timeout) -> the thrust ramp to 0, then the disarm and done.
   void landing_ramp(std::int64_t now, StepCommand& c);
   void start_blind_land(std::int64_t now, Scalar t);
@@ -393,6 +410,8 @@ class OffboardBridge {
   const mavlink::Clock* clock_;
   std::shared_ptr<const control::Trajectory> traj_;
   std::unique_ptr<control::OuterLoopController> ctrl_;
+  std::optional<control::FaultAlarm> alarm_;            ///< With a thrust-loss observer
+  std::optional<control::ThrustMarginMonitor> margin_;  ///< Likewise
   mavlink::Sender sender_;
   mavlink::Parser parser_;
   std::int64_t period_ns_;
@@ -438,6 +457,8 @@ class OffboardBridge {
   Vec3 land_start_ = Vec3::Zero();
   Scalar land_yaw_ = 0.0;
   std::int64_t land_start_ns_ = 0;
+  Scalar land_z_d_ = 0.0;          ///< The descent's z_d now [m]
+  std::int64_t land_last_ns_ = 0;  ///< When it last moved
   bool pilot_ = false;
   Scalar pilot_since_t_ = 0.0;
 

@@ -615,6 +615,15 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
   row.converged = r.summary.observer.converged;
   row.max_abs_ez_after_onset = worst(&FaultResponseMetrics::max_abs_ez_after_onset);
   row.max_abs_ez_after_removal = worst(&FaultResponseMetrics::max_abs_ez_after_removal);
+  row.landed = r.summary.status == FlightStatus::kLanded;
+  row.flight_s = r.summary.crash     ? r.summary.crash->time_s
+                 : r.summary.landing ? r.summary.landing->time_s
+                                     : r.summary.duration;
+  if (r.summary.alarm) {
+    row.detection_delay = r.summary.alarm->detection_delay_s;
+    row.false_alarms = static_cast<double>(r.summary.alarm->false_alarms);
+  }
+  if (r.summary.failsafe) row.failsafe_time = r.summary.failsafe->triggered_s;
   return row;
 }
 
@@ -635,8 +644,9 @@ std::string csv_field(const std::string& v) {
 std::string opt_number(double v) { return v < 0 ? "" : format_number(v); }
 
 /// The metric columns that are not per phase: max_abs_e, convergence_time,
-/// observer_rms_error_ratio, observer_converged, max_abs_ez_after_onset, max_abs_ez_after_removal.
-constexpr std::size_t kOtherMetrics = 6;
+/// observer_rms_error_ratio, observer_converged, max_abs_ez_after_onset, max_abs_ez_after_removal,
+/// flight_time, detection_delay, false_alarms, failsafe_time.
+constexpr std::size_t kOtherMetrics = 10;
 
 /// Metric columns (after index, seed, parameters, status).
 std::vector<std::string> compute_metric_names(const Campaign& c) {
@@ -652,6 +662,10 @@ std::vector<std::string> compute_metric_names(const Campaign& c) {
   names.emplace_back("observer_converged");
   names.emplace_back("max_abs_ez_after_onset");
   names.emplace_back("max_abs_ez_after_removal");
+  names.emplace_back("flight_time");
+  names.emplace_back("detection_delay");
+  names.emplace_back("false_alarms");
+  names.emplace_back("failsafe_time");
   return names;
 }
 
@@ -674,6 +688,10 @@ std::vector<double> metric_values(const RunRow& r, std::size_t n_phases) {
   v.push_back(r.converged ? (*r.converged ? 1.0 : 0.0) : -1.0);
   v.push_back(r.max_abs_ez_after_onset.value_or(-1.0));
   v.push_back(r.max_abs_ez_after_removal.value_or(-1.0));
+  v.push_back(r.flight_s);
+  v.push_back(r.detection_delay.value_or(-1.0));
+  v.push_back(r.false_alarms);
+  v.push_back(r.failsafe_time.value_or(-1.0));
   return v;
 }
 
@@ -686,7 +704,7 @@ std::string runs_csv_header(const Campaign& c) {
     h += ',';
     h += csv_field(d.path);
   }
-  h += ",valid,crashed,diverged";
+  h += ",valid,crashed,diverged,landed";
   for (const std::string& m : metric_names(c)) {
     h += ',';
     h += m;
@@ -703,7 +721,7 @@ std::string runs_csv_row(const Campaign& c, const RunRow& r) {
     line += ',';
     line += csv_field(v);
   }
-  for (const bool flag : {r.valid, r.crashed, r.diverged}) {
+  for (const bool flag : {r.valid, r.crashed, r.diverged, r.landed}) {
     line += ',';
     line += flag ? '1' : '0';
   }
@@ -746,7 +764,7 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
   }
   f.push_back(cur);
   const std::vector<std::string>& metrics = metric_names(c);
-  const std::size_t expected = 2 + c.parameters.size() + 3 + metrics.size() + 1;
+  const std::size_t expected = 2 + c.parameters.size() + 4 + metrics.size() + 1;
   if (f.size() != expected) return false;
   try {
     std::size_t k = 0;
@@ -757,6 +775,7 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
     out.valid = f[k++] == "1";
     out.crashed = f[k++] == "1";
     out.diverged = f[k++] == "1";
+    out.landed = f[k++] == "1";
     auto num = [&](const std::string& s) { return s.empty() ? -1.0 : std::stod(s); };
     out.max_abs_e = num(f[k++]);
     const std::size_t n_phases = (metrics.size() - kOtherMetrics) / 3;
@@ -777,6 +796,10 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
     if (!conv.empty()) out.converged = conv == "1";
     out.max_abs_ez_after_onset = opt(f[k++]);
     out.max_abs_ez_after_removal = opt(f[k++]);
+    out.flight_s = num(f[k++]);
+    out.detection_delay = opt(f[k++]);
+    out.false_alarms = num(f[k++]);
+    out.failsafe_time = opt(f[k++]);
     out.error = f[k++];
   } catch (const std::exception&) {
     return false;
@@ -796,6 +819,11 @@ void CampaignCounts::add(const RunRow& r) noexcept {
   crashed += r.crashed ? 1 : 0;
   diverged_only += r.diverged_only() ? 1 : 0;
   invalid += r.valid ? 0 : 1;
+  if (!r.valid) return;
+  landed += r.landed ? 1 : 0;
+  failsafes += r.failsafe_time ? 1 : 0;
+  false_alarms += r.false_alarms > 0 ? static_cast<std::size_t>(r.false_alarms) : 0;
+  flight_s += std::max(0.0, r.flight_s);
 }
 
 CampaignCounts count_outcomes(const std::vector<RunRow>& rows) {
@@ -932,13 +960,28 @@ std::string CampaignAggregate::cells_csv() const {
   return out;
 }
 
+namespace {
+/// "Landed: 3 runs; thrust-margin failsafe: 2 runs; fault alarm: 1 false alarm in 10.0 flight-hours
+/// (0.1 per flight-hour)."
+std::string safety_line(const CampaignCounts& k) {
+  const double hours = k.flight_s / 3600.0;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "Landed: %zu runs; thrust-margin failsafe triggered: %zu runs; fault alarm: %zu "
+                "false alarms in %.2f flight-hours (%.3g per flight-hour).\n\n",
+                k.landed, k.failsafes, k.false_alarms, hours,
+                hours > 0 ? static_cast<double>(k.false_alarms) / hours : 0.0);
+  return buf;
+}
+}  // namespace
+
 std::string CampaignAggregate::markdown() const {
   const CampaignCounts& k = counts_;
   std::string out = "Campaign " + c_->name + ": " + std::to_string(runs_) +
                     " runs: " + std::to_string(k.crashed) + " crashed, " +
                     std::to_string(k.diverged_only) +
                     " diverged without crashing (max |e| > 2 m), " + std::to_string(k.invalid) +
-                    " invalid samples\n\n"
+                    " invalid samples\n\n" + safety_line(k) +
                     "Metrics over the valid runs that neither crashed nor diverged; failures: the "
                     "other runs and those\n"
                     "without a value for the metric (e.g. an observer that did not converge; a "

@@ -123,6 +123,13 @@ struct RunRow {
   std::optional<double> max_abs_ez_after_onset, max_abs_ez_after_removal;
   /// observer.converged: every abrupt window converged (empty: no abrupt window, or no observer).
   std::optional<bool> converged;
+  bool landed = false;    ///< The flight ended on a landing (summary status landed)
+  double flight_s = 0.0;  ///< Mission time flown [s] (to the end, the crash or the landing)
+  /// The fault alarm (summary.json alarm): detection delay [s] (empty: no fault, not detected, or
+  /// no alarm), false alarms (-1: no alarm); the failsafe's trigger time [s] (empty: none).
+  std::optional<double> detection_delay;
+  double false_alarms = -1.0;
+  std::optional<double> failsafe_time;
   /// Diverged without crashing: max |e| above 2 m, the vehicle still flying.
   [[nodiscard]] bool diverged_only() const noexcept { return diverged && !crashed; }
 };
@@ -191,6 +198,10 @@ struct CampaignCounts {
   std::size_t crashed = 0;        ///< The simulated vehicle crashed.
   std::size_t diverged_only = 0;  ///< Did not crash, but max |e| went above 2 m.
   std::size_t invalid = 0;        ///< The sample gave an invalid scenario.
+  std::size_t landed = 0;         ///< Ended on a landing (e.g. after the failsafe).
+  std::size_t failsafes = 0;      ///< The thrust-margin failsafe triggered.
+  std::size_t false_alarms = 0;   ///< Of the fault alarm, over every valid run.
+  double flight_s = 0.0;          ///< Mission time flown by the valid runs [s].
   void add(const RunRow& r) noexcept;
 };
 CampaignCounts count_outcomes(const std::vector<RunRow>& rows);

@@ -54,6 +54,8 @@ inline Mission mission_of(const experiment::Scenario& s) {
   m.pid = s.config.pid;
   m.fault = s.config.fault;
   m.compensation = s.config.compensation;
+  m.alarm = s.config.alarm;
+  m.failsafe = s.config.failsafe;
   m.controller_hz = s.config.sim.rates.controller_hz;
   m.duration_s = s.config.duration_s;
   return m;

@@ -349,6 +349,42 @@ TEST(OffboardBridge, GeofenceBreachLands) {
   expect_outcome(r.bridge, MissionStatus::kAborted, "outside the geofence at [-0.5", 1);
 }
 
+// The fault alarm is an event and the log's alarm column; a loss that leaves too little thrust
+// above hover triggers the thrust-margin failsafe: fly lands, and the flight is aborted for it.
+TEST(OffboardBridge, AFaultAlarmIsAnEventAndALostThrustMarginLands) {
+  // A plant that can fall without the paper's lift pushing it down faster (sim::LiftLaw).
+  experiment::Scenario s =
+      short_scenario("vehicle: {lift: horizontal}\nobserver: {design: adaptive}\n");
+  s.config.fault.type = fault::FaultType::kEffectiveness;
+  s.config.fault.profile.magnitude = 0.5;  // margin 3.63 (1 - 0.5) - 1 = 0.82 < 1
+  s.config.compensation.t_off_s = std::numeric_limits<Scalar>::infinity();
+  Rig r(s, armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kThrustMargin) != nullptr; }, 10.0));
+  const BridgeEvent* detected = r.find(BridgeEventKind::kFaultDetected);
+  ASSERT_NE(detected, nullptr);
+  EXPECT_GT(detected->t, 5.0);  // the fault starts at 5 s
+  EXPECT_LT(detected->t, 5.6);
+  EXPECT_NE(detected->text.find("fault detected: the loss rose by"), std::string::npos);
+  EXPECT_FALSE(is_failsafe(BridgeEventKind::kFaultDetected));
+  EXPECT_TRUE(is_failsafe(BridgeEventKind::kThrustMargin));
+  EXPECT_GT(r.find(BridgeEventKind::kThrustMargin)->t, detected->t);
+  EXPECT_EQ(r.bridge.phase(), BridgePhase::kLanding);
+  EXPECT_NE(r.bridge.failsafe_bits() & kFailsafeThrustMargin, 0);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 15.0));
+  EXPECT_TRUE(r.vehicle.touched_down());
+  expect_outcome(r.bridge, MissionStatus::kAborted, "thrust margin", 1);
+  const record::FlightLog& log = r.bridge.log();
+  EXPECT_TRUE(log.monitored);
+  EXPECT_EQ(log.alarm_detections, 1U);
+  EXPECT_EQ(log.alarm_false_alarms, 0U);
+  EXPECT_TRUE(std::isfinite(log.failsafe_time_s));
+  EXPECT_STRNE(log.failsafe_reason, "");
+  bool alarm_logged = false;
+  for (const record::LogRow& row : log.rows) alarm_logged = alarm_logged || row.alarm == 1.0;
+  EXPECT_TRUE(alarm_logged);
+}
+
 TEST(OffboardBridge, InterruptLandsAndFinishes) {
   Rig r(short_scenario(), armed_params());
   ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));

@@ -9,6 +9,7 @@
 // update() never allocates and never produces a non-finite command (it keeps the last one).
 #pragma once
 
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -44,6 +45,14 @@ class OuterLoopController {
   /// design, f̂ for the adaptive one (ObserverOutput::compensated_N); NaN without the observer.
   [[nodiscard]] virtual Scalar compensated_loss_N() const noexcept {
     return std::numeric_limits<Scalar>::quiet_NaN();
+  }
+  /// The loss the fault alarm and the thrust-margin failsafe watch (fault_monitor.hpp) [N]: the one
+  /// the controller compensates where there is one (the paper design's v1, the adaptive design's
+  /// f̂: the paper's f̂ = alpha sig(e) + v1 carries the measurement's noise through alpha sig(e)),
+  /// else the command's f̂_loss (inertial-sto's body-z estimate).
+  [[nodiscard]] Scalar watched_loss_N() const noexcept {
+    const Scalar c = compensated_loss_N();
+    return std::isfinite(c) ? c : command().f_loss_hat_N;
   }
   /// Sets the normaliser's hover thrust and resets the observer
   /// (FaultTolerantController::recalibrate_hover); false when not supported or out of (0, 1).
