@@ -89,6 +89,25 @@ std::string fmt(double v, const char* f = "%.4f") {
   return buf;
 }
 
+/// The fault alarm of one flight, for comparison.md: "n/a" (no observer, or off), or the
+/// detection delay ("detected 0.27 s", "not detected", "no fault") and the false alarms.
+std::string alarm_cell(const ex::Summary& s) {
+  if (!s.alarm) return "n/a";
+  std::string out = s.alarm->detection_delay_s
+                        ? "detected " + fmt(*s.alarm->detection_delay_s, "%.2f") + " s"
+                    : s.observer.windows.empty() ? std::string("no fault")
+                                                 : std::string("not detected");
+  out += ", " + std::to_string(s.alarm->false_alarms) + " false";
+  return out;
+}
+
+/// The thrust-margin failsafe of one flight: "n/a", "-", or "at 22.30 s (thrust_margin)".
+std::string failsafe_cell(const ex::Summary& s) {
+  if (!s.failsafe) return "n/a";
+  if (!s.failsafe->triggered_s) return "-";
+  return "at " + fmt(*s.failsafe->triggered_s, "%.2f") + " s (" + s.failsafe->reason + ")";
+}
+
 struct CompareOptions {
   std::vector<std::string> scenarios;
   std::vector<std::string> controllers{"stc-sto", "stc-only", "cascaded-pid", "inertial-sto"};
@@ -268,7 +287,7 @@ void register_compare(CLI::App& app, int& exit_code) {
     std::vector<std::string> crashed;
     std::string csv =
         "scenario,controller,phase_t0,phase_t1,rms_ez,rms_e,max_abs_ez,observer_rms_error_ratio,"
-        "crashed\n";
+        "crashed,landed,detection_delay,false_alarms,failsafe_time\n";
     for (std::size_t i = 0; i < flights.size(); ++i) {
       const ex::Scenario& s = flights[i];
       const char* kind = control::controller_kind_name(s.config.controller_kind);
@@ -288,8 +307,8 @@ void register_compare(CLI::App& app, int& exit_code) {
           md += " e_z " + record::format_number(p.t0) + "-" + record::format_number(p.t1) + " s |";
         for (const ex::PhaseMetrics& p : sum.phases)
           md += " 3-D " + record::format_number(p.t0) + "-" + record::format_number(p.t1) + " s |";
-        md += " observer error |\n|---|";
-        for (std::size_t k = 0; k < 2 * sum.phases.size() + 1; ++k) md += "---|";
+        md += " observer error | alarm | failsafe |\n|---|";
+        for (std::size_t k = 0; k < 2 * sum.phases.size() + 3; ++k) md += "---|";
         md += "\n";
       }
       md += std::string("| ") + kind +
@@ -303,7 +322,8 @@ void register_compare(CLI::App& app, int& exit_code) {
                        : (!ob.windows.empty() && ob.rms_error_window_N && ob.windows[0].size_N > 0)
                            ? *ob.rms_error_window_N / ob.windows[0].size_N
                            : -1.0;
-      md += " " + (r < 0 ? std::string("n/a") : fmt(100.0 * r, "%.1f %%")) + " |\n";
+      md += " " + (r < 0 ? std::string("n/a") : fmt(100.0 * r, "%.1f %%")) + " | " +
+            alarm_cell(sum) + " | " + failsafe_cell(sum) + " |\n";
       if ((i + 1) % kinds.size() == 0) md += "\n";
       for (const ex::PhaseMetrics& p : sum.phases) {
         csv += s.name + "," + kind + "," + record::format_number(p.t0) + "," +
@@ -312,6 +332,14 @@ void register_compare(CLI::App& app, int& exit_code) {
                (p.samples ? record::format_number(p.rms_e) : std::string()) + "," +
                (p.samples ? record::format_number(p.max_abs_ez) : std::string()) + "," +
                (r < 0 ? std::string() : record::format_number(r)) + "," + (sum.crash ? "1" : "0") +
+               "," + (sum.landing ? "1" : "0") + "," +
+               (sum.alarm && sum.alarm->detection_delay_s
+                    ? record::format_number(*sum.alarm->detection_delay_s)
+                    : std::string()) +
+               "," + (sum.alarm ? std::to_string(sum.alarm->false_alarms) : std::string()) + "," +
+               (sum.failsafe && sum.failsafe->triggered_s
+                    ? record::format_number(*sum.failsafe->triggered_s)
+                    : std::string()) +
                "\n";
       }
     }

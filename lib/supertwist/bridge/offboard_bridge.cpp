@@ -959,7 +959,7 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
 void OffboardBridge::monitor(std::int64_t now, Scalar t, bool fault_active) {
   const control::Command& cmd = ctrl_->command();
   if (alarm_) {
-    const control::AlarmState& a = alarm_->update(ctrl_->watched_loss_N(), dt_);
+    const control::AlarmState& a = alarm_->update(cmd.f_loss_hat_N, dt_);
     if (a.detected) {
       ++log_.alarm_detections;
       if (!fault_active) ++log_.alarm_false_alarms;

@@ -208,7 +208,7 @@ control::TrajectoryPoint ClosedLoop::reference(Scalar t, const control::Measurem
 void ClosedLoop::monitor(Scalar t, bool fault_active) noexcept {
   const control::Command& cmd = ctrl_->command();
   if (alarm_) {
-    const control::AlarmState& a = alarm_->update(ctrl_->watched_loss_N(), ctrl_dt_);
+    const control::AlarmState& a = alarm_->update(cmd.f_loss_hat_N, ctrl_dt_);
     if (a.detected) {
       ++log_.alarm_detections;
       if (!fault_active) ++log_.alarm_false_alarms;

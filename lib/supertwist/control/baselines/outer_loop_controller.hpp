@@ -46,10 +46,12 @@ class OuterLoopController {
   [[nodiscard]] virtual Scalar compensated_loss_N() const noexcept {
     return std::numeric_limits<Scalar>::quiet_NaN();
   }
-  /// The loss the fault alarm and the thrust-margin failsafe watch (fault_monitor.hpp) [N]: the one
-  /// the controller compensates where there is one (the paper design's v1, the adaptive design's
-  /// f̂: the paper's f̂ = alpha sig(e) + v1 carries the measurement's noise through alpha sig(e)),
-  /// else the command's f̂_loss (inertial-sto's body-z estimate).
+  /// The loss the thrust-margin failsafe watches (fault_monitor.hpp) [N]: the one the controller
+  /// compensates where there is one (the paper design's v1, the adaptive design's f̂: the paper's
+  /// f̂ = alpha sig(e) + v1 carries the measurement's noise through alpha sig(e), and the margin is
+  /// about the thrust the controller really asks for), else the command's f̂_loss (inertial-sto's
+  /// body-z estimate). The fault alarm watches the command's f̂_loss: v1 moves at most beta per
+  /// second, too slowly to tell a step from its chatter in turbulence.
   [[nodiscard]] Scalar watched_loss_N() const noexcept {
     const Scalar c = compensated_loss_N();
     return std::isfinite(c) ? c : command().f_loss_hat_N;

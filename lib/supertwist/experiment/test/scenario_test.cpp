@@ -134,6 +134,40 @@ TEST(Scenario, ObserverDesignAdaptiveIsReadWrittenAndOnlyForItsDesign) {
             std::string::npos);
 }
 
+TEST(Scenario, AlarmAndFailsafeAreReadWrittenOnlyWhenNotTheDefaultsAndChecked) {
+  const std::string plain = emit_scenario(parse_scenario("duration: 5\n", "p.yaml"));
+  EXPECT_EQ(plain.find("alarm:"), std::string::npos);
+  EXPECT_EQ(plain.find("failsafe:"), std::string::npos);
+  const Scenario s = parse_scenario(
+      "duration: 5\nalarm: {threshold: 0.08, noise_factor: 6, confirm: 0.2}\n"
+      "failsafe: {enabled: false, thrust_margin: 0.8, land_speed: 0.7}\n",
+      "a.yaml");
+  EXPECT_EQ(s.config.alarm.threshold, 0.08);
+  EXPECT_EQ(s.config.alarm.noise_factor, 6.0);
+  EXPECT_EQ(s.config.alarm.confirm_s, 0.2);
+  EXPECT_FALSE(s.config.failsafe.enabled);
+  EXPECT_EQ(s.config.failsafe.thrust_margin, 0.8);
+  EXPECT_EQ(s.config.failsafe.land_speed_mps, 0.7);
+  const std::string once = emit_scenario(s);
+  EXPECT_NE(once.find("alarm:\n  enabled: true\n  threshold: 0.08\n"), std::string::npos) << once;
+  EXPECT_NE(once.find("failsafe:\n  enabled: false\n  thrust_margin: 0.8\n"), std::string::npos)
+      << once;
+  EXPECT_EQ(emit_scenario(parse_scenario(once, "resolved.yaml")), once);
+  // Every section written out (campaigns) includes both.
+  const std::string all = emit_scenario(parse_scenario("duration: 5\n", "p.yaml"), true);
+  EXPECT_NE(all.find("alarm:\n"), std::string::npos);
+  EXPECT_NE(all.find("failsafe:\n"), std::string::npos);
+  // Bad values name the key and its range; inconsistent ones say why.
+  EXPECT_NE(error_of("alarm: {threshold: 0}\n").find("alarm.threshold: 0 is out of range"),
+            std::string::npos);
+  EXPECT_NE(error_of("alarm: {noise_band: 20}\n").find("alarm.noise_band"), std::string::npos);
+  EXPECT_NE(error_of("failsafe: {hover_reserve: 2}\n").find("failsafe.hover_reserve"),
+            std::string::npos);
+  EXPECT_NE(error_of("failsafe: {max_descent_speed: 0.1}\n").find("failsafe.max_descent_speed"),
+            std::string::npos);
+  EXPECT_NE(error_of("failsafe: {margin: 1}\n").find("failsafe.margin"), std::string::npos);
+}
+
 TEST(Scenario, WindLiftLawGroundAndBatteryAreReadWrittenOnlyWhenSetAndChecked) {
   // Still air and the paper's lift write neither key (the resolved scenario is as before).
   const std::string still = emit_scenario(parse_scenario("duration: 5\n", "p.yaml"));
