@@ -960,23 +960,13 @@ void OffboardBridge::monitor(std::int64_t now, Scalar t, bool fault_active) {
   const control::Command& cmd = ctrl_->command();
   if (alarm_) {
     const control::AlarmState& a = alarm_->update(cmd.f_loss_hat_N, dt_);
+    log_.note_alarm(t, a.detected, a.cleared, a.size, fault_active);  // reserved in the constructor
     if (a.detected) {
-      ++log_.alarm_detections;
-      if (!fault_active) ++log_.alarm_false_alarms;
-      if (log_.alarm_events.size() < record::FlightLog::kMaxAlarmEvents) {
-        record::AlarmEvent e;
-        e.time_s = t;
-        e.size = a.size;
-        e.false_alarm = !fault_active;
-        log_.alarm_events.push_back(e);  // reserved
-      }
       event(BridgeEventKind::kFaultDetected, now,
             fmt("fault detected: the loss rose by %.1f %% of the hover thrust (threshold %.1f %%)",
                 100.0 * a.size, 100.0 * a.threshold));
     }
     if (a.cleared) {
-      if (!log_.alarm_events.empty() && std::isnan(log_.alarm_events.back().cleared_s))
-        log_.alarm_events.back().cleared_s = t;
       event(BridgeEventKind::kFaultCleared, now, "fault alarm cleared");
     }
   }

@@ -209,19 +209,7 @@ void ClosedLoop::monitor(Scalar t, bool fault_active) noexcept {
   const control::Command& cmd = ctrl_->command();
   if (alarm_) {
     const control::AlarmState& a = alarm_->update(cmd.f_loss_hat_N, ctrl_dt_);
-    if (a.detected) {
-      ++log_.alarm_detections;
-      if (!fault_active) ++log_.alarm_false_alarms;
-      if (log_.alarm_events.size() < record::FlightLog::kMaxAlarmEvents) {
-        record::AlarmEvent e;
-        e.time_s = t;
-        e.size = a.size;
-        e.false_alarm = !fault_active;
-        log_.alarm_events.push_back(e);  // capacity reserved in reset()
-      }
-    }
-    if (a.cleared && !log_.alarm_events.empty() && std::isnan(log_.alarm_events.back().cleared_s))
-      log_.alarm_events.back().cleared_s = t;
+    log_.note_alarm(t, a.detected, a.cleared, a.size, fault_active);  // reserved in reset()
   }
   if (!margin_ || descending_) return;
   if (margin_->update(ctrl_->watched_loss_N(), cmd.f_th_N, ctrl_dt_)) {

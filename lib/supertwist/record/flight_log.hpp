@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <string_view>
@@ -128,6 +129,25 @@ struct FlightLog {
   /// ("thrust_margin", "hover_out_of_reach"; "" when it did not).
   Scalar failsafe_time_s = std::numeric_limits<Scalar>::quiet_NaN();
   const char* failsafe_reason = "";
+
+  /// Records what the fault alarm did at t: a detection of `size` (a false alarm unless a fault
+  /// was active), and/or its clearing (of the last detection kept). Allocation-free as long as
+  /// alarm_events has kMaxAlarmEvents reserved.
+  void note_alarm(Scalar t, bool detected, bool cleared, Scalar size, bool fault_active) noexcept {
+    if (detected) {
+      ++alarm_detections;
+      if (!fault_active) ++alarm_false_alarms;
+      if (alarm_events.size() < kMaxAlarmEvents && alarm_events.size() < alarm_events.capacity()) {
+        AlarmEvent e;
+        e.time_s = t;
+        e.size = size;
+        e.false_alarm = !fault_active;
+        alarm_events.push_back(e);
+      }
+    }
+    if (cleared && !alarm_events.empty() && std::isnan(alarm_events.back().cleared_s))
+      alarm_events.back().cleared_s = t;
+  }
 };
 
 }  // namespace supertwist::record

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
+#include <utility>
 
 #include "alloc_counter.hpp"
 #include "supertwist/experiment/runner.hpp"
@@ -357,6 +359,27 @@ TEST(ClosedLoop, AdaptiveObserverCatchesALargeLossFasterAndHoldsAltitude) {
 // (overshooting by half a metre: the STC's altitude integrator winds up while it waits);
 // a loss that creeps up to 85 % brings a hovering vehicle down: with the horizontal lift law it
 // touches down at 0.69 m/s and lands (the run ends there, status landed); with the paper's law,
+
+/// Hover at 1.5 m while the motors' effectiveness creeps from 0 to 85 % lost over 40 s, under the
+/// lift law `lift`, with `extra` YAML: the log and the summary.
+std::pair<record::FlightLog, Summary> fly_creeping_loss(const std::string& lift,
+                                                        const std::string& extra) {
+  const Scenario creep = parse_scenario(
+      "duration: 60\nvehicle: {lift: " + lift +
+          "}\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
+          "fault: {type: effectiveness, shape: gradual, magnitude: 0.85, start: 0, end: 60, "
+          "ramp: 40}\ncompensation: {off: never}\nphases: [[0, 60]]\n" +
+          extra,
+      "creep.yaml");
+  const auto traj = creep.trajectory.make();
+  ClosedLoop loop(creep.config, *traj);
+  SummaryBuilder metrics(creep);
+  loop.set_step_sink(&metrics);
+  record::FlightLog log = loop.run();
+  Summary sum = metrics.finish(log, log.rows.size());
+  return {std::move(log), std::move(sum)};
+}
+
 // whose lift grows with the sink rate, at 1.02 m/s, more than a landing allows: a crash.
 TEST(ClosedLoopGround, AGroundStartTakesOffAndACreepingLossLandsOrCrashes) {
   Scenario up = parse_scenario(
@@ -374,19 +397,7 @@ TEST(ClosedLoopGround, AGroundStartTakesOffAndACreepingLossLandsOrCrashes) {
     EXPECT_EQ(log.rows.front().z, 0.0);
   }
   for (const char* lift : {"horizontal", "paper"}) {
-    Scenario creep = parse_scenario(
-        std::string("duration: 60\nvehicle: {lift: ") + lift +
-            "}\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
-            "fault: {type: effectiveness, shape: gradual, magnitude: 0.85, start: 0, end: 60, "
-            "ramp: 40}\ncompensation: {off: never}\nphases: [[0, 60]]\n"
-            "failsafe: {enabled: false}\n",
-        "creep.yaml");
-    const auto traj = creep.trajectory.make();
-    ClosedLoop loop(creep.config, *traj);
-    SummaryBuilder metrics(creep);
-    loop.set_step_sink(&metrics);
-    const record::FlightLog log = loop.run();
-    const Summary sum = metrics.finish(log, log.rows.size());
+    const auto [log, sum] = fly_creeping_loss(lift, "failsafe: {enabled: false}\n");
     std::printf("creeping loss, lift %s: %s at %.2f s, touchdown %.2f m/s\n", lift,
                 to_string(sum.status), log.touchdown_time_s, log.touchdown_speed_mps);
     EXPECT_GT(log.touchdown_time_s, 20.0);
@@ -414,18 +425,8 @@ TEST(ClosedLoopGround, AGroundStartTakesOffAndACreepingLossLandsOrCrashes) {
 TEST(ClosedLoopFailsafe, ACreepingLossTriggersTheFailsafeAndTheVehicleLandsUnderEitherLiftLaw) {
   for (const char* lift : {"horizontal", "paper"}) {
     for (const char* design : {"paper", "adaptive"}) {
-      Scenario creep = parse_scenario(
-          std::string("duration: 60\nvehicle: {lift: ") + lift + "}\nobserver: {design: " + design +
-              "}\ntrajectory: {type: hover, position: [0, 0, 1.5]}\n"
-              "fault: {type: effectiveness, shape: gradual, magnitude: 0.85, start: 0, end: 60, "
-              "ramp: 40}\ncompensation: {off: never}\nphases: [[0, 60]]\n",
-          "creep.yaml");
-      const auto traj = creep.trajectory.make();
-      ClosedLoop loop(creep.config, *traj);
-      SummaryBuilder metrics(creep);
-      loop.set_step_sink(&metrics);
-      const record::FlightLog log = loop.run();
-      const Summary sum = metrics.finish(log, log.rows.size());
+      const auto [log, sum] =
+          fly_creeping_loss(lift, std::string("observer: {design: ") + design + "}\n");
       std::printf(
           "creeping loss with the failsafe, lift %s, %s observer: %s, failsafe at %.2f s (%s), "
           "touchdown at %.2f s, %.2f m/s\n",
