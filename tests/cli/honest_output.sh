@@ -98,8 +98,9 @@ check "sweep: crash count printed" grep -q '^2 of 4 runs CRASHED, 0 more diverge
 check "sweep: no double count" bash -c "! grep -q 'diverged (crashed or' '$W/sw.out'"
 # A crashed run's phases after the crash were not flown: empty cells, not zeros; its observer did
 # not converge (0), and the 5 s after the fault's onset and removal were not flown either (empty);
-# it flew until the crash (flight_time), no alarm detection, no false alarm, no failsafe.
-check "sweep: phases not flown are empty" grep -qE '^1,[0-9]+,0\.5,1,1,1,0,[0-9.]+(,[0-9.e-]+){6},,,,,,0,,,[0-9.]+,,0,,$' "$W/sw/runs.csv"
+# it flew until the crash (flight_time), no alarm detection, no false alarm, no failsafe, and hit the
+# ground at touchdown_speed.
+check "sweep: phases not flown are empty" grep -qE '^1,[0-9]+,0\.5,1,1,1,0,[0-9.]+(,[0-9.e-]+){6},,,,,,0,,,[0-9.]+,,0,,[0-9.]+,$' "$W/sw/runs.csv"
 check "sweep: a metric without values is n/a, not 0" grep -q '^| convergence_time | n/a | n/a | n/a | n/a | 0 | 4 |$' "$W/sw/aggregate.md"
 
 # ---- paper: headings ----

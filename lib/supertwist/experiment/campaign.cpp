@@ -624,6 +624,9 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
     row.false_alarms = static_cast<double>(r.summary.alarm->false_alarms);
   }
   if (r.summary.failsafe) row.failsafe_time = r.summary.failsafe->triggered_s;
+  if (r.summary.landing) row.touchdown_speed = r.summary.landing->speed_mps;
+  if (r.summary.crash && r.summary.crash->impact_speed_mps)
+    row.touchdown_speed = *r.summary.crash->impact_speed_mps;
   return row;
 }
 
@@ -645,8 +648,8 @@ std::string opt_number(double v) { return v < 0 ? "" : format_number(v); }
 
 /// The metric columns that are not per phase: max_abs_e, convergence_time,
 /// observer_rms_error_ratio, observer_converged, max_abs_ez_after_onset, max_abs_ez_after_removal,
-/// flight_time, detection_delay, false_alarms, failsafe_time.
-constexpr std::size_t kOtherMetrics = 10;
+/// flight_time, detection_delay, false_alarms, failsafe_time, touchdown_speed.
+constexpr std::size_t kOtherMetrics = 11;
 
 /// Metric columns (after index, seed, parameters, status).
 std::vector<std::string> compute_metric_names(const Campaign& c) {
@@ -666,6 +669,7 @@ std::vector<std::string> compute_metric_names(const Campaign& c) {
   names.emplace_back("detection_delay");
   names.emplace_back("false_alarms");
   names.emplace_back("failsafe_time");
+  names.emplace_back("touchdown_speed");
   return names;
 }
 
@@ -692,6 +696,7 @@ std::vector<double> metric_values(const RunRow& r, std::size_t n_phases) {
   v.push_back(r.detection_delay.value_or(-1.0));
   v.push_back(r.false_alarms);
   v.push_back(r.failsafe_time.value_or(-1.0));
+  v.push_back(r.touchdown_speed.value_or(-1.0));
   return v;
 }
 
@@ -800,6 +805,7 @@ bool parse_runs_csv_row(const Campaign& c, const std::string& line, RunRow& out)
     out.detection_delay = opt(f[k++]);
     out.false_alarms = num(f[k++]);
     out.failsafe_time = opt(f[k++]);
+    out.touchdown_speed = opt(f[k++]);
     out.error = f[k++];
   } catch (const std::exception&) {
     return false;

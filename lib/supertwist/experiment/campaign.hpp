@@ -130,6 +130,9 @@ struct RunRow {
   std::optional<double> detection_delay;
   double false_alarms = -1.0;
   std::optional<double> failsafe_time;
+  /// The vertical speed of the touchdown that ended the flight (a landing, or the hard touchdown of
+  /// a crash) [m/s]; empty when it did not end on the ground.
+  std::optional<double> touchdown_speed;
   /// Diverged without crashing: max |e| above 2 m, the vehicle still flying.
   [[nodiscard]] bool diverged_only() const noexcept { return diverged && !crashed; }
 };
