@@ -270,7 +270,8 @@ OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParam
     fp.land_speed_mps = p_.land_speed_mps;  // fly's own controlled descent
     fp.max_descent_speed_mps = std::max(fp.max_descent_speed_mps, fp.land_speed_mps);
     alarm_.emplace(mission_.alarm, hover_N);
-    margin_.emplace(fp, hover_N, ctrl_->normalizer().max_newtons());
+    margin_.emplace(fp, hover_N, ctrl_->normalizer().max_newtons(),
+                    mission_.controller.model.gravity);
     log_.monitored = true;
     log_.alarm_enabled = mission_.alarm.enabled;
     log_.failsafe_enabled = mission_.failsafe.enabled;
@@ -991,7 +992,9 @@ void OffboardBridge::start_land(std::int64_t now, const char* why) {
   land_start_ = have_state_ ? state_.x_W : hold_position_;
   land_yaw_ = have_state_ ? math::euler_from_quaternion(state_.q_WB).z() : 0.0;
   land_ramp_ = false;
-  land_z_d_ = land_start_.z();
+  land_ref_ = control::TrajectoryPoint{};
+  land_ref_.position = land_start_;
+  land_ref_.yaw = land_yaw_;
   land_last_ns_ = now;
   event(BridgeEventKind::kLanding, now,
         std::string("landing (") + why + ") from " +
@@ -1004,15 +1007,10 @@ control::TrajectoryPoint OffboardBridge::landing_reference(std::int64_t now) {
   const Scalar speed = margin_ && margin_->triggered() && have_state_
                            ? margin_->descent_speed(state_.x_W.z() - p_.ground_z_m)
                            : p_.land_speed_mps;
-  const Scalar z_floor = p_.ground_z_m - kLandTargetBelowGroundM;
-  land_z_d_ = std::max(land_z_d_ - speed * seconds(now - land_last_ns_), z_floor);
+  control::descend(land_ref_, speed, p_.ground_z_m - kLandTargetBelowGroundM,
+                   seconds(now - land_last_ns_));
   land_last_ns_ = now;
-  const Scalar z_d = land_z_d_;
-  control::TrajectoryPoint ref;
-  ref.position = Vec3(land_start_.x(), land_start_.y(), z_d);
-  ref.velocity = Vec3(0.0, 0.0, z_d > z_floor ? -speed : 0.0);
-  ref.yaw = land_yaw_;
-  return ref;
+  return land_ref_;
 }
 
 void OffboardBridge::landing_ramp(std::int64_t now, StepCommand& c) {

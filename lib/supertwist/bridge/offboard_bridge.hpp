@@ -120,7 +120,7 @@ namespace supertwist::bridge {
 // The fixed numbers of the policy (see the top of this file).
 /// Controlled land: z_d stops this far below the ground, so that the descent pushes on until the
 /// vehicle is down [m].
-inline constexpr Scalar kLandTargetBelowGroundM = 0.3;
+inline constexpr Scalar kLandTargetBelowGroundM = control::kDescentTargetBelowGroundM;
 /// Controlled land: below ground_z_m + this the vehicle has touched down [m].
 inline constexpr Scalar kTouchdownHeightM = 0.15;
 /// Both landings end with the thrust ramped linearly to 0 over this [s].
@@ -457,8 +457,8 @@ class OffboardBridge {
   Vec3 land_start_ = Vec3::Zero();
   Scalar land_yaw_ = 0.0;
   std::int64_t land_start_ns_ = 0;
-  Scalar land_z_d_ = 0.0;          ///< The descent's z_d now [m]
-  std::int64_t land_last_ns_ = 0;  ///< When it last moved
+  control::TrajectoryPoint land_ref_;  ///< The descent's reference now (z_d moves)
+  std::int64_t land_last_ns_ = 0;      ///< When it last moved
   bool pilot_ = false;
   Scalar pilot_since_t_ = 0.0;
 

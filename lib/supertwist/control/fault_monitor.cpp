@@ -11,7 +11,7 @@ namespace supertwist::control {
 
 namespace {
 /// The weight of a new sample in a first-order low-pass of time constant tau over dt (1: no
-/// filter). A running mean while `elapsed` < tau when `running`: the average of what was seen.
+/// filter). While `elapsed` < tau, a running mean instead: the average of what was seen.
 Scalar blend(Scalar dt, Scalar tau, Scalar elapsed = std::numeric_limits<Scalar>::infinity()) {
   const Scalar effective = std::min(tau, elapsed);
   return effective <= 0.0 ? 1.0 : std::min(1.0, dt / (effective + dt));
@@ -119,13 +119,13 @@ const char* failsafe_reason_name(FailsafeReason r) noexcept {
 }
 
 ThrustMarginMonitor::ThrustMarginMonitor(const FailsafeParams& p, Scalar hover_thrust_N,
-                                         Scalar max_thrust_N)
-    : p_(p), hover_N_(hover_thrust_N), max_N_(max_thrust_N) {
+                                         Scalar max_thrust_N, Scalar gravity)
+    : p_(p), hover_N_(hover_thrust_N), max_N_(max_thrust_N), gravity_(gravity) {
   p_.validate();
   if (!(hover_thrust_N > 0.0) || !std::isfinite(hover_thrust_N) || !(max_thrust_N > 0.0) ||
-      !std::isfinite(max_thrust_N)) {
+      !std::isfinite(max_thrust_N) || !(gravity > 0.0) || !std::isfinite(gravity)) {
     throw std::invalid_argument(
-        "ThrustMarginMonitor: the hover and maximum thrust must be positive");
+        "ThrustMarginMonitor: the hover and maximum thrust and gravity must be positive");
   }
   reset();
 }
@@ -165,7 +165,7 @@ bool ThrustMarginMonitor::update(Scalar f_loss_hat_N, Scalar f_th_N, Scalar dt) 
 
 Scalar ThrustMarginMonitor::descent_speed(Scalar height_m) const noexcept {
   if (reason_ != FailsafeReason::kHoverOutOfReach) return p_.land_speed_mps;
-  const Scalar a = std::max(0.0, std::isfinite(margin_) ? margin_ : 0.0) * 9.80665 * p_.braking;
+  const Scalar a = std::max(0.0, std::isfinite(margin_) ? margin_ : 0.0) * gravity_ * p_.braking;
   const Scalar h = std::max(0.0, std::isfinite(height_m) ? height_m : 0.0);
   const Scalar v = std::sqrt(p_.land_speed_mps * p_.land_speed_mps + 2.0 * a * h);
   return std::min(p_.max_descent_speed_mps, v);

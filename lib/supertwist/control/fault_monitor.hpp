@@ -48,9 +48,11 @@
 // Both are allocation-free per step and ignore a non-finite input (the step is skipped).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 
+#include "supertwist/control/measurement.hpp"
 #include "supertwist/math/field_table.hpp"
 #include "supertwist/math/types.hpp"
 
@@ -149,14 +151,28 @@ struct FailsafeParams {
   }
 };
 
+/// A landing's z_d stops this far below the ground, so that the descent pushes on until the vehicle
+/// is down [m] (the failsafe's descent in the simulator, every controlled land of the bridge).
+inline constexpr Scalar kDescentTargetBelowGroundM = 0.3;
+
+/// One step of a descent: z_d moves `speed` x dt [m/s, s] down to z_floor, v_d is -speed until it
+/// gets there (then 0), the acceleration 0; x, y and yaw stay. Allocation-free.
+inline void descend(TrajectoryPoint& ref, Scalar speed, Scalar z_floor, Scalar dt) noexcept {
+  ref.position.z() = std::max(z_floor, ref.position.z() - speed * dt);
+  ref.velocity = Vec3(0.0, 0.0, ref.position.z() > z_floor ? -speed : 0.0);
+  ref.acceleration = Vec3::Zero();
+}
+
 enum class FailsafeReason : std::uint8_t { kNone, kThrustMargin, kHoverOutOfReach };
 /// "none", "thrust_margin", "hover_out_of_reach".
 const char* failsafe_reason_name(FailsafeReason r) noexcept;
 
 class ThrustMarginMonitor {
  public:
-  /// hover_thrust_N = M g (> 0), max_thrust_N = the largest thrust commanded (> 0).
-  ThrustMarginMonitor(const FailsafeParams& p, Scalar hover_thrust_N, Scalar max_thrust_N);
+  /// hover_thrust_N = M g (> 0), max_thrust_N = the largest thrust commanded (> 0), gravity = the
+  /// model's g [m/s^2] (> 0).
+  ThrustMarginMonitor(const FailsafeParams& p, Scalar hover_thrust_N, Scalar max_thrust_N,
+                      Scalar gravity = kGravity);
   void reset() noexcept;
   /// One controller step of dt [s] with the estimate and the thrust computed [N]. True on the step
   /// that triggers it (once, unless disabled).
@@ -172,7 +188,7 @@ class ThrustMarginMonitor {
 
  private:
   FailsafeParams p_;
-  Scalar hover_N_, max_N_;
+  Scalar hover_N_, max_N_, gravity_;
   Scalar dk_ = 0.0;
   bool started_ = false;
   Scalar margin_ = std::numeric_limits<Scalar>::quiet_NaN();

@@ -85,7 +85,8 @@ ClosedLoop::ClosedLoop(const ClosedLoopConfig& cfg, const control::Trajectory& t
   if (ctrl_->estimates_thrust_loss()) {
     const Scalar hover_N = cfg_.controller.model.mass_kg * cfg_.controller.model.gravity;
     alarm_.emplace(cfg_.alarm, hover_N);
-    margin_.emplace(cfg_.failsafe, hover_N, ctrl_->normalizer().max_newtons());
+    margin_.emplace(cfg_.failsafe, hover_N, ctrl_->normalizer().max_newtons(),
+                    cfg_.controller.model.gravity);
   }
   reset();
 }
@@ -198,10 +199,8 @@ bool ClosedLoop::step() noexcept {
 control::TrajectoryPoint ClosedLoop::reference(Scalar t, const control::Measurement& y) noexcept {
   if (!descending_) return traj_->sample(t);
   const Scalar height = y.x_W.z() - cfg_.sim.ground.height_m;
-  const Scalar v = margin_->descent_speed(height);
-  const Scalar target = cfg_.sim.ground.height_m - kFailsafeTargetBelowGround;
-  descent_.position.z() = std::max(target, descent_.position.z() - v * ctrl_dt_);
-  descent_.velocity = Vec3(0.0, 0.0, descent_.position.z() > target ? -v : 0.0);
+  control::descend(descent_, margin_->descent_speed(height),
+                   cfg_.sim.ground.height_m - control::kDescentTargetBelowGroundM, ctrl_dt_);
   return descent_;
 }
 

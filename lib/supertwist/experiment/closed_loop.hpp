@@ -34,9 +34,9 @@
 // thrust-margin monitor sees the estimate and the thrust. When it triggers (FlightLog::
 // failsafe_time_s, failsafe_reason) the mission's reference is left for good: x, y held where the
 // vehicle was, yaw held, z_d descending from where it was at the monitor's descent_speed() (the
-// height above the ground as measured) to kFailsafeTargetBelowGround below the ground, compensation
-// on. The fault goes on: in the simulator it is the vehicle's, not an artificial one. The run then
-// ends as the ground decides: landed (a touchdown gentle enough) or crashed.
+// height above the ground as measured) to control::kDescentTargetBelowGroundM below the ground,
+// compensation on. The fault goes on: in the simulator it is the vehicle's, not an artificial one.
+// The run then ends as the ground decides: landed (a touchdown gentle enough) or crashed.
 //
 // Rows: every controller step makes one (record::LogRow). Every log.decimation-th goes to the log
 // (kept in log(), or streamed to a record::LogSink: set_log_sink), and every one of them to the
@@ -170,9 +170,6 @@ class ClosedLoop {
   /// How far above the ground a vehicle must have climbed for its next touchdown to end the run
   /// [m].
   static constexpr Scalar kLiftOffClearance = 0.1;
-  /// The failsafe descent's z_d stops this far below the ground, so that it pushes on until the
-  /// vehicle is down [m].
-  static constexpr Scalar kFailsafeTargetBelowGround = 0.3;
   /// One physics tick (see the order above). Returns false once the run is over (duration reached
   /// or crashed) and then does nothing. Allocation-free.
   bool step() noexcept;

@@ -65,7 +65,9 @@ TEST(FaultAlarm, ClearsWithHysteresisOnceTheLossIsGoneForClearTime) {
     const Scalar loss = (t >= 10.0 && t < 20.0) ? 0.15 : 0.0;
     const AlarmState& s = a.update(loss * kHover, kDt);
     if (s.cleared) cleared = t;
-    if (t > 10.5 && t < 20.0) ASSERT_TRUE(s.raised) << t;  // held while the fault lasts
+    if (t > 10.5 && t < 20.0) {
+      ASSERT_TRUE(s.raised) << t;  // held while the fault lasts
+    }
   }
   ASSERT_FALSE(std::isnan(cleared));
   EXPECT_GT(cleared, 20.9);  // 1 s below clear * tau, after the filter's lag
@@ -208,7 +210,7 @@ TEST(ThrustMarginMonitor, TheStoppingDescentIsAsFastAsTheRemainingThrustCanStop)
   ThrustMarginMonitor m(p, kHover, 1.2 * kHover);  // margin 0.2 < reserve 0.25 from the start
   for (int k = 0; k < 200; ++k) m.update(0.0, kHover, kDt);
   ASSERT_EQ(m.reason(), FailsafeReason::kHoverOutOfReach);
-  const Scalar a = 0.2 * 9.80665 * p.braking;
+  const Scalar a = 0.2 * kGravity * p.braking;
   EXPECT_NEAR(m.descent_speed(2.0), std::sqrt(0.25 + 2.0 * a * 2.0), 1e-9);
   EXPECT_DOUBLE_EQ(m.descent_speed(0.0), p.land_speed_mps);
   EXPECT_DOUBLE_EQ(m.descent_speed(1000.0), p.max_descent_speed_mps);
