@@ -26,9 +26,26 @@ namespace {
 struct RunOptions {
   std::string scenario;
   std::string out;
+  std::string setpoint;  ///< "" (the scenario's), "rates" or "attitude"
   bool quiet = false;
   bool no_timing = false;
 };
+
+/// `--setpoint rates|attitude`: overrides the scenario's `setpoint` key.
+CLI::Option* add_setpoint_option(CLI::App* cmd, std::string& out) {
+  return cmd
+      ->add_option(
+          "--setpoint", out,
+          "What the controller sends to the simulated vehicle, overriding the scenario's\n"
+          "`setpoint` key: rates (thrust + body rates, the default) or attitude (thrust +\n"
+          "attitude, flown by a PX4-like attitude controller)")
+      ->check(CLI::IsMember({"rates", "attitude"}));
+}
+
+void apply_setpoint(const std::string& setpoint, ex::Scenario& s) {
+  if (setpoint == "rates") s.config.setpoint = ex::SetpointInterface::kRates;
+  if (setpoint == "attitude") s.config.setpoint = ex::SetpointInterface::kAttitude;
+}
 
 std::string fmtd(const char* f, double v) {
   char buf[96];
@@ -134,13 +151,14 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--out,-o", o->out,
                   "Output directory (created if needed; only the three files are replaced)")
       ->required();
+  add_setpoint_option(cmd, o->setpoint);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->add_flag("--no-timing", o->no_timing,
                 "Leave wall time and real-time factor out of summary.json, so every output byte\n"
                 "depends on the scenario alone");
   cmd->callback([o, &exit_code]() {
-    const ex::Scenario s =
-        ex::load_scenario(o->scenario);  // ScenarioError -> exit 2, nothing written
+    ex::Scenario s = ex::load_scenario(o->scenario);  // ScenarioError -> exit 2, nothing written
+    apply_setpoint(o->setpoint, s);                   // written into scenario.yaml as flown
     const ex::OutputLock lock = ex::OutputLock::exclusive(o->out);  // no other writer meanwhile
     // log.csv is streamed to a temporary in --out while flying (constant memory at any duration)
     // and put in place with the other two files at the end.
@@ -174,6 +192,7 @@ void register_run(CLI::App& app, int& exit_code) {
 
 struct PaperOptions {
   std::string out = "out/paper";
+  std::string setpoint;  ///< "" (the scenarios'), "rates" or "attitude"
   unsigned jobs = 0;
   bool quiet = false;
   bool no_timing = false;
@@ -242,6 +261,11 @@ std::string paper_report(const std::string& out, const std::vector<ex::Table1Row
        "each also flown with all sensor noise off (`*_noiseless/`) for the observer-accuracy "
        "check. "
        "Every flight's log, summary and resolved scenario are in its folder.\n\n";
+  if (!flights.empty() && flights[0].config.setpoint != ex::SetpointInterface::kRates) {
+    r << "Setpoints: **" << ex::setpoint_interface_name(flights[0].config.setpoint)
+      << "** (`--setpoint`): the controller's thrust and attitude Phi_d are flown by a PX4-like "
+         "attitude controller in front of the rate loop, instead of its body rates.\n\n";
+  }
 
   r << "## Table I: RMS altitude error [m], measured (paper)\n\n" << table_md << "\n";
   r << "## The same flights with the adaptive observer\n\nEach flight also flown with "
@@ -368,6 +392,7 @@ void register_paper(CLI::App& app, int& exit_code) {
   cmd->add_option("--out,-o", o->out, "Output directory")->capture_default_str();
   cmd->add_option("--jobs,-j", o->jobs, "Parallel flights (0: all cores)")
       ->check(CLI::Range(0u, 1024u));
+  add_setpoint_option(cmd, o->setpoint);
   cmd->add_flag("--quiet,-q", o->quiet, "Print nothing but errors");
   cmd->add_flag("--no-timing", o->no_timing, "Leave wall-clock figures out of the summaries");
   cmd->add_flag(
@@ -390,6 +415,7 @@ void register_paper(CLI::App& app, int& exit_code) {
       flights.push_back(ex::adaptive_variant(flights[n + i]));  // NAME_noiseless_adaptive
     flights.push_back(
         ex::parse_scenario(ex::embedded_scenario_text("nominal"), "scenarios/paper/nominal.yaml"));
+    for (ex::Scenario& f : flights) apply_setpoint(o->setpoint, f);
     const ex::OutputLock lock = ex::OutputLock::exclusive(o->out);
     if (!o->quiet)
       std::fprintf(stderr,

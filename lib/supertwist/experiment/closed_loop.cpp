@@ -7,8 +7,13 @@
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/math/params_check.hpp"
 #include "supertwist/math/rotation.hpp"
+#include "supertwist/math/scalar_math.hpp"
 
 namespace supertwist::experiment {
+
+const char* setpoint_interface_name(SetpointInterface s) noexcept {
+  return s == SetpointInterface::kAttitude ? "attitude" : "rates";
+}
 
 void ClosedLoopConfig::validate() const {
   sim.validate();
@@ -146,7 +151,24 @@ void ClosedLoop::reset() {
       std::numeric_limits<Scalar>::quiet_NaN();
   climbed_ = false;
   last_throttle_ = ctrl_->command().thrust_norm;
+  last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();
   last_sample_tick_ = -1;
+}
+
+void ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept {
+  if (cfg_.setpoint == SetpointInterface::kRates) {
+    sim_.set_setpoint({throttle, cmd.omega_d_B});
+    return;
+  }
+  // The yaw-rate feed-forward is the reference's: psi_d's change over the controller step (wrapped;
+  // 0 at the first step). TrajectoryPoint carries no yaw rate; every shipped trajectory holds its
+  // yaw, so it is 0 there. The controller's omega_d is not used: it is feedback on the attitude
+  // error, which the vehicle's attitude controller closes itself.
+  const Scalar yaw_rate =
+      std::isnan(last_yaw_d_) ? 0.0 : math::wrap_pi(yaw_d - last_yaw_d_) / ctrl_dt_;
+  last_yaw_d_ = yaw_d;
+  // Phi_d as the controller computed it, ZYX per (2a): R(Phi_d) = Rz(psi_d) Ry(theta_d) Rx(phi_d).
+  sim_.set_attitude_setpoint({throttle, math::quaternion_from_euler(cmd.euler_d), yaw_rate});
 }
 
 bool ClosedLoop::step() noexcept {
@@ -172,7 +194,7 @@ bool ClosedLoop::step() noexcept {
         cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
     const Scalar f_loss_cmd = inj.f_loss_N;
     const Scalar throttle = inj.throttle;
-    sim_.set_setpoint({throttle, cmd.omega_d_B});
+    send(throttle, cmd, ref.yaw);
 
     Scalar f_loss = f_loss_cmd;
     if (motor_faults_) {  // body-z force deficit of the per-motor loss: sum_i Δk_i F_i
@@ -235,7 +257,7 @@ void ClosedLoop::calibration_step(std::int64_t n) noexcept {
   const control::Measurement y = measure();
   ctrl_->update(y, hover_ref_, true, ctrl_dt_);
   const control::Command& cmd = ctrl_->command();
-  sim_.set_setpoint({cmd.thrust_norm, cmd.omega_d_B});
+  send(cmd.thrust_norm, cmd, hover_ref_.yaw);
   last_f_loss_ = 0.0;
   last_throttle_ = cmd.thrust_norm;
   if (n < calib_ticks_) {  // the estimate's hover

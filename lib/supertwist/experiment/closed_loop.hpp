@@ -10,7 +10,10 @@
 //      ref = trajectory(t_n);
 //      ctrl.update(y, ref, compensation(t_n), 1/controller_hz);
 //      f_cmd = f_th - f_loss(t_n)      (fault injection, as in the paper)
-//      T = ctrl.normalizer().normalize(f_cmd);  sim.set_setpoint({T, omega_d});  log a row;
+//      T = ctrl.normalizer().normalize(f_cmd);
+//      setpoint: rates (the default)  sim.set_setpoint({T, omega_d});
+//                attitude             sim.set_attitude_setpoint({T, q(Phi_d), psi_d rate});
+//      log a row;
 //   4. sim.advance()  (rate loop, mixer, motors, RK4 to t_n+1); crash check.
 //
 // The ground is the plane z = ground.height (0 by default: the paper's frame, z up; its flights
@@ -116,11 +119,27 @@ struct InitialState {
 /// One log row (record/log_row.hpp), as the bridge writes it too.
 using record::make_log_row;
 
+/// What the closed loop sends to the simulated vehicle (scenario key `setpoint`).
+enum class SetpointInterface {
+  /// Thrust and the body rates omega_d of (14), flown by the rate loop (PX4 SET_ATTITUDE_TARGET
+  /// with type_mask 128). The default.
+  kRates,
+  /// Thrust and the attitude Phi_d of (13c, d) as a quaternion, with the reference's yaw rate as
+  /// feed-forward, flown by PX4's attitude controller in front of the rate loop
+  /// (sim::AttitudeController; PX4 SET_ATTITUDE_TARGET with the attitude, type_mask 3). omega_d is
+  /// not sent: its roll and pitch parts would be ignored by PX4, and its yaw part is feedback
+  /// (-lambda_omega R_q (Phi - Phi_d)), not a feed-forward.
+  kAttitude,
+};
+[[nodiscard]] const char* setpoint_interface_name(SetpointInterface s) noexcept;
+
 struct ClosedLoopConfig {
   sim::SimulatorParams sim;                           ///< Plant, rate loop, sensors, rates.
   control::FaultTolerantControllerParams controller;  ///< Model, observer, STC gains, normaliser.
   /// Which outer controller flies: the paper's stc-sto by default, or a baseline.
   control::ControllerKind controller_kind = control::ControllerKind::kStcSto;
+  /// Body rates (the paper's interface as we read it, the default) or attitude setpoints.
+  SetpointInterface setpoint = SetpointInterface::kRates;
   control::CascadedPidParams pid;          ///< Gains of the cascaded-pid baseline.
   fault::ThrustFault fault;                ///< Uniform command fault (paper). Default none.
   fault::CompensationWindow compensation;  ///< Paper: on from 0 s until 30 s.
@@ -226,6 +245,9 @@ class ClosedLoop {
   /// One controller step at physics tick n of the calibration hover or of the settling after it
   /// (no fault, no row).
   void calibration_step(std::int64_t n) noexcept;
+  /// The command to the simulator in the configured interface: thrust T and the command's
+  /// omega_d (rates), or T, q(Phi_d) and the yaw rate of psi_d over the step (attitude).
+  void send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept;
   /// The end of the calibration: accept (recalibrate the controller) or refuse (end the run).
   void finish_calibration() noexcept;
 
@@ -254,6 +276,7 @@ class ClosedLoop {
   bool climbed_ = false;  ///< Flown kLiftOffClearance above the ground since it last rested
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
+  Scalar last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();  ///< psi_d sent last (NaN: none)
   std::int64_t last_sample_tick_ = -1;  // of the mocap sample handed over last (for fresh)
   record::FlightLog log_;
   record::LogSink* log_sink_ = nullptr;

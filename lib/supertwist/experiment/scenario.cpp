@@ -612,6 +612,15 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
               std::pair{"stc-only", control::ControllerKind::kStcOnly},
               std::pair{"cascaded-pid", control::ControllerKind::kCascadedPid},
               std::pair{"inertial-sto", control::ControllerKind::kInertialSto}});
+  if (top.has("setpoint") && !top.yaml()["setpoint"].IsScalar()) {
+    top.fail_at(top.yaml()["setpoint"], "setpoint",
+                "must be rates or attitude (the attitude controller's gains are under "
+                "'attitude_controller:')");
+  }
+  top.choice("setpoint", c.setpoint,
+             {std::pair{"rates", SetpointInterface::kRates},
+              std::pair{"attitude", SetpointInterface::kAttitude}});
+  read_section(top, c.sim.attitude);
   read_controller(top, c.controller.controller);
   read_section(top, c.pid);
   read_thrust(top, c.controller.normalizer, c.sim.vehicle);
@@ -784,6 +793,12 @@ std::string emit_scenario(const Scenario& s, bool every_section) {
     control::AdaptiveObserverParams::visit_fields(c.controller.observer.adaptive, EmitFields(e));
   }
   e.line("controller", control::controller_kind_name(c.controller_kind), 0);
+  // setpoint and attitude_controller are written only when not the defaults: a scenario without
+  // them emits as it always has.
+  if (every_section || c.setpoint != SetpointInterface::kRates)
+    e.line("setpoint", setpoint_interface_name(c.setpoint), 0);
+  if (every_section || !fields::same_fields(c.sim.attitude, sim::AttitudeControllerParams{}))
+    emit_section(e, c.sim.attitude);
   emit_section(e, c.controller.controller);
   emit_section(e, c.pid);
   // thrust.calibrate_hover is written only when on: a scenario without it emits as it always has.

@@ -118,6 +118,13 @@ inline constexpr std::uint8_t kMavResultUnsupported = 3;
 inline constexpr std::uint8_t kMavResultFailed = 4;
 /// SET_ATTITUDE_TARGET type_mask bit: ignore the attitude quaternion (body rates + thrust).
 inline constexpr std::uint8_t kAttitudeTargetIgnoreAttitude = 128;
+/// SET_ATTITUDE_TARGET type_mask bits (ATTITUDE_TARGET_TYPEMASK): ignore body_roll_rate,
+/// body_pitch_rate, body_yaw_rate; use thrust_body instead of thrust; ignore the thrust.
+inline constexpr std::uint8_t kAttitudeTargetIgnoreRollRate = 1;
+inline constexpr std::uint8_t kAttitudeTargetIgnorePitchRate = 2;
+inline constexpr std::uint8_t kAttitudeTargetIgnoreYawRate = 4;
+inline constexpr std::uint8_t kAttitudeTargetThrustBodySet = 32;
+inline constexpr std::uint8_t kAttitudeTargetIgnoreThrottle = 64;
 inline constexpr std::uint8_t kMavFrameLocalNed = 1;
 inline constexpr std::uint8_t kMavFrameBodyNed = 8;
 inline constexpr std::uint8_t kMavFrameBodyFrd = 12;

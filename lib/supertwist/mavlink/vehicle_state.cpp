@@ -133,4 +133,43 @@ RatesThrust rates_thrust_from_setpoint(const SetAttitudeTarget& m) noexcept {
   return r;
 }
 
+SetAttitudeTarget attitude_thrust_setpoint(const AttitudeThrust& cmd, std::uint8_t target_system,
+                                           std::uint8_t target_component,
+                                           std::uint32_t time_boot_ms) noexcept {
+  SetAttitudeTarget m;
+  m.time_boot_ms = time_boot_ms;
+  m.target_system = target_system;
+  m.target_component = target_component;
+  m.type_mask = kAttitudeTargetIgnoreRollRate | kAttitudeTargetIgnorePitchRate;
+  m.q = wxyz_from_quat(q_ned_frd_from_enu_flu(cmd.q_WB_d));
+  m.body_roll_rate = 0.0F;
+  m.body_pitch_rate = 0.0F;
+  // A world yaw rate: about z down in NED, so its sign flips (psi_NED = pi/2 - psi_ENU).
+  m.body_yaw_rate = static_cast<float>(-cmd.yaw_rate);
+  m.thrust = static_cast<float>(cmd.thrust);
+  return m;
+}
+
+AttitudeTargetCommand command_from_setpoint(const SetAttitudeTarget& m) noexcept {
+  AttitudeTargetCommand c;
+  if ((m.type_mask & kAttitudeTargetIgnoreAttitude) != 0) {
+    c.mode = AttitudeTargetMode::kRates;
+    c.rates = rates_thrust_from_setpoint(m);
+    return c;
+  }
+  c.mode = AttitudeTargetMode::kAttitude;
+  c.attitude.q_WB_d = q_enu_flu_from_ned_frd(quat_from_wxyz(m.q));
+  c.attitude.yaw_rate = (m.type_mask & kAttitudeTargetIgnoreYawRate) != 0
+                            ? 0.0
+                            : -static_cast<Scalar>(m.body_yaw_rate);
+  if ((m.type_mask & kAttitudeTargetThrustBodySet) != 0) {
+    c.attitude.thrust = -static_cast<Scalar>(m.thrust_body[2]);  // FRD z is down
+  } else if ((m.type_mask & kAttitudeTargetIgnoreThrottle) != 0) {
+    c.attitude.thrust = 0.0;  // as PX4: the thrust setpoint is left at zero
+  } else {
+    c.attitude.thrust = static_cast<Scalar>(m.thrust);
+  }
+  return c;
+}
+
 }  // namespace supertwist::mavlink

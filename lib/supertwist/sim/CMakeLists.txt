@@ -7,6 +7,7 @@ supertwist_add_library(supertwist_sim sim
   quadrotor_model.cpp
   mixer.cpp
   rate_controller.cpp
+  attitude_controller.cpp
   sensors.cpp
   scheduler.cpp
   simulator.cpp
@@ -19,6 +20,7 @@ supertwist_add_test(sim_test
   test/quadrotor_model_test.cpp
   test/mixer_test.cpp
   test/rate_controller_test.cpp
+  test/attitude_controller_test.cpp
   test/random_test.cpp
   test/scheduler_test.cpp
   test/simulator_test.cpp

@@ -11,6 +11,7 @@ namespace supertwist::sim {
 void SimulatorParams::validate() const {
   vehicle.validate();
   rate.validate();
+  attitude.validate();
   sensors.validate();
   rates.validate();
   wind.validate();
@@ -39,6 +40,7 @@ Simulator::Simulator(const SimulatorParams& p, const State& x0, std::uint64_t se
     : p_(validated(p)),
       model_(p_.vehicle),
       rate_(p_.rate),
+      att_(p_.attitude),
       mixer_(p_.vehicle.thrust_model_factor),
       mocap_(p_.sensors.mocap, p_.rates.physics_hz, p_.rates.mocap_hz),
       rng_(seed),
@@ -63,6 +65,8 @@ void Simulator::reset(const State& x0, std::uint64_t seed) noexcept {
   input_ = PlantInput{};
   input_.motor_thrust_cmd_N = x_.segment<4>(kMotor);  // motors hold their state until commanded
   sp_ = RateSetpoint{};
+  att_sp_ = AttitudeSetpoint{};
+  mode_ = SetpointMode::kRates;
   tick_ = 0;
   last_inner_tick_ = 0;
   sensors_sampled_ = false;
@@ -79,7 +83,22 @@ void Simulator::reset(const State& x0, std::uint64_t seed) noexcept {
 }
 
 void Simulator::set_setpoint(const RateSetpoint& sp) noexcept {
-  if (std::isfinite(sp.thrust) && sp.omega_B.allFinite()) sp_ = sp;
+  if (std::isfinite(sp.thrust) && sp.omega_B.allFinite()) {
+    sp_ = sp;
+    mode_ = SetpointMode::kRates;
+  }
+}
+
+void Simulator::set_attitude_setpoint(const AttitudeSetpoint& sp) noexcept {
+  const Vec4& c = sp.q_WB_d.coeffs();
+  if (!std::isfinite(sp.thrust) || !std::isfinite(sp.yaw_rate_ff) || !c.allFinite()) return;
+  const Scalar m = c.cwiseAbs().maxCoeff();
+  if (!(m > 0.0)) return;
+  att_sp_ = sp;
+  att_sp_.q_WB_d.coeffs() = c / m;  // scaled first: the norm neither overflows nor vanishes
+  att_sp_.q_WB_d.normalize();
+  sp_.thrust = sp.thrust;
+  mode_ = SetpointMode::kAttitude;
 }
 
 SensorEvents Simulator::sample_sensors() noexcept {
@@ -110,6 +129,8 @@ void Simulator::advance() noexcept {
     const Scalar dt_inner = tick_ == 0 ? 1.0 / p_.rates.inner_loop_hz
                                        : static_cast<Scalar>(tick_ - last_inner_tick_) * dt_;
     last_inner_tick_ = tick_;
+    if (mode_ == SetpointMode::kAttitude)  // PX4's attitude loop in front of its rate loop
+      sp_.omega_B = att_.update(attitude(), att_sp_.q_WB_d, att_sp_.yaw_rate_ff);
     const Vec3& tau = rate_.update(sp_.omega_B, gyro_, dt_inner, &mixer_.output());
     Scalar f_max = p_.vehicle.max_thrust_per_motor_N;
     const MixerOutput* mixed = nullptr;

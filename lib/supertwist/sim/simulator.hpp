@@ -1,15 +1,19 @@
 // The simulated vehicle: plant (quadrotor_model.hpp, integrated by RK4), PX4-like inner loop
 // (rate controller + mixer + thrust curve) and sensors (mocap, gyro), stepped on integer physics
 // ticks. It takes what PX4 takes in offboard body-rate mode -- a normalised collective thrust and
-// body rates -- so the in-process controller (ClosedLoop) and an external one (MAVLink SITL) drive
-// it the same way.
+// body rates (set_setpoint) -- or in offboard attitude mode -- thrust, a desired attitude and a
+// yaw-rate feed-forward (set_attitude_setpoint), flown by PX4's attitude controller
+// (attitude_controller.hpp) in front of the rate loop -- so the in-process controller (ClosedLoop)
+// and an external one (MAVLink SITL) drive it the same way.
 //
 // One physics tick n (time t_n = n / physics_hz), split in two so that a controller can run between
 // the sensors and the inner loop, as on the vehicle:
 //   sample_sensors():  mocap sample of the true state at t_n (if a mocap tick), delivery of every
 //                      sample older than the latency; gyro sample (if an inner-loop tick).
 //   [caller: read measurement(), set_setpoint(...)]
-//   advance():         rate controller on the latest gyro sample -> mixer -> throttles -> motor
+//   advance():         (attitude setpoint: attitude controller on the plant's attitude -> body-rate
+//                      setpoint, if an inner-loop tick) rate controller on the latest gyro
+//                      sample -> mixer -> throttles -> motor
 //                      thrust commands F_max * curve(u_i) (if an inner-loop tick; with a battery,
 //                      F_max falls with its voltage and PX4's compensation may scale the
 //                      setpoints: battery.hpp); the wind for
@@ -22,6 +26,7 @@
 #include <cstdint>
 
 #include "supertwist/math/types.hpp"
+#include "supertwist/sim/attitude_controller.hpp"
 #include "supertwist/sim/battery.hpp"
 #include "supertwist/sim/mixer.hpp"
 #include "supertwist/sim/quadrotor_model.hpp"
@@ -69,14 +74,15 @@ struct Touchdown {
 };
 
 struct SimulatorParams {
-  VehicleParams vehicle;      ///< The true plant.
-  RateControllerParams rate;  ///< PX4-like body-rate loop.
-  SensorParams sensors;       ///< Mocap and gyro.
-  Rates rates;                ///< Physics, inner loop, controller, mocap [Hz].
-  WindParams wind;            ///< Still air by default.
-  GroundParams ground;        ///< The plane z = 0, no contact by default.
-  BatteryParams battery;      ///< Off by default: an ideal supply.
-  void validate() const;      ///< Throws std::invalid_argument naming the bad field.
+  VehicleParams vehicle;              ///< The true plant.
+  RateControllerParams rate;          ///< PX4-like body-rate loop.
+  AttitudeControllerParams attitude;  ///< PX4-like attitude loop (attitude setpoints only).
+  SensorParams sensors;               ///< Mocap and gyro.
+  Rates rates;                        ///< Physics, inner loop, controller, mocap [Hz].
+  WindParams wind;                    ///< Still air by default.
+  GroundParams ground;                ///< The plane z = 0, no contact by default.
+  BatteryParams battery;              ///< Off by default: an ideal supply.
+  void validate() const;              ///< Throws std::invalid_argument naming the bad field.
 };
 
 /// What the outer controller sends (PX4 SET_ATTITUDE_TARGET with body rates + thrust).
@@ -84,6 +90,16 @@ struct RateSetpoint {
   Scalar thrust = 0.0;          ///< Normalised collective thrust [0, 1].
   Vec3 omega_B = Vec3::Zero();  ///< Body-rate setpoint [rad/s], paper frame (FLU).
 };
+
+/// The other form (PX4 SET_ATTITUDE_TARGET with an attitude, a yaw-rate feed-forward and thrust).
+struct AttitudeSetpoint {
+  Scalar thrust = 0.0;             ///< Normalised collective thrust [0, 1].
+  Quat q_WB_d = Quat::Identity();  ///< Desired attitude, body FLU -> world ENU (any non-zero norm).
+  Scalar yaw_rate_ff = 0.0;  ///< World-frame yaw-rate feed-forward [rad/s] (PX4 yaw_sp_move_rate).
+};
+
+/// Which setpoint the inner loop flies: the last one given.
+enum class SetpointMode { kRates, kAttitude };
 
 /// What a controller reads at a tick: the held mocap sample (position, velocity, attitude as
 /// Euler angles) with the latest gyro sample as the body rates. The closed loop hands it to the
@@ -113,8 +129,16 @@ class Simulator {
   /// reads omega(x0), as if both had been running before t = 0.
   void reset(const State& x0, std::uint64_t seed) noexcept;
 
-  /// Holds a new setpoint for the inner loop (non-finite values are ignored, as PX4 rejects them).
+  /// Holds a new body-rate setpoint for the inner loop, which flies it from now on (rates mode).
+  /// Non-finite values are ignored, as PX4 rejects them.
   void set_setpoint(const RateSetpoint& sp) noexcept;
+  /// Holds a new attitude setpoint (attitude mode): at every inner-loop tick the attitude
+  /// controller (SimulatorParams::attitude) turns it into the body-rate setpoint of the rate loop.
+  /// It works on the plant's true attitude at that tick: PX4's attitude controller uses its
+  /// estimator's attitude, which the gyro propagates at the IMU rate and so is close to the truth;
+  /// the mocap sample (120 Hz, delayed, noisy) would be a far worse stand-in, and the simulator has
+  /// no estimator. A non-finite value or a zero quaternion is ignored (the last setpoint is kept).
+  void set_attitude_setpoint(const AttitudeSetpoint& sp) noexcept;
   /// Per-motor effectiveness e_i = 1 - Δk_i in [0, 1] (fault), held until changed.
   void set_motor_effectiveness(const Vec4& e) noexcept { input_.motor_effectiveness = e; }
 
@@ -147,7 +171,13 @@ class Simulator {
   [[nodiscard]] Scalar cos_tilt() const noexcept;
 
   // --- inner loop and sensors ---
+  /// The thrust and body-rate setpoint of the rate loop: as given in rates mode; in attitude mode
+  /// the attitude controller's output of the last inner-loop tick.
   [[nodiscard]] const RateSetpoint& setpoint() const noexcept { return sp_; }
+  [[nodiscard]] SetpointMode setpoint_mode() const noexcept { return mode_; }
+  /// The last attitude setpoint (q normalised); meaningful in attitude mode.
+  [[nodiscard]] const AttitudeSetpoint& attitude_setpoint() const noexcept { return att_sp_; }
+  [[nodiscard]] const AttitudeController& attitude_controller() const noexcept { return att_; }
   [[nodiscard]] const MixerOutput& mixer_output() const noexcept { return mixer_.output(); }
   [[nodiscard]] const RateController& rate_controller() const noexcept { return rate_; }
   [[nodiscard]] const PlantInput& plant_input() const noexcept { return input_; }
@@ -173,6 +203,7 @@ class Simulator {
   SimulatorParams p_;
   QuadrotorModel model_;
   RateController rate_;
+  AttitudeController att_;
   Mixer mixer_;
   Mocap mocap_;
   Random rng_;
@@ -186,6 +217,8 @@ class Simulator {
   State x_ = State::Zero();
   PlantInput input_{};
   RateSetpoint sp_{};
+  AttitudeSetpoint att_sp_{};
+  SetpointMode mode_ = SetpointMode::kRates;
   Vec3 gyro_ = Vec3::Zero();
   std::int64_t tick_ = 0;
   std::int64_t last_inner_tick_ = 0;

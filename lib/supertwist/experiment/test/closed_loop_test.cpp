@@ -7,11 +7,14 @@
 #include <cstring>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "alloc_counter.hpp"
 #include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
+#include "supertwist/experiment/table1.hpp"
+#include "supertwist/math/rotation.hpp"
 
 namespace supertwist::experiment {
 namespace {
@@ -109,6 +112,66 @@ TEST(ClosedLoop, FasterAttitudeGainKeepsErrorBelow5cmAfter5s) {
   print("circle, lambda_omega 4, noise", c);
   EXPECT_LT(h.max_e, 0.05);
   EXPECT_LT(c.max_e, 0.05);
+}
+
+// setpoint: attitude. The same controller's thrust and Phi_d, flown by a PX4-like attitude
+// controller (sim::AttitudeController, PX4's default gains) in front of the rate loop instead of
+// the body rates omega_d of (14): the paper's four flights track within 5 cm (RMS |e| over 0-15 s),
+// as the paper reports, and Table I's bounds of 0-15 s and 15-30 s still hold.
+TEST(ClosedLoopSetpoint, AttitudeSetpointsFlyThePapersFlightsWithinFiveCentimetres) {
+  std::vector<Scenario> flights;
+  for (const Table1Row& row : paper_table1()) {
+    flights.push_back(parse_scenario(embedded_scenario_text(row.scenario), row.scenario));
+    flights.back().config.setpoint = SetpointInterface::kAttitude;
+  }
+  const std::vector<RunResult> results = run_scenarios(flights, 0);
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Table1Row& row = paper_table1()[i];
+    const Summary& s = results[i].summary;
+    ASSERT_FALSE(s.crashed()) << row.scenario;
+    std::printf(
+        "%s, attitude setpoints: RMS |e| 0-15 s %.4f m, 15-30 s %.4f m; RMS e_z %.4f, %.4f m\n",
+        row.scenario.c_str(), s.phases[0].rms_e, s.phases[1].rms_e, s.phases[0].rms_ez,
+        s.phases[1].rms_ez);
+    EXPECT_LE(s.phases[0].rms_e, 0.05) << row.scenario;
+    EXPECT_LE(s.phases[1].rms_e, 0.05) << row.scenario;
+    EXPECT_LT(s.phases[0].rms_ez, 0.02) << row.scenario;          // the reproduction's bound
+    EXPECT_LE(s.phases[1].rms_ez, row.paper[1]) << row.scenario;  // Table I, 15-30 s
+  }
+}
+
+// Rates mode (the default) sends what it always sent: the rate loop's setpoint is the command's
+// thrust and omega_d at every controller step, and the attitude loop never runs. Attitude mode
+// sends q(Phi_d) with a zero yaw-rate feed-forward (the circle's psi_d is constant).
+TEST(ClosedLoopSetpoint, RatesModeSendsBodyRatesAndAttitudeModeTheAttitude) {
+  const control::CircleTrajectory circle;
+  ClosedLoopConfig c = paper_config(3.0);
+  ASSERT_EQ(c.setpoint, SetpointInterface::kRates);
+  ClosedLoop rates(c, circle);
+  c.setpoint = SetpointInterface::kAttitude;
+  ClosedLoop attitude(c, circle);
+  const int per_step = c.sim.rates.physics_hz / c.sim.rates.controller_hz;
+  for (int k = 0; k < 3000; ++k) {
+    const bool ctrl_tick = k % per_step == 0;
+    rates.step();
+    attitude.step();
+    if (!ctrl_tick) continue;
+    ASSERT_EQ(rates.simulator().setpoint_mode(), sim::SetpointMode::kRates);
+    EXPECT_EQ(rates.simulator().setpoint().omega_B, rates.controller().command().omega_d_B) << k;
+    EXPECT_EQ(rates.simulator().setpoint().thrust, rates.log().rows.back().throttle) << k;
+    ASSERT_EQ(attitude.simulator().setpoint_mode(), sim::SetpointMode::kAttitude);
+    const sim::AttitudeSetpoint& sp = attitude.simulator().attitude_setpoint();
+    const Quat q_d = math::quaternion_from_euler(attitude.controller().command().euler_d);
+    EXPECT_LT(sp.q_WB_d.angularDistance(q_d), 1e-12) << k;
+    EXPECT_EQ(sp.yaw_rate_ff, 0.0);
+    EXPECT_EQ(sp.thrust, attitude.log().rows.back().throttle) << k;
+  }
+  // The two interfaces fly differently (the same seed and sensor noise).
+  EXPECT_NE(rates.simulator().state(), attitude.simulator().state());
+  // Attitude mode allocates nothing either.
+  const supertwist::test::AllocationCounter counter;
+  for (int k = 0; k < 1000; ++k) attitude.step();
+  EXPECT_EQ(counter.count(), 0u);
 }
 
 TEST(ClosedLoopWind, SteadyWindGivesTheAnalyticDragOffset) {

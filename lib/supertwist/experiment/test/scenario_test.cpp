@@ -390,5 +390,61 @@ TEST(Scenario, ExtremeValuesAreRefusedInTheUsersWordsBeforeTheFlight) {
             std::string::npos);
 }
 
+TEST(Scenario, SetpointInterfaceAndAttitudeControllerAreReadWrittenOnlyWhenSetAndChecked) {
+  // The default (rates, PX4's attitude gains) writes neither key: scenarios emit as before.
+  const Scenario plain = parse_scenario("duration: 5\n", "p.yaml");
+  EXPECT_EQ(plain.config.setpoint, SetpointInterface::kRates);
+  const std::string plain_text = emit_scenario(plain);
+  EXPECT_EQ(plain_text.find("setpoint:"), std::string::npos);
+  EXPECT_EQ(plain_text.find("attitude_controller:"), std::string::npos);
+  EXPECT_EQ(emit_scenario(parse_scenario("duration: 5\nsetpoint: rates\n", "r.yaml")), plain_text);
+
+  const Scenario s = parse_scenario(
+      "duration: 5\nsetpoint: attitude\n"
+      "attitude_controller: {p: [5, 5.5, 2], yaw_weight: 0.5, rate_max_deg: [100, 130, 50]}\n",
+      "a.yaml");
+  EXPECT_EQ(s.config.setpoint, SetpointInterface::kAttitude);
+  EXPECT_EQ(s.config.sim.attitude.p_gain, Vec3(5.0, 5.5, 2.0));
+  EXPECT_EQ(s.config.sim.attitude.yaw_weight, 0.5);
+  EXPECT_NEAR(s.config.sim.attitude.rate_max_radps.y(), 130.0 * kPi / 180.0, 1e-15);
+  const std::string once = emit_scenario(s);
+  EXPECT_NE(once.find("\nsetpoint: attitude\n"), std::string::npos) << once;
+  EXPECT_NE(once.find("\nattitude_controller:\n  p: [5, 5.5, 2]\n  yaw_weight: 0.5\n"
+                      "  rate_max_deg: [100, 130, 50]\n"),
+            std::string::npos)
+      << once;
+  EXPECT_EQ(emit_scenario(parse_scenario(once, "resolved.yaml")), once);
+  // The setpoint alone leaves the gains at PX4's defaults, and writes only itself.
+  const std::string only = emit_scenario(parse_scenario("setpoint: attitude\n", "o.yaml"));
+  EXPECT_NE(only.find("\nsetpoint: attitude\n"), std::string::npos);
+  EXPECT_EQ(only.find("attitude_controller:"), std::string::npos);
+  // Every section written out (campaigns) includes both.
+  const std::string all = emit_scenario(plain, true);
+  EXPECT_NE(all.find("\nsetpoint: rates\n"), std::string::npos);
+  EXPECT_NE(all.find("\nattitude_controller:\n  p: [6.5, 6.5, 2.8]\n  yaw_weight: 0.4\n"
+                     "  rate_max_deg: [220, 220, 200]\n"),
+            std::string::npos)
+      << all;
+  EXPECT_EQ(emit_scenario(parse_scenario(all, "all.yaml"), true), all);
+
+  // Bad values name the key, the place and what is allowed.
+  EXPECT_NE(error_of("setpoint: angles\n")
+                .find("test.yaml:1:11: setpoint: 'angles' is not one of: rates, attitude"),
+            std::string::npos)
+      << error_of("setpoint: angles\n");
+  EXPECT_NE(error_of("setpoint: {mode: attitude}\n").find("setpoint: must be rates or attitude"),
+            std::string::npos);
+  EXPECT_NE(error_of("attitude_controller: {yaw_weight: 2}\n")
+                .find("attitude_controller.yaw_weight: 2 is out of range (allowed [0, 1])"),
+            std::string::npos)
+      << error_of("attitude_controller: {yaw_weight: 2}\n");
+  EXPECT_NE(error_of("attitude_controller: {rate_max_deg: [0, 220, 200]}\n")
+                .find("attitude_controller.rate_max_deg[0]: 0 is out of range"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("attitude_controller: {gain: 1}\n").find("attitude_controller.gain: unknown key"),
+      std::string::npos);
+}
+
 }  // namespace
 }  // namespace supertwist::experiment

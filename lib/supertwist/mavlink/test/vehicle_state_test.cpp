@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdint>
 #include <limits>
+#include <span>
 
 #include "supertwist/math/rotation.hpp"
 #include "supertwist/mavlink/frame_conversion.hpp"
@@ -105,6 +108,77 @@ TEST(VehicleState, RatesThrustSetpointIsPx4OffboardRateMode) {
   const RatesThrust back = rates_thrust_from_setpoint(m);
   EXPECT_LT((back.omega_B - Vec3(0.1, 0.2, 0.3)).norm(), 1e-7);
   EXPECT_NEAR(back.thrust, 0.45, 1e-7);
+}
+
+TEST(VehicleState, AttitudeThrustSetpointIsPx4OffboardAttitudeMode) {
+  AttitudeThrust cmd;
+  cmd.q_WB_d = math::quaternion_from_euler(Vec3(0.1, -0.2, 0.7));  // ours: ENU / FLU
+  cmd.yaw_rate = 0.25;  // counter-clockwise seen from above
+  cmd.thrust = 0.41;
+  const SetAttitudeTarget m = attitude_thrust_setpoint(cmd, 1, 1, 123);
+  // Roll and pitch rates ignored (1 | 2); the attitude, the yaw rate and the thrust used.
+  EXPECT_EQ(m.type_mask, 3);
+  EXPECT_EQ(m.type_mask & kAttitudeTargetIgnoreAttitude, 0);
+  EXPECT_EQ(m.type_mask & kAttitudeTargetIgnoreYawRate, 0);
+  EXPECT_EQ(m.target_system, 1);
+  EXPECT_EQ(m.target_component, 1);
+  EXPECT_EQ(m.time_boot_ms, 123u);
+  // q is q_NED_FRD: PX4's Euler angles roll, -pitch, pi/2 - yaw.
+  const Vec3 px4 = math::euler_from_quaternion(quat_from_wxyz(m.q));
+  EXPECT_NEAR(px4.x(), 0.1, 1e-6);
+  EXPECT_NEAR(px4.y(), 0.2, 1e-6);
+  EXPECT_NEAR(px4.z(), kPi / 2 - 0.7, 1e-6);
+  // The yaw rate is NED's (clockwise): negated; the body roll and pitch rates are zero.
+  EXPECT_FLOAT_EQ(m.body_yaw_rate, -0.25f);
+  EXPECT_EQ(m.body_roll_rate, 0.0f);
+  EXPECT_EQ(m.body_pitch_rate, 0.0f);
+  EXPECT_FLOAT_EQ(m.thrust, 0.41f);
+
+  // Round trip through the wire format and the vehicle's decoding.
+  std::array<std::uint8_t, SetAttitudeTarget::kSpec.length> payload{};
+  encode_payload(m, std::span<std::uint8_t, SetAttitudeTarget::kSpec.length>(payload));
+  SetAttitudeTarget wire;
+  decode_payload(std::span<const std::uint8_t, SetAttitudeTarget::kSpec.length>(payload), wire);
+  const AttitudeTargetCommand back = command_from_setpoint(wire);
+  ASSERT_EQ(back.mode, AttitudeTargetMode::kAttitude);
+  EXPECT_LT(back.attitude.q_WB_d.normalized().angularDistance(cmd.q_WB_d), 1e-6);
+  EXPECT_NEAR(back.attitude.yaw_rate, 0.25, 1e-7);
+  EXPECT_NEAR(back.attitude.thrust, 0.41, 1e-7);
+
+  // Yaw rate ignored (bit 4): no feed-forward. Thrust from thrust_body (bit 32): -z of FRD.
+  // Thrust ignored (bit 64): zero, as PX4 leaves it.
+  SetAttitudeTarget other = m;
+  other.type_mask = 3 | kAttitudeTargetIgnoreYawRate | kAttitudeTargetThrustBodySet;
+  other.thrust_body = {0.0F, 0.0F, -0.37F};
+  const AttitudeTargetCommand o = command_from_setpoint(other);
+  EXPECT_EQ(o.mode, AttitudeTargetMode::kAttitude);
+  EXPECT_EQ(o.attitude.yaw_rate, 0.0);
+  EXPECT_NEAR(o.attitude.thrust, 0.37, 1e-7);
+  other.type_mask = 3 | kAttitudeTargetIgnoreThrottle;
+  EXPECT_EQ(command_from_setpoint(other).attitude.thrust, 0.0);
+
+  // type_mask 128 is the rate mode, decoded as before.
+  const SetAttitudeTarget r = rates_thrust_setpoint({Vec3(0.1, 0.2, 0.3), 0.45}, 1, 1, 99);
+  const AttitudeTargetCommand rc = command_from_setpoint(r);
+  ASSERT_EQ(rc.mode, AttitudeTargetMode::kRates);
+  EXPECT_LT((rc.rates.omega_B - Vec3(0.1, 0.2, 0.3)).norm(), 1e-7);
+  EXPECT_NEAR(rc.rates.thrust, 0.45, 1e-7);
+}
+
+TEST(VehicleState, AttitudeSetpointRoundTripsOverManyAttitudes) {
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 e(0.03 * i - 3.0, 0.007 * i - 0.7, 0.031 * i - 3.1);
+    AttitudeThrust cmd;
+    cmd.q_WB_d = math::quaternion_from_euler(e);
+    cmd.yaw_rate = 0.01 * i - 1.0;
+    cmd.thrust = 0.005 * i;
+    const AttitudeTargetCommand back =
+        command_from_setpoint(attitude_thrust_setpoint(cmd, 1, 1, 0));
+    ASSERT_EQ(back.mode, AttitudeTargetMode::kAttitude);
+    EXPECT_LT(back.attitude.q_WB_d.normalized().angularDistance(cmd.q_WB_d), 1e-6) << i;
+    EXPECT_NEAR(back.attitude.yaw_rate, cmd.yaw_rate, 1e-6) << i;
+    EXPECT_NEAR(back.attitude.thrust, cmd.thrust, 1e-7) << i;
+  }
 }
 
 TEST(VehicleState, HeartbeatModeAndArming) {

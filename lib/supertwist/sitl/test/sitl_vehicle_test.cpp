@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/experiment/scenario.hpp"
+#include "supertwist/math/rotation.hpp"
 
 namespace supertwist::sitl {
 namespace {
@@ -422,6 +424,44 @@ TEST(SitlVehicle, ObeysANamedGroundStationFromAnyAddressWithoutAnswering) {
   EXPECT_EQ(c.vehicle.link_stats().gcs_commands, 1U);
   EXPECT_EQ(c.vehicle.link_stats().foreign_address, 1U);
   EXPECT_EQ(c.vehicle.client_address(), kBridgeAddr);
+}
+
+TEST(SitlVehicle, FliesAttitudeSetpointsAndRateSetpoints) {
+  Client c;
+  c.run(1.2, 5);
+  c.command(kMavCmdDoSetMode, 1, kPx4MainModeOffboard);
+  c.command(kMavCmdComponentArmDisarm, 1, 0);
+  c.run(0.2, 5);
+  ASSERT_EQ(c.vehicle.simulator().setpoint_mode(), sim::SetpointMode::kRates);
+  // An attitude setpoint (type_mask 3): flown by the attitude controller, q and the yaw-rate
+  // feed-forward back in our frames.
+  AttitudeThrust a;
+  a.q_WB_d = math::quaternion_from_euler(Vec3(0.1, -0.05, 0.3));
+  a.yaw_rate = 0.2;
+  a.thrust = 0.29;
+  const int before = static_cast<int>(c.vehicle.simulator().tick());
+  for (int k = 0; k < 300; ++k) {
+    c.me.send(c.sender.pack(attitude_thrust_setpoint(a, 1, 1, 0)));
+    c.clock.advance(1'000'000);
+    c.vehicle.step();
+    c.drain();
+  }
+  ASSERT_GT(static_cast<int>(c.vehicle.simulator().tick()), before);  // physics ran
+  const sim::Simulator& s = c.vehicle.simulator();
+  ASSERT_EQ(s.setpoint_mode(), sim::SetpointMode::kAttitude);
+  EXPECT_LT(s.attitude_setpoint().q_WB_d.angularDistance(a.q_WB_d), 1e-6);
+  EXPECT_NEAR(s.attitude_setpoint().yaw_rate_ff, 0.2, 1e-6);
+  EXPECT_NEAR(s.setpoint().thrust, 0.29, 1e-6);
+  // The vehicle has rolled towards the setpoint's roll (0.1 rad) in 0.3 s.
+  EXPECT_GT(s.euler().x(), 0.05);
+  // A non-finite attitude setpoint is dropped; a rate setpoint (type_mask 128) is flown again.
+  AttitudeThrust bad = a;
+  bad.thrust = std::numeric_limits<Scalar>::quiet_NaN();
+  c.me.send(c.sender.pack(attitude_thrust_setpoint(bad, 1, 1, 0)));
+  c.run(0.001, 0);
+  EXPECT_NEAR(c.vehicle.simulator().setpoint().thrust, 0.29, 1e-6);
+  c.run(0.05, 5);
+  EXPECT_EQ(c.vehicle.simulator().setpoint_mode(), sim::SetpointMode::kRates);
 }
 
 }  // namespace
