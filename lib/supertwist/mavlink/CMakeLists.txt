@@ -12,6 +12,7 @@ supertwist_add_library(supertwist_mavlink mavlink
   udp_link.cpp
   link_io.cpp
   signing.cpp
+  time_sync.cpp
   PUBLIC_DEPS supertwist::math
   PRIVATE_DEPS PkgConfig::SUPERTWIST_NETTLE)
 supertwist_install(supertwist_mavlink mavlink)
@@ -24,6 +25,7 @@ supertwist_add_test(mavlink_test
   test/frame_conversion_test.cpp
   test/vehicle_state_test.cpp
   test/udp_link_test.cpp
+  test/time_sync_test.cpp
   LIBS supertwist::mavlink)
 
 # Interoperability with an independent implementation (npm node-mavlink), see

@@ -8,9 +8,12 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 #include <utility>
 
@@ -39,6 +42,10 @@ std::string errno_text(int e) { return std::string(std::strerror(e)); }
 int open_socket() {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) throw std::runtime_error("cannot open a UDP socket: " + errno_text(errno));
+  // The kernel stamps each datagram's arrival (CLOCK_REALTIME); recv() converts it to
+  // CLOCK_MONOTONIC. Where the option is refused, arrivals are simply unstamped (rx_ns = -1).
+  const int on = 1;
+  (void)::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
   return fd;
 }
 
@@ -227,15 +234,36 @@ UdpReceive UdpLink::recv(std::span<std::uint8_t> buffer,
   }
   if (ready == 0) return r;
   sockaddr_in from{};
-  socklen_t from_len = sizeof from;
-  const ssize_t n = ::recvfrom(fd_, buffer.data(), buffer.size(), MSG_DONTWAIT | MSG_TRUNC,
-                               reinterpret_cast<sockaddr*>(&from), &from_len);
+  iovec iov{buffer.data(), buffer.size()};
+  alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(timespec))> control{};
+  msghdr msg{};
+  msg.msg_name = &from;
+  msg.msg_namelen = sizeof from;
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control.data();
+  msg.msg_controllen = control.size();
+  const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT | MSG_TRUNC);
   if (n < 0) {
     if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) r.error = errno;
     return r;
   }
   r.received = true;
   r.from = from_sockaddr(from);
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
+    timespec rx{};
+    std::memcpy(&rx, CMSG_DATA(c), sizeof rx);
+    timespec real{}, mono{};
+    ::clock_gettime(CLOCK_REALTIME, &real);
+    ::clock_gettime(CLOCK_MONOTONIC, &mono);
+    const auto ns = [](const timespec& t) {
+      return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+    };
+    // How long ago it arrived, on the wall clock, taken back from the monotonic clock now (an
+    // adjustment of the wall clock in between would show as a wrong age; never in the future).
+    r.rx_ns = ns(mono) - std::max<std::int64_t>(0, ns(real) - ns(rx));
+  }
   r.truncated = static_cast<std::size_t>(n) > buffer.size();
   r.size = r.truncated ? buffer.size() : static_cast<std::size_t>(n);
   ++stats_.datagrams_received;

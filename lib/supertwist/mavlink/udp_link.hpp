@@ -52,7 +52,10 @@ struct UdpReceive {
   std::size_t size = 0;    ///< Bytes received; 0 for an empty datagram, a timeout or an error.
   UdpAddress from{};       ///< Sender of the datagram.
   bool truncated = false;  ///< The datagram was larger than the buffer; the rest is lost.
-  int error = 0;           ///< errno of a failed poll/recvfrom, 0 otherwise.
+  int error = 0;           ///< errno of a failed poll/recvmsg, 0 otherwise.
+  /// When the datagram arrived, CLOCK_MONOTONIC [ns], from the kernel's receive timestamp; -1
+  /// when unknown (no timestamp, or a PacketIo without one): the reader takes its own time.
+  std::int64_t rx_ns = -1;
 };
 
 /// Counters of the link.

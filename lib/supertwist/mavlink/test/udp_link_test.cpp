@@ -6,9 +6,11 @@
 #include <chrono>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "alloc_counter.hpp"
 #include "supertwist/mavlink/codec.hpp"
+#include "supertwist/mavlink/link_io.hpp"
 
 namespace supertwist::mavlink {
 namespace {
@@ -81,6 +83,22 @@ TEST(UdpLink, ClientAndListenerTalkOnLoopback) {
   EXPECT_EQ(bridge.peer(), vehicle.local());
   EXPECT_EQ(bridge.stats().datagrams_received, 1u);
   EXPECT_EQ(bridge.stats().datagrams_sent, 1u);
+}
+
+TEST(UdpLink, StampsEachArrivalOnTheMonotonicClock) {
+  UdpLink vehicle = UdpLink::listen(UdpAddress{kLoopback, 0});
+  UdpLink bridge = UdpLink::connect(vehicle.local());
+  std::array<std::uint8_t, 4> hello{1, 2, 3, 4};
+  const std::int64_t before = monotonic_now_ns();
+  ASSERT_TRUE(bridge.send(hello));
+  std::this_thread::sleep_for(30ms);  // it waits in the socket: its arrival is not when it is read
+  std::array<std::uint8_t, 16> buf{};
+  const UdpReceive r = vehicle.recv(buf, 1s);
+  const std::int64_t read = monotonic_now_ns();
+  ASSERT_TRUE(r.received);
+  ASSERT_GE(r.rx_ns, 0) << "the kernel gave no receive timestamp";
+  EXPECT_GE(r.rx_ns, before - 1'000'000);
+  EXPECT_LE(r.rx_ns, read - 25'000'000) << "the arrival, not the read, 30 ms later";
 }
 
 TEST(UdpLink, ConnectsFromAUrl) {
