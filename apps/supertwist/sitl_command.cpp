@@ -35,6 +35,7 @@ struct SitlOptions {
   sitl::SitlParams p;
   sitl::ImpairmentParams impair;
   bool impair_incoming = false;
+  bool no_timesync = false;
   double max_time = 0.0;
   bool once = false;
   bool quiet = false;
@@ -108,6 +109,14 @@ void register_sitl(CLI::App& app, int& exit_code) {
                   "ODOMETRY velocity frame: body (PX4 1.14) or local")
       ->check(CLI::IsMember({"body", "local"}))
       ->default_val("body");
+  cmd->add_option("--clock-drift", o->p.clock_drift_ppm,
+                  "The vehicle's boot clock (ODOMETRY and TIMESYNC stamps) runs this many parts "
+                  "per million fast (negative: slow)")
+      ->default_val(0.0)
+      ->check(CLI::Range(-1000.0, 1000.0));
+  cmd->add_flag("--no-timesync", o->no_timesync,
+                "Neither answer nor send TIMESYNC (an autopilot without it: fly falls back to "
+                "arrival times)");
   cmd->add_option("--events", o->events,
                   "Write events as JSON lines to this file (flushed per event)");
   cmd->add_option("--max-time", o->max_time,
@@ -174,6 +183,7 @@ void register_sitl(CLI::App& app, int& exit_code) {
     const experiment::Scenario s = experiment::load_scenario(o->scenario);
     sitl::SitlParams p = o->p;
     p.serve_next_flight = !o->once;
+    p.timesync = !o->no_timesync;
     p.signing = signing_option(o->signing_key);
     p.odometry_child_frame =
         o->odometry_frame == "local" ? mavlink::kMavFrameLocalNed : mavlink::kMavFrameBodyFrd;

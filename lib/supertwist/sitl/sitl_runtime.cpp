@@ -1,5 +1,6 @@
 #include "supertwist/sitl/sitl_runtime.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -83,6 +84,19 @@ std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns) {
   j["counters"] = counters;
   j["client"] = vehicle.has_client() ? nlohmann::ordered_json(vehicle.client_address().to_string())
                                      : nlohmann::ordered_json(nullptr);
+  const mavlink::TimeSync& ts = vehicle.timesync();
+  const mavlink::TimeSyncStats& tst = ts.stats();
+  auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
+  j["timesync"] = {
+      {"synced", ts.synced()},
+      {"client_offset_s", ts.synced() ? finite(static_cast<double>(ts.offset_ns()) * 1e-9)
+                                      : nlohmann::ordered_json(nullptr)},
+      {"rtt_s", finite(ts.rtt_s())},
+      {"requests_sent", tst.requests_sent},
+      {"answers", tst.answers},
+      {"requests_answered", tst.requests_answered}};
   return j.dump();
 }
 

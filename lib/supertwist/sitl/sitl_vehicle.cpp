@@ -56,6 +56,8 @@ void SitlParams::validate() const {
   req(motor_fault_period_s >= 0 && motor_fault_period_s <= 1e6, "motor_fault_period",
       motor_fault_period_s, "[0, 1e6] s");
   req(ground_time_s > 0 && ground_time_s < 1, "ground_time", ground_time_s, "(0, 1) s");
+  req(clock_drift_ppm >= -1000 && clock_drift_ppm <= 1000, "clock_drift", clock_drift_ppm,
+      "[-1000, 1000] ppm");
 }
 
 SitlVehicle::SitlVehicle(const SitlVehicleConfig& config, const SitlParams& params, PacketIo& io,
@@ -70,6 +72,7 @@ SitlVehicle::SitlVehicle(const SitlVehicleConfig& config, const SitlParams& para
                                                      cfg_.autopilot, control::CascadedPidParams{})),
       motor_faults_(cfg_.motor_faults),
       sender_(p_.sysid, p_.compid),
+      timesync_({}, p_.sysid),
       start_ns_(clock.now_ns()),
       ctrl_div_(cfg_.sim.rates.controller_hz, cfg_.sim.rates.physics_hz) {
   if (p_.uniform_motor_loss > 0) {
@@ -126,6 +129,7 @@ bool SitlVehicle::accept_frame(const Frame& f, const UdpAddress& from, std::int6
   client_heard_ns_ = now;
   ++stats_.clients;
   ++stats_.frames;
+  timesync_.reset();  // a new client, a new clock
   io_->set_peer(from);
   event(now, "client",
         "client " + std::to_string(f.sysid) + "/" + std::to_string(f.compid) + " at " +
@@ -165,7 +169,7 @@ void SitlVehicle::receive(std::int64_t now) {
             foreign = true;
             if (command) ++stats_.rejected_commands;
           } else if (accept_frame(f, r.from, now)) {
-            on_frame(f, now);
+            on_frame(f, now, r.rx_ns >= 0 ? r.rx_ns : now);
           }
         });
     if (foreign) ++stats_.foreign_address;
@@ -290,28 +294,57 @@ void SitlVehicle::on_command(const CommandLong& c, std::int64_t now, bool acknow
   if (acknowledge) io_->send(sender_.pack(ack));
 }
 
-void SitlVehicle::on_frame(const Frame& f, std::int64_t now) {
-  if (f.msgid == CommandLong::kSpec.id) {
+std::int64_t SitlVehicle::boot_ns(std::int64_t mono_ns) const noexcept {
+  const std::int64_t up = mono_ns - start_ns_;
+  if (p_.clock_drift_ppm == 0.0) return up;
+  return up + std::llround(static_cast<double>(up) * p_.clock_drift_ppm * 1e-6);
+}
+
+void SitlVehicle::on_frame(const Frame& f, std::int64_t now, std::int64_t rx) {
+  if (f.msgid == Timesync::kSpec.id) {
+    if (!p_.timesync) return;
+    Timesync m;
+    decode(f, m);
+    if (const auto answer = timesync_.handle(m, f.sysid, f.compid, boot_ns(rx), boot_ns(now))) {
+      io_->send(sender_.pack(*answer));
+    }
+  } else if (f.msgid == CommandLong::kSpec.id) {
     CommandLong c;
     decode(f, c);
     on_command(c, now);
   } else if (f.msgid == SetAttitudeTarget::kSpec.id) {
     SetAttitudeTarget m;
     decode(f, m);
-    if (m.target_system != p_.sysid || (m.type_mask & kAttitudeTargetIgnoreAttitude) == 0) return;
-    const RatesThrust rt = rates_thrust_from_setpoint(m);
-    if (!std::isfinite(rt.thrust) || !rt.omega_B.allFinite()) return;  // PX4 rejects these
+    if (m.target_system != p_.sysid) return;
+    // Either of PX4's modes: body rates + thrust (bit 128 set) or attitude + yaw-rate
+    // feed-forward + thrust (bit 128 clear), read as PX4 reads them (vehicle_state.hpp).
+    const AttitudeTargetCommand c = command_from_setpoint(m);
+    const bool attitude = c.mode == AttitudeTargetMode::kAttitude;
+    const RatesThrust& rt = c.rates;
+    const AttitudeThrust& at = c.attitude;
+    if (attitude) {  // PX4 rejects non-finite values; a zero quaternion has no attitude
+      if (!std::isfinite(at.thrust) || !std::isfinite(at.yaw_rate) ||
+          !at.q_WB_d.coeffs().allFinite() || !(at.q_WB_d.coeffs().cwiseAbs().maxCoeff() > 0.0))
+        return;
+    } else if (!std::isfinite(rt.thrust) || !rt.omega_B.allFinite()) {
+      return;  // PX4 rejects these
+    }
     if (seconds(now - last_setpoint_ns_) > p_.offboard_max_gap_s) stream_start_ns_ = now;
     last_setpoint_ns_ = now;
     ++setpoints_;
     if (main_mode_ == kPx4MainModeOffboard && physics_running_) {
-      sim_.set_setpoint({std::clamp(rt.thrust, 0.0, 1.0), rt.omega_B});
+      if (attitude) {
+        sim_.set_attitude_setpoint({std::clamp(at.thrust, 0.0, 1.0), at.q_WB_d, at.yaw_rate});
+      } else {
+        sim_.set_setpoint({std::clamp(rt.thrust, 0.0, 1.0), rt.omega_B});
+      }
     }
   }
 }
 
-void SitlVehicle::send_odometry(const VehicleState& s, std::int64_t now) {
-  const auto t_us = static_cast<std::uint64_t>((now - start_ns_) / 1000);
+void SitlVehicle::send_odometry(const VehicleState& s, std::int64_t sampled_ns) {
+  const auto t_us =
+      static_cast<std::uint64_t>(std::max<std::int64_t>(0, boot_ns(sampled_ns)) / 1000);
   io_->send(sender_.pack(odometry_from_state(s, t_us, 0, p_.odometry_child_frame)));
   ++odometry_sent_;
 }
@@ -330,7 +363,9 @@ void SitlVehicle::physics_tick(std::int64_t now) {
     s.v_W = m.v_W;
     s.q_WB = m.q_WB;
     s.omega_B = sim_.gyro();
-    send_odometry(s, now);
+    // The host time of the sample's instant: physics runs from physics_t0_ns_ at realtime_factor.
+    const double sampled_s = static_cast<double>(m.tick) * sim_.dt() / p_.realtime_factor;
+    send_odometry(s, physics_t0_ns_ + static_cast<std::int64_t>(std::llround(sampled_s * 1e9)));
   }
   const bool land = main_mode_ == kPx4MainModeAuto && sub_mode_ == kPx4AutoSubModeLand;
   if (!armed_) {
@@ -437,6 +472,9 @@ void SitlVehicle::step() {
     end_flight(now);
   }
   if (seconds(now - last_hb_ns_) >= p_.heartbeat_period_s) send_heartbeat(now);
+  if (p_.timesync && has_client_ && timesync_.request_due(boot_ns(now))) {
+    io_->send(sender_.pack(timesync_.make_request(boot_ns(now), client_sysid_, client_compid_)));
+  }
 }
 
 }  // namespace supertwist::sitl

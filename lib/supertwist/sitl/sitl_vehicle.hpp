@@ -6,12 +6,21 @@
 //     OFFBOARD only after more than offboard_min_stream_s of setpoints with no gap over
 //     offboard_max_gap_s (> 2 Hz), otherwise DENIED; POSCTL and AUTO.LAND accepted. ARM_DISARM
 //     (400): arm accepted before touchdown; disarm only on the ground (or with 21196 in param2).
-//   SET_ATTITUDE_TARGET with type_mask 128 addressed to us -> rate loop setpoint (OFFBOARD only).
+//   SET_ATTITUDE_TARGET addressed to us (OFFBOARD only): type_mask bit 128 set (128) -> rate loop
+//     setpoint; bit 128 clear (the attitude used, e.g. 3) -> attitude setpoint with its yaw-rate
+//     feed-forward, flown by the simulator's PX4-like attitude controller (vehicle_state.hpp).
 //   Offboard loss: in OFFBOARD and armed with no setpoint for com_of_loss_t_s -> AUTO.LAND
 //     (COM_OBL_RC_ACT = land).
 //   ODOMETRY at the mocap rate (the simulator's mocap samples with their noise and latency; the
 //     latest gyro as the rates), frame_id LOCAL_NED, velocity in child_frame_id (BODY_FRD as PX4
 //     1.14), reset_counter 0; the stream can be paused (a test hook: `sitl` maps SIGUSR1/SIGUSR2).
+//     time_usec is the instant the sample was taken (PX4 stamps ODOMETRY with its estimate's
+//     sample time), on the vehicle's boot clock.
+//   The boot clock: 0 when the vehicle starts (so seconds to hours off the client's monotonic
+//     clock), running at 1 + clock_drift_ppm * 1e-6 times the host's rate.
+//   TIMESYNC (mavlink/time_sync.hpp) as PX4 runs it: the client's requests are answered at once
+//     with the boot clock; the vehicle sends its own requests at 10 Hz to a locked client and
+//     keeps an estimate of the client's clock (the "link" event).
 // What it simulates comes as plain parts (SitlVehicleConfig: simulator parameters, initial state,
 // seed, motor-fault schedule, the autopilot's controller); `supertwist sitl` takes them from a
 // scenario (apps/supertwist/sitl_command.cpp), whose command fault (`fault:`) is the bridge's
@@ -58,6 +67,7 @@
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_counters.hpp"
 #include "supertwist/mavlink/link_io.hpp"
+#include "supertwist/mavlink/time_sync.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
 #include "supertwist/sim/scheduler.hpp"
 #include "supertwist/sim/simulator.hpp"
@@ -105,6 +115,11 @@ struct SitlParams {
   /// > 0: the whole motor-fault schedule (motor_faults and the uniform loss) repeats with this
   /// period [s, physics time]: effectiveness(t mod period). 0: once (long runs, the soak test).
   Scalar motor_fault_period_s = 0.0;
+  /// The boot clock runs this much fast (negative: slow) against the host's [ppm], in
+  /// [-1000, 1000].
+  Scalar clock_drift_ppm = 0.0;
+  /// Answer TIMESYNC and send requests (false: an autopilot without TIMESYNC, for tests).
+  bool timesync = true;
   /// Disarmed on the ground this long after a touchdown ends the flight [s], in (0, 1).
   Scalar ground_time_s = 0.5;
   /// After a flight has ended, reset to the start for the next one (false: stay landed).
@@ -159,20 +174,25 @@ class SitlVehicle {
   [[nodiscard]] const mavlink::UdpAddress& client_address() const noexcept { return client_; }
   /// Position of the vehicle now (held or simulated), ENU [m].
   [[nodiscard]] Vec3 position() const noexcept;
+  /// The vehicle's boot clock at host time `mono_ns` [ns] (see the top of this file).
+  [[nodiscard]] std::int64_t boot_ns(std::int64_t mono_ns) const noexcept;
+  /// The vehicle's side of TIMESYNC: its estimate of the client's clock, and the counters.
+  [[nodiscard]] const mavlink::TimeSync& timesync() const noexcept { return timesync_; }
 
  private:
   void receive(std::int64_t now);
   /// A frame from `from`: true if it is the client's (locking one if there is none).
   bool accept_frame(const mavlink::Frame& f, const mavlink::UdpAddress& from, std::int64_t now);
   void release_client(std::int64_t now, const char* why);
-  void on_frame(const mavlink::Frame& f, std::int64_t now);
+  void on_frame(const mavlink::Frame& f, std::int64_t now, std::int64_t rx);
   /// Executes a command; acknowledges it to the client when `ack`.
   void on_command(const mavlink::CommandLong& c, std::int64_t now, bool ack = true);
   void set_mode(std::uint8_t main, std::uint8_t sub, std::int64_t now, const std::string& why);
   void physics_tick(std::int64_t now);
   /// The flight has ended: count it and, with serve_next_flight, reset to the start.
   void end_flight(std::int64_t now);
-  void send_odometry(const mavlink::VehicleState& s, std::int64_t now);
+  /// ODOMETRY stamped with the boot clock at host time `sampled_ns`.
+  void send_odometry(const mavlink::VehicleState& s, std::int64_t sampled_ns);
   void send_heartbeat(std::int64_t now);
   void event(std::int64_t now, std::string name, std::string text);
   [[nodiscard]] bool stream_ok(std::int64_t now) const noexcept;
@@ -188,6 +208,7 @@ class SitlVehicle {
   bool motor_faults_on_ = false;
   mavlink::Sender sender_;
   mavlink::Parser parser_;
+  mavlink::TimeSync timesync_;
   std::array<std::uint8_t, 2048> rx_{};
   SitlLinkStats stats_{};
   bool has_client_ = false;
