@@ -10,6 +10,7 @@ supertwist_add_library(supertwist_control control
   hover_calibration.cpp
   fault_tolerant_controller.cpp
   fault_monitor.cpp
+  state_predictor.cpp
   PUBLIC_DEPS supertwist::math)
 supertwist_install(supertwist_control core)
 
@@ -22,4 +23,5 @@ supertwist_add_test(control_test
   test/fault_tolerant_controller_test.cpp
   test/hover_calibration_test.cpp
   test/fault_monitor_test.cpp
+  test/state_predictor_test.cpp
   LIBS supertwist::control supertwist::reference)  # the tests fly reference trajectories

@@ -36,11 +36,20 @@ bool FaultTolerantController::recalibrate_hover(Scalar hover_thrust) noexcept {
 
 bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint& ref,
                                      bool compensation, Scalar dt) noexcept {
-  const math::EulerTrig trig(y.euler);  // shared by (4)/(7) and (14)
-  const ObserverInput obs_in{y.v_W, y.euler, y.omega_B, cmd_.f_th_N, y.age_s, y.fresh};
+  return update(y, cmd_.f_th_N, y, ref, compensation, dt);
+}
+
+bool FaultTolerantController::update(const Measurement& y_observer, Scalar observer_thrust_N,
+                                     const Measurement& y_control, const TrajectoryPoint& ref,
+                                     bool compensation, Scalar dt) noexcept {
+  const Measurement& yo = y_observer;
+  const math::EulerTrig trig(yo.euler);  // shared by (4)/(7) and (14) on one measurement
+  const ObserverInput obs_in{yo.v_W, yo.euler, yo.omega_B, observer_thrust_N, yo.age_s, yo.fresh};
   if (!observer_.update(obs_in, trig, dt)) return false;
   const ObserverOutput& est = observer_.output();
 
+  const Measurement& y = y_control;
+  const bool same = &y_control == &y_observer;
   ControllerInput ctl_in;
   ctl_in.x_W = y.x_W;
   ctl_in.v_W = y.v_W;
@@ -48,7 +57,10 @@ bool FaultTolerantController::update(const Measurement& y, const TrajectoryPoint
   ctl_in.reference = ref;
   ctl_in.v1_N = est.compensated_N;
   ctl_in.compensation = compensation;
-  if (!controller_.update(ctl_in, trig, dt)) return false;
+  if (!(same ? controller_.update(ctl_in, trig, dt)
+             : controller_.update(ctl_in, math::EulerTrig(y.euler), dt))) {
+    return false;
+  }
   const ControllerOutput& u = controller_.output();
 
   cmd_.f_th_N = u.f_th_N;

@@ -40,6 +40,13 @@ class FaultTolerantController {
   /// One step; dt [s] > 0. Returns false (keeping the last command) on non-finite input.
   bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
               Scalar dt) noexcept;
+  /// The same step with the observer and the controller on different measurements (state-age
+  /// compensation, control/state_predictor.hpp): the observer on y_observer, the sample as it was
+  /// taken, with observer_thrust_N the thrust that acted at that instant (in place of f_th,k-1);
+  /// the controller on y_control, the state predicted to when the command takes effect.
+  /// update(y, ref, c, dt) is update(y, command().f_th_N, y, ref, c, dt).
+  bool update(const Measurement& y_observer, Scalar observer_thrust_N, const Measurement& y_control,
+              const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept;
 
   [[nodiscard]] const Command& command() const noexcept { return cmd_; }
   [[nodiscard]] const ThrustLossObserver& observer() const noexcept { return observer_; }

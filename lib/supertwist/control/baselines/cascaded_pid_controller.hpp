@@ -58,6 +58,7 @@ class CascadedPidController final : public OuterLoopController {
   /// the rest of `shared` (observer, STC gains) is ignored.
   CascadedPidController(const FaultTolerantControllerParams& shared, const CascadedPidParams& p);
   void reset() noexcept override;
+  using OuterLoopController::update;
   bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
               Scalar dt) noexcept override;
   [[nodiscard]] const Command& command() const noexcept override { return cmd_; }

@@ -72,7 +72,13 @@ void InertialStoController::reset() noexcept {
 
 bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& ref,
                                    bool compensation, Scalar dt) noexcept {
-  if (!observer_.update(y.v_W, y.euler, cmd_.f_th_N, dt)) return false;
+  return update(y, cmd_.f_th_N, y, ref, compensation, dt);
+}
+
+bool InertialStoController::update(const Measurement& y_observer, Scalar observer_thrust_N,
+                                   const Measurement& y, const TrajectoryPoint& ref,
+                                   bool compensation, Scalar dt) noexcept {
+  if (!observer_.update(y_observer.v_W, y_observer.euler, observer_thrust_N, dt)) return false;
   ControllerInput in;
   in.x_W = y.x_W;
   in.v_W = y.v_W;
@@ -85,7 +91,7 @@ bool InertialStoController::update(const Measurement& y, const TrajectoryPoint& 
   in.compensation = false;
   if (!controller_.update(in, dt)) return false;
   const ControllerOutput& u = controller_.output();
-  const Mat3 R = math::rotation_from_euler(y.euler);
+  const Mat3 R = math::rotation_from_euler(y_observer.euler);
   Command c;
   c.f_th_N = u.f_th_N;
   c.thrust_norm = normalizer_.normalize(u.f_th_N);

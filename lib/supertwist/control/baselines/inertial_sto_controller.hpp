@@ -41,6 +41,8 @@ class InertialStoController final : public OuterLoopController {
   void reset() noexcept override;
   bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
               Scalar dt) noexcept override;
+  bool update(const Measurement& y_observer, Scalar observer_thrust_N, const Measurement& y_control,
+              const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept override;
   [[nodiscard]] const Command& command() const noexcept override { return cmd_; }
   [[nodiscard]] const ThrustNormalizer& normalizer() const noexcept override { return normalizer_; }
   [[nodiscard]] bool estimates_thrust_loss() const noexcept override { return true; }

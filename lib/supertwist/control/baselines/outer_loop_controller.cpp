@@ -34,6 +34,11 @@ class StcController final : public OuterLoopController {
               Scalar dt) noexcept override {
     return ftc_.update(y, ref, compensate_ && compensation, dt);
   }
+  bool update(const Measurement& y_observer, Scalar observer_thrust_N, const Measurement& y_control,
+              const TrajectoryPoint& ref, bool compensation, Scalar dt) noexcept override {
+    return ftc_.update(y_observer, observer_thrust_N, y_control, ref, compensate_ && compensation,
+                       dt);
+  }
   [[nodiscard]] const Command& command() const noexcept override { return ftc_.command(); }
   [[nodiscard]] const ThrustNormalizer& normalizer() const noexcept override {
     return ftc_.normalizer();

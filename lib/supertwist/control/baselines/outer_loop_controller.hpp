@@ -31,6 +31,18 @@ class OuterLoopController {
   /// controllers without compensation). Returns false and keeps the last command on bad input.
   virtual bool update(const Measurement& y, const TrajectoryPoint& ref, bool compensation,
                       Scalar dt) noexcept = 0;
+  /// One step with the observer and the controller on different measurements (the bridge's
+  /// state-age compensation, control/state_predictor.hpp): the observer on y_observer, the sample
+  /// as it was taken, with observer_thrust_N the thrust that acted at that instant; the controller
+  /// on y_control, the state predicted to when the command takes effect. Controllers without an
+  /// observer step on y_control.
+  virtual bool update(const Measurement& y_observer, Scalar observer_thrust_N,
+                      const Measurement& y_control, const TrajectoryPoint& ref, bool compensation,
+                      Scalar dt) noexcept {
+    (void)y_observer;
+    (void)observer_thrust_N;
+    return update(y_control, ref, compensation, dt);
+  }
   [[nodiscard]] virtual const Command& command() const noexcept = 0;
   /// Newtons <-> normalised thrust, as the autopilot is fed.
   [[nodiscard]] virtual const ThrustNormalizer& normalizer() const noexcept = 0;
