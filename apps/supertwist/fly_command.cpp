@@ -54,6 +54,8 @@ struct FlyOptions {
   int local_port = 0;
   Scalar calibrate_hover_s = std::numeric_limits<Scalar>::quiet_NaN();  ///< NaN: the scenario's
   bool quiet = false;
+  bool no_timesync = false;
+  bool no_predict = false;
 };
 
 bridge::GeofenceBox parse_geofence(const std::string& text) {
@@ -175,6 +177,33 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   link["heartbeats_sent"] = l.heartbeats_sent;
   link["commands_sent"] = l.commands_sent;
   link["send_errors"] = l.send_errors;
+  const bridge::BridgeTimeStats& ts = r.time;
+  auto num = [](Scalar v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  auto spread = [&](Scalar p50, Scalar p99, Scalar max) {
+    return ordered_json{{"median", num(p50)}, {"p99", num(p99)}, {"max", num(max)}};
+  };
+  link["time_source"] = bridge::to_string(ts.time_source);
+  link["predict"] = ts.predict;
+  link["state_age_s"] = spread(ts.use_age_p50_s, ts.use_age_p99_s, ts.use_age_max_s);
+  link["arrival_age_s"] = spread(ts.arrival_age_p50_s, ts.arrival_age_p99_s, ts.arrival_age_max_s);
+  link["round_trip_s"] = num(ts.rtt_s);
+  link["min_round_trip_s"] = num(ts.min_rtt_s);
+  link["command_delay_s"] = num(ts.command_delay_s);
+  link["clock_offset_s"] = num(ts.clock_offset_s);
+  link["clock_drift_ppm"] = num(ts.drift_ppm);
+  link["predicted_steps"] = ts.predicted_steps;
+  link["duplicate_states"] = ts.duplicate_states;
+  link["reordered_states"] = ts.reordered_states;
+  link["future_stamps"] = ts.future_stamps;
+  const mavlink::TimeSyncStats& tst = ts.timesync;
+  link["timesync"] = {{"requests_sent", tst.requests_sent},
+                      {"answers", tst.answers},
+                      {"samples", tst.samples},
+                      {"rejected_rtt", tst.rejected_rtt},
+                      {"outliers", tst.outliers},
+                      {"resets", tst.resets},
+                      {"unmatched", tst.unmatched},
+                      {"requests_answered", tst.requests_answered}};
   fly["link"] = link;
   const bridge::LoopTimingStats& t = r.timing;
   fly["loop_timing"] = {{"period_s", t.period_s},
@@ -239,9 +268,16 @@ void register_fly(CLI::App& app, int& exit_code) {
                   "land [s] (0: off; default: the scenario's thrust.calibrate_hover)")
       ->check(CLI::Range(0.0, 120.0));
   cmd->add_option("--state-timeout", o->bridge.state_timeout_s,
-                  "State older than this -> hover [s]")
-      ->default_val(0.1)
+                  "A state older than this (from its timestamp, with TIMESYNC; else from its "
+                  "arrival) -> hover [s]; also the longest a state is predicted forward")
+      ->default_val(0.25)
       ->check(CLI::Range(0.005, 5.0));
+  cmd->add_flag("--no-timesync", o->no_timesync,
+                "Do not run TIMESYNC with the vehicle: state ages from arrival times, no "
+                "prediction");
+  cmd->add_flag("--no-predict", o->no_predict,
+                "Do not carry the state forward over its age and the command's delay (the "
+                "controller uses the state as it arrived)");
   cmd->add_option("--land-after", o->bridge.land_after_s,
                   "Stale state this long after the hover -> land [s]")
       ->default_val(1.0)
@@ -308,6 +344,8 @@ void register_fly(CLI::App& app, int& exit_code) {
       }
     }
     bridge::OffboardBridgeParams p = o->bridge;
+    p.timesync = !o->no_timesync;
+    p.predict = !o->no_predict;
     p.own_sysid = static_cast<std::uint8_t>(o->sysid);
     p.own_compid = static_cast<std::uint8_t>(o->compid);
     p.target_sysid = static_cast<std::uint8_t>(o->target_sysid);

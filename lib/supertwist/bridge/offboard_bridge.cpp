@@ -1,9 +1,12 @@
 #include "supertwist/bridge/offboard_bridge.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
@@ -197,6 +200,10 @@ const char* to_string(BridgeEventKind k) noexcept {
   return "?";
 }
 
+const char* to_string(TimeSource s) noexcept {
+  return s == TimeSource::kTimesync ? "timesync" : "arrival";
+}
+
 bool is_failsafe(BridgeEventKind k) noexcept {
   switch (k) {
     case BridgeEventKind::kStateTimeout:
@@ -236,6 +243,7 @@ OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParam
       ctrl_(control::make_outer_loop_controller(mission_.controller_kind, mission_.controller,
                                                 mission_.pid)),
       sender_(p_.own_sysid, p_.own_compid),
+      timesync_({}, p_.own_sysid),
       period_ns_(kNsPerS / mission_.controller_hz),
       dt_(1.0 / mission_.controller_hz),
       duration_s_(std::isnan(p_.duration_s) ? mission_.duration_s : p_.duration_s) {
@@ -262,6 +270,7 @@ OffboardBridge::OffboardBridge(const Mission& mission, const OffboardBridgeParam
       static_cast<std::size_t>((calib_s_ + duration_s_ + p_.land_timeout_s + 10.0) / dt_) + 16;
   log_.rows.reserve(rows);
   extra_.reserve(rows);
+  arrival_ages_.reserve(rows);  // states come at most at the controller's rate here (mocap 120 Hz)
   events_.reserve(64);
   last_throttle_ = ctrl_->command().thrust_norm;
   if (ctrl_->estimates_thrust_loss()) {
@@ -287,6 +296,55 @@ BridgeLinkStats OffboardBridge::link_stats() const noexcept {
   s.bad_signature = ps.bad_signature;
   s.replayed = ps.replayed;
   s.garbage_bytes = parser_.stats().discarded_bytes;
+  return s;
+}
+
+namespace {
+/// Median, p99 (nearest rank) and max of `v` (sorted here); NaN each when empty.
+std::array<Scalar, 3> spread(std::vector<Scalar> v) {
+  constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
+  if (v.empty()) return {kNaN, kNaN, kNaN};
+  std::sort(v.begin(), v.end());
+  auto rank = [&](Scalar q) {
+    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<Scalar>(v.size())));
+    return v[std::clamp<std::size_t>(k, 1, v.size()) - 1];
+  };
+  return {rank(0.5), rank(0.99), v.back()};
+}
+}  // namespace
+
+BridgeTimeStats OffboardBridge::time_stats() const {
+  BridgeTimeStats s;
+  s.time_source = time_source_;
+  s.predict = predicted_steps_ > 0;
+  s.synced = timesync_.synced();
+  constexpr Scalar kNaN = std::numeric_limits<Scalar>::quiet_NaN();
+  s.clock_offset_s = s.synced ? static_cast<Scalar>(timesync_.offset_ns()) * 1e-9 : kNaN;
+  s.drift_ppm = s.synced ? timesync_.drift_ppm() : kNaN;
+  s.rtt_s = timesync_.rtt_s();
+  s.min_rtt_s = timesync_.min_rtt_s();
+  s.command_delay_s = seconds(command_delay_ns());
+  const auto arrival = spread(std::vector<Scalar>(arrival_ages_.begin(), arrival_ages_.end()));
+  s.arrival_age_p50_s = arrival[0];
+  s.arrival_age_p99_s = arrival[1];
+  s.arrival_age_max_s = arrival[2];
+  std::vector<Scalar> use;
+  use.reserve(extra_.size());
+  for (std::size_t k = 0; k < extra_.size(); ++k) {
+    if (extra_[k].phase == static_cast<std::uint8_t>(BridgePhase::kMission) &&
+        extra_[k].state_age_s >= 0 && k < log_.rows.size() && log_.rows[k].t >= 0) {
+      use.push_back(extra_[k].state_age_s);
+    }
+  }
+  const auto used = spread(std::move(use));
+  s.use_age_p50_s = used[0];
+  s.use_age_p99_s = used[1];
+  s.use_age_max_s = used[2];
+  s.predicted_steps = predicted_steps_;
+  s.duplicate_states = duplicate_states_;
+  s.reordered_states = reordered_states_;
+  s.future_stamps = future_stamps_;
+  s.timesync = timesync_.stats();
   return s;
 }
 
@@ -340,7 +398,7 @@ void OffboardBridge::receive(std::int64_t now) {
             peer_ = r.from;
           }
           ++stats_.frames;
-          on_frame(f, now);
+          on_frame(f, now, r.rx_ns >= 0 ? r.rx_ns : now);
         });
     if (frames == 0) ++stats_.no_frame;
     if (locked_now) {
@@ -352,8 +410,17 @@ void OffboardBridge::receive(std::int64_t now) {
   if (read == kMaxDatagramsPerStep) ++stats_.drain_limited;
 }
 
-void OffboardBridge::on_frame(const Frame& f, std::int64_t now) {
+void OffboardBridge::on_frame(const Frame& f, std::int64_t now, std::int64_t rx) {
   switch (f.msgid) {
+    case Timesync::kSpec.id: {
+      if (!p_.timesync) break;
+      Timesync m;
+      decode(f, m);
+      if (const auto answer = timesync_.handle(m, f.sysid, f.compid, rx, now)) {
+        if (!io_->send(sender_.pack(*answer))) ++stats_.send_errors;
+      }
+      break;
+    }
     case Heartbeat::kSpec.id: {
       Heartbeat hb;
       decode(f, hb);
@@ -398,7 +465,8 @@ void OffboardBridge::on_frame(const Frame& f, std::int64_t now) {
       }
       have_reset_counter_ = true;
       reset_counter_ = m.reset_counter;
-      accept_state(s, now);
+      accept_state(s, now, rx,
+                   m.time_usec > 0 ? static_cast<std::int64_t>(m.time_usec) * 1000 : -1);
       break;
     }
     case AttitudeQuaternion::kSpec.id:
@@ -417,7 +485,9 @@ void OffboardBridge::on_frame(const Frame& f, std::int64_t now) {
         event(BridgeEventKind::kNonFiniteState, now,
               "non-finite state: sample dropped, observer and integrators reset");
       } else if (st == StateStatus::kOk) {
-        accept_state(s, now);
+        accept_state(
+            s, now, rx,
+            m.time_boot_ms > 0 ? static_cast<std::int64_t>(m.time_boot_ms) * 1'000'000 : -1);
       } else {
         ++stats_.rejected_states;
       }
@@ -428,12 +498,77 @@ void OffboardBridge::on_frame(const Frame& f, std::int64_t now) {
   }
 }
 
-void OffboardBridge::accept_state(const VehicleState& s, std::int64_t now) {
+void OffboardBridge::accept_state(const VehicleState& s, std::int64_t now, std::int64_t rx,
+                                  std::int64_t remote_ns) {
+  if (remote_ns >= 0) {
+    // Same stamp: a duplicate. Older: overtaken on the link (a jump back of more than a second is
+    // the vehicle's clock starting again, and is taken).
+    if (have_remote_ && remote_ns == state_remote_ns_) {
+      ++duplicate_states_;
+      return;
+    }
+    if (have_remote_ && remote_ns < state_remote_ns_ && state_remote_ns_ - remote_ns < kNsPerS) {
+      ++reordered_states_;
+      return;
+    }
+    have_remote_ = true;
+    state_remote_ns_ = remote_ns;
+  }
   ++stats_.states;
   state_ = s;
-  state_ns_ = now;  // arrival time: without TIMESYNC the vehicle's clock is not ours
+  state_rx_ns_ = rx;
+  state_ns_ = rx;  // arrival time: without TIMESYNC the vehicle's clock is not ours
+  if (time_source_ == TimeSource::kTimesync && remote_ns >= 0) {
+    const std::int64_t t = timesync_.local_from_remote_ns(remote_ns);
+    constexpr std::int64_t kFutureToleranceNs = 2'000'000;
+    if (t > rx + kFutureToleranceNs) {
+      ++future_stamps_;
+    } else {
+      state_ns_ = std::min(t, rx);
+    }
+    if (mission_started_ && arrival_ages_.size() < arrival_ages_.capacity()) {
+      arrival_ages_.push_back(static_cast<float>(seconds(rx - state_ns_)));
+    }
+  }
   have_state_ = true;
   if (mission_started_ && !finished()) watch_touchdown(s, now);
+}
+
+void OffboardBridge::choose_time_source(std::int64_t now) {
+  if (time_source_chosen_) return;
+  time_source_chosen_ = true;
+  const mavlink::TimeSyncStats& st = timesync_.stats();
+  if (p_.timesync && timesync_.synced()) {
+    time_source_ = TimeSource::kTimesync;
+    event(BridgeEventKind::kInfo, now,
+          fmt("TIMESYNC: the vehicle's clock is %.6f s behind ours, round trip %.1f ms: state ages "
+              "from its timestamps",
+              static_cast<Scalar>(timesync_.offset_ns()) * 1e-9, timesync_.rtt_s() * 1e3) +
+              (p_.predict ? ", states predicted to the command's effect" : ", no prediction"));
+    return;
+  }
+  time_source_ = TimeSource::kArrival;
+  std::string why = !p_.timesync ? "TIMESYNC off"
+                    : st.answers == 0
+                        ? "the vehicle did not answer TIMESYNC (" +
+                              std::to_string(st.requests_sent) + " requests)"
+                        : "too few usable TIMESYNC answers (" + std::to_string(st.samples) +
+                              " of " + std::to_string(st.answers) + ")";
+  event(BridgeEventKind::kInfo, now,
+        why +
+            ": state ages from arrival times (they leave out the vehicle's own latency and the "
+            "link's), no prediction");
+}
+
+bool OffboardBridge::predicting() const noexcept {
+  return p_.predict && time_source_ == TimeSource::kTimesync && history_.size() > 0 &&
+         (phase_ == BridgePhase::kMission || phase_ == BridgePhase::kLanding);
+}
+
+std::int64_t OffboardBridge::command_delay_ns() const noexcept {
+  const Scalar rtt = timesync_.rtt_s();
+  if (!std::isfinite(rtt)) return 0;
+  return ns(std::clamp(rtt / 2, 0.0, p_.state_timeout_s));
 }
 
 void OffboardBridge::watch_touchdown(const VehicleState& s, std::int64_t now) {
@@ -601,6 +736,11 @@ void OffboardBridge::step() {
   const std::int64_t now = clock_->now_ns();
   receive(now);
   if (now - last_hb_sent_ns_ >= ns(p_.heartbeat_period_s)) send_heartbeat(now);
+  if (p_.timesync && have_peer_ && timesync_.request_due(now)) {
+    if (!io_->send(sender_.pack(timesync_.make_request(now, p_.target_sysid, p_.target_compid)))) {
+      ++stats_.send_errors;
+    }
+  }
   if (phase_ < BridgePhase::kMission) {
     startup(now);
   } else if (!finished()) {
@@ -644,6 +784,7 @@ void OffboardBridge::startup(std::int64_t now) {
           phase_ = BridgePhase::kFailed;
           return;
         }
+        choose_time_source(now);
         phase_ = BridgePhase::kRequestOffboard;
         phase_since_ns_ = now;
         send_command(kMavCmdDoSetMode, 1.0F, static_cast<float>(kPx4MainModeOffboard), now);
@@ -742,8 +883,10 @@ void OffboardBridge::fly(std::int64_t now) {
     if (phase_ == BridgePhase::kLanding) landing_ramp(now, c);
   }
 
-  // The setpoint stream.
+  // The setpoint stream, and what it asks of the vehicle for the prediction: the thrust in
+  // newtons before the mission's fault (the controller's f_th when it is not clamped).
   send_setpoint(c.rates, c.throttle, now);
+  history_.push({now, ctrl_->normalizer().to_newtons(last_throttle_) + c.f_loss, last_rates_});
   log_step(t, c.ref, last_throttle_, c.f_loss, c.fault_active, c.comp && !stale_, now);
 }
 
@@ -905,7 +1048,8 @@ control::TrajectoryPoint OffboardBridge::reference(std::int64_t now, Scalar t, b
     ref.position = p0.position;
     ref.yaw = p0.yaw;
   } else if (!stale_ && phase_ == BridgePhase::kMission) {
-    ref = traj_->sample(t);
+    // Predicting, the controller's state is the one of now + d: so is its reference.
+    ref = traj_->sample(predicting() ? t + seconds(command_delay_ns()) : t);
     comp = mission_.compensation.active(t);
   } else if (!stale_ && phase_ == BridgePhase::kLanding) {
     ref = landing_reference(now);
@@ -943,7 +1087,29 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
   if (have_state_) {
     const auto periods = std::clamp<std::int64_t>(
         (now - last_step_ns_ + period_ns_ / 2) / period_ns_, 1, kMaxStepPeriods);
-    ctrl_->update(measurement(), c.ref, c.comp, dt_ * static_cast<Scalar>(periods));
+    const Scalar dt = dt_ * static_cast<Scalar>(periods);
+    const control::Measurement y = measurement();
+    if (predicting()) {
+      // See "Time" at the top of the header: the controller on the state at now + d, the
+      // observer on the sample with the thrust that acted at its instant.
+      const std::int64_t d = command_delay_ns();
+      control::PredictionRequest pr;
+      pr.sample = y;
+      pr.sample_ns = state_ns_;
+      pr.until_ns = now + d;
+      pr.command_delay_ns = d;
+      // The loss held over the horizon: the observer's estimate f̂ (for the paper's design
+      // alpha sig(e) + v1), not the v1 the controller compensates, which lags a changing loss.
+      pr.f_loss_N = ctrl_->estimates_thrust_loss() ? ctrl_->command().f_loss_hat_N : 0.0;
+      if (!std::isfinite(pr.f_loss_N)) pr.f_loss_N = 0.0;
+      const control::SentCommand* then = history_.at(state_ns_ - d);
+      const control::Measurement y_pred =
+          control::predict_state(mission_.controller.model, pr, history_);
+      ctrl_->update(y, then->f_th_N, y_pred, c.ref, c.comp, dt);
+      ++predicted_steps_;
+    } else {
+      ctrl_->update(y, c.ref, c.comp, dt);
+    }
     if (calibrating_ && !settling_)
       calibrator_->add(t + calib_s_, ctrl_->command().f_th_N, ctrl_->compensated_loss_N());
   }
@@ -1070,7 +1236,14 @@ void OffboardBridge::log_step(Scalar t, const control::TrajectoryPoint& ref, Sca
                               Scalar f_loss, bool fault_active, bool comp, std::int64_t now) {
   if (log_.rows.size() == log_.rows.capacity()) return;  // never reallocate in the loop
   const control::Measurement y = measurement();
-  log_.rows.push_back(record::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, ref,
+  // With time from TIMESYNC the state is paired with the trajectory at its own instant, so that
+  // the logged error is the vehicle's at that instant, not the state's age times its speed.
+  const control::TrajectoryPoint at_state =
+      time_source_ == TimeSource::kTimesync && phase_ == BridgePhase::kMission && !calibrating_ &&
+              !stale_ && have_state_
+          ? traj_->sample(std::max(0.0, t - seconds(now - state_ns_)))
+          : ref;
+  log_.rows.push_back(record::make_log_row(t, y.x_W, y.v_W, y.euler, y.omega_B, at_state,
                                            ctrl_->command(), throttle, f_loss, fault_active, comp,
                                            alarm_ && alarm_->state().raised));
   BridgeRowExtra e;

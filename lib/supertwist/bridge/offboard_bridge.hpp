@@ -23,6 +23,28 @@
 //      checked finite and clamped, and a log row;
 //   5. a HEARTBEAT every heartbeat_period_s.
 //
+// Time (docs/design.md "State age"): every state the vehicle sends is already old when it
+// arrives (its estimator, the link), and the command computed from it acts later still.
+//   TIMESYNC (mavlink/time_sync.hpp): requests at 10 Hz once the vehicle is found, the vehicle's
+//     requests answered; at the end of the warm-up the time source is chosen for the flight:
+//     timesync when the offset is usable, otherwise arrival (event; also with params.timesync
+//     off). Arrival times come from the kernel's receive timestamp where the PacketIo has one.
+//   The state's instant: ODOMETRY.time_usec (LOCAL_POSITION_NED.time_boot_ms) mapped to our
+//     clock with the offset; its age at any moment is now minus that instant (with arrival: now
+//     minus its arrival). A state stamped with the previous one's time, or older (overtaken on
+//     the link), is dropped; one stamped after it arrived gets its arrival time.
+//   The stale-state failsafe compares that age with state_timeout_s.
+//   Prediction (params.predict, with time from TIMESYNC, control/state_predictor.hpp): in the
+//     mission and the controlled landing, the controller runs on the state carried forward from its
+//     instant to now + d, d = rtt / 2 the one-way delay of the command (at most state_timeout_s),
+//     with the commands sent over that interval (CommandHistory: thrust in newtons before the
+//     mission's fault, body rates) and the loss the controller compensates; it tracks the
+//     trajectory at t + d, the instant its command takes effect. The observer is driven at the
+//     sample's instant instead, with the thrust that acted then (the command sent d before it),
+//     so that its model and its measurement belong together whatever the delay; it then lags by
+//     the age, which no prediction can remove, and is not fed its own extrapolation back (a loop
+//     that delays it further). The log pairs each state with the reference at its instant.
+//
 // Start-up (PX4's rules, docs/design.md "PX4 over MAVLink"): wait for the vehicle's HEARTBEAT and a
 // state; stream setpoints (the controller's hover command: thrust M g normalised, zero rates) for
 // setpoint_warmup_s (> 1 s); check the vehicle is within max_start_distance_m of trajectory(0);
@@ -52,7 +74,8 @@
 //   vehicle leaves OFFBOARD            -> pilot: the controller is not stepped (integrators and
 //        observer frozen), the last command keeps streaming (PX4 needs it to return to OFFBOARD),
 //        the mode is never requested again. Back in OFFBOARD -> the mission goes on.
-//   state older than state_timeout_s  -> hover: the controller is not stepped (observer and
+//   state older than state_timeout_s (its age) -> hover: the controller is not stepped (observer
+//   and
 //        integrators hold), the last thrust it computed is commanded with zero body rates, the
 //        reference becomes the last good position; state back within land_after_s -> mission
 //        resumes; stale longer -> blind land (below). Not once the touchdown ramp runs.
@@ -109,9 +132,11 @@
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
+#include "supertwist/control/state_predictor.hpp"
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_counters.hpp"
 #include "supertwist/mavlink/link_io.hpp"
+#include "supertwist/mavlink/time_sync.hpp"
 #include "supertwist/mavlink/vehicle_state.hpp"
 #include "supertwist/record/flight_log.hpp"
 
@@ -160,8 +185,15 @@ struct OffboardBridgeParams {
   /// MAVLink 2 signing (mavlink/signing.hpp): every frame sent is signed, and only frames signed
   /// with the same key are read. Unset: unsigned, and signed frames are rejected.
   std::optional<mavlink::SigningConfig> signing;
-  bool arm = false;                   ///< Send the arm command (otherwise the pilot arms).
-  Scalar state_timeout_s = 0.1;       ///< State older than this -> hover [s], > 0.
+  bool arm = false;  ///< Send the arm command (otherwise the pilot arms).
+  /// A state older than this (its age: see "Time" at the top of this file) -> hover [s], > 0.
+  /// Also the longest a state is carried forward by the prediction.
+  Scalar state_timeout_s = 0.25;
+  /// Run TIMESYNC with the vehicle (requests at 10 Hz, its requests answered). Off: state ages
+  /// from arrival times, no prediction.
+  bool timesync = true;
+  /// State-age compensation (see "Time" at the top of this file); needs TIMESYNC.
+  bool predict = true;
   Scalar land_after_s = 1.0;          ///< Hover on stale state this long -> blind land [s], > 0.
   Scalar setpoint_warmup_s = 1.2;     ///< Setpoints streamed before DO_SET_MODE [s], > 1 (PX4).
   Scalar command_retry_s = 0.5;       ///< Resend an unacknowledged command after [s], > 0.
@@ -277,6 +309,34 @@ struct BridgeLinkStats : mavlink::LinkCounters {
   std::uint64_t send_errors = 0;
 };
 
+/// Where the states' ages come from (summary.json fly.link.time_source).
+enum class TimeSource : std::uint8_t {
+  kArrival,   ///< Arrival times: no TIMESYNC (off, or the vehicle did not answer).
+  kTimesync,  ///< The vehicle's timestamps mapped to our clock by TIMESYNC.
+};
+const char* to_string(TimeSource s) noexcept;  ///< "arrival", "timesync"
+
+/// Ages and clocks as the bridge measured them (summary.json fly.link).
+struct BridgeTimeStats {
+  TimeSource time_source = TimeSource::kArrival;
+  bool predict = false;             ///< The prediction ran (predict on, and time from TIMESYNC).
+  bool synced = false;              ///< TIMESYNC's offset is usable now.
+  Scalar clock_offset_s = 0;        ///< Our clock minus the vehicle's [s] (NaN unsynced).
+  Scalar drift_ppm = 0;             ///< Of the vehicle's clock against ours.
+  Scalar rtt_s = 0, min_rtt_s = 0;  ///< TIMESYNC's round trip: filtered, shortest [s] (NaN: none).
+  Scalar command_delay_s = 0;       ///< One way, rtt / 2, as the prediction used it [s].
+  /// The state's age when it arrived (its sample instant to the kernel's receive time) and when
+  /// the controller used it, over the mission [s]: median, p99, max (NaN when there were none;
+  /// arrival ages only with TIMESYNC).
+  Scalar arrival_age_p50_s = 0, arrival_age_p99_s = 0, arrival_age_max_s = 0;
+  Scalar use_age_p50_s = 0, use_age_p99_s = 0, use_age_max_s = 0;
+  std::uint64_t predicted_steps = 0;   ///< Controller steps on a predicted state.
+  std::uint64_t duplicate_states = 0;  ///< States with the timestamp of the last one (dropped).
+  std::uint64_t reordered_states = 0;  ///< States older than the last one (dropped).
+  std::uint64_t future_stamps = 0;     ///< Stamped after they arrived (arrival time used).
+  mavlink::TimeSyncStats timesync;
+};
+
 /// Extra log columns beyond docs/design.md's (after comp_active).
 struct BridgeRowExtra {
   Scalar state_age_s = 0.0;   ///< Age of the state the row used [s].
@@ -314,6 +374,10 @@ class OffboardBridge {
   [[nodiscard]] const record::FlightLog& log() const noexcept { return log_; }
   [[nodiscard]] const std::vector<BridgeRowExtra>& log_extra() const noexcept { return extra_; }
   [[nodiscard]] BridgeLinkStats link_stats() const noexcept;
+  /// Ages and clocks (BridgeTimeStats); sorts the logged ages, so not for the loop.
+  [[nodiscard]] BridgeTimeStats time_stats() const;
+  [[nodiscard]] TimeSource time_source() const noexcept { return time_source_; }
+  [[nodiscard]] const mavlink::TimeSync& timesync() const noexcept { return timesync_; }
   [[nodiscard]] const OffboardBridgeParams& params() const noexcept { return p_; }
   [[nodiscard]] const Mission& mission() const noexcept { return mission_; }
   [[nodiscard]] const control::OuterLoopController& controller() const noexcept { return *ctrl_; }
@@ -343,8 +407,17 @@ class OffboardBridge {
 
  private:
   void receive(std::int64_t now);
-  void on_frame(const mavlink::Frame& f, std::int64_t now);
-  void accept_state(const mavlink::VehicleState& s, std::int64_t now);
+  /// A frame of the vehicle's, arrived at rx (our clock).
+  void on_frame(const mavlink::Frame& f, std::int64_t now, std::int64_t rx);
+  /// A state that arrived at rx, stamped remote_ns on the vehicle's clock (-1: not stamped).
+  void accept_state(const mavlink::VehicleState& s, std::int64_t now, std::int64_t rx,
+                    std::int64_t remote_ns);
+  /// At the end of the warm-up: time from TIMESYNC if it is synced, else from arrivals (event).
+  void choose_time_source(std::int64_t now);
+  /// True when this step's controller runs on a predicted state.
+  [[nodiscard]] bool predicting() const noexcept;
+  /// The one-way delay of a command, rtt / 2, within [0, state_timeout_s] [ns].
+  [[nodiscard]] std::int64_t command_delay_ns() const noexcept;
   /// A state at ground contact after the mission started: the fastest descent among them, and a
   /// hard touchdown once it exceeds hard_touchdown_mps.
   void watch_touchdown(const mavlink::VehicleState& s, std::int64_t now);
@@ -414,6 +487,7 @@ class OffboardBridge {
   std::optional<control::ThrustMarginMonitor> margin_;  ///< Likewise
   mavlink::Sender sender_;
   mavlink::Parser parser_;
+  mavlink::TimeSync timesync_;
   std::int64_t period_ns_;
   Scalar dt_;
   Scalar duration_s_;
@@ -436,7 +510,18 @@ class OffboardBridge {
   bool offboard_seen_in_mission_ = true;
   bool have_state_ = false;
   mavlink::VehicleState state_{};
-  std::int64_t state_ns_ = 0;
+  std::int64_t state_ns_ = 0;  ///< The state's instant on our clock (its arrival without TIMESYNC)
+  std::int64_t state_rx_ns_ = 0;  ///< When it arrived
+  bool have_remote_ = false;
+  std::int64_t state_remote_ns_ = 0;  ///< Its stamp on the vehicle's clock
+
+  // Time.
+  TimeSource time_source_ = TimeSource::kArrival;
+  bool time_source_chosen_ = false;
+  control::CommandHistory history_;  ///< What was sent, for the prediction
+  std::vector<float> arrival_ages_;  ///< [s], reserved; mission states only
+  std::uint64_t predicted_steps_ = 0, duplicate_states_ = 0, reordered_states_ = 0,
+                future_stamps_ = 0;
   bool have_reset_counter_ = false;
   std::uint8_t reset_counter_ = 0;
   bool odometry_seen_ = false;

@@ -109,6 +109,7 @@ FlyRunResult flight_result(const OffboardBridge& bridge, const LoopTimingStats& 
   r.events = bridge.events();
   r.calibration = bridge.calibration();
   r.link = bridge.link_stats();
+  r.time = bridge.time_stats();
   r.timing = timing;
   r.wall_time_s = wall_time_s;
   r.period_s = static_cast<Scalar>(bridge.period_ns()) * 1e-9;

@@ -74,6 +74,7 @@ struct FlyRunResult {
   record::FlightLog log;  ///< As recorded in log.csv (without the bridge's extra columns).
   std::vector<BridgeEvent> events;
   BridgeLinkStats link;
+  BridgeTimeStats time;  ///< Ages and clocks (summary.json fly.link)
   LoopTimingStats timing;
   Scalar wall_time_s = 0.0;  ///< The real-time loop, start to end [s].
   Scalar period_s = 0.0;     ///< The controller period [s].

@@ -200,9 +200,13 @@ TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
   const std::int64_t paused = r.clock.now_ns();
   ASSERT_TRUE(r.run_until([&] { return r.find(BridgeEventKind::kStateTimeout) != nullptr; }, 1.0));
   const BridgeEvent* hover = r.find(BridgeEventKind::kStateTimeout);
-  // The last sample was delivered at most one mocap period before the pause.
-  EXPECT_LE(hover->mono_ns - paused, 110'000'000);
-  EXPECT_GE(hover->mono_ns - paused, 100'000'000 - 9'000'000);
+  // The age runs from the last sample's instant (TIMESYNC): it was sent at most one mocap period
+  // before the pause, taken the mocap latency (10 ms) before it was sent; the bridge looks every
+  // 5 ms.
+  EXPECT_EQ(r.bridge.time_source(), TimeSource::kTimesync);
+  const std::int64_t timeout = 250'000'000, latency = 10'000'000;
+  EXPECT_LE(hover->mono_ns - paused, timeout - latency + 6'000'000);
+  EXPECT_GE(hover->mono_ns - paused, timeout - latency - 9'000'000 - 2'000'000);
   EXPECT_TRUE(r.bridge.failsafe_bits() & kFailsafeStaleState);
   r.run_for(0.1);
   const SetAttitudeTarget sp = r.bridge.last_setpoint();
@@ -220,7 +224,7 @@ TEST(OffboardBridge, StaleStateHoversWithinTheTimeoutThenLands) {
   ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 10.0));
   EXPECT_EQ(r.bridge.last_setpoint().thrust, 0.0F);
   EXPECT_LT(r.vehicle.position().z(), 0.6);
-  expect_outcome(r.bridge, MissionStatus::kAborted, "state lost at t = 4.1 s of 20.0 s", 1);
+  expect_outcome(r.bridge, MissionStatus::kAborted, "state lost at t = 4.2 s of 20.0 s", 1);
   // The open-loop descent is planned for the worst case; the vehicle's disarm on touchdown ends it
   // at once (no "left OFFBOARD" once the vehicle is reset for the next flight).
   const BridgeEvent* landed = r.find(BridgeEventKind::kLanded);
@@ -853,6 +857,83 @@ TEST(OffboardBridge, TwoFlightsInARowAgainstOneVehicle) {
   std::printf("two flights: rms_ez 5-12 s %.4f m then %.4f m\n", a.phases[1].rms_ez,
               b.phases[1].rms_ez);
   EXPECT_NEAR(b.phases[1].rms_ez, a.phases[1].rms_ez, 0.2 * a.phases[1].rms_ez);
+}
+
+TEST(OffboardBridge, TimesyncGivesEachStateItsAgeFromTheVehiclesClock) {
+  // The vehicle boots 1 s after our clock's zero and its clock runs 200 ppm fast.
+  sitl::SitlParams vp = testing::with_pilot_gcs();
+  vp.clock_drift_ppm = 200.0;
+  Rig r(short_scenario(), armed_params(), vp);
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(4.0);
+  const BridgeTimeStats t = r.bridge.time_stats();
+  EXPECT_EQ(t.time_source, TimeSource::kTimesync);
+  EXPECT_TRUE(t.synced);
+  EXPECT_TRUE(t.predict);
+  EXPECT_GT(t.predicted_steps, 700u);
+  // In memory the bridge reads its datagrams only at its 5 ms steps: the round trip is the wait
+  // for the step, and half of it shifts the offset.
+  EXPECT_LT(t.rtt_s, 0.0055);
+  // Ours minus the vehicle's, now: it booted at our 1 s and has run 200 ppm fast since.
+  EXPECT_NEAR(t.clock_offset_s, 1.0 - 200e-6 * (r.now_s() - 1.0), 0.003);
+  // A state is the mocap sample of 10 ms before it was sent, read at the next 5 ms step.
+  EXPECT_GT(t.arrival_age_p50_s, 0.009);
+  EXPECT_LT(t.arrival_age_p50_s, 0.016);
+  EXPECT_GE(t.use_age_p50_s, t.arrival_age_p50_s);
+  EXPECT_LT(t.use_age_max_s, 0.035);
+  EXPECT_EQ(t.reordered_states + t.duplicate_states + t.future_stamps, 0u);
+  // The vehicle asked too, and we answered: it knows our clock.
+  EXPECT_GT(r.vehicle.timesync().stats().answers, 40u);
+  EXPECT_TRUE(r.vehicle.timesync().synced());
+  EXPECT_GT(t.timesync.requests_answered, 40u);
+  ASSERT_TRUE(r.run_until([&] { return r.bridge.finished(); }, 40.0));
+  EXPECT_EQ(r.bridge.outcome().status, MissionStatus::kCompleted);
+}
+
+TEST(OffboardBridge, WithoutTimesyncAnswersTheAgeComesFromArrivalAndNothingIsPredicted) {
+  sitl::SitlParams vp = testing::with_pilot_gcs();
+  vp.timesync = false;
+  Rig r(short_scenario(), armed_params(), vp);
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(2.0);
+  const BridgeTimeStats t = r.bridge.time_stats();
+  EXPECT_EQ(t.time_source, TimeSource::kArrival);
+  EXPECT_FALSE(t.predict);
+  EXPECT_EQ(t.predicted_steps, 0u);
+  EXPECT_GT(t.timesync.requests_sent, 10u);
+  EXPECT_EQ(t.timesync.answers, 0u);
+  bool said = false;
+  for (const BridgeEvent& e : r.bridge.events()) {
+    said = said || e.text.find("did not answer TIMESYNC") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
+  // Arrival ages: only how long a state is held between two mocap samples (120 Hz, 5 ms steps).
+  EXPECT_LT(t.use_age_max_s, 0.0155);
+}
+
+TEST(OffboardBridge, AnOvertakenOrRepeatedStateIsDropped) {
+  Rig r(short_scenario(), armed_params());
+  ASSERT_TRUE(r.run_until([&] { return in_mission(r); }, 5.0));
+  r.run_for(1.0);
+  const std::uint64_t states = r.bridge.link_stats().states;
+  VehicleState far;
+  far.x_W = Vec3(3, 3, 3);
+  // Stamped 50 ms before the latest state: overtaken on the link. 2 s before: the vehicle's clock
+  // started again, taken.
+  const auto now_us = static_cast<std::uint64_t>(r.vehicle.boot_ns(r.clock.now_ns()) / 1000);
+  r.inject_to_bridge(odometry_from_state(far, now_us - 60'000, 0), 1, 1, kVehicleAddr);
+  r.run_for(0.005);
+  const BridgeTimeStats t = r.bridge.time_stats();
+  EXPECT_EQ(t.reordered_states, 1u);
+  EXPECT_LT(std::abs(r.bridge.log().rows.back().x), 1.5) << "the overtaken state was used";
+  // The same stamp twice: a duplicate.
+  const auto dup_us = static_cast<std::uint64_t>(r.vehicle.boot_ns(r.clock.now_ns()) / 1000);
+  r.inject_to_bridge(odometry_from_state(far, dup_us, 0), 1, 1, kVehicleAddr);
+  r.inject_to_bridge(odometry_from_state(far, dup_us, 0), 1, 1, kVehicleAddr);
+  r.run_for(0.005);
+  EXPECT_EQ(r.bridge.time_stats().duplicate_states, t.duplicate_states + 1);
+  r.run_for(0.05);
+  EXPECT_GT(r.bridge.link_stats().states, states + 2);  // the vehicle's own states go on
 }
 
 }  // namespace
