@@ -17,6 +17,11 @@
 //      to the same fields; frames node-mavlink signed (MavLinkProtocolV2.sign) must pass our parser
 //      given the key, with their link id and timestamps, while a replayed one, one with a changed
 //      signature byte, one signed with another key and an unsigned one are rejected and counted.
+//   D. the TIMESYNC exchange, both ways, over UDP on loopback: node-mavlink acts as an autopilot
+//      whose clock is ours shifted by a known amount; our tool (`timesync`) must estimate that
+//      offset from node's answers, node's estimate from our answers must find it too, our answers
+//      must echo node's requests exactly, and answers to no request of ours (a made-up one, a
+//      replayed one) and a request addressed to another system must be ignored and counted.
 // Exits 1 listing every disagreement.
 //
 // usage: node interop.cjs --tool PATH --modules DIR/node_modules --work DIR
@@ -376,12 +381,216 @@ async function partC() {
   console.log(`C: node-mavlink's signed frames: ${out.frames.length} accepted by us; rejected ${JSON.stringify(st)}`);
 }
 
+// ---- D. TIMESYNC exchange over UDP ----
+// node-mavlink is the autopilot (1/1), our tool the companion computer (255/190). Node's clock is
+// CLOCK_MONOTONIC (process.hrtime on Linux, the tool's time base) shifted by NODE_SHIFT_NS, so
+// the true offset, our time minus node's, is -NODE_SHIFT_NS.
+async function partD() {
+  const dgram = require('dgram');
+  const { spawn } = require('child_process');
+  const NODE_SYS = 1, NODE_COMP = 1, OUR_SYS = 255, OUR_COMP = 190;
+  const NODE_SHIFT_NS = 3141592653n;  // node's clock runs 3.14 s ahead of ours
+  const nodeClock = () => process.hrtime.bigint() + NODE_SHIFT_NS;
+  const trueOffset = -NODE_SHIFT_NS;  // ours minus node's
+  const TOLERANCE_NS = 1000000n;      // 1 ms
+  const SECONDS = 3;
+  const abs = (x) => (x < 0n ? -x : x);
+  const ms = (ns) => (Number(ns) / 1e6).toFixed(3);
+  const median = (xs) => {
+    const s = [...xs].sort((a, b) => (a < b ? -1 : a > b ? 1 : 0));
+    return s.length ? s[s.length >> 1] : undefined;
+  };
+
+  const sock = dgram.createSocket('udp4');
+  await new Promise((resolve, reject) => {
+    sock.once('error', reject);
+    sock.bind(0, '127.0.0.1', () => { sock.off('error', reject); resolve(); });
+  });
+  const port = sock.address().port;
+  const errors = [];
+  sock.on('error', (e) => errors.push(String(e)));
+
+  const proto = new MavLinkProtocolV2(NODE_SYS, NODE_COMP);
+  let seq = 0;
+  let peer = null;       // the tool's address, from its first datagram
+  const sendBytes = (bytes) => sock.send(bytes, peer.port, peer.address);
+  const sendMsg = (m) => {
+    const bytes = proto.serialize(m, seq);
+    seq = (seq + 1) & 0xFF;
+    sendBytes(bytes);
+    return bytes;
+  };
+  const timesync = (values) => Object.assign(new common.TimeSync(), values);
+
+  const pending = new Map();   // ts1 of node's requests -> times answered
+  let nodeRequests = 0;
+  const ourRequests = [];      // {m, header, rx}
+  const ourAnswers = [];       // {m, header, rx}
+  const answerFrames = [];     // node's answers as sent, for the replay
+  const answerDelays = [];     // node's rx -> tc1 [ns]
+  let otherPackets = 0, otherSenders = 0;
+  const injected = { bogus: null, replayed: null, foreignTs1: null };
+  let requestTimer = null, injectTimer = null;
+
+  const onPacket = (p, rx) => {
+    if (p.header.msgid !== common.TimeSync.MSG_ID) { ++otherPackets; return; }
+    const m = p.protocol.data(p.payload, common.TimeSync);
+    if (m.tc1 === 0n) {
+      ourRequests.push({ m, header: p.header, rx });
+      const a = timesync({ tc1: nodeClock(), ts1: m.ts1, targetSystem: p.header.sysid,
+                           targetComponent: p.header.compid });
+      answerDelays.push(a.tc1 - rx);
+      answerFrames.push(sendMsg(a));
+    } else {
+      ourAnswers.push({ m, header: p.header, rx });
+    }
+  };
+  const startRequests = () => {
+    const request = () => {
+      const r = timesync({ tc1: 0n, ts1: nodeClock(), targetSystem: OUR_SYS, targetComponent: OUR_COMP });
+      pending.set(r.ts1, 0);
+      ++nodeRequests;
+      sendMsg(r);
+    };
+    request();
+    requestTimer = setInterval(request, 100);
+    injectTimer = setTimeout(() => {
+      // An answer to a request we never sent (1 ns after our latest one; tc1 1 s off), ...
+      const last = ourRequests[ourRequests.length - 1].m.ts1;
+      injected.bogus = timesync({ tc1: nodeClock() - 1000000000n, ts1: last + 1n, targetSystem: OUR_SYS,
+                                  targetComponent: OUR_COMP });
+      sendMsg(injected.bogus);
+      // ... a second copy of an answer we already had, ...
+      injected.replayed = answerFrames[answerFrames.length - 2];
+      sendBytes(injected.replayed);
+      // ... and a request addressed to another system.
+      injected.foreignTs1 = nodeClock();
+      sendMsg(timesync({ tc1: 0n, ts1: injected.foreignTs1, targetSystem: 42, targetComponent: 1 }));
+    }, 1200);
+  };
+  // One splitter and parser for the whole exchange; each datagram (one frame from our tool) goes in
+  // with its arrival time, which the parsed packet picks up in order.
+  const splitter = new MavLinkPacketSplitter();
+  const arrivals = [];
+  splitter.pipe(new MavLinkPacketParser())
+    .on('data', (p) => onPacket(p, arrivals.shift()))
+    .on('error', (e) => errors.push(String(e)));
+  let datagrams = 0;
+  sock.on('message', (buf, rinfo) => {
+    const rx = nodeClock();
+    if (peer === null) {
+      peer = { address: rinfo.address, port: rinfo.port };
+      startRequests();
+    } else if (rinfo.address !== peer.address || rinfo.port !== peer.port) {
+      ++otherSenders;
+      return;
+    }
+    ++datagrams;
+    arrivals.push(rx);
+    splitter.write(buf);
+  });
+
+  const t0 = nodeClock();
+  const child = spawn(tool, ['timesync', '--port', String(port), '--seconds', String(SECONDS),
+                             '--sysid', String(OUR_SYS), '--compid', String(OUR_COMP),
+                             '--target-sysid', String(NODE_SYS), '--target-compid', String(NODE_COMP)]);
+  let stdout = '', stderr = '';
+  child.stdout.on('data', (d) => { stdout += d; });
+  child.stderr.on('data', (d) => { stderr += d; });
+  const status = await new Promise((resolve) => child.on('close', resolve));
+  clearInterval(requestTimer);
+  clearTimeout(injectTimer);
+  await new Promise((resolve) => setTimeout(resolve, 100));  // datagrams still in flight
+  sock.close();
+  if (status !== 0) {
+    console.error(`${tool} timesync failed (${status}): ${stderr}`);
+    process.exit(1);
+  }
+  const out = JSON.parse(stdout);
+  const st = out.stats;
+  check(errors.length === 0, `D: node-side errors: ${errors.join('; ')}`);
+  check(peer !== null && injected.bogus !== null, 'D: the exchange did not get going (no datagram from our tool, or no injection)');
+  if (peer === null || injected.bogus === null) return;
+  check(otherSenders === 0 && otherPackets === 0, `D: ${otherSenders} datagrams from elsewhere, ${otherPackets} non-TIMESYNC frames`);
+  check(splitter.validPackages === datagrams && splitter.invalidPackages === 0 && splitter.unknownPackagesCount === 0 &&
+        arrivals.length === 0,
+        `D: node's splitter took ${splitter.validPackages} frames of ${datagrams} datagrams (invalid ` +
+        `${splitter.invalidPackages}, unknown ${splitter.unknownPackagesCount}, ${arrivals.length} left)`);
+  check(peer.port === out.link.local_port, `D: our tool sent from port ${peer.port}, says it is bound to ${out.link.local_port}`);
+
+  // (a) our estimate, from node's answers.
+  const ourOffset = BigInt(out.offset_ns);
+  check(out.synced === true, `D: our tool is not synced (${JSON.stringify(st)})`);
+  check(abs(ourOffset - trueOffset) <= TOLERANCE_NS,
+        `D: our offset ${ourOffset} ns, the true one ${trueOffset} ns (off by ${ms(ourOffset - trueOffset)} ms)`);
+  check(typeof out.rtt_s === 'number' && out.rtt_s > 0 && out.rtt_s < 0.02, `D: our round trip ${out.rtt_s} s`);
+  check(st.samples >= 10 && st.outliers === 0 && st.resets === 0, `D: our filter ${JSON.stringify(st)}`);
+
+  // Our requests: our clock now, to node's system, each answered by node.
+  check(ourRequests.length === st.requests_sent, `D: node got ${ourRequests.length} requests, we sent ${st.requests_sent}`);
+  ourRequests.forEach(({ m, header, rx }, i) => {
+    const where = `D: our request ${i} (ts1 ${m.ts1})`;
+    check(header.sysid === OUR_SYS && header.compid === OUR_COMP && m.targetSystem === NODE_SYS &&
+          m.targetComponent === NODE_COMP,
+          `${where}: from ${header.sysid}/${header.compid} to ${m.targetSystem}/${m.targetComponent}`);
+    // ts1 is our clock at sending: after the tool was started, before node received it.
+    check(m.ts1 + NODE_SHIFT_NS >= t0 && m.ts1 + NODE_SHIFT_NS <= rx,
+          `${where}: not our clock between the start and node's reception`);
+  });
+  // Node's answers that reached our tool before it stopped (the last one may have been late).
+  check(st.answers <= answerFrames.length && st.answers >= answerFrames.length - 1,
+        `D: our tool took ${st.answers} answers, node sent ${answerFrames.length}`);
+
+  // (b), (c) our answers: each echoes a request node sent, once, with tc1 our clock in between.
+  const offsets = [], rtts = [];
+  ourAnswers.forEach(({ m, header, rx }, i) => {
+    const where = `D: our answer ${i} (ts1 ${m.ts1})`;
+    check(pending.has(m.ts1), `${where}: echoes no ts1 node sent`);
+    if (!pending.has(m.ts1)) return;
+    pending.set(m.ts1, pending.get(m.ts1) + 1);
+    check(pending.get(m.ts1) === 1, `${where}: answered twice`);
+    check(m.tc1 > 0n, `${where}: tc1 ${m.tc1}`);
+    check(header.sysid === OUR_SYS && header.compid === OUR_COMP && m.targetSystem === NODE_SYS &&
+          m.targetComponent === NODE_COMP,
+          `${where}: from ${header.sysid}/${header.compid} to ${m.targetSystem}/${m.targetComponent}`);
+    // tc1 is our clock while node waited for the answer: the sample's error is within rtt / 2.
+    check(m.tc1 + NODE_SHIFT_NS >= m.ts1 && m.tc1 + NODE_SHIFT_NS <= rx,
+          `${where}: tc1 ${m.tc1} is not our clock between node's request and its answer's arrival`);
+    offsets.push((m.ts1 + rx) / 2n - m.tc1);  // node's time minus ours
+    rtts.push(rx - m.ts1);
+  });
+  check(ourAnswers.length === st.requests_answered && out.answers_sent === st.requests_answered,
+        `D: node got ${ourAnswers.length} answers, we answered ${st.requests_answered} (sent ${out.answers_sent})`);
+  check(ourAnswers.length >= nodeRequests - 1 && nodeRequests >= 10,
+        `D: ${ourAnswers.length} of node's ${nodeRequests} requests answered`);
+  const nodeOffset = median(offsets);
+  check(nodeOffset !== undefined && abs(nodeOffset + trueOffset) <= TOLERANCE_NS,
+        `D: node's offset from our answers ${nodeOffset} ns (median), the true one ${-trueOffset} ns`);
+
+  // (d), (e) what our tool had to ignore.
+  check(!ourAnswers.some(({ m }) => m.ts1 === injected.foreignTs1), 'D: we answered a request to system 42');
+  check(st.unmatched === 2, `D: our tool counted ${st.unmatched} unmatched answers, expected 2 (a made-up one and a replay)`);
+  check(st.foreign === 1, `D: our tool counted ${st.foreign} messages to other systems, expected 1`);
+  check(out.send_errors === 0 && out.link.bad_crc === 0 && out.link.other_frames === 0 && out.link.from_others === 0,
+        `D: our link ${JSON.stringify(out.link)}, send errors ${out.send_errors}`);
+
+  console.log(`D: TIMESYNC over UDP for ${SECONDS} s, true offset (ours - node's) ${ms(trueOffset)} ms; ` +
+              `ours: offset ${ms(ourOffset)} ms (error ${(Number(ourOffset - trueOffset) / 1e3).toFixed(1)} us), ` +
+              `rtt ${(out.rtt_s * 1e3).toFixed(3)} ms (min ${(out.min_rtt_s * 1e3).toFixed(3)}), ` +
+              `${st.samples} samples, ${out.link.rx_stamped} of ${out.link.datagrams} datagrams kernel-stamped`);
+  console.log(`D: node's from our answers: offset ${ms(nodeOffset)} ms (error ${(Number(nodeOffset + trueOffset) / 1e3).toFixed(1)} us), ` +
+              `median rtt ${ms(median(rtts))} ms, ${offsets.length} samples; node answered within ` +
+              `${(Number(median(answerDelays)) / 1e3).toFixed(1)} us (median)`);
+  console.log(`D: our timesync stats ${JSON.stringify(st)}`);
+}
+
 (async () => {
   const v = (n) => load(`${n}/package.json`).version;
   console.log(`peer: node-mavlink ${v('node-mavlink')}, mavlink-mappings ${v('mavlink-mappings')}, node ${process.version}`);
   await partA();
   await partB();
   await partC();
+  await partD();
   if (failures.length) {
     console.error(`\n${failures.length} of ${checks} checks FAILED:`);
     for (const f of failures) console.error(`  - ${f}`);

@@ -7,9 +7,18 @@
 //                                         every frame decoded field by field, and the statistics
 //   ... encode OUT.bin KEY, decode IN.bin KEY  the same, signed with / checked against KEY (64
 //                                         hexadecimal characters); encode signs on link id 3
+//   mavlink_interop_tool timesync --port P [--seconds S] [--sysid N] [--compid N]
+//                        [--target-sysid N] [--target-compid N]
+//                                         the TIMESYNC exchange over UDP with a peer at
+//                                         127.0.0.1:P for S seconds (default 3): requests at
+//                                         10 Hz, the peer's requests answered, on CLOCK_MONOTONIC;
+//                                         prints JSON of the estimate and the counters
 //
 // Floats are printed with 9 significant digits (exact for float32); NaN and infinities as the
 // strings "NaN", "Infinity", "-Infinity"; 64-bit integers as decimal strings.
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -18,14 +27,20 @@
 #include <iostream>
 #include <iterator>
 #include <limits>
+#include <optional>
+#include <span>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "supertwist/mavlink/codec.hpp"
+#include "supertwist/mavlink/link_io.hpp"
 #include "supertwist/mavlink/messages.hpp"
 #include "supertwist/mavlink/signing.hpp"
+#include "supertwist/mavlink/time_sync.hpp"
+#include "supertwist/mavlink/udp_link.hpp"
 
 namespace mav = supertwist::mavlink;
 
@@ -416,6 +431,148 @@ int decode(const char* path, const char* key) {
   return 0;
 }
 
+std::string json_double(double v) {
+  if (std::isnan(v)) return "\"NaN\"";
+  if (std::isinf(v)) return v > 0 ? "\"Infinity\"" : "\"-Infinity\"";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// "--name VALUE" options of the timesync subcommand; exits 2 on anything else.
+struct TimesyncOptions {
+  long port = -1;
+  double seconds = 3.0;
+  long sysid = 255, compid = 190;            // ours: a companion computer, as the bridge is
+  long target_sysid = 1, target_compid = 1;  // the peer: an autopilot
+};
+
+TimesyncOptions timesync_options(int argc, char** argv) {
+  TimesyncOptions o;
+  auto bad = [](const std::string& what) {
+    std::cerr << "timesync: " << what << "\n";
+    std::exit(2);
+  };
+  auto integer = [&](const std::string& name, const char* text, long lo, long hi) {
+    char* end = nullptr;
+    const long v = std::strtol(text, &end, 10);
+    if (end == text || *end != '\0' || v < lo || v > hi) {
+      bad(name + " " + text + ": expected an integer in [" + std::to_string(lo) + ", " +
+          std::to_string(hi) + "]");
+    }
+    return v;
+  };
+  for (int i = 2; i < argc; i += 2) {
+    const std::string name = argv[i];
+    if (i + 1 >= argc) bad(name + " needs a value");
+    const char* value = argv[i + 1];
+    if (name == "--port") {
+      o.port = integer(name, value, 1, 65535);
+    } else if (name == "--seconds") {
+      char* end = nullptr;
+      o.seconds = std::strtod(value, &end);
+      if (end == value || *end != '\0' || !(o.seconds > 0 && o.seconds <= 60)) {
+        bad(name + " " + value + ": expected a number of seconds in (0, 60]");
+      }
+    } else if (name == "--sysid") {
+      o.sysid = integer(name, value, 1, 255);
+    } else if (name == "--compid") {
+      o.compid = integer(name, value, 0, 255);
+    } else if (name == "--target-sysid") {
+      o.target_sysid = integer(name, value, 0, 255);
+    } else if (name == "--target-compid") {
+      o.target_compid = integer(name, value, 0, 255);
+    } else {
+      bad("unknown option " + name);
+    }
+  }
+  if (o.port < 0) bad("--port is required");
+  return o;
+}
+
+// The TIMESYNC exchange with a peer at 127.0.0.1:PORT, on our monotonic clock, as the bridge runs
+// it: a request whenever one is due (10 Hz), every TIMESYNC received handed to TimeSync with its
+// kernel arrival time, the answers it returns sent at once.
+int timesync(int argc, char** argv) {
+  const TimesyncOptions o = timesync_options(argc, argv);
+  constexpr std::uint32_t kLoopback = 0x7F000001U;
+  std::optional<mav::UdpLink> link;
+  try {
+    link.emplace(
+        mav::UdpLink::connect(mav::UdpAddress{kLoopback, static_cast<std::uint16_t>(o.port)},
+                              mav::UdpAddress{kLoopback, 0}));
+  } catch (const std::exception& e) {
+    std::cerr << "timesync: " << e.what() << "\n";
+    return 2;
+  }
+  const auto own_sysid = static_cast<std::uint8_t>(o.sysid);
+  const auto target_sysid = static_cast<std::uint8_t>(o.target_sysid);
+  const auto target_compid = static_cast<std::uint8_t>(o.target_compid);
+  mav::TimeSync sync(mav::TimeSyncParams{}, own_sysid);
+  mav::Sender sender(own_sysid, static_cast<std::uint8_t>(o.compid));
+  mav::Parser parser;
+  std::array<std::uint8_t, 2048> buffer{};
+  std::uint64_t datagrams = 0, stamped = 0, from_others = 0, timesync_frames = 0, other_frames = 0,
+                answers_sent = 0, send_errors = 0;
+  const std::int64_t start = mav::monotonic_now_ns();
+  const std::int64_t end = start + static_cast<std::int64_t>(o.seconds * 1e9);
+  for (;;) {
+    const std::int64_t now = mav::monotonic_now_ns();
+    if (now >= end) break;
+    if (sync.request_due(now)) {
+      if (!link->send(sender.pack(sync.make_request(now, target_sysid, target_compid)))) {
+        ++send_errors;
+      }
+    }
+    const std::int64_t wait_ns = std::clamp<std::int64_t>(end - now, 0, 5'000'000);  // <= 5 ms
+    const mav::UdpReceive r = link->recv(buffer, std::chrono::microseconds(wait_ns / 1000));
+    if (!r.received) continue;
+    ++datagrams;
+    if (!(r.from == link->peer())) {
+      ++from_others;
+      continue;
+    }
+    if (r.rx_ns >= 0) ++stamped;
+    const std::int64_t rx = r.rx_ns >= 0 ? r.rx_ns : mav::monotonic_now_ns();
+    parser.feed(std::span<const std::uint8_t>(buffer.data(), r.size), [&](const mav::Frame& f) {
+      mav::Timesync m;
+      if (!mav::decode(f, m)) {
+        ++other_frames;
+        return;
+      }
+      ++timesync_frames;
+      if (const auto answer = sync.handle(m, f.sysid, f.compid, rx, mav::monotonic_now_ns())) {
+        if (link->send(sender.pack(*answer))) {
+          ++answers_sent;
+        } else {
+          ++send_errors;
+        }
+      }
+    });
+  }
+  const mav::TimeSyncStats& st = sync.stats();
+  const mav::ParserStats& ps = parser.stats();
+  std::cout << "{\"synced\":" << (sync.synced() ? "true" : "false") << ",\"offset_ns\":\""
+            << sync.offset_ns() << "\""
+            << ",\"rtt_s\":" << json_double(sync.rtt_s())
+            << ",\"min_rtt_s\":" << json_double(sync.min_rtt_s())
+            << ",\"last_rtt_s\":" << json_double(sync.last_rtt_s())
+            << ",\"drift_ppm\":" << json_double(sync.drift_ppm())
+            << ",\"stats\":{\"requests_sent\":" << st.requests_sent << ",\"answers\":" << st.answers
+            << ",\"samples\":" << st.samples << ",\"rejected_rtt\":" << st.rejected_rtt
+            << ",\"outliers\":" << st.outliers << ",\"resets\":" << st.resets
+            << ",\"unmatched\":" << st.unmatched
+            << ",\"requests_answered\":" << st.requests_answered << ",\"foreign\":" << st.foreign
+            << "}"
+            << ",\"answers_sent\":" << answers_sent << ",\"send_errors\":" << send_errors
+            << ",\"link\":{\"local_port\":" << link->local().port << ",\"datagrams\":" << datagrams
+            << ",\"rx_stamped\":" << stamped << ",\"from_others\":" << from_others
+            << ",\"timesync_frames\":" << timesync_frames << ",\"other_frames\":" << other_frames
+            << ",\"bad_crc\":" << ps.bad_crc << ",\"discarded_bytes\":" << ps.discarded_bytes
+            << "}}\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -425,6 +582,9 @@ int main(int argc, char** argv) {
     return encode(argv[2], argc == 4 ? argv[3] : nullptr);
   if (cmd == "decode" && (argc == 3 || argc == 4))
     return decode(argv[2], argc == 4 ? argv[3] : nullptr);
-  std::cerr << "usage: mavlink_interop_tool schema | encode OUT.bin [KEY] | decode IN.bin [KEY]\n";
+  if (cmd == "timesync") return timesync(argc, argv);
+  std::cerr << "usage: mavlink_interop_tool schema | encode OUT.bin [KEY] | decode IN.bin [KEY] |\n"
+               "       timesync --port P [--seconds S] [--sysid N] [--compid N]\n"
+               "                [--target-sysid N] [--target-compid N]\n";
   return 2;
 }
