@@ -56,6 +56,7 @@ struct FlyOptions {
   bool quiet = false;
   bool no_timesync = false;
   bool no_predict = false;
+  std::string setpoint;  ///< "rates" or "attitude" overrides the scenario's; empty: the scenario's
 };
 
 bridge::GeofenceBox parse_geofence(const std::string& text) {
@@ -95,6 +96,7 @@ bridge::Mission mission_from_scenario(const experiment::Scenario& s) {
   m.failsafe = s.config.failsafe;
   m.controller_hz = s.config.sim.rates.controller_hz;
   m.duration_s = s.config.duration_s;
+  m.attitude_setpoints = s.config.setpoint == experiment::SetpointInterface::kAttitude;
   return m;
 }
 
@@ -275,6 +277,11 @@ void register_fly(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-timesync", o->no_timesync,
                 "Do not run TIMESYNC with the vehicle: state ages from arrival times, no "
                 "prediction");
+  cmd->add_option("--setpoint", o->setpoint,
+                  "What fly sends, overriding the scenario's `setpoint` key: rates (thrust + body "
+                  "rates, the default) or attitude (thrust + attitude, flown by PX4's attitude "
+                  "controller)")
+      ->check(CLI::IsMember({"rates", "attitude"}));
   cmd->add_flag("--no-predict", o->no_predict,
                 "Do not carry the state forward over its age and the command's delay (the "
                 "controller uses the state as it arrived)");
@@ -380,7 +387,9 @@ void register_fly(CLI::App& app, int& exit_code) {
     mavlink::UdpPacketIo io(mavlink::UdpLink::connect(
         remote, mavlink::UdpAddress{bind_ipv4, static_cast<std::uint16_t>(o->local_port)}));
     mavlink::MonotonicClock clock;
-    bridge::OffboardBridge bridge(mission_from_scenario(s), p, io, clock);
+    bridge::Mission mission = mission_from_scenario(s);
+    if (!o->setpoint.empty()) mission.attitude_setpoints = o->setpoint == "attitude";
+    bridge::OffboardBridge bridge(mission, p, io, clock);
     if (o->rt_priority > 0) {
       sched_param sp{};
       sp.sched_priority = o->rt_priority;

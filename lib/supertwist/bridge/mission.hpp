@@ -43,6 +43,9 @@ struct Mission {
   /// with a thrust-loss observer. The failsafe's controlled descent is the bridge's land_speed.
   control::AlarmParams alarm;
   control::FailsafeParams failsafe;
+  /// Send attitude setpoints (SET_ATTITUDE_TARGET with the attitude, PX4's attitude controller
+  /// closes the loop on it) instead of body rates (scenario key `setpoint: attitude`).
+  bool attitude_setpoints = false;
   int controller_hz = 200;   ///< [Hz], in [1, 1000].
   Scalar duration_s = 60.0;  ///< [s], in (0, 1e6).
   /// Throws std::invalid_argument naming the bad field.

@@ -12,6 +12,7 @@
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/math/rotation.hpp"
+#include "supertwist/math/scalar_math.hpp"
 #include "supertwist/record/log_row.hpp"
 
 namespace supertwist::bridge {
@@ -640,6 +641,55 @@ void OffboardBridge::send_setpoint(const Vec3& omega_B, Scalar throttle, std::in
     ++stats_.send_errors;
 }
 
+void OffboardBridge::send_attitude_setpoint(const Quat& q_d, Scalar yaw_rate, Scalar throttle,
+                                            std::int64_t now) {
+  // As send_setpoint: never a non-finite value, thrust within [0, 1]; a bad attitude is level.
+  Quat q = q_d;
+  if (!q.coeffs().allFinite() || q.norm() < 1e-6) q = Quat::Identity();
+  q.normalize();
+  if (!std::isfinite(yaw_rate)) yaw_rate = 0.0;
+  if (!std::isfinite(throttle)) throttle = last_throttle_;
+  throttle = std::clamp(throttle, 0.0, 1.0);
+  last_throttle_ = throttle;
+  last_rates_ = Vec3::Zero();
+  last_q_d_ = q;
+  last_yaw_rate_ = yaw_rate;
+  last_sp_ = attitude_thrust_setpoint({q, yaw_rate, throttle}, p_.target_sysid, p_.target_compid,
+                                      static_cast<std::uint32_t>((now - created_ns_) / 1'000'000));
+  if (io_->send(sender_.pack(last_sp_)))
+    ++stats_.setpoints_sent;
+  else
+    ++stats_.send_errors;
+}
+
+void OffboardBridge::stream(const StepCommand& c, std::int64_t now) {
+  control::SentCommand sent;
+  if (mission_.attitude_setpoints) {
+    Quat q = c.q_d;
+    Scalar yaw_rate = c.yaw_rate;
+    if (pilot_) {  // streamed as it was
+      q = last_q_d_;
+      yaw_rate = last_yaw_rate_;
+    } else if (!c.attitude) {  // level, at the yaw it has (or had when the state was lost)
+      const Scalar yaw = have_state_ ? math::euler_from_quaternion(state_.q_WB).z() : 0.0;
+      q = math::quaternion_from_euler(Vec3(0, 0, yaw));
+      yaw_rate = 0.0;
+    }
+    send_attitude_setpoint(q, yaw_rate, c.throttle, now);
+    sent.attitude = true;
+    sent.q_WB_d = last_q_d_;
+    sent.yaw_rate = last_yaw_rate_;
+  } else {
+    send_setpoint(c.rates, c.throttle, now);
+    sent.omega_B = last_rates_;
+  }
+  // For the prediction: the thrust in newtons before the mission's fault (the controller's f_th
+  // when it is not clamped).
+  sent.t_ns = now;
+  sent.f_th_N = ctrl_->normalizer().to_newtons(last_throttle_) + c.f_loss;
+  history_.push(sent);
+}
+
 // ---- the state machine ----
 
 void OffboardBridge::request_land(const std::string& why) {
@@ -845,7 +895,9 @@ void OffboardBridge::startup(std::int64_t now) {
       break;
   }
   // Stream the controller's initial (hover) command: PX4 needs the stream before OFFBOARD.
-  send_setpoint(Vec3::Zero(), ctrl_->command().thrust_norm, now);
+  StepCommand hover;
+  hover.throttle = ctrl_->command().thrust_norm;
+  stream(hover, now);
 }
 
 // ---- one period of the mission or a landing ----
@@ -883,10 +935,7 @@ void OffboardBridge::fly(std::int64_t now) {
     if (phase_ == BridgePhase::kLanding) landing_ramp(now, c);
   }
 
-  // The setpoint stream, and what it asks of the vehicle for the prediction: the thrust in
-  // newtons before the mission's fault (the controller's f_th when it is not clamped).
-  send_setpoint(c.rates, c.throttle, now);
-  history_.push({now, ctrl_->normalizer().to_newtons(last_throttle_) + c.f_loss, last_rates_});
+  stream(c, now);
   log_step(t, c.ref, last_throttle_, c.f_loss, c.fault_active, c.comp && !stale_, now);
 }
 
@@ -1115,6 +1164,16 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
   }
   const control::Command& cmd = ctrl_->command();
   c.rates = cmd.omega_d_B;
+  if (mission_.attitude_setpoints) {
+    // Phi_d as the controller computed it (ZYX, (2a)); the feed-forward is the reference's yaw
+    // rate (psi_d's change over the period, wrapped): omega_d's yaw part is feedback, and PX4
+    // ignores its roll and pitch parts with an attitude.
+    c.attitude = true;
+    c.q_d = math::quaternion_from_euler(cmd.euler_d);
+    c.yaw_rate = have_ref_yaw_ ? math::wrap_pi(c.ref.yaw - last_ref_yaw_) / dt_ : 0.0;
+    have_ref_yaw_ = true;
+    last_ref_yaw_ = c.ref.yaw;
+  }
   if (phase_ == BridgePhase::kMission && !calibrating_) {
     inject_fault(t, cmd, c);
     if (have_state_) monitor(now, t, c.fault_active);
@@ -1193,6 +1252,7 @@ void OffboardBridge::landing_ramp(std::int64_t now, StepCommand& c) {
   const Scalar tr = seconds(now - land_ramp_ns_);
   c.throttle = land_ramp_from_ * std::max(0.0, 1.0 - tr / kThrustRampS);
   c.rates = Vec3::Zero();
+  c.attitude = false;  // level
   if (tr >= kThrustRampS) {
     if (p_.arm) send_command(kMavCmdComponentArmDisarm, 0.0F, 0.0F, now);
     event(BridgeEventKind::kLanded, now, "landed");

@@ -19,8 +19,12 @@
 //      only on a fresh state, in OFFBOARD) and the mission's fault injected at the command
 //      (fault::inject_command_fault, as in the paper and in `run`'s closed loop; the additive fault
 //      sized with the model's mass, mission.hpp), or the open-loop blind-land thrust;
-//   4. the setpoint stream: one SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1]),
-//      checked finite and clamped, and a log row;
+//   4. the setpoint stream: one SET_ATTITUDE_TARGET (type_mask 128, FRD rates, thrust in [0, 1];
+//      with mission.attitude_setpoints the attitude form, type_mask 3: the quaternion of the
+//      controller's Phi_d, the reference's yaw rate as PX4's yaw feed-forward, the thrust; where
+//      the rate form would send zero rates -- hover on stale state, blind land, the touchdown
+//      ramp, start-up -- a level attitude at the yaw held), checked finite and clamped, and a log
+//      row;
 //   5. a HEARTBEAT every heartbeat_period_s.
 //
 // Time (docs/design.md "State age"): every state the vehicle sends is already old when it
@@ -447,6 +451,11 @@ class OffboardBridge {
     Scalar throttle = 0.0;         ///< Normalised thrust.
     Scalar f_loss = 0.0;           ///< Loss injected at the command [N].
     bool fault_active = false;
+    /// With attitude setpoints: the controller's attitude and yaw-rate feed-forward (false: a
+    /// level attitude at the held yaw, the attitude form of zero rates).
+    bool attitude = false;
+    Quat q_d = Quat::Identity();
+    Scalar yaw_rate = 0.0;
   };
   // The mission step.
   [[nodiscard]] control::TrajectoryPoint reference(std::int64_t now, Scalar t, bool& comp);
@@ -470,6 +479,10 @@ class OffboardBridge {
   void cut_short(std::string why, bool by_user);
   void send_command(std::uint16_t command, float p1, float p2, std::int64_t now);
   void send_setpoint(const Vec3& omega_B, Scalar throttle, std::int64_t now);
+  /// The attitude form (mission_.attitude_setpoints): q_d, the world yaw-rate feed-forward.
+  void send_attitude_setpoint(const Quat& q_d, Scalar yaw_rate, Scalar throttle, std::int64_t now);
+  /// The period's setpoint in the mission's form; records it in history_.
+  void stream(const StepCommand& c, std::int64_t now);
   void send_heartbeat(std::int64_t now);
   void event(BridgeEventKind k, std::int64_t now, std::string text);
   void log_step(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
@@ -573,6 +586,11 @@ class OffboardBridge {
   mavlink::SetAttitudeTarget last_sp_{};
   Scalar last_throttle_ = 0.0;
   Vec3 last_rates_ = Vec3::Zero();
+  bool last_attitude_ = false;  ///< last_sp_ is the attitude form
+  Quat last_q_d_ = Quat::Identity();
+  Scalar last_yaw_rate_ = 0.0;
+  bool have_ref_yaw_ = false;
+  Scalar last_ref_yaw_ = 0.0;  ///< For the yaw-rate feed-forward
   BridgeLinkStats stats_{};
   std::array<std::uint8_t, 2048> rx_{};
   std::vector<BridgeEvent> events_;

@@ -62,7 +62,14 @@ Measurement predict_state(const VehicleModel& model, const PredictionRequest& r,
     }
     next = std::max(next, t + 1);
     const Scalar h = static_cast<Scalar>(next - t) * 1e-9;
-    omega = c->omega_B;
+    if (c->attitude) {
+      Quat e = q.conjugate() * c->q_WB_d.normalized();
+      if (e.w() < 0) e.coeffs() = -e.coeffs();  // the shorter way round
+      omega = r.attitude_gain.cwiseProduct(2.0 * e.vec()) +
+              q.conjugate() * (c->yaw_rate * Vec3::UnitZ());
+    } else {
+      omega = c->omega_B;
+    }
     const Vec3 z_B = q * Vec3::UnitZ();
     const Vec3 a = (c->f_th_N - r.f_loss_N) * inv_m * z_B - model.gravity * Vec3::UnitZ() -
                    inv_m * math::aero_force_W(v, model.aero);

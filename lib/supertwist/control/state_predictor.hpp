@@ -8,7 +8,10 @@
 // where f_th and omega are the command in effect at each instant (CommandHistory: the one sent
 // command_delay earlier) and f_loss is held. The body rates are taken as tracked at once (the
 // autopilot's rate loop is several times faster than the outer loop); the attitude is integrated
-// from them. Semi-implicit Euler in steps of at most max_step_s. No allocation.
+// from them. An attitude command is flown as the autopilot's proportional attitude loop would:
+// omega = K (2 vec(q^-1 q_d)) + the yaw feed-forward mapped into the body, with K the
+// attitude_gain (PX4's MC_ROLL_P, MC_PITCH_P, MC_YAW_P; without its thrust-first yaw weighting).
+// Semi-implicit Euler in steps of at most max_step_s. No allocation.
 #pragma once
 
 #include <array>
@@ -21,12 +24,16 @@
 
 namespace supertwist::control {
 
-/// One command as sent: when [ns, the owner's clock], the thrust the controller computed [N] and
-/// the body rates [rad/s, FLU].
+/// One command as sent: when [ns, the owner's clock], the thrust the controller computed [N], and
+/// either the body rates [rad/s, FLU] or (attitude) the attitude and a world yaw-rate
+/// feed-forward [rad/s].
 struct SentCommand {
   std::int64_t t_ns = 0;
   Scalar f_th_N = 0.0;
   Vec3 omega_B = Vec3::Zero();
+  bool attitude = false;
+  Quat q_WB_d = Quat::Identity();
+  Scalar yaw_rate = 0.0;
 };
 
 /// The commands sent over the last kCapacity periods (2.56 s at 200 Hz), oldest overwritten.
@@ -61,6 +68,7 @@ struct PredictionRequest {
   std::int64_t command_delay_ns = 0;  ///< A command sent at s acts from s + this [ns], >= 0.
   Scalar f_loss_N = 0.0;              ///< The thrust loss held over the interval [N].
   Scalar max_step_s = 0.005;          ///< Integration step at most [s], > 0.
+  Vec3 attitude_gain{6.5, 6.5, 2.8};  ///< For attitude commands [1/s].
 };
 
 /// The sample carried to until_ns (see the top of this file): position, velocity, attitude (as

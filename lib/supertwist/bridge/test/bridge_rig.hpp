@@ -58,6 +58,7 @@ inline Mission mission_of(const experiment::Scenario& s) {
   m.failsafe = s.config.failsafe;
   m.controller_hz = s.config.sim.rates.controller_hz;
   m.duration_s = s.config.duration_s;
+  m.attitude_setpoints = s.config.setpoint == experiment::SetpointInterface::kAttitude;
   return m;
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "alloc_counter.hpp"
+#include "supertwist/math/rotation.hpp"
 
 namespace supertwist::control {
 namespace {
@@ -103,6 +104,30 @@ TEST(StatePredictor, TurnsWithTheCommandedRatesAndTiltsTheThrust) {
   const Measurement q = predict_state(m, r, pitch);
   EXPECT_NEAR(q.euler.y(), 0.05, 1e-9);
   EXPECT_GT(q.v_W.x(), 0.0);
+}
+
+TEST(StatePredictor, FliesAnAttitudeCommandAsTheAutopilotsAttitudeLoop) {
+  const VehicleModel m = still_air();
+  const Scalar hover = m.mass_kg * m.gravity;
+  CommandHistory h;
+  SentCommand c;
+  c.f_th_N = hover;
+  c.attitude = true;
+  c.q_WB_d = math::quaternion_from_euler(Vec3(0.1, 0, 0));
+  c.yaw_rate = 0.5;
+  for (int k = 0; k < 200; ++k) {
+    c.t_ns = k * 5 * kMs;
+    h.push(c);
+  }
+  PredictionRequest r;
+  r.sample_ns = 0;
+  r.until_ns = 100 * kMs;
+  // Roll: first order at 6.5/s from 0 towards 0.1 rad (small angles): 0.1 (1 - e^-0.65).
+  const Measurement p = predict_state(m, r, h);
+  EXPECT_NEAR(p.euler.x(), 0.1 * (1 - std::exp(-0.65)), 0.004);
+  EXPECT_GT(p.euler.z(), 0.0) << "the yaw feed-forward turns it";
+  r.until_ns = 900 * kMs;
+  EXPECT_NEAR(predict_state(m, r, h).euler.x(), 0.1, 0.005);
 }
 
 TEST(StatePredictor, GivesTheSampleBackWithoutHistoryOrOnNonFiniteInput) {
