@@ -135,6 +135,15 @@ if(TARGET supertwist::bridge AND TARGET supertwist_cli)
     set_tests_properties(cli.fly_sitl_impaired_${case} PROPERTIES LABELS "integration;realtime"
                          TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
   endforeach()
+  # A slow link: TIMESYNC, the states' ages and the prediction (age: 50 ms each way and a
+  # drifting vehicle clock; delay: 100 ms from the vehicle); tests/cli/fly_sitl_delay.sh.
+  foreach(case age delay)
+    add_test(NAME cli.fly_sitl_delay_${case}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_sitl_delay.sh $<TARGET_FILE:supertwist_cli>
+                     ${PROJECT_BINARY_DIR}/cli_fly_sitl_delay_${case} ${case})
+    set_tests_properties(cli.fly_sitl_delay_${case} PROPERTIES LABELS "integration;realtime"
+                         TIMEOUT 240 RESOURCE_LOCK realtime_loopback)
+  endforeach()
   # The link attacked by a third local process: floods of empty or junk datagrams at both ends
   # against a clean flight (empty, junk), a stranger trying to take sitl over (hijack), and a fall
   # that fly must report as a crash (hardland), both ends signing with one key (signed) or with

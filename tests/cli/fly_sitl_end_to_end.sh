@@ -175,9 +175,11 @@ paused = next(e for e in sitl if e["event"] == "odometry_paused")["mono_s"]
 ev = {e["event"]: e for e in s["fly"]["events"]}
 hover = ev["state_timeout"]["mono_s"] - paused
 land = ev["blind_land"]["mono_s"] - paused
-print(f"ODOMETRY paused -> hover {1e3 * hover:.1f} ms (bound 150 ms), -> land {land:.3f} s")
-assert 0 < hover <= 0.150, hover
-assert 1.0 < land < 1.3, land
+# The state's age runs from its sample instant (TIMESYNC): the last one was taken the mocap latency
+# (10 ms) and up to a mocap period before the pause; --state-timeout is 0.25 s.
+print(f"ODOMETRY paused -> hover {1e3 * hover:.1f} ms (bound 200-300 ms), -> land {land:.3f} s")
+assert 0.2 < hover <= 0.3, hover
+assert 1.2 < land < 1.45, land
 assert [f["event"] for f in s["fly"]["failsafes"]] == ["state_timeout", "blind_land"], s["fly"]["failsafes"]
 assert "landed" in ev
 assert s["status"] == "aborted" and s["complete"] is False and s["failure"].startswith("state lost at t = "), s["failure"]

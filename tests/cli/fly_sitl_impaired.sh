@@ -4,8 +4,9 @@
 #   loss     20 % of the vehicle's datagrams dropped, 50 ms extra delay (±5 ms jitter, order kept),
 #            1 % duplicated: the 20 s flight completes with no failsafe, and the RMS altitude error
 #            with the fault on and compensation on (5-12 s) is within 2x of `supertwist run`.
-#   cut      the same bad link, then the ODOMETRY stream cut (SIGUSR1): fly hovers within
-#            --state-timeout + the extra delay + 50 ms of the cut, lands blind --land-after later,
+#   cut      the same bad link, then the ODOMETRY stream cut (SIGUSR1): fly hovers when the last
+#            state's age (from its timestamp, through TIMESYNC) passes --state-timeout (0.25 s),
+#            200-300 ms after the cut, lands blind --land-after later,
 #            and these are the only failsafes (the bad link alone never fired one); status
 #            aborted ("state lost"), exit 1.
 #   garbage  2000 garbage datagrams/s from the vehicle's own address (random bytes, corrupted and
@@ -141,12 +142,12 @@ imp = next(e for e in sitl if e["event"] == "link_impairment")["outgoing"]
 ev = {e["event"]: e for e in s["fly"]["events"]}
 hover = ev["state_timeout"]["mono_s"] - cut
 land = ev["blind_land"]["mono_s"] - cut
-print(f"cut under 20 % loss + 50 ms delay: hover {1e3 * hover:.1f} ms after the cut (bound 0.1 + 0.055 + 0.05 s), "
+print(f"cut under 20 % loss + 50 ms delay: hover {1e3 * hover:.1f} ms after the cut (bound 200-300 ms), "
       f"blind land {land:.3f} s after; sitl dropped {imp['dropped']} of {imp['offered']}")
 assert [f["event"] for f in s["fly"]["failsafes"]] == ["state_timeout", "blind_land"], s["fly"]["failsafes"]
 assert ev["state_timeout"]["t"] > 3.5, ev["state_timeout"]  # nothing fired before the cut
-assert 0.05 < hover <= 0.205, hover
-assert 1.05 < land < 1.36, land
+assert 0.2 < hover <= 0.3, hover
+assert 1.2 < land < 1.45, land
 assert "landed" in ev
 assert s["status"] == "aborted" and s["complete"] is False and s["failure"].startswith("state lost"), s["failure"]
 PY

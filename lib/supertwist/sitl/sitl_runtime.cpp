@@ -96,7 +96,15 @@ std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns) {
       {"rtt_s", finite(ts.rtt_s())},
       {"requests_sent", tst.requests_sent},
       {"answers", tst.answers},
+      {"samples", tst.samples},
+      {"rejected_rtt", tst.rejected_rtt},
+      {"outliers", tst.outliers},
+      {"resets", tst.resets},
+      {"unmatched", tst.unmatched},
       {"requests_answered", tst.requests_answered}};
+  j["odometry_send_age_s"] = {{"median", finite(vehicle.odometry_send_age_s(0.5))},
+                              {"p99", finite(vehicle.odometry_send_age_s(0.99))},
+                              {"max", finite(vehicle.odometry_send_age_max_s())}};
   return j.dump();
 }
 

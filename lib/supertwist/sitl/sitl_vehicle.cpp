@@ -1,7 +1,9 @@
 #include "supertwist/sitl/sitl_vehicle.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
@@ -342,7 +344,27 @@ void SitlVehicle::on_frame(const Frame& f, std::int64_t now, std::int64_t rx) {
   }
 }
 
+Scalar SitlVehicle::odometry_send_age_s(Scalar q) const noexcept {
+  if (send_ages_ == 0) return std::numeric_limits<Scalar>::quiet_NaN();
+  const auto rank = static_cast<std::uint64_t>(
+      std::max<Scalar>(1.0, std::ceil(q * static_cast<Scalar>(send_ages_))));
+  std::uint64_t seen = 0;
+  for (std::size_t i = 0; i < kSendAgeBins; ++i) {
+    seen += send_age_hist_[i];
+    if (seen >= rank) return (static_cast<Scalar>(i) + 0.5) * kSendAgeBinS;
+  }
+  return odometry_send_age_max_s();
+}
+
 void SitlVehicle::send_odometry(const VehicleState& s, std::int64_t sampled_ns) {
+  const std::int64_t age = clock_->now_ns() - sampled_ns;
+  if (age >= 0) {
+    const auto bin = std::min<std::size_t>(
+        kSendAgeBins - 1, static_cast<std::size_t>(static_cast<Scalar>(age) * 1e-9 / kSendAgeBinS));
+    ++send_age_hist_[bin];
+    ++send_ages_;
+    send_age_max_ns_ = std::max(send_age_max_ns_, age);
+  }
   const auto t_us =
       static_cast<std::uint64_t>(std::max<std::int64_t>(0, boot_ns(sampled_ns)) / 1000);
   io_->send(sender_.pack(odometry_from_state(s, t_us, 0, p_.odometry_child_frame)));

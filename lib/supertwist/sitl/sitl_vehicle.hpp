@@ -55,6 +55,7 @@
 // each step (at most kMaxDatagramsPerStep), empty or junk ones counted and skipped.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -178,6 +179,15 @@ class SitlVehicle {
   [[nodiscard]] std::int64_t boot_ns(std::int64_t mono_ns) const noexcept;
   /// The vehicle's side of TIMESYNC: its estimate of the client's clock, and the counters.
   [[nodiscard]] const mavlink::TimeSync& timesync() const noexcept { return timesync_; }
+  /// How old the ODOMETRY samples were when the vehicle sent them (its sensor latency and its
+  /// loop), quantile q in [0, 1] [s], to kSendAgeBinS; NaN before the first. The link's delay comes
+  /// on top (link_impairment.hpp).
+  [[nodiscard]] Scalar odometry_send_age_s(Scalar q) const noexcept;
+  [[nodiscard]] Scalar odometry_send_age_max_s() const noexcept {
+    return static_cast<Scalar>(send_age_max_ns_) * 1e-9;
+  }
+  static constexpr Scalar kSendAgeBinS = 20e-6;
+  static constexpr std::size_t kSendAgeBins = 5000;  ///< Up to 0.1 s; older ones in the last
 
  private:
   void receive(std::int64_t now);
@@ -237,6 +247,9 @@ class SitlVehicle {
   Vec3 land_start_ = Vec3::Zero();
   sim::RateDivider ctrl_div_;
   std::vector<SitlEvent> events_;
+  std::array<std::uint32_t, kSendAgeBins> send_age_hist_{};
+  std::uint64_t send_ages_ = 0;
+  std::int64_t send_age_max_ns_ = 0;
 };
 
 }  // namespace supertwist::sitl
