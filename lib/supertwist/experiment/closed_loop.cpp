@@ -153,6 +153,7 @@ void ClosedLoop::reset() {
   last_throttle_ = ctrl_->command().thrust_norm;
   last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();
   last_sample_tick_ = -1;
+  history_.clear();
 }
 
 void ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept {
@@ -188,13 +189,38 @@ bool ClosedLoop::step() noexcept {
     const control::Measurement y = measure();
     const control::TrajectoryPoint ref = reference(t, y);
     const bool comp = descending_ || cfg_.compensation.active(t);
-    ctrl_->update(y, ref, comp, ctrl_dt_);
+    const std::int64_t now_ns = sim_ns(n);
+    if (cfg_.predict && history_.size() > 0) {
+      control::PredictionRequest pr;
+      pr.sample = y;
+      pr.sample_ns = sim_ns(sim_.measurement().sample_tick);
+      pr.until_ns = now_ns;  // in process a command acts at once
+      pr.f_loss_N = ctrl_->estimates_thrust_loss() ? ctrl_->command().f_loss_hat_N : 0.0;
+      if (!std::isfinite(pr.f_loss_N)) pr.f_loss_N = 0.0;
+      const control::Measurement y_pred =
+          control::predict_state(cfg_.controller.model, pr, history_);
+      control::Measurement y_obs = y;
+      y_obs.age_s = 0.0;  // the observer steps at the sample's instant
+      ctrl_->update(y_obs, history_.at(pr.sample_ns)->f_th_N, y_pred, ref, comp, ctrl_dt_);
+    } else {
+      ctrl_->update(y, ref, comp, ctrl_dt_);
+    }
     const control::Command& cmd = ctrl_->command();
     const fault::InjectedCommand inj = fault::inject_command_fault(
         cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
     const Scalar f_loss_cmd = inj.f_loss_N;
     const Scalar throttle = inj.throttle;
     send(throttle, cmd, ref.yaw);
+    if (cfg_.predict) {
+      control::SentCommand sent;
+      sent.t_ns = now_ns;
+      sent.f_th_N = ctrl_->normalizer().to_newtons(throttle) + f_loss_cmd;  // before the fault
+      sent.omega_B = cmd.omega_d_B;
+      sent.attitude = cfg_.setpoint == SetpointInterface::kAttitude;
+      sent.q_WB_d = math::quaternion_from_euler(cmd.euler_d);
+      sent.yaw_rate = 0.0;
+      history_.push(sent);
+    }
 
     Scalar f_loss = f_loss_cmd;
     if (motor_faults_) {  // body-z force deficit of the per-motor loss: sum_i Δk_i F_i

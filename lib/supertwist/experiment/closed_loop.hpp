@@ -61,6 +61,7 @@
 // crash during the calibration ends the run as any crash (its time is then negative).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -73,6 +74,7 @@
 #include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/control/measurement.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
+#include "supertwist/control/state_predictor.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/fault/fault_profile.hpp"
 #include "supertwist/math/field_table.hpp"
@@ -140,6 +142,11 @@ struct ClosedLoopConfig {
   control::ControllerKind controller_kind = control::ControllerKind::kStcSto;
   /// Body rates (the paper's interface as we read it, the default) or attitude setpoints.
   SetpointInterface setpoint = SetpointInterface::kRates;
+  /// Carry each measurement forward over its age (the sensor latency and the time it is held) with
+  /// the controller's model, the commands sent and the observer's estimate, before the controller
+  /// step (control/state_predictor.hpp, as `fly` does over its link); the observer steps on the
+  /// measurement with the thrust that acted at its instant. Off by default (the paper's loop).
+  bool predict = false;
   control::CascadedPidParams pid;          ///< Gains of the cascaded-pid baseline.
   fault::ThrustFault fault;                ///< Uniform command fault (paper). Default none.
   fault::CompensationWindow compensation;  ///< Paper: on from 0 s until 30 s.
@@ -236,6 +243,10 @@ class ClosedLoop {
   /// After a physics step: a crash or a landing ends the run (see the top). True when it ends.
   bool check_end() noexcept;
   /// Mission time of physics tick n [s] (negative during the calibration).
+  /// Tick n in simulated nanoseconds (the prediction's time base).
+  [[nodiscard]] std::int64_t sim_ns(std::int64_t n) const noexcept {
+    return std::llround(static_cast<double>(n) * 1e9 / cfg_.sim.rates.physics_hz);
+  }
   [[nodiscard]] Scalar mission_time(std::int64_t n) const noexcept {
     return static_cast<Scalar>(n - mission_start_tick_) * sim_.dt();
   }
@@ -277,6 +288,7 @@ class ClosedLoop {
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
   Scalar last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();  ///< psi_d sent last (NaN: none)
+  control::CommandHistory history_;     ///< With predict: what was sent, times in sim ns
   std::int64_t last_sample_tick_ = -1;  // of the mocap sample handed over last (for fresh)
   record::FlightLog log_;
   record::LogSink* log_sink_ = nullptr;

@@ -620,6 +620,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& file) {
   top.choice("setpoint", c.setpoint,
              {std::pair{"rates", SetpointInterface::kRates},
               std::pair{"attitude", SetpointInterface::kAttitude}});
+  top.boolean("predict", c.predict);
   read_section(top, c.sim.attitude);
   read_controller(top, c.controller.controller);
   read_section(top, c.pid);
@@ -797,6 +798,7 @@ std::string emit_scenario(const Scenario& s, bool every_section) {
   // them emits as it always has.
   if (every_section || c.setpoint != SetpointInterface::kRates)
     e.line("setpoint", setpoint_interface_name(c.setpoint), 0);
+  if (every_section || c.predict) e.line("predict", c.predict ? "true" : "false", 0);
   if (every_section || !fields::same_fields(c.sim.attitude, sim::AttitudeControllerParams{}))
     emit_section(e, c.sim.attitude);
   emit_section(e, c.controller.controller);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -172,6 +174,32 @@ TEST(ClosedLoopSetpoint, RatesModeSendsBodyRatesAndAttitudeModeTheAttitude) {
   const supertwist::test::AllocationCounter counter;
   for (int k = 0; k < 1000; ++k) attitude.step();
   EXPECT_EQ(counter.count(), 0u);
+}
+
+// State-age compensation in process: with the mocap 110 ms late (what `fly` meets through a
+// 100 ms link), the compensated fault's altitude error is over three times the 10 ms flight's;
+// carrying each sample forward over its age (predict) takes most of it back. predict off is the
+// loop as it was, bit for bit (the default).
+TEST(ClosedLoopPredict, CarryingTheSampleOverItsAgeTakesBackMostOfWhatLatencyCosts) {
+  const std::string path = std::string(SUPERTWIST_SOURCE_DIR) + "/examples/fly_short.yaml";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  auto fly = [&](Scalar latency, bool predict) {
+    Scenario sc = parse_scenario(text.str(), path);
+    sc.config.sim.sensors.mocap.latency_s = latency;
+    sc.config.predict = predict;
+    return run_scenarios({sc}, 0)[0].summary.phases[1].rms_ez;  // 5-12 s: fault on, compensated
+  };
+  const Scalar base = fly(0.01, false), late = fly(0.11, false), late_predicted = fly(0.11, true);
+  const Scalar predicted = fly(0.01, true);
+  std::printf("RMS e_z 5-12 s: 10 ms %.4f m (predicted %.4f m), 110 ms %.4f m (predicted %.4f m)\n",
+              base, predicted, late, late_predicted);
+  EXPECT_GT(late, 3.0 * base);
+  EXPECT_LT(late_predicted, 1.7 * base);
+  EXPECT_LT(late_predicted, 0.5 * late);
+  EXPECT_LT(predicted, 1.05 * base);
 }
 
 TEST(ClosedLoopWind, SteadyWindGivesTheAnalyticDragOffset) {

@@ -390,6 +390,24 @@ TEST(Scenario, ExtremeValuesAreRefusedInTheUsersWordsBeforeTheFlight) {
             std::string::npos);
 }
 
+TEST(Scenario, PredictIsReadWrittenOnlyWhenOnAndChecked) {
+  const Scenario plain = parse_scenario("duration: 5\n", "p.yaml");
+  EXPECT_FALSE(plain.config.predict);
+  EXPECT_EQ(emit_scenario(plain).find("predict:"), std::string::npos);
+  const Scenario s = parse_scenario("duration: 5\npredict: true\n", "a.yaml");
+  EXPECT_TRUE(s.config.predict);
+  const std::string once = emit_scenario(s);
+  EXPECT_NE(once.find("\npredict: true\n"), std::string::npos) << once;
+  EXPECT_EQ(emit_scenario(parse_scenario(once, "resolved.yaml")), once);
+  EXPECT_NE(emit_scenario(plain, true).find("\npredict: false\n"), std::string::npos);
+  try {
+    (void)parse_scenario("predict: sometimes\n", "bad.yaml");
+    FAIL() << "accepted a non-boolean";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("predict"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Scenario, SetpointInterfaceAndAttitudeControllerAreReadWrittenOnlyWhenSetAndChecked) {
   // The default (rates, PX4's attitude gains) writes neither key: scenarios emit as before.
   const Scenario plain = parse_scenario("duration: 5\n", "p.yaml");
