@@ -4,6 +4,8 @@
 // BM_ControlStepAdaptive: the same step, on the same inputs, with the observer's adaptive design
 // (every part on: motor lag, latency alignment, implicit step, adaptive gains). Target: <= 1.2x
 // BM_ControlStep's median.
+// BM_PredictState: `fly`'s state-age compensation on a 100 ms link, one way: a sample 62 ms old
+// carried 112 ms forward (to now + rtt/2) through 5 ms commands (control/state_predictor.hpp).
 //
 // The inputs are a 120 Hz motion-capture stream seen by the 200 Hz controller, as the simulator
 // hands it over: 10 ms old when it arrives, then held (fresh false, older by 5 ms each step)
@@ -15,6 +17,7 @@
 
 #include "supertwist/control/fault_tolerant_controller.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
+#include "supertwist/control/state_predictor.hpp"
 
 namespace {
 
@@ -81,5 +84,29 @@ void BM_ControlStepAdaptive(benchmark::State& state) {
   run_control_step(state, p);
 }
 BENCHMARK(BM_ControlStepAdaptive);
+
+void BM_PredictState(benchmark::State& state) {
+  const control::VehicleModel model;
+  const Inputs& in = inputs();
+  constexpr std::int64_t kMs = 1'000'000;
+  control::CommandHistory history;
+  for (int k = 0; k < 512; ++k) {
+    history.push({k * 5 * kMs, 8.0 + 0.2 * std::sin(0.05 * k), Vec3(0.05, -0.02, 0.01)});
+  }
+  control::PredictionRequest r;
+  r.command_delay_ns = 50 * kMs;
+  int i = 0;
+  for (auto _ : state) {
+    r.sample = in.ys[i];
+    r.sample_ns = 2000 * kMs + (i & 7) * kMs;
+    r.until_ns = r.sample_ns + 112 * kMs;
+    r.f_loss_N = 0.8;
+    const control::Measurement p = control::predict_state(model, r, history);
+    benchmark::DoNotOptimize(p);
+    i = (i + 1) & (kN - 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PredictState);
 
 }  // namespace
