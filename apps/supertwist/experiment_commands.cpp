@@ -402,6 +402,7 @@ void register_paper(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code]() {
     const std::vector<ex::Table1Row>& rows = ex::paper_table1();
     std::vector<ex::Scenario> flights;
+    flights.reserve(4 * rows.size() + 1);  // the four sets of flights below, and the nominal one
     for (const ex::Table1Row& row : rows) {
       flights.push_back(ex::parse_scenario(ex::embedded_scenario_text(row.scenario),
                                            "scenarios/paper/" + row.scenario + ".yaml"));

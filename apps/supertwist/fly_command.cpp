@@ -197,15 +197,9 @@ std::string fly_summary_json(const experiment::Scenario& s, const bridge::FlyRun
   link["duplicate_states"] = ts.duplicate_states;
   link["reordered_states"] = ts.reordered_states;
   link["future_stamps"] = ts.future_stamps;
-  const mavlink::TimeSyncStats& tst = ts.timesync;
-  link["timesync"] = {{"requests_sent", tst.requests_sent},
-                      {"answers", tst.answers},
-                      {"samples", tst.samples},
-                      {"rejected_rtt", tst.rejected_rtt},
-                      {"outliers", tst.outliers},
-                      {"resets", tst.resets},
-                      {"unmatched", tst.unmatched},
-                      {"requests_answered", tst.requests_answered}};
+  ordered_json timesync;
+  ts.timesync.for_each([&](const char* name, std::uint64_t v) { timesync[name] = v; });
+  link["timesync"] = timesync;
   fly["link"] = link;
   const bridge::LoopTimingStats& t = r.timing;
   fly["loop_timing"] = {{"period_s", t.period_s},

@@ -68,6 +68,20 @@ struct TimeSyncStats {
   std::uint64_t unmatched = 0;          ///< Answers to no request of ours (ignored).
   std::uint64_t requests_answered = 0;  ///< The peer's requests we answered.
   std::uint64_t foreign = 0;            ///< Addressed to another system (ignored).
+  /// f(name, value) for each counter, in this order (the names of summary.json and `sitl`'s
+  /// "link" event).
+  template <class F>
+  void for_each(F&& f) const {
+    f("requests_sent", requests_sent);
+    f("answers", answers);
+    f("samples", samples);
+    f("rejected_rtt", rejected_rtt);
+    f("outliers", outliers);
+    f("resets", resets);
+    f("unmatched", unmatched);
+    f("requests_answered", requests_answered);
+    f("foreign", foreign);
+  }
 };
 
 class TimeSync {

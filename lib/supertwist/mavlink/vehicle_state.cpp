@@ -110,14 +110,24 @@ AttitudeQuaternion attitude_from_state(const VehicleState& s, std::uint32_t time
   return m;
 }
 
-SetAttitudeTarget rates_thrust_setpoint(const RatesThrust& cmd, std::uint8_t target_system,
-                                        std::uint8_t target_component,
-                                        std::uint32_t time_boot_ms) noexcept {
+namespace {
+/// A SET_ATTITUDE_TARGET addressed to target_system/target_component with this type_mask.
+SetAttitudeTarget addressed_setpoint(std::uint8_t target_system, std::uint8_t target_component,
+                                     std::uint32_t time_boot_ms, std::uint8_t type_mask) noexcept {
   SetAttitudeTarget m;
   m.time_boot_ms = time_boot_ms;
   m.target_system = target_system;
   m.target_component = target_component;
-  m.type_mask = kAttitudeTargetIgnoreAttitude;
+  m.type_mask = type_mask;
+  return m;
+}
+}  // namespace
+
+SetAttitudeTarget rates_thrust_setpoint(const RatesThrust& cmd, std::uint8_t target_system,
+                                        std::uint8_t target_component,
+                                        std::uint32_t time_boot_ms) noexcept {
+  SetAttitudeTarget m = addressed_setpoint(target_system, target_component, time_boot_ms,
+                                           kAttitudeTargetIgnoreAttitude);
   const Vec3 w = frd_from_flu(cmd.omega_B);
   m.body_roll_rate = static_cast<float>(w.x());
   m.body_pitch_rate = static_cast<float>(w.y());
@@ -136,11 +146,9 @@ RatesThrust rates_thrust_from_setpoint(const SetAttitudeTarget& m) noexcept {
 SetAttitudeTarget attitude_thrust_setpoint(const AttitudeThrust& cmd, std::uint8_t target_system,
                                            std::uint8_t target_component,
                                            std::uint32_t time_boot_ms) noexcept {
-  SetAttitudeTarget m;
-  m.time_boot_ms = time_boot_ms;
-  m.target_system = target_system;
-  m.target_component = target_component;
-  m.type_mask = kAttitudeTargetIgnoreRollRate | kAttitudeTargetIgnorePitchRate;
+  SetAttitudeTarget m =
+      addressed_setpoint(target_system, target_component, time_boot_ms,
+                         kAttitudeTargetIgnoreRollRate | kAttitudeTargetIgnorePitchRate);
   m.q = wxyz_from_quat(q_ned_frd_from_enu_flu(cmd.q_WB_d));
   m.body_roll_rate = 0.0F;
   m.body_pitch_rate = 0.0F;

@@ -85,23 +85,16 @@ std::string link_event_json(const SitlVehicle& vehicle, std::int64_t mono_ns) {
   j["client"] = vehicle.has_client() ? nlohmann::ordered_json(vehicle.client_address().to_string())
                                      : nlohmann::ordered_json(nullptr);
   const mavlink::TimeSync& ts = vehicle.timesync();
-  const mavlink::TimeSyncStats& tst = ts.stats();
   auto finite = [](double v) {
     return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
   };
-  j["timesync"] = {
+  nlohmann::ordered_json timesync = {
       {"synced", ts.synced()},
       {"client_offset_s", ts.synced() ? finite(static_cast<double>(ts.offset_ns()) * 1e-9)
                                       : nlohmann::ordered_json(nullptr)},
-      {"rtt_s", finite(ts.rtt_s())},
-      {"requests_sent", tst.requests_sent},
-      {"answers", tst.answers},
-      {"samples", tst.samples},
-      {"rejected_rtt", tst.rejected_rtt},
-      {"outliers", tst.outliers},
-      {"resets", tst.resets},
-      {"unmatched", tst.unmatched},
-      {"requests_answered", tst.requests_answered}};
+      {"rtt_s", finite(ts.rtt_s())}};
+  ts.stats().for_each([&](const char* name, std::uint64_t v) { timesync[name] = v; });
+  j["timesync"] = timesync;
   j["odometry_send_age_s"] = {{"median", finite(vehicle.odometry_send_age_s(0.5))},
                               {"p99", finite(vehicle.odometry_send_age_s(0.99))},
                               {"max", finite(vehicle.odometry_send_age_max_s())}};
