@@ -153,7 +153,8 @@ void ClosedLoop::reset() {
   last_throttle_ = ctrl_->command().thrust_norm;
   last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();
   last_sample_tick_ = -1;
-  history_.clear();
+  if (cfg_.predict && !history_) history_ = std::make_unique<control::CommandHistory>();
+  if (history_) history_->clear();
 }
 
 void ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept {
@@ -190,7 +191,7 @@ bool ClosedLoop::step() noexcept {
     const control::TrajectoryPoint ref = reference(t, y);
     const bool comp = descending_ || cfg_.compensation.active(t);
     const std::int64_t now_ns = sim_ns(n);
-    if (cfg_.predict && history_.size() > 0) {
+    if (history_ && history_->size() > 0) {
       control::PredictionRequest pr;
       pr.sample = y;
       pr.sample_ns = sim_ns(sim_.measurement().sample_tick);
@@ -198,10 +199,10 @@ bool ClosedLoop::step() noexcept {
       pr.f_loss_N = ctrl_->estimates_thrust_loss() ? ctrl_->command().f_loss_hat_N : 0.0;
       if (!std::isfinite(pr.f_loss_N)) pr.f_loss_N = 0.0;
       const control::Measurement y_pred =
-          control::predict_state(cfg_.controller.model, pr, history_);
+          control::predict_state(cfg_.controller.model, pr, *history_);
       control::Measurement y_obs = y;
       y_obs.age_s = 0.0;  // the observer steps at the sample's instant
-      ctrl_->update(y_obs, history_.at(pr.sample_ns)->f_th_N, y_pred, ref, comp, ctrl_dt_);
+      ctrl_->update(y_obs, history_->at(pr.sample_ns)->f_th_N, y_pred, ref, comp, ctrl_dt_);
     } else {
       ctrl_->update(y, ref, comp, ctrl_dt_);
     }
@@ -211,7 +212,7 @@ bool ClosedLoop::step() noexcept {
     const Scalar f_loss_cmd = inj.f_loss_N;
     const Scalar throttle = inj.throttle;
     send(throttle, cmd, ref.yaw);
-    if (cfg_.predict) {
+    if (history_) {
       control::SentCommand sent;
       sent.t_ns = now_ns;
       sent.f_th_N = ctrl_->normalizer().to_newtons(throttle) + f_loss_cmd;  // before the fault
@@ -219,7 +220,7 @@ bool ClosedLoop::step() noexcept {
       sent.attitude = cfg_.setpoint == SetpointInterface::kAttitude;
       sent.q_WB_d = math::quaternion_from_euler(cmd.euler_d);
       sent.yaw_rate = 0.0;
-      history_.push(sent);
+      history_->push(sent);
     }
 
     Scalar f_loss = f_loss_cmd;

@@ -288,7 +288,9 @@ class ClosedLoop {
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
   Scalar last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();  ///< psi_d sent last (NaN: none)
-  control::CommandHistory history_;     ///< With predict: what was sent, times in sim ns
+  /// With predict: what was sent, times in sim ns (on the heap, and only then: 48 kB that would
+  /// otherwise sit between the loop's hot members).
+  std::unique_ptr<control::CommandHistory> history_;
   std::int64_t last_sample_tick_ = -1;  // of the mocap sample handed over last (for fresh)
   record::FlightLog log_;
   record::LogSink* log_sink_ = nullptr;
