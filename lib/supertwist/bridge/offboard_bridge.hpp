@@ -586,7 +586,6 @@ class OffboardBridge {
   mavlink::SetAttitudeTarget last_sp_{};
   Scalar last_throttle_ = 0.0;
   Vec3 last_rates_ = Vec3::Zero();
-  bool last_attitude_ = false;  ///< last_sp_ is the attitude form
   Quat last_q_d_ = Quat::Identity();
   Scalar last_yaw_rate_ = 0.0;
   bool have_ref_yaw_ = false;
