@@ -517,7 +517,6 @@ void OffboardBridge::accept_state(const VehicleState& s, std::int64_t now, std::
   }
   ++stats_.states;
   state_ = s;
-  state_rx_ns_ = rx;
   state_ns_ = rx;  // arrival time: without TIMESYNC the vehicle's clock is not ours
   if (time_source_ == TimeSource::kTimesync && remote_ns >= 0) {
     const std::int64_t t = timesync_.local_from_remote_ns(remote_ns);
@@ -1151,7 +1150,9 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
       // alpha sig(e) + v1), not the v1 the controller compensates, which lags a changing loss.
       pr.f_loss_N = ctrl_->estimates_thrust_loss() ? ctrl_->command().f_loss_hat_N : 0.0;
       if (!std::isfinite(pr.f_loss_N)) pr.f_loss_N = 0.0;
-      const control::SentCommand* then = history_.at(state_ns_ - d);
+      // The command in effect at the sample's instant: sent d before it (one sent at that very
+      // nanosecond acts only after it).
+      const control::SentCommand* then = history_.at(state_ns_ - d - 1);
       const control::Measurement y_pred =
           control::predict_state(mission_.controller.model, pr, history_);
       ctrl_->update(y, then->f_th_N, y_pred, c.ref, c.comp, dt);
@@ -1170,8 +1171,18 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
     // ignores its roll and pitch parts with an attitude.
     c.attitude = true;
     c.q_d = math::quaternion_from_euler(cmd.euler_d);
-    c.yaw_rate = have_ref_yaw_ ? math::wrap_pi(c.ref.yaw - last_ref_yaw_) / dt_ : 0.0;
-    have_ref_yaw_ = true;
+    // Only across two consecutive controller periods of one phase (a hover, the pilot or a new
+    // phase in between: no rate), and never beyond PX4's MC_YAWRATE_MAX.
+    const bool consecutive = ref_yaw_ns_ != 0 && ref_yaw_phase_ == phase_ &&
+                             now - ref_yaw_ns_ <= period_ns_ * kMaxStepPeriods;
+    constexpr Scalar kMaxYawRate = 200.0 * kPi / 180.0;
+    c.yaw_rate =
+        consecutive
+            ? std::clamp(math::wrap_pi(c.ref.yaw - last_ref_yaw_) / seconds(now - ref_yaw_ns_),
+                         -kMaxYawRate, kMaxYawRate)
+            : 0.0;
+    ref_yaw_ns_ = now;
+    ref_yaw_phase_ = phase_;
     last_ref_yaw_ = c.ref.yaw;
   }
   if (phase_ == BridgePhase::kMission && !calibrating_) {

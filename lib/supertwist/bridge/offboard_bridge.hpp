@@ -1,10 +1,10 @@
 // The PX4 offboard bridge behind `supertwist fly`: a state machine that brings a PX4 vehicle into
-// OFFBOARD body-rate mode, flies a Mission (mission.hpp: trajectory + fault schedule injected at
-// the command) with the outer-loop controller at the mission's controller rate, and runs the
-// failsafes. It knows nothing of the simulator or of scenarios: the vehicle is whatever answers.
-// It owns no socket and no clock: it reads and writes datagrams through PacketIo and reads time
-// from Clock (mavlink/link_io.hpp), so tests drive it with in-memory queues and a manual clock, and
-// run_offboard_realtime() (offboard_runtime.hpp) drives it on UDP at absolute deadlines.
+// OFFBOARD body-rate (or attitude) mode, flies a Mission (mission.hpp: trajectory + fault schedule
+// injected at the command) with the outer-loop controller at the mission's controller rate, and
+// runs the failsafes. It knows nothing of the simulator or of scenarios: the vehicle is whatever
+// answers. It owns no socket and no clock: it reads and writes datagrams through PacketIo and reads
+// time from Clock (mavlink/link_io.hpp), so tests drive it with in-memory queues and a manual
+// clock, and run_offboard_realtime() (offboard_runtime.hpp) drives it on UDP at absolute deadlines.
 //
 // One step() = one controller period, in this order:
 //   1. receive: drain every waiting datagram (at most kMaxDatagramsPerStep; an empty or junk
@@ -35,14 +35,16 @@
 //     off). Arrival times come from the kernel's receive timestamp where the PacketIo has one.
 //   The state's instant: ODOMETRY.time_usec (LOCAL_POSITION_NED.time_boot_ms) mapped to our
 //     clock with the offset; its age at any moment is now minus that instant (with arrival: now
-//     minus its arrival). A state stamped with the previous one's time, or older (overtaken on
-//     the link), is dropped; one stamped after it arrived gets its arrival time.
+//     minus its arrival). A state stamped with the previous one's time, or up to 1 s older
+//     (overtaken on the link), is dropped (more than 1 s older: the vehicle's clock started again,
+//     taken); one stamped after it arrived gets its arrival time. Arrival times (UdpReceive::rx_ns)
+//     are CLOCK_MONOTONIC, the clock fly runs on (mavlink::MonotonicClock).
 //   The stale-state failsafe compares that age with state_timeout_s.
 //   Prediction (params.predict, with time from TIMESYNC, control/state_predictor.hpp): in the
 //     mission and the controlled landing, the controller runs on the state carried forward from its
 //     instant to now + d, d = rtt / 2 the one-way delay of the command (at most state_timeout_s),
 //     with the commands sent over that interval (CommandHistory: thrust in newtons before the
-//     mission's fault, body rates) and the loss the controller compensates; it tracks the
+//     mission's fault, body rates or attitudes) and the observer's loss estimate f̂; it tracks the
 //     trajectory at t + d, the instant its command takes effect. The observer is driven at the
 //     sample's instant instead, with the thrust that acted then (the command sent d before it),
 //     so that its model and its measurement belong together whatever the delay; it then lags by
@@ -50,12 +52,13 @@
 //     that delays it further). The log pairs each state with the reference at its instant.
 //
 // Start-up (PX4's rules, docs/design.md "PX4 over MAVLink"): wait for the vehicle's HEARTBEAT and a
-// state; stream setpoints (the controller's hover command: thrust M g normalised, zero rates) for
-// setpoint_warmup_s (> 1 s); check the vehicle is within max_start_distance_m of trajectory(0);
-// COMMAND_LONG DO_SET_MODE (param1 1, param2 6), repeated every command_retry_s until COMMAND_ACK
-// accepted AND the HEARTBEAT shows main mode 6; then, only when params.arm, arm (command 400)
-// the same way; without it the pilot arms. Flight time t = 0 when OFFBOARD and armed are both seen.
-// Trajectory positions are absolute, in the vehicle's local frame (ENU of PX4's local origin).
+// state; stream setpoints (the controller's hover command: thrust M g normalised, zero rates, or a
+// level attitude) for setpoint_warmup_s (> 1 s); check the vehicle is within max_start_distance_m
+// of trajectory(0); COMMAND_LONG DO_SET_MODE (param1 1, param2 6), repeated every command_retry_s
+// until COMMAND_ACK accepted AND the HEARTBEAT shows main mode 6; then, only when params.arm, arm
+// (command 400) the same way; without it the pilot arms. Flight time t = 0 when OFFBOARD and armed
+// are both seen. Trajectory positions are absolute, in the vehicle's local frame (ENU of PX4's
+// local origin).
 //
 // Hover calibration (the mission's controller.normalizer.calibrate_hover_s = S > 0, `fly
 // --calibrate-hover S` or the scenario's thrust.calibrate_hover; control/hover_calibration.hpp):
@@ -524,7 +527,6 @@ class OffboardBridge {
   bool have_state_ = false;
   mavlink::VehicleState state_{};
   std::int64_t state_ns_ = 0;  ///< The state's instant on our clock (its arrival without TIMESYNC)
-  std::int64_t state_rx_ns_ = 0;  ///< When it arrived
   bool have_remote_ = false;
   std::int64_t state_remote_ns_ = 0;  ///< Its stamp on the vehicle's clock
 
@@ -588,8 +590,9 @@ class OffboardBridge {
   Vec3 last_rates_ = Vec3::Zero();
   Quat last_q_d_ = Quat::Identity();
   Scalar last_yaw_rate_ = 0.0;
-  bool have_ref_yaw_ = false;
-  Scalar last_ref_yaw_ = 0.0;  ///< For the yaw-rate feed-forward
+  std::int64_t ref_yaw_ns_ = 0;  ///< For the yaw-rate feed-forward: the last controller period,
+  BridgePhase ref_yaw_phase_ = BridgePhase::kConnecting;  ///< its phase,
+  Scalar last_ref_yaw_ = 0.0;                             ///< and its psi_d
   BridgeLinkStats stats_{};
   std::array<std::uint8_t, 2048> rx_{};
   std::vector<BridgeEvent> events_;

@@ -157,10 +157,10 @@ void ClosedLoop::reset() {
   if (history_) history_->clear();
 }
 
-void ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept {
+Scalar ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept {
   if (cfg_.setpoint == SetpointInterface::kRates) {
     sim_.set_setpoint({throttle, cmd.omega_d_B});
-    return;
+    return 0.0;
   }
   // The yaw-rate feed-forward is the reference's: psi_d's change over the controller step (wrapped;
   // 0 at the first step). TrajectoryPoint carries no yaw rate; every shipped trajectory holds its
@@ -171,6 +171,7 @@ void ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw_d
   last_yaw_d_ = yaw_d;
   // Phi_d as the controller computed it, ZYX per (2a): R(Phi_d) = Rz(psi_d) Ry(theta_d) Rx(phi_d).
   sim_.set_attitude_setpoint({throttle, math::quaternion_from_euler(cmd.euler_d), yaw_rate});
+  return yaw_rate;
 }
 
 bool ClosedLoop::step() noexcept {
@@ -198,11 +199,13 @@ bool ClosedLoop::step() noexcept {
       pr.until_ns = now_ns;  // in process a command acts at once
       pr.f_loss_N = ctrl_->estimates_thrust_loss() ? ctrl_->command().f_loss_hat_N : 0.0;
       if (!std::isfinite(pr.f_loss_N)) pr.f_loss_N = 0.0;
+      pr.attitude_gain = cfg_.sim.attitude.p_gain;  // the vehicle's attitude loop, as simulated
       const control::Measurement y_pred =
           control::predict_state(cfg_.controller.model, pr, *history_);
       control::Measurement y_obs = y;
       y_obs.age_s = 0.0;  // the observer steps at the sample's instant
-      ctrl_->update(y_obs, history_->at(pr.sample_ns)->f_th_N, y_pred, ref, comp, ctrl_dt_);
+      // The command in effect then: sent before the sample's tick (one sent at it acts after).
+      ctrl_->update(y_obs, history_->at(pr.sample_ns - 1)->f_th_N, y_pred, ref, comp, ctrl_dt_);
     } else {
       ctrl_->update(y, ref, comp, ctrl_dt_);
     }
@@ -211,15 +214,15 @@ bool ClosedLoop::step() noexcept {
         cfg_.fault, t, cmd, ctrl_->normalizer(), cfg_.sim.vehicle.mass_kg);
     const Scalar f_loss_cmd = inj.f_loss_N;
     const Scalar throttle = inj.throttle;
-    send(throttle, cmd, ref.yaw);
-    if (history_) {
+    const Scalar yaw_rate = send(throttle, cmd, ref.yaw);
+    if (history_) {  // what was sent, as sent
       control::SentCommand sent;
       sent.t_ns = now_ns;
       sent.f_th_N = ctrl_->normalizer().to_newtons(throttle) + f_loss_cmd;  // before the fault
       sent.omega_B = cmd.omega_d_B;
       sent.attitude = cfg_.setpoint == SetpointInterface::kAttitude;
-      sent.q_WB_d = math::quaternion_from_euler(cmd.euler_d);
-      sent.yaw_rate = 0.0;
+      if (sent.attitude) sent.q_WB_d = math::quaternion_from_euler(cmd.euler_d);
+      sent.yaw_rate = yaw_rate;
       history_->push(sent);
     }
 

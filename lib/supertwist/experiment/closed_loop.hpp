@@ -242,11 +242,11 @@ class ClosedLoop {
                 bool fault_active, bool comp_active, bool step, bool logged) noexcept;
   /// After a physics step: a crash or a landing ends the run (see the top). True when it ends.
   bool check_end() noexcept;
-  /// Mission time of physics tick n [s] (negative during the calibration).
   /// Tick n in simulated nanoseconds (the prediction's time base).
   [[nodiscard]] std::int64_t sim_ns(std::int64_t n) const noexcept {
     return std::llround(static_cast<double>(n) * 1e9 / cfg_.sim.rates.physics_hz);
   }
+  /// Mission time of physics tick n [s] (negative during the calibration).
   [[nodiscard]] Scalar mission_time(std::int64_t n) const noexcept {
     return static_cast<Scalar>(n - mission_start_tick_) * sim_.dt();
   }
@@ -257,8 +257,9 @@ class ClosedLoop {
   /// (no fault, no row).
   void calibration_step(std::int64_t n) noexcept;
   /// The command to the simulator in the configured interface: thrust T and the command's
-  /// omega_d (rates), or T, q(Phi_d) and the yaw rate of psi_d over the step (attitude).
-  void send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept;
+  /// omega_d (rates), or T, q(Phi_d) and the yaw rate of psi_d over the step (attitude). Returns
+  /// that yaw rate (0 for rates).
+  Scalar send(Scalar throttle, const control::Command& cmd, Scalar yaw_d) noexcept;
   /// The end of the calibration: accept (recalibrate the controller) or refuse (end the run).
   void finish_calibration() noexcept;
 

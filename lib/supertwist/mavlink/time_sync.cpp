@@ -41,6 +41,7 @@ TimeSync::TimeSync(const TimeSyncParams& p, std::uint8_t own_sysid)
 void TimeSync::reset() noexcept {
   filtered_ = 0;
   consecutive_outliers_ = 0;
+  consecutive_slow_ = 0;
   offset_ = 0.0;
   drift_ = 0.0;
   last_sample_ns_ = 0;
@@ -82,19 +83,29 @@ std::optional<Timesync> TimeSync::handle(const Timesync& m, std::uint8_t sysid, 
     a.target_component = compid;
     return a;
   }
-  const auto mine = std::find(pending_.begin(), pending_.end(), m.ts1);
+  constexpr std::int64_t kFree = std::numeric_limits<std::int64_t>::min();  // an empty slot
+  const auto mine =
+      m.ts1 == kFree ? pending_.end() : std::find(pending_.begin(), pending_.end(), m.ts1);
   if (m.tc1 < 0 || mine == pending_.end() || m.ts1 > rx_ns) {
     ++stats_.unmatched;
     return std::nullopt;
   }
-  *mine = std::numeric_limits<std::int64_t>::min();  // one answer per request
+  *mine = kFree;  // one answer per request
   ++stats_.answers;
   const Scalar rtt = static_cast<Scalar>(rx_ns - m.ts1) * 1e-9;
   last_rtt_s_ = rtt;
-  if (!(rtt <= p_.max_rtt_s) || (std::isfinite(min_rtt_s_) && rtt > min_rtt_s_ + p_.rtt_excess_s)) {
+  if (!(rtt >= 0.0 && rtt <= p_.max_rtt_s)) {
     ++stats_.rejected_rtt;
     return std::nullopt;
   }
+  if (std::isfinite(min_rtt_s_) && rtt > min_rtt_s_ + p_.rtt_excess_s) {
+    ++stats_.rejected_rtt;
+    // The link got slower for good (a new route): after a run of such answers, the shortest
+    // round trip starts again from this one.
+    if (++consecutive_slow_ < kSlowRunToRestartMin) return std::nullopt;
+    min_rtt_s_ = rtt;
+  }
+  consecutive_slow_ = 0;
   min_rtt_s_ = std::isfinite(min_rtt_s_) ? std::min(min_rtt_s_, rtt) : rtt;
   rtt_s_ = std::isfinite(rtt_s_) ? lerp(rtt_s_, rtt, p_.rtt_filter) : rtt;
   // (ts1 + rx) / 2 - tc1, without overflowing: ts1 + (rx - ts1) / 2 - tc1.

@@ -10,8 +10,9 @@
 //   offset      offset = (ts1 + t_rx) / 2 - tc1   (our time minus the peer's time),
 // which assumes the link takes as long each way. On a link with delays d_out (peer -> us) and
 // d_in (us -> peer) the offset is off by (d_out - d_in) / 2, so a peer time mapped to ours (and
-// so the age of a sample it stamped) is off by as much; the sum age + rtt / 2 is exact whatever
-// the asymmetry, and that is what the bridge's state prediction uses (bridge/offboard_bridge.hpp).
+// so the age of a sample it stamped) is off by as much; the sum age + rtt / 2 does not depend on
+// the asymmetry (only on how long the peer takes to answer, which shifts both), and that is what
+// the bridge's state prediction uses (bridge/offboard_bridge.hpp).
 //
 // The filter follows PX4's (its Timesync class): the first sample sets the offset; later ones go
 // through an alpha-beta filter of the offset and its drift, whose offset gain falls from
@@ -23,7 +24,8 @@
 //     max_rtt_s (1 s), so a 100 ms radio or WiFi link still synchronises;
 //   - a sample whose round trip is longer than the shortest seen so far by more than
 //     rtt_excess_s is skipped: the extra time was spent queueing, most likely on one leg only,
-//     which would bias the offset;
+//     which would bias the offset (20 such answers in a row: the link got slower for good, and
+//     the shortest round trip starts again from the latest);
 //   - the offset is usable (synced()) after usable_after_samples samples, not only after PX4's
 //     full convergence window;
 //   - the drift gain is the critically damped one for the offset gain,
@@ -133,6 +135,8 @@ class TimeSync {
   // Filter.
   int filtered_ = 0;
   int consecutive_outliers_ = 0;
+  int consecutive_slow_ = 0;  ///< Answers in a row over the shortest round trip + rtt_excess_s
+  static constexpr int kSlowRunToRestartMin = 20;
   Scalar offset_ = 0.0;  ///< [ns], as a double: sub-ns arithmetic of the filter
   Scalar drift_ = 0.0;   ///< d offset / dt [ns per ns]
   std::int64_t last_sample_ns_ = 0;

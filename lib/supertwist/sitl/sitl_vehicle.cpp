@@ -131,7 +131,10 @@ bool SitlVehicle::accept_frame(const Frame& f, const UdpAddress& from, std::int6
   client_heard_ns_ = now;
   ++stats_.clients;
   ++stats_.frames;
-  timesync_.reset();  // a new client, a new clock
+  timesync_.reset();       // a new client, a new clock
+  send_age_hist_.fill(0);  // and its flight's figures
+  send_ages_ = 0;
+  send_age_max_ns_ = 0;
   io_->set_peer(from);
   event(now, "client",
         "client " + std::to_string(f.sysid) + "/" + std::to_string(f.compid) + " at " +

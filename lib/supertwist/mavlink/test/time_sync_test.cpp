@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -153,6 +154,28 @@ TEST(TimeSync, SkipsQueuedSamplesAndUnmatchedAnswersAndResetsOnAClockJump) {
   EXPECT_GE(ts.stats().outliers, 4u);
   link.run(ts, t, 1.0);
   EXPECT_TRUE(ts.synced());
+  EXPECT_EQ(ts.offset_ns(), link.start);
+}
+
+TEST(TimeSync, AStrayAnswerCannotPoisonItAndASlowerLinkIsTakenInTheEnd) {
+  Link link;
+  link.d_out = link.d_in = 5 * kMs;
+  TimeSync ts;
+  std::int64_t t = 7000 * kS;
+  link.run(ts, t, 1.0);
+  ASSERT_TRUE(ts.synced());
+  // An answer naming an empty slot's value: no request of ours.
+  Timesync stray;
+  stray.tc1 = 5;
+  stray.ts1 = std::numeric_limits<std::int64_t>::min();
+  (void)ts.handle(stray, 1, 1, t, t);
+  EXPECT_EQ(ts.stats().unmatched, 1u);
+  EXPECT_NEAR(ts.min_rtt_s(), 0.01, 1e-9);
+  // The link becomes 100 ms slower each way for good: skipped at first, then taken.
+  link.d_out = link.d_in = 105 * kMs;
+  link.run(ts, t, 5.0);
+  EXPECT_NEAR(ts.min_rtt_s(), 0.21, 1e-9);
+  EXPECT_NEAR(ts.rtt_s(), 0.21, 0.01);  // the filtered one, still on its way
   EXPECT_EQ(ts.offset_ns(), link.start);
 }
 
