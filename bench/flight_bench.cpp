@@ -8,6 +8,7 @@
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/fault/fault_profile.hpp"
+#include "supertwist/sim/rk4.hpp"
 
 namespace {
 
@@ -52,5 +53,46 @@ void BM_SimulatorTick(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SimulatorTick);
+
+}  // namespace
+
+namespace {
+
+// One plant step alone (QuadrotorModel::step: the motor lag exactly, the rigid body by RK4),
+// on a tumbling, moving state with unequal motor commands.
+void BM_PlantStep(benchmark::State& state) {
+  const sim::QuadrotorModel model;
+  const sim::QuadrotorModel::StepCoefficients c = model.step_coefficients(1e-3);
+  sim::State x = sim::make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5}, {2.0, -1.5, 1.0},
+                                 Vec4(1.6, 2.4, 2.0, 1.8));
+  const sim::State x0 = x;
+  sim::PlantInput u;
+  u.motor_thrust_cmd_N = Vec4(2.05, 1.9, 2.1, 1.95);
+  long k = 0;
+  for (auto _ : state) {
+    model.step(x, u, c);
+    benchmark::DoNotOptimize(x.data());
+    if (++k % 1000 == 0) x = x0;  // stay in the flight envelope
+  }
+}
+BENCHMARK(BM_PlantStep);
+
+// The same step through the generic integrator: rk4.hpp on derivative(), all 17 states.
+void BM_PlantStepGenericRk4(benchmark::State& state) {
+  const sim::QuadrotorModel model;
+  sim::State x = sim::make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5}, {2.0, -1.5, 1.0},
+                                 Vec4(1.6, 2.4, 2.0, 1.8));
+  const sim::State x0 = x;
+  sim::PlantInput u;
+  u.motor_thrust_cmd_N = Vec4(2.05, 1.9, 2.1, 1.95);
+  long k = 0;
+  for (auto _ : state) {
+    sim::rk4_step(model, x, u, 1e-3);
+    sim::QuadrotorModel::normalize(x);
+    benchmark::DoNotOptimize(x.data());
+    if (++k % 1000 == 0) x = x0;
+  }
+}
+BENCHMARK(BM_PlantStepGenericRk4);
 
 }  // namespace

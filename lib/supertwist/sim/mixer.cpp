@@ -83,11 +83,13 @@ const MixerOutput& Mixer::mix(Scalar thrust, const Vec3& torque) noexcept {
   tau.z() = yaw;
   t += yaw * sz;
 
-  for (int i = 0; i < 4; ++i) {
-    t(i) = math::clamp(t(i), 0.0, 1.0);  // against rounding only
-    out_.throttle(i) = math::clamp(inverse_thrust_curve(t(i), f_), 0.0, 1.0);
-  }
-  out_.rel_thrust = t;
+  // The four motors at once (SIMD lanes), the same operations in the same order as
+  // inverse_thrust_curve() on each: 2 t / ((1 - f) + sqrt((1 - f)^2 + 4 f t)), 0 for t = 0.
+  const Eigen::Array4d tc = t.array().max(0.0).min(1.0);  // against rounding only (t is finite)
+  const Scalar a = 1.0 - f_, a2 = a * a, f4 = 4.0 * f_;
+  const Eigen::Array4d u = (2.0 * tc) / (a + (a2 + f4 * tc).sqrt());
+  out_.throttle = (tc > 0.0).select(u, 0.0).max(0.0).min(1.0).matrix();
+  out_.rel_thrust = tc.matrix();
   out_.collective = T + shift;
   out_.allocated = tau;
   return out_;

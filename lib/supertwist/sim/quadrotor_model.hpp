@@ -15,6 +15,15 @@
 //   motor dF_i/dt   = (F_cmd,i - F_i) / tau_m                      (first-order thrust lag)
 // e_i in [0, 1] is the effectiveness of motor i (per-motor fault: motor i delivers e_i F_i).
 //
+// One simulator step (QuadrotorModel::step) integrates this system over h with the inputs held:
+// the motor lag, linear with a held command, exactly, F_i(t + s) = F_cmd,i + (F_i - F_cmd,i)
+// e^(-s/tau_m); the rigid body, (1a)-(1d), by classic RK4 with the motor thrusts taken at each
+// stage's instant from that solution (t, t + h/2, t + h). It is RK4 of the same ODE with the
+// motor states solved in closed form rather than approximated by RK4's fourth-order Taylor
+// polynomial of the exponential; the two differ by (h/tau_m)^5/120 of the motor's step per step
+// (3e-9 at 1 kHz and tau_m = 25 ms). derivative() is the whole right-hand side, for any
+// integrator (rk4.hpp).
+//
 // X frame, PX4 "quad X" numbering, in body FLU with a = arm / sqrt(2):
 //   motor 1 front-right (+a, -a), CCW;  motor 2 rear-left (-a, +a), CCW;
 //   motor 3 front-left (+a, +a), CW;    motor 4 rear-right (-a, -a), CW.
@@ -58,6 +67,18 @@ class QuadrotorModel {
   /// the rotation used is that of q/|q|. Allocation-free.
   void derivative(const State& x, const PlantInput& u, State& xdot) const noexcept;
 
+  /// What step() needs for a step length h, computed once (the exponentials of the motor lag).
+  struct StepCoefficients {
+    Scalar h = 0.0;         ///< [s], > 0
+    Scalar lag_half = 0.0;  ///< e^(-h / (2 tau_m))
+    Scalar lag_full = 0.0;  ///< e^(-h / tau_m)
+  };
+  [[nodiscard]] StepCoefficients step_coefficients(Scalar h) const noexcept;
+
+  /// One step t -> t + h with u held (see the top of this file), the quaternion renormalised at
+  /// its end. Allocation-free.
+  void step(State& x, const PlantInput& u, const StepCoefficients& c) const noexcept;
+
   /// Renormalises the quaternion (called after each integration step).
   static void normalize(State& x) noexcept;
 
@@ -76,12 +97,26 @@ class QuadrotorModel {
   [[nodiscard]] static Vec4 motor_yaw_sign() noexcept { return {-1.0, -1.0, 1.0, 1.0}; }
 
  private:
+  static constexpr int kRigidSize = kMotor;  // position, velocity, quaternion, body rates
+  using RigidState = Vector<kRigidSize>;
+  struct StageWrench {  // thrust and body torque of the delivered motor thrusts at one instant
+    Scalar thrust_N;
+    Vec3 torque_B;
+  };
+  /// (1a)-(1d) for the rigid-body part of x (its first kRigidSize entries) under wrench w.
+  template <typename Derived>
+  void rigid_derivative(const Eigen::MatrixBase<Derived>& x, const StageWrench& w,
+                        const Vec3& wind_W, RigidState& xdot) const noexcept;
+  /// J^-1 (tau - omega x J omega), with the diagonal inertia of every shipped vehicle in 6 flops.
+  [[nodiscard]] Vec3 angular_acceleration(const Vec3& torque_B, const Vec3& w) const noexcept;
+
   VehicleParams p_;
   Mat3 J_;
   Mat3 J_inv_;
-  Scalar a_;         // arm / sqrt(2) [m]
-  Scalar inv_mass_;  // 1/M
-  Scalar inv_tau_;   // 1/tau_m
+  bool diagonal_inertia_;  // J (and so J^-1) has exact zeros off the diagonal
+  Scalar a_;               // arm / sqrt(2) [m]
+  Scalar inv_mass_;        // 1/M
+  Scalar inv_tau_;         // 1/tau_m
   bool horizontal_lift_;
 };
 

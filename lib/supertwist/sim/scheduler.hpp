@@ -38,9 +38,24 @@ struct Rates {
 class RateDivider {
  public:
   RateDivider(int rate_hz = 1, int base_hz = 1) noexcept : rate_(rate_hz), base_(base_hz) {}
-  /// True when the task runs at tick n >= 0.
+  /// True when the task runs at tick n >= 0: floor(n r / R) > floor((n - 1) r / R), or n = 0.
+  /// Asked tick after tick (n, n + 1, ...; a repeat of the last n too), as every loop here does,
+  /// it keeps the running remainder (n r) mod R instead of dividing: two 64-bit divisions per
+  /// call were a fifth of a simulator tick. Any other n costs one division to find its place
+  /// again. The answer is the same either way. The cache makes one divider unfit to share
+  /// between threads, as the loops that own one are.
   [[nodiscard]] bool fires(std::int64_t n) const noexcept {
-    return n == 0 || (n * rate_) / base_ != ((n - 1) * rate_) / base_;
+    if (n == last_n_) return last_fired_;
+    if (n <= 0) return n == 0 || (n * rate_) / base_ != ((n - 1) * rate_) / base_;
+    if (n != last_n_ + 1) rem_ = ((n - 1) * rate_) % base_;  // placed again at n - 1
+    rem_ += rate_;  // now (n - 1) r mod R + r: floor(n r / R) moved iff it reaches R
+    last_fired_ = rem_ >= base_;
+    if (last_fired_) {
+      rem_ -= base_;                     // enough for r <= R, every rate here
+      if (rem_ >= base_) rem_ %= base_;  // r > R
+    }
+    last_n_ = n;
+    return last_fired_;
   }
   /// Number of firings in ticks [0, n_ticks).
   [[nodiscard]] std::int64_t count(std::int64_t n_ticks) const noexcept {
@@ -51,6 +66,9 @@ class RateDivider {
  private:
   std::int64_t rate_;
   std::int64_t base_;
+  mutable std::int64_t last_n_ = 0;  // the last n >= 1 answered (0: none yet)
+  mutable std::int64_t rem_ = 0;     // (last_n_ r) mod R
+  mutable bool last_fired_ = true;   // the answer for last_n_ (n = 0 fires)
 };
 
 }  // namespace supertwist::sim

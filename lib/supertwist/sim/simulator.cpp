@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "supertwist/math/rotation.hpp"
-#include "supertwist/sim/rk4.hpp"
 
 namespace supertwist::sim {
 
@@ -50,7 +49,8 @@ Simulator::Simulator(const SimulatorParams& p, const State& x0, std::uint64_t se
       battery_on_(p_.battery.enabled),
       inner_div_(p_.rates.inner_loop_hz, p_.rates.physics_hz),
       mocap_div_(p_.rates.mocap_hz, p_.rates.physics_hz),
-      dt_(p_.rates.physics_dt()) {
+      dt_(p_.rates.physics_dt()),
+      step_(model_.step_coefficients(dt_)) {
   reset(x0, seed);
 }
 
@@ -141,16 +141,15 @@ void Simulator::advance() noexcept {
     } else {
       mixed = &mixer_.mix(sp_.thrust, tau);
     }
-    const MixerOutput& m = *mixed;
+    // thrust_curve() of each throttle, the four at once: F_max (f u + (1 - f)) u.
     const Scalar f = p_.vehicle.thrust_model_factor;
-    for (int i = 0; i < 4; ++i)
-      input_.motor_thrust_cmd_N(i) = f_max * thrust_curve(m.throttle(i), f);
+    const Eigen::Array4d u = mixed->throttle.array();
+    input_.motor_thrust_cmd_N = (f_max * ((f * u + (1.0 - f)) * u)).matrix();
   }
   if (wind_on_) {
     input_.wind_W = wind_.update(time(), dt_, x_(kPos + 2) - p_.ground.height_m, velocity());
   }
-  rk4_step(model_, x_, input_, dt_);
-  QuadrotorModel::normalize(x_);
+  model_.step(x_, input_, step_);
   ++tick_;
   if (p_.ground.contact) meet_ground();
   if (battery_on_) battery_.step(motor_thrust(), dt_);

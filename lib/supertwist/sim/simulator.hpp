@@ -18,7 +18,8 @@
 //                      F_max falls with its voltage and PX4's compensation may scale the
 //                      setpoints: battery.hpp); the wind for
 //                      the step (if any: wind.hpp, at the height above the ground); then one
-//                      RK4 step t_n -> t_n+1 with the inputs held; quaternion renormalised; the
+//                      plant step t_n -> t_n+1 with the inputs held (QuadrotorModel::step: the
+//                      motor lag exactly, the rigid body by RK4); quaternion renormalised; the
 //                      ground (GroundParams, if contact is on); the battery's state; tick n+1.
 // step() does both with the setpoint held. Nothing allocates after construction.
 #pragma once
@@ -214,6 +215,7 @@ class Simulator {
   RateDivider inner_div_;
   RateDivider mocap_div_;
   Scalar dt_;
+  QuadrotorModel::StepCoefficients step_;
   State x_ = State::Zero();
   PlantInput input_{};
   RateSetpoint sp_{};

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "supertwist/sim/quadrotor_model.hpp"
@@ -99,6 +101,27 @@ TEST(Mixer, CollectiveIsShiftedToKeepRollAuthorityAtHighThrust) {
   EXPECT_NEAR(recovered(o.rel_thrust).x(), 0.4, 1e-12);
   EXPECT_NEAR(o.rel_thrust.maxCoeff(), 1.0, 1e-12);
   EXPECT_NEAR(o.collective, 1.0 - 2.0 * kS * 0.4 / 2.0, 1e-12);
+}
+
+// The four throttles come out of SIMD lanes; each is what inverse_thrust_curve() gives for its
+// motor's relative thrust, bit for bit, saturated or not, for every thrust model factor.
+TEST(Mixer, ThrottlesAreTheScalarInverseCurveBitForBit) {
+  std::uint64_t lcg = 99;
+  auto uniform = [&lcg](Scalar lo, Scalar hi) {
+    lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<Scalar>(lcg >> 11) * 0x1.0p-53;
+  };
+  for (const Scalar f : {0.0, 0.3, 0.7, 1.0}) {
+    Mixer m(f);
+    for (int k = 0; k < 20000; ++k) {
+      const MixerOutput& o = m.mix(
+          uniform(-0.2, 1.2), Vec3(uniform(-1.5, 1.5), uniform(-1.5, 1.5), uniform(-1.5, 1.5)));
+      for (int i = 0; i < 4; ++i) {
+        const Scalar want = std::clamp(inverse_thrust_curve(o.rel_thrust(i), f), 0.0, 1.0);
+        ASSERT_EQ(o.throttle(i), want) << "f " << f << " motor " << i;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -18,7 +18,15 @@ VehicleParams vacuum_no_gravity() {
   return p;
 }
 
+// The simulator's step (QuadrotorModel::step): every analytic figure below holds for it.
 void integrate(const QuadrotorModel& m, State& x, const PlantInput& u, Scalar h, int steps) {
+  const QuadrotorModel::StepCoefficients c = m.step_coefficients(h);
+  for (int k = 0; k < steps; ++k) m.step(x, u, c);
+}
+
+// The generic integrator on the whole right-hand side (rk4.hpp on derivative()).
+void integrate_generic(const QuadrotorModel& m, State& x, const PlantInput& u, Scalar h,
+                       int steps) {
   for (int k = 0; k < steps; ++k) {
     rk4_step(m, x, u, h);
     QuadrotorModel::normalize(x);
@@ -102,7 +110,33 @@ TEST(QuadrotorModel, MotorsFollowFirstOrderLag) {
   const PlantInput u{Vec4(1.0, 2.0, 3.0, 4.0), Vec4::Ones()};
   integrate(m, x, u, 1e-3, 25);  // one time constant
   const Scalar f = 1.0 - std::exp(-1.0);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(x(kMotor + i), (i + 1.0) * f, 1e-7);  // RK4 at h = tau/25
+  // Solved exactly: only rounding is left (RK4 on it was 1e-7 off at h = tau/25).
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(x(kMotor + i), (i + 1.0) * f, 1e-14);
+  State y = make_state(Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec4::Zero());
+  integrate_generic(m, y, u, 1e-3, 25);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(y(kMotor + i), (i + 1.0) * f, 1e-7);
+}
+
+// The step with the motor lag solved in closed form and the generic RK4 on all 17 states are two
+// integrators of the same ODE: over a second of tumbling, drifting flight with the motors chasing
+// unequal commands they agree to RK4's own error, and both renormalise the quaternion.
+TEST(QuadrotorModel, StepAgreesWithTheGenericRk4OnTheSameOde) {
+  VehicleParams p;
+  p.inertia_kgm2 << 2.8e-3, 1.0e-4, 0.0,  // a general inertia takes the full-matrix path
+      1.0e-4, 3.6e-3, -2.0e-4,            //
+      0.0, -2.0e-4, 5.0e-3;
+  for (const QuadrotorModel& m : {QuadrotorModel(), QuadrotorModel(p)}) {
+    const State x0 = make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5}, {2.0, -1.5, 1.0},
+                                Vec4(1.6, 2.4, 2.0, 1.8));
+    PlantInput u{Vec4(2.05, 1.9, 2.1, 1.95), Vec4(1.0, 0.9, 1.0, 1.0)};
+    u.wind_W = Vec3(1.0, -2.0, 0.5);
+    State a = x0, b = x0;
+    integrate(m, a, u, 1e-3, 400);
+    integrate_generic(m, b, u, 1e-3, 400);
+    EXPECT_LT((a - b).norm(), 1e-8) << (a - b).transpose();
+    EXPECT_GT((a - x0).norm(), 0.5);  // it did move
+    EXPECT_NEAR(a.segment<4>(kQuat).norm(), 1.0, 1e-15);
+  }
 }
 
 TEST(QuadrotorModel, TorqueFreeRotationConservesAngularMomentumAndEnergy) {

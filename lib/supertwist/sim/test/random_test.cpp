@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace supertwist::sim {
 namespace {
@@ -13,6 +14,18 @@ TEST(Random, UniformFollowsTheStandardMt19937_64Sequence) {
   Scalar u = 0.0;
   for (int i = 0; i < 10000; ++i) u = r.uniform();
   EXPECT_EQ(u, static_cast<Scalar>(9981545732273789042ull >> 11) * 0x1.0p-53);
+}
+
+// Our engine is std::mt19937_64, word for word, across several state updates and seeds.
+TEST(Random, EngineGivesStdMt19937_64sWords) {
+  for (const std::uint64_t seed : {0ULL, 1ULL, 5489ULL, 42ULL, 0xFFFFFFFFFFFFFFFFULL}) {
+    Mt19937_64 ours(seed);
+    std::mt19937_64 theirs(seed);
+    for (int i = 0; i < 5000; ++i) ASSERT_EQ(ours(), theirs()) << "seed " << seed << " word " << i;
+    ours.seed(seed + 1);
+    theirs.seed(seed + 1);
+    for (int i = 0; i < 700; ++i) ASSERT_EQ(ours(), theirs()) << "reseeded " << seed + 1;
+  }
 }
 
 TEST(Random, SameSeedSameNormalsDifferentSeedDifferent) {

@@ -48,6 +48,33 @@ TEST(Scheduler, RatesStayExactWithASmallerPhysicsStep) {
   EXPECT_FALSE(ctrl.fires(21));
 }
 
+// The divider answers from a running remainder when asked tick after tick; whatever the order of
+// the questions (in sequence, repeated, jumping back and forth, rates above the base), each answer
+// is the formula's: floor(n r / R) moved at n, or n = 0.
+TEST(Scheduler, EveryOrderOfQuestionsGetsTheFormulasAnswer) {
+  auto formula = [](std::int64_t n, std::int64_t r, std::int64_t b) {
+    return n == 0 || (n * r) / b != ((n - 1) * r) / b;
+  };
+  const std::pair<int, int> rates[] = {{120, 1000}, {200, 1000}, {1000, 1000}, {7, 1000},
+                                       {999, 1000}, {3, 4},      {2500, 1000}, {1, 1}};
+  std::uint64_t lcg = 12345;
+  for (const auto& [r, b] : rates) {
+    const RateDivider d(r, b);
+    std::int64_t n = 0;
+    for (int k = 0; k < 20000; ++k) {
+      lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
+      const unsigned pick = static_cast<unsigned>(lcg >> 60);
+      if (pick < 10)
+        ++n;                             // mostly the next tick
+      else if (pick >= 12 && pick < 14)  // 10, 11: the same n again
+        n = std::max<std::int64_t>(0, n - static_cast<std::int64_t>((lcg >> 32) % 50));
+      else
+        n += static_cast<std::int64_t>((lcg >> 32) % 5000);
+      ASSERT_EQ(d.fires(n), formula(n, r, b)) << r << "/" << b << " Hz at tick " << n;
+    }
+  }
+}
+
 TEST(Scheduler, InvalidRatesThrow) {
   Rates r;
   r.controller_hz = 2000;  // faster than physics
