@@ -564,17 +564,46 @@ RunSample sample_run(const Campaign& c, std::size_t i) {
   return s;
 }
 
-Scenario scenario_for(const Campaign& c, const RunSample& s) {
-  YAML::Node root = YAML::Load(c.full_yaml.empty() ? c.base_yaml : c.full_yaml);
+namespace {
+
+/// The sample's values written into a copy of the base's tree.
+YAML::Node sampled_tree(const Campaign& c, const RunSample& s, const YAML::Node& base) {
+  YAML::Node root = YAML::Clone(base);
   for (std::size_t k = 0; k < c.parameters.size(); ++k) {
     if (c.parameters[k].path == "seed") continue;
     assign(root, c.parameters[k], s.values[k]);
   }
   root["seed"] = std::to_string(s.seed);
   root["name"] = c.name + "_" + std::to_string(s.index);
+  return root;
+}
+
+}  // namespace
+
+Scenario scenario_for(const Campaign& c, const RunSample& s) {
+  const std::string& text = c.full_yaml.empty() ? c.base_yaml : c.full_yaml;
+  const std::string source = c.source + " run " + std::to_string(s.index);
+  // The base's tree is loaded once per campaign and thread, and each run reads its copy directly:
+  // loading the text, writing it back out and loading that again took 3 ms a run, a sixth of a
+  // 60 s flight. (A thread's campaign is recognised by its text.)
+  thread_local std::string cached_text;
+  thread_local YAML::Node cached_tree;
+  if (cached_text != text) {
+    cached_tree = YAML::Load(text);
+    cached_text = text;
+  }
+  try {
+    return parse_scenario(sampled_tree(c, s, cached_tree), source);
+  } catch (const ScenarioError&) {
+    // An invalid sample: the same scenario again as text, whose message gives the line.
+  }
+  return parse_scenario(sample_yaml(c, s), source);
+}
+
+std::string sample_yaml(const Campaign& c, const RunSample& s) {
   YAML::Emitter em;
-  em << root;
-  return parse_scenario(em.c_str(), c.source + " run " + std::to_string(s.index));
+  em << sampled_tree(c, s, YAML::Load(c.full_yaml.empty() ? c.base_yaml : c.full_yaml));
+  return em.c_str();
 }
 
 RunRow run_campaign_run(const Campaign& c, std::size_t i) {

@@ -105,6 +105,9 @@ struct RunSample {
 RunSample sample_run(const Campaign& c, std::size_t i);
 /// The scenario of a sample (throws ScenarioError if the sample makes an invalid scenario).
 Scenario scenario_for(const Campaign& c, const RunSample& s);
+/// The same scenario as YAML text (the base with the sample's values written in): parsed, it is
+/// scenario_for's scenario, whose error messages quote its lines.
+std::string sample_yaml(const Campaign& c, const RunSample& s);
 
 /// Per-run metrics, as one CSV row of runs.csv.
 struct RunRow {

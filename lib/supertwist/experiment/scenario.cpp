@@ -765,6 +765,10 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
   return read_scenario(load_strict_yaml(yaml_text, source), source);
 }
 
+Scenario parse_scenario(const YAML::Node& root, const std::string& source) {
+  return read_scenario(root, source);
+}
+
 Scenario load_scenario(const std::string& path) {
   return parse_scenario(read_input_file(path, "scenario file"), path);
 }

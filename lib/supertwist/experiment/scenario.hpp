@@ -22,6 +22,10 @@
 #include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/math/field_table.hpp"
 
+namespace YAML {
+class Node;
+}
+
 namespace supertwist::experiment {
 
 /// A bad scenario: what() is "FILE:LINE:COL: key.path: problem (allowed ...)".
@@ -75,6 +79,9 @@ std::string name_problem(const std::string& name);
 
 /// Parses YAML text; `source` names it in error messages (a path, or "<string>").
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+/// The same from a YAML tree already loaded (and checked as load_strict_yaml checks a text). Its
+/// error messages give the line of a node only if the tree was loaded from text.
+Scenario parse_scenario(const YAML::Node& root, const std::string& source);
 /// Reads and parses a file; a missing, unreadable, empty or non-text file is a ScenarioError too,
 /// and so is anything but a regular file of at most 1 MiB of UTF-8 (input_file.hpp).
 Scenario load_scenario(const std::string& path);

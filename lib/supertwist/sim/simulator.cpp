@@ -141,10 +141,11 @@ void Simulator::advance() noexcept {
     } else {
       mixed = &mixer_.mix(sp_.thrust, tau);
     }
-    // thrust_curve() of each throttle, the four at once: F_max (f u + (1 - f)) u.
-    const Scalar f = p_.vehicle.thrust_model_factor;
-    const Eigen::Array4d u = mixed->throttle.array();
-    input_.motor_thrust_cmd_N = (f_max * ((f * u + (1.0 - f)) * u)).matrix();
+    // Each motor turns its throttle u_i into F_max curve(u_i); the mixer chose u_i as the curve's
+    // inverse of t_i, so the command is F_max t_i (exact: 0 <= t_i <= 1). Going through the curve
+    // and back would only add an ulp and put a square root and a division on the path from the
+    // gyro to the plant.
+    input_.motor_thrust_cmd_N = f_max * mixed->rel_thrust;
   }
   if (wind_on_) {
     input_.wind_W = wind_.update(time(), dt_, x_(kPos + 2) - p_.ground.height_m, velocity());

@@ -35,6 +35,28 @@ std::string error_of(const std::string& yaml) {
   return "";
 }
 
+// A run's scenario is read from a copy of the base's tree with the sample written in; through
+// the text (sample_yaml, the path an invalid sample's message takes) it is the same scenario,
+// field for field, for every shipped campaign and the test campaign above.
+TEST(Campaign, ARunsScenarioFromTheTreeIsTheOneFromItsText) {
+  std::vector<Campaign> campaigns{parse_campaign(kCampaign, "c.yaml", ".")};
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::string(SUPERTWIST_SOURCE_DIR) + "/campaigns")) {
+    if (e.path().extension() == ".yaml") campaigns.push_back(load_campaign(e.path().string()));
+  }
+  ASSERT_GE(campaigns.size(), 5u);
+  for (const Campaign& c : campaigns) {
+    const std::size_t runs = std::min<std::size_t>(c.runs, 7);
+    for (std::size_t i = 0; i < runs; ++i) {
+      const RunSample s = sample_run(c, i);
+      const Scenario tree = scenario_for(c, s);
+      const Scenario text = parse_scenario(sample_yaml(c, s), "text");
+      ASSERT_EQ(emit_scenario(tree, true), emit_scenario(text, true)) << c.source << " run " << i;
+      EXPECT_EQ(tree.name, c.name + "_" + std::to_string(i));
+    }
+  }
+}
+
 TEST(Campaign, SamplesArePureFunctionsOfCampaignAndIndex) {
   const Campaign c = parse_campaign(kCampaign, "c.yaml", ".");
   EXPECT_EQ(c.grid_cells(), 6u);
