@@ -37,6 +37,10 @@ if(SUPERTWIST_BUILD_TESTS)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# Nothing here reads errno after a math function: without it, std::sqrt is the one IEEE-exact
+# instruction (no test and call for a negative argument) and may be vectorised. Results are the
+# same bits either way.
+add_compile_options(-fno-math-errno)
 # The library (lib/) builds with warnings as errors on the compilers CI uses (GCC 12, clang 14);
 # turn it off to build with a compiler that warns about more.
 option(SUPERTWIST_WERROR "Treat compiler warnings as errors in the library (lib/)" ON)
