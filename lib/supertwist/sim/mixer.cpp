@@ -13,15 +13,25 @@ namespace {
 constexpr Scalar kRollPitchScale = 0.70710678118654752;  // PX4's X-frame normalisation
 }  // namespace
 
+Vec4 MixerOutput::throttle() const noexcept {
+  // The same operations in the same order as inverse_thrust_curve() on each motor:
+  // 2 t / ((1 - f) + sqrt((1 - f)^2 + 4 f t)), 0 for t = 0.
+  const Scalar f = thrust_model_factor;
+  const Eigen::Array4d t = rel_thrust.array();
+  const Scalar a = 1.0 - f, a2 = a * a, f4 = 4.0 * f;
+  const Eigen::Array4d u = (2.0 * t) / (a + (a2 + f4 * t).sqrt());
+  return (t > 0.0).select(u, 0.0).max(0.0).min(1.0).matrix();
+}
+
 Mixer::Mixer(Scalar thrust_model_factor) : f_(thrust_model_factor) {
   check::in_range("sim.mixer.thrust_model_factor", f_, 0.0, 1.0);
+  out_.thrust_model_factor = f_;
 }
 
 const MixerOutput& Mixer::mix(Scalar thrust, const Vec3& torque) noexcept {
   out_.saturated_positive.setConstant(false);
   out_.saturated_negative.setConstant(false);
   if (!std::isfinite(thrust) || !torque.allFinite()) {
-    out_.throttle.setZero();
     out_.rel_thrust.setZero();
     out_.collective = 0.0;
     out_.allocated.setZero();
@@ -83,13 +93,7 @@ const MixerOutput& Mixer::mix(Scalar thrust, const Vec3& torque) noexcept {
   tau.z() = yaw;
   t += yaw * sz;
 
-  // The four motors at once (SIMD lanes), the same operations in the same order as
-  // inverse_thrust_curve() on each: 2 t / ((1 - f) + sqrt((1 - f)^2 + 4 f t)), 0 for t = 0.
-  const Eigen::Array4d tc = t.array().max(0.0).min(1.0);  // against rounding only (t is finite)
-  const Scalar a = 1.0 - f_, a2 = a * a, f4 = 4.0 * f_;
-  const Eigen::Array4d u = (2.0 * tc) / (a + (a2 + f4 * tc).sqrt());
-  out_.throttle = (tc > 0.0).select(u, 0.0).max(0.0).min(1.0).matrix();
-  out_.rel_thrust = tc.matrix();
+  out_.rel_thrust = t.cwiseMax(0.0).cwiseMin(1.0);  // against rounding only (t is finite)
   out_.collective = T + shift;
   out_.allocated = tau;
   return out_;

@@ -14,8 +14,10 @@
 //   3. yaw is added, clipped to the headroom the motors still have (it never changes the
 //      collective, since sum_i s_i = 0, and never takes authority from roll/pitch).
 // Then the inverse thrust curve (PX4 THR_MDL_FAC) maps t_i to throttle u_i, so that the
-// collective thrust in newtons is linear in T: F = 4 F_max T when nothing saturates.
-// Throttles are always in [0, 1]; a non-finite input gives zero throttle.
+// collective thrust in newtons is linear in T: F = 4 F_max T when nothing saturates. The motors
+// deliver F_max curve(u_i) = F_max t_i, so the simulator commands that and MixerOutput computes
+// the throttles only when asked (throttle()). Throttles are always in [0, 1]; a non-finite input
+// gives zero throttle.
 #pragma once
 
 #include "supertwist/math/types.hpp"
@@ -23,13 +25,15 @@
 namespace supertwist::sim {
 
 struct MixerOutput {
-  Vec4 throttle = Vec4::Zero();    ///< u_i in [0, 1], to the motors.
-  Vec4 rel_thrust = Vec4::Zero();  ///< t_i in [0, 1] after desaturation.
-  Scalar collective = 0.0;         ///< Collective relative thrust actually allocated [0, 1].
-  Vec3 allocated = Vec3::Zero();   ///< Torques actually allocated (after scaling/clipping).
+  Vec4 rel_thrust = Vec4::Zero();    ///< t_i in [0, 1] after desaturation.
+  Scalar thrust_model_factor = 0.0;  ///< The mixer's f (PX4 THR_MDL_FAC).
+  Scalar collective = 0.0;           ///< Collective relative thrust actually allocated [0, 1].
+  Vec3 allocated = Vec3::Zero();     ///< Torques actually allocated (after scaling/clipping).
   /// Per axis: saturated in the positive / negative direction (for rate-loop anti-windup).
   Eigen::Matrix<bool, 3, 1> saturated_positive = Eigen::Matrix<bool, 3, 1>::Constant(false);
   Eigen::Matrix<bool, 3, 1> saturated_negative = Eigen::Matrix<bool, 3, 1>::Constant(false);
+  /// u_i in [0, 1], to the motors: inverse_thrust_curve() of each t_i, bit for bit (four lanes).
+  [[nodiscard]] Vec4 throttle() const noexcept;
 };
 
 class Mixer {

@@ -13,8 +13,9 @@
 //   [caller: read measurement(), set_setpoint(...)]
 //   advance():         (attitude setpoint: attitude controller on the plant's attitude -> body-rate
 //                      setpoint, if an inner-loop tick) rate controller on the latest gyro
-//                      sample -> mixer -> throttles -> motor
-//                      thrust commands F_max * curve(u_i) (if an inner-loop tick; with a battery,
+//                      sample -> mixer -> throttles u_i -> motor
+//                      thrust commands F_max curve(u_i) = F_max t_i (the mixer's relative
+//                      thrusts; if an inner-loop tick; with a battery,
 //                      F_max falls with its voltage and PX4's compensation may scale the
 //                      setpoints: battery.hpp); the wind for
 //                      the step (if any: wind.hpp, at the height above the ground); then one

@@ -26,10 +26,10 @@ TEST(Mixer, CollectiveThrustIsLinearInForceThroughInverseCurve) {
   Mixer m(0.3);
   for (Scalar T : {0.0, 0.1, 0.2803, 0.5, 0.9, 1.0}) {
     const MixerOutput& o = m.mix(T, Vec3::Zero());
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(thrust_curve(o.throttle(i), 0.3), T, 1e-14);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(thrust_curve(o.throttle()(i), 0.3), T, 1e-14);
   }
   const MixerOutput& o = m.mix(0.2803, Vec3::Zero());
-  EXPECT_GT(o.throttle(0), 0.2803);  // the curve is convex: throttle above relative thrust
+  EXPECT_GT(o.throttle()(0), 0.2803);  // the curve is convex: throttle above relative thrust
 }
 
 TEST(Mixer, UnsaturatedTorquesAreAllocatedExactly) {
@@ -51,8 +51,8 @@ TEST(Mixer, ThrottlesStayInUnitIntervalUnderSaturatingDemands) {
         for (Scalar y = -3.0; y <= 3.0; y += 0.5) {
           const MixerOutput& o = m.mix(T, {r, p, y});
           for (int i = 0; i < 4; ++i) {
-            ASSERT_GE(o.throttle(i), 0.0);
-            ASSERT_LE(o.throttle(i), 1.0);
+            ASSERT_GE(o.throttle()(i), 0.0);
+            ASSERT_LE(o.throttle()(i), 1.0);
             ASSERT_GE(o.rel_thrust(i), 0.0);
             ASSERT_LE(o.rel_thrust(i), 1.0);
           }
@@ -64,7 +64,7 @@ TEST(Mixer, ThrottlesStayInUnitIntervalUnderSaturatingDemands) {
   EXPECT_GT(n, 40000);
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   const MixerOutput& o = m.mix(nan, Vec3::Zero());
-  EXPECT_EQ(o.throttle, Vec4::Zero());
+  EXPECT_EQ(o.throttle(), Vec4::Zero());
 }
 
 TEST(Mixer, RollPitchKeepPriorityOverYaw) {
@@ -103,7 +103,7 @@ TEST(Mixer, CollectiveIsShiftedToKeepRollAuthorityAtHighThrust) {
   EXPECT_NEAR(o.collective, 1.0 - 2.0 * kS * 0.4 / 2.0, 1e-12);
 }
 
-// The four throttles come out of SIMD lanes; each is what inverse_thrust_curve() gives for its
+// The four throttles are computed in SIMD lanes; each is what inverse_thrust_curve() gives for its
 // motor's relative thrust, bit for bit, saturated or not, for every thrust model factor.
 TEST(Mixer, ThrottlesAreTheScalarInverseCurveBitForBit) {
   std::uint64_t lcg = 99;
@@ -118,7 +118,7 @@ TEST(Mixer, ThrottlesAreTheScalarInverseCurveBitForBit) {
           uniform(-0.2, 1.2), Vec3(uniform(-1.5, 1.5), uniform(-1.5, 1.5), uniform(-1.5, 1.5)));
       for (int i = 0; i < 4; ++i) {
         const Scalar want = std::clamp(inverse_thrust_curve(o.rel_thrust(i), f), 0.0, 1.0);
-        ASSERT_EQ(o.throttle(i), want) << "f " << f << " motor " << i;
+        ASSERT_EQ(o.throttle()(i), want) << "f " << f << " motor " << i;
       }
     }
   }
