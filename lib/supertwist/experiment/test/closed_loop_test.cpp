@@ -244,7 +244,10 @@ TEST(ClosedLoopWind, SteadyWindGivesTheAnalyticDragOffset) {
   // Leaning into the wind (body z towards -x), within 2 %: the vehicle is not quite still (the
   // attitude loop's millimetre oscillation), and the mean of T sin(theta) is not T sin(mean).
   EXPECT_NEAR(theta, -std::atan2(D, Mg + L), 0.02 * std::atan2(D, Mg + L));
-  EXPECT_NEAR(phi, 0.0, 2e-4);
+  // No lean across the wind: the mean roll over that oscillation is -4e-5, 4e-5 or 2e-4 rad as the
+  // motor commands round (perturbing them by 1e-15 moves it between those), so it is bounded by
+  // 3 % of the lean into the wind.
+  EXPECT_NEAR(phi, 0.0, 0.03 * std::atan2(D, Mg + L));
   EXPECT_NEAR(f_th, T, 2e-3);
   EXPECT_NEAR(f_hat, T - Mg * (Mg + L) / T, 2e-3);
   EXPECT_LT(e, 0.01);
