@@ -53,7 +53,7 @@ class Mt19937_64 {
     x_[kN - 1] = twisted(x_[kN - 1], x_[0], x_[kM - 1]);
     next_ = 0;
   }
-  std::uint64_t x_[kN];
+  std::uint64_t x_[kN] = {};
   int next_ = kN;
 };
 
