@@ -5,8 +5,9 @@
 
 BEFORE_BENCH and AFTER_BENCH are two supertwist_bench executables (e.g. a build of an older
 commit and this one). On a shared machine the same build runs 10-25 % faster or slower from one
-minute to the next, so the two are run alternately, ROUNDS times each, and every figure is the
-median over the rounds of each round's median of REPETITIONS. The table gives both, their ratio,
+minute to the next, so the two are run alternately, ROUNDS times each (before, after, then after,
+before, ...: neither always goes first), and every figure is the median over the rounds of each
+round's median of REPETITIONS (at least 2, for Google Benchmark to report a median). The table gives both, their ratio,
 and each build's ratio to the yardsticks (bench/yardstick_bench.cpp) from its own rounds.
 """
 import argparse
@@ -51,12 +52,15 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--repetitions", type=int, default=5)
     a = ap.parse_args()
+    if a.rounds < 1 or a.repetitions < 2:
+        sys.exit("compare.py: --rounds must be at least 1 and --repetitions at least 2")
     for b in (a.before, a.after):
         if not (os.path.isfile(b) and os.access(b, os.X_OK)):
             sys.exit(f"compare.py: {b}: not an executable benchmark")
     rounds = {"before": [], "after": []}
     for r in range(a.rounds):
-        for side, bench in (("before", a.before), ("after", a.after)):
+        order = (("before", a.before), ("after", a.after))
+        for side, bench in order if r % 2 == 0 else order[::-1]:
             print(f"round {r + 1}/{a.rounds}: {side}", file=sys.stderr)
             rounds[side].append(run(bench, a.filter, a.repetitions))
 
@@ -67,7 +71,8 @@ def main():
     names = sorted({n for side in rounds.values() for m in side for n in m})
     unit = {n: m[n][1] for side in rounds.values() for m in side for n in m}
     print(f"medians over {a.rounds} alternating rounds of {a.repetitions} repetitions")
-    print(f"{'benchmark':36} {'before':>12} {'after':>12}  after/before")
+    print(f"{'benchmark':36} {'before':>12} {'after':>12}  after/before "
+          "(times: below 1 is faster; flights/s: above 1 is faster)")
     for n in names:
         b, f = figure("before", n), figure("after", n)
         show = lambda v: "-" if v is None else f"{v:.4g} {unit[n]}"

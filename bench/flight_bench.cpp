@@ -58,40 +58,38 @@ BENCHMARK(BM_SimulatorTick);
 
 namespace {
 
-// One plant step alone (QuadrotorModel::step: the motor lag exactly, the rigid body by RK4),
-// on a tumbling, moving state with unequal motor commands.
-void BM_PlantStep(benchmark::State& state) {
-  const sim::QuadrotorModel model;
-  const sim::QuadrotorModel::StepCoefficients c = model.step_coefficients(1e-3);
-  sim::State x = sim::make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5}, {2.0, -1.5, 1.0},
-                                 Vec4(1.6, 2.4, 2.0, 1.8));
-  const sim::State x0 = x;
+// One plant step alone, on a tumbling, moving state with unequal motor commands (put back every
+// 1000 steps to stay in the flight envelope): BM_PlantStep is the simulator's
+// (QuadrotorModel::step: the motor lag exactly, the rigid body by RK4), BM_PlantStepGenericRk4 the
+// generic integrator (rk4.hpp on derivative(), all 17 states) on the same ODE.
+template <typename Step>
+void time_plant_step(benchmark::State& state, Step step) {
+  const sim::State x0 = sim::make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5},
+                                        {2.0, -1.5, 1.0}, Vec4(1.6, 2.4, 2.0, 1.8));
+  sim::State x = x0;
   sim::PlantInput u;
   u.motor_thrust_cmd_N = Vec4(2.05, 1.9, 2.1, 1.95);
   long k = 0;
   for (auto _ : state) {
-    model.step(x, u, c);
-    benchmark::DoNotOptimize(x.data());
-    if (++k % 1000 == 0) x = x0;  // stay in the flight envelope
-  }
-}
-BENCHMARK(BM_PlantStep);
-
-// The same step through the generic integrator: rk4.hpp on derivative(), all 17 states.
-void BM_PlantStepGenericRk4(benchmark::State& state) {
-  const sim::QuadrotorModel model;
-  sim::State x = sim::make_state({0, 0, 1}, {1.0, -0.5, 0.3}, {0.3, -0.2, 0.5}, {2.0, -1.5, 1.0},
-                                 Vec4(1.6, 2.4, 2.0, 1.8));
-  const sim::State x0 = x;
-  sim::PlantInput u;
-  u.motor_thrust_cmd_N = Vec4(2.05, 1.9, 2.1, 1.95);
-  long k = 0;
-  for (auto _ : state) {
-    sim::rk4_step(model, x, u, 1e-3);
-    sim::QuadrotorModel::normalize(x);
+    step(x, u);
     benchmark::DoNotOptimize(x.data());
     if (++k % 1000 == 0) x = x0;
   }
+}
+
+void BM_PlantStep(benchmark::State& state) {
+  const sim::QuadrotorModel model;
+  const sim::QuadrotorModel::StepCoefficients c = model.step_coefficients(1e-3);
+  time_plant_step(state, [&](sim::State& x, const sim::PlantInput& u) { model.step(x, u, c); });
+}
+BENCHMARK(BM_PlantStep);
+
+void BM_PlantStepGenericRk4(benchmark::State& state) {
+  const sim::QuadrotorModel model;
+  time_plant_step(state, [&](sim::State& x, const sim::PlantInput& u) {
+    sim::rk4_step(model, x, u, 1e-3);
+    sim::QuadrotorModel::normalize(x);
+  });
 }
 BENCHMARK(BM_PlantStepGenericRk4);
 

@@ -184,6 +184,7 @@ void assign(YAML::Node& root, const Distribution& d, const std::string& value) {
     target = YAML::Load(value);
   } else {
     target = value;
+    target.SetTag("?");  // a plain scalar, as the text written out and read again has it
   }
 }
 
@@ -589,7 +590,7 @@ Scenario scenario_for(const Campaign& c, const RunSample& s) {
   thread_local std::string cached_text;
   thread_local YAML::Node cached_tree;
   if (cached_text != text) {
-    cached_tree = YAML::Load(text);
+    cached_tree.reset(YAML::Load(text));  // reset, not =: assigning would merge, keeping the old
     cached_text = text;
   }
   try {

@@ -80,7 +80,8 @@ std::string name_problem(const std::string& name);
 /// Parses YAML text; `source` names it in error messages (a path, or "<string>").
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
 /// The same from a YAML tree already loaded (and checked as load_strict_yaml checks a text). Its
-/// error messages give the line of a node only if the tree was loaded from text.
+/// error messages give a node's line and column only if the tree was loaded from text (a copy
+/// made by YAML::Clone says 1:1 everywhere).
 Scenario parse_scenario(const YAML::Node& root, const std::string& source);
 /// Reads and parses a file; a missing, unreadable, empty or non-text file is a ScenarioError too,
 /// and so is anything but a regular file of at most 1 MiB of UTF-8 (input_file.hpp).

@@ -21,7 +21,7 @@
 // stage's instant from that solution (t, t + h/2, t + h). It is RK4 of the same ODE with the
 // motor states solved in closed form rather than approximated by RK4's fourth-order Taylor
 // polynomial of the exponential; the two differ by (h/tau_m)^5/120 of the motor's step per step
-// (3e-9 at 1 kHz and tau_m = 25 ms). derivative() is the whole right-hand side, for any
+// (8.5e-10 at 1 kHz and tau_m = 25 ms). derivative() is the whole right-hand side, for any
 // integrator (rk4.hpp).
 //
 // X frame, PX4 "quad X" numbering, in body FLU with a = arm / sqrt(2):
@@ -67,7 +67,8 @@ class QuadrotorModel {
   /// the rotation used is that of q/|q|. Allocation-free.
   void derivative(const State& x, const PlantInput& u, State& xdot) const noexcept;
 
-  /// What step() needs for a step length h, computed once (the exponentials of the motor lag).
+  /// What step() needs for a step length h, computed once (the exponentials of the motor lag):
+  /// for this model only (they hold its tau_m).
   struct StepCoefficients {
     Scalar h = 0.0;         ///< [s], > 0
     Scalar lag_half = 0.0;  ///< e^(-h / (2 tau_m))

@@ -37,6 +37,7 @@ struct Rates {
 
 class RateDivider {
  public:
+  /// rate_hz >= 0, base_hz > 0 (Rates::validate checks every rate the loops use).
   RateDivider(int rate_hz = 1, int base_hz = 1) noexcept : rate_(rate_hz), base_(base_hz) {}
   /// True when the task runs at tick n >= 0: floor(n r / R) > floor((n - 1) r / R), or n = 0.
   /// Asked tick after tick (n, n + 1, ...; a repeat of the last n too), as every loop here does,

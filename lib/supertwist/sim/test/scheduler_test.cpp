@@ -64,12 +64,15 @@ TEST(Scheduler, EveryOrderOfQuestionsGetsTheFormulasAnswer) {
     for (int k = 0; k < 20000; ++k) {
       lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
       const unsigned pick = static_cast<unsigned>(lcg >> 60);
-      if (pick < 10)
-        ++n;                             // mostly the next tick
-      else if (pick >= 12 && pick < 14)  // 10, 11: the same n again
+      if (pick < 10) {
+        ++n;  // mostly the next tick
+      } else if (pick < 12) {
+        // the same n again
+      } else if (pick < 14) {
         n = std::max<std::int64_t>(0, n - static_cast<std::int64_t>((lcg >> 32) % 50));
-      else
+      } else {
         n += static_cast<std::int64_t>((lcg >> 32) % 5000);
+      }
       ASSERT_EQ(d.fires(n), formula(n, r, b)) << r << "/" << b << " Hz at tick " << n;
     }
   }
