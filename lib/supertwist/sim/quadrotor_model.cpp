@@ -102,37 +102,13 @@ void QuadrotorModel::step(State& x, const PlantInput& u, const StepCoefficients&
 }
 
 void QuadrotorModel::derivative(const State& x, const PlantInput& u, State& xdot) const noexcept {
-  const Scalar qw = x(kQuat), qx = x(kQuat + 1), qy = x(kQuat + 2), qz = x(kQuat + 3);
-  const Vec3 v = x.segment<3>(kVel);
-  const Vec3 w = x.segment<3>(kOmega);
   const Vec4 F = x.segment<4>(kMotor);
-
-  Vec3 torque_B;
-  Scalar thrust_N;
-  wrench(u.motor_effectiveness.cwiseProduct(F), torque_B, thrust_N);
-
-  // Third column of R(q/|q|) = body z axis in the inertial frame, without forming R.
-  const Scalar inv_n2 = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
-  const Vec3 z_B_W(2.0 * (qx * qz + qw * qy) * inv_n2, 2.0 * (qy * qz - qw * qx) * inv_n2,
-                   (qw * qw - qx * qx - qy * qy + qz * qz) * inv_n2);
-
-  // (1b): lift and drag in the inertial frame, both subtracted, on the air-relative velocity.
-  const Vec3 v_air = v - u.wind_W;
-  const Scalar speed2 = v_air.squaredNorm();
-  const Scalar speed = std::sqrt(speed2);
-  const Scalar lift2 = horizontal_lift_ ? v_air.x() * v_air.x() + v_air.y() * v_air.y() : speed2;
-  Vec3 accel = (thrust_N * inv_mass_) * z_B_W - (p_.aero.c_drag * speed * inv_mass_) * v_air;
-  accel.z() -= p_.aero.c_lift * lift2 * inv_mass_ + p_.gravity;
-
-  xdot.segment<3>(kPos) = v;                     // (1a)
-  xdot.segment<3>(kVel) = accel;                 // (1b)
-  const Scalar p = w.x(), q = w.y(), r = w.z();  // (1c), quaternion form
-  xdot(kQuat) = -0.5 * (qx * p + qy * q + qz * r);
-  xdot(kQuat + 1) = 0.5 * (qw * p + qy * r - qz * q);
-  xdot(kQuat + 2) = 0.5 * (qw * q + qz * p - qx * r);
-  xdot(kQuat + 3) = 0.5 * (qw * r + qx * q - qy * p);
-  xdot.segment<3>(kOmega) = angular_acceleration(torque_B, w);  // (1d), gyroscopic term
-  xdot.segment<4>(kMotor) = (u.motor_thrust_cmd_N - F) * inv_tau_;
+  StageWrench w{};
+  wrench(u.motor_effectiveness.cwiseProduct(F), w.torque_B, w.thrust_N);
+  RigidState rigid;
+  rigid_derivative(x.head<kRigidSize>(), w, u.wind_W, rigid);  // (1a)-(1d)
+  xdot.head<kRigidSize>() = rigid;
+  xdot.segment<4>(kMotor) = (u.motor_thrust_cmd_N - F) * inv_tau_;  // the motor lag
 }
 
 void QuadrotorModel::normalize(State& x) noexcept { x.segment<4>(kQuat).normalize(); }
