@@ -1,6 +1,7 @@
 #include "supertwist/mavlink/udp_link.hpp"
 
 #include <gtest/gtest.h>
+#include <poll.h>
 
 #include <array>
 #include <chrono>
@@ -91,6 +92,11 @@ TEST(UdpLink, StampsEachArrivalOnTheMonotonicClock) {
   std::array<std::uint8_t, 4> hello{1, 2, 3, 4};
   const std::int64_t before = monotonic_now_ns();
   ASSERT_TRUE(bridge.send(hello));
+  // Wait until the datagram is in the socket: a loaded or virtualised kernel may deliver a
+  // loopback datagram some time after send() returns, and its stamp is its delivery.
+  pollfd p{vehicle.fd(), POLLIN, 0};
+  ASSERT_EQ(::poll(&p, 1, 1000), 1) << "the datagram never arrived";
+  const std::int64_t arrived = monotonic_now_ns();
   std::this_thread::sleep_for(30ms);  // it waits in the socket: its arrival is not when it is read
   std::array<std::uint8_t, 16> buf{};
   const UdpReceive r = vehicle.recv(buf, 1s);
@@ -98,6 +104,7 @@ TEST(UdpLink, StampsEachArrivalOnTheMonotonicClock) {
   ASSERT_TRUE(r.received);
   ASSERT_GE(r.rx_ns, 0) << "the kernel gave no receive timestamp";
   EXPECT_GE(r.rx_ns, before - 1'000'000);
+  EXPECT_LE(r.rx_ns, arrived + 1'000'000) << "stamped after the socket said it held the datagram";
   EXPECT_LE(r.rx_ns, read - 25'000'000) << "the arrival, not the read, 30 ms later";
 }
 
