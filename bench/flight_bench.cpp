@@ -5,9 +5,12 @@
 // time).
 #include <benchmark/benchmark.h>
 
+#include <array>
+
 #include "supertwist/control/reference/trajectory.hpp"
 #include "supertwist/experiment/closed_loop.hpp"
 #include "supertwist/fault/fault_profile.hpp"
+#include "supertwist/sim/plant_batch.hpp"
 #include "supertwist/sim/rk4.hpp"
 
 namespace {
@@ -92,5 +95,27 @@ void BM_PlantStepGenericRk4(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_PlantStepGenericRk4);
+
+// The same step of kPlantLanes vehicles at once (plant_batch.hpp), each lane bit for bit
+// BM_PlantStep's: the time is per batch; vehicles_per_s counts the lanes.
+void BM_PlantStepLanes(benchmark::State& state) {
+  const sim::QuadrotorModel model;
+  const sim::QuadrotorModel::StepCoefficients c = model.step_coefficients(1e-3);
+  const sim::QuadrotorModel::StepConstants k = model.step_constants();
+  std::array<sim::State, sim::kPlantLanes> x{};
+  std::array<sim::PlantLane, sim::kPlantLanes> lanes{};
+  std::size_t batches = 0;
+  time_plant_step(state, [&](sim::State& x0, const sim::PlantInput& u) {
+    for (std::size_t l = 0; l < lanes.size(); ++l) {
+      if (batches % 1000 == 0) x[l] = x0;
+      lanes[l] = sim::PlantLane{&x[l], &u, &c, &k};
+    }
+    sim::step_plants(lanes);
+    ++batches;
+  });
+  state.counters["vehicles_per_s"] =
+      benchmark::Counter(static_cast<double>(batches * lanes.size()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlantStepLanes);
 
 }  // namespace

@@ -5,6 +5,7 @@
 supertwist_add_library(supertwist_sim sim
   vehicle_params.cpp
   quadrotor_model.cpp
+  plant_batch.cpp
   mixer.cpp
   rate_controller.cpp
   attitude_controller.cpp
@@ -18,6 +19,7 @@ supertwist_install(supertwist_sim sim)
 
 supertwist_add_test(sim_test
   test/quadrotor_model_test.cpp
+  test/plant_batch_test.cpp
   test/mixer_test.cpp
   test/rate_controller_test.cpp
   test/attitude_controller_test.cpp

@@ -79,6 +79,21 @@ QuadrotorModel::StepCoefficients QuadrotorModel::step_coefficients(Scalar h) con
   return c;
 }
 
+QuadrotorModel::StepConstants QuadrotorModel::step_constants() const noexcept {
+  StepConstants k;
+  k.arm_a = a_;
+  k.yaw_moment = p_.yaw_moment_coefficient_m;
+  k.inv_mass = inv_mass_;
+  k.c_drag = p_.aero.c_drag;
+  k.c_lift = p_.aero.c_lift;
+  k.gravity = p_.gravity;
+  k.inertia = J_.diagonal();
+  k.inv_inertia = J_inv_.diagonal();
+  k.horizontal_lift = horizontal_lift_;
+  k.diagonal_inertia = diagonal_inertia_;
+  return k;
+}
+
 void QuadrotorModel::step(State& x, const PlantInput& u, const StepCoefficients& c) const noexcept {
   const Scalar h = c.h;
   const Vec4 F0 = x.segment<4>(kMotor);

@@ -80,6 +80,22 @@ class QuadrotorModel {
   /// its end. Allocation-free.
   void step(State& x, const PlantInput& u, const StepCoefficients& c) const noexcept;
 
+  /// The constants step() works with, for stepping several vehicles in lock-step
+  /// (plant_batch.hpp, which repeats step()'s arithmetic operation for operation).
+  struct StepConstants {
+    Scalar arm_a = 0.0;               ///< arm / sqrt(2) [m]
+    Scalar yaw_moment = 0.0;          ///< c [m]
+    Scalar inv_mass = 0.0;            ///< 1/M [1/kg]
+    Scalar c_drag = 0.0;              ///< C_D
+    Scalar c_lift = 0.0;              ///< C_L
+    Scalar gravity = 0.0;             ///< g [m/s^2]
+    Vec3 inertia = Vec3::Zero();      ///< diag J [kg m^2]
+    Vec3 inv_inertia = Vec3::Zero();  ///< diag J^-1
+    bool horizontal_lift = false;     ///< LiftLaw::kHorizontal
+    bool diagonal_inertia = false;    ///< Only then are the diagonals the whole of J and J^-1
+  };
+  [[nodiscard]] StepConstants step_constants() const noexcept;
+
   /// Renormalises the quaternion (called after each integration step).
   static void normalize(State& x) noexcept;
 

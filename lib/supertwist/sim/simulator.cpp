@@ -1,9 +1,11 @@
 #include "supertwist/sim/simulator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "supertwist/math/rotation.hpp"
+#include "supertwist/sim/plant_batch.hpp"
 
 namespace supertwist::sim {
 
@@ -50,7 +52,8 @@ Simulator::Simulator(const SimulatorParams& p, const State& x0, std::uint64_t se
       inner_div_(p_.rates.inner_loop_hz, p_.rates.physics_hz),
       mocap_div_(p_.rates.mocap_hz, p_.rates.physics_hz),
       dt_(p_.rates.physics_dt()),
-      step_(model_.step_coefficients(dt_)) {
+      step_(model_.step_coefficients(dt_)),
+      constants_(model_.step_constants()) {
   reset(x0, seed);
 }
 
@@ -122,6 +125,31 @@ SensorEvents Simulator::sample_sensors() noexcept {
 }
 
 void Simulator::advance() noexcept {
+  begin_advance();
+  model_.step(x_, input_, step_);
+  end_advance();
+}
+
+void Simulator::advance_together(std::span<Simulator* const> sims) noexcept {
+  std::array<PlantLane, kPlantLanes> lanes{};
+  std::size_t n = 0;
+  for (Simulator* s : sims) {
+    s->begin_advance();
+    if (!s->constants_.diagonal_inertia) {  // not a lane: alone, as advance() steps it
+      s->model_.step(s->x_, s->input_, s->step_);
+      continue;
+    }
+    lanes[n++] = PlantLane{&s->x_, &s->input_, &s->step_, &s->constants_};
+    if (n == lanes.size()) {
+      step_plants(lanes);
+      n = 0;
+    }
+  }
+  step_plants(std::span<const PlantLane>(lanes).first(n));
+  for (Simulator* s : sims) s->end_advance();
+}
+
+void Simulator::begin_advance() noexcept {
   if (!sensors_sampled_) sample_sensors();
   if (inner_due_) {
     // dt of the rate loop: the real time since its last run (exact for irregular divisions).
@@ -150,7 +178,9 @@ void Simulator::advance() noexcept {
   if (wind_on_) {
     input_.wind_W = wind_.update(time(), dt_, x_(kPos + 2) - p_.ground.height_m, velocity());
   }
-  model_.step(x_, input_, step_);
+}
+
+void Simulator::end_advance() noexcept {
   ++tick_;
   if (p_.ground.contact) meet_ground();
   if (battery_on_) battery_.step(motor_thrust(), dt_);

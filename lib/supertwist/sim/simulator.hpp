@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "supertwist/math/types.hpp"
 #include "supertwist/sim/attitude_controller.hpp"
@@ -146,7 +147,10 @@ class Simulator {
 
   SensorEvents sample_sensors() noexcept;  ///< Phase 1 of tick n (see above).
   void advance() noexcept;                 ///< Phase 2 of tick n; ends at tick n + 1.
-  SensorEvents step() noexcept {           ///< Both phases with the held setpoint.
+  /// advance() of each simulator, in order, with their plant steps in lock-step across SIMD lanes
+  /// (plant_batch.hpp): every one ends bit for bit where its own advance() would take it.
+  static void advance_together(std::span<Simulator* const> sims) noexcept;
+  SensorEvents step() noexcept {  ///< Both phases with the held setpoint.
     const SensorEvents e = sample_sensors();
     advance();
     return e;
@@ -217,6 +221,7 @@ class Simulator {
   RateDivider mocap_div_;
   Scalar dt_;
   QuadrotorModel::StepCoefficients step_;
+  QuadrotorModel::StepConstants constants_;
   State x_ = State::Zero();
   PlantInput input_{};
   RateSetpoint sp_{};
@@ -230,8 +235,10 @@ class Simulator {
   bool resting_ = false;
   Touchdown touchdown_{};
 
-  void meet_ground() noexcept;  // after an RK4 step, contact on
-  void rest() noexcept;         // z = ground, at rest, level with its yaw
+  void begin_advance() noexcept;  // advance() up to the plant step: the inner loop, the wind
+  void end_advance() noexcept;    // and after it: the tick, the ground, the battery
+  void meet_ground() noexcept;    // after an RK4 step, contact on
+  void rest() noexcept;           // z = ground, at rest, level with its yaw
 };
 
 }  // namespace supertwist::sim
