@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "supertwist/experiment/runner.hpp"
+
 namespace {
 
 /// Console output as usual; remembers each benchmark's time (the median aggregate when there is
@@ -36,15 +38,9 @@ class RatioReporter final : public benchmark::ConsoleReporter {
                 any_median() ? "medians" : "single runs; --benchmark_repetitions=5 for medians");
     ratio("BM_Flight60s", "BM_YardstickFlight60s", "60 s paper flight vs bare RK4 + SE(3) loop");
     ratio("BM_ControlStep", "BM_YardstickSE3Step", "200 Hz control step vs plain SE(3) step");
-    const auto one = seen_.find("BM_Campaign/1/100");
-    const auto two = seen_.find("BM_Campaign/2/100");
-    if (one != seen_.end() && two != seen_.end()) {
-      const double f1 = one->second.counters["flights_per_s"];
-      const double f2 = two->second.counters["flights_per_s"];
-      std::printf(
-          "  %-44s %8.1f flights/s on 1 job, %.1f on 2 (%.1f per core): efficiency %.1f %%\n",
-          "campaign of 60 s paper flights", f1, f2, f2 / 2, 100.0 * f2 / (2 * f1));
-    }
+    campaign(1, "campaign of 60 s flights, one at a time");
+    campaign(supertwist::experiment::LockstepFlights::kDefaultWidth,
+             "campaign, in lock-step (sweep's default)");
   }
 
  private:
@@ -53,6 +49,16 @@ class RatioReporter final : public benchmark::ConsoleReporter {
     double ns = 0.0;
     std::map<std::string, double> counters;
   };
+
+  void campaign(std::size_t lockstep, const char* what) const {
+    const auto one = seen_.find("BM_Campaign/1/100/" + std::to_string(lockstep));
+    const auto two = seen_.find("BM_Campaign/2/100/" + std::to_string(lockstep));
+    if (one == seen_.end() || two == seen_.end()) return;
+    const double f1 = one->second.counters.at("flights_per_s");
+    const double f2 = two->second.counters.at("flights_per_s");
+    std::printf("  %-44s %8.1f flights/s on 1 job, %.1f on 2 (%.1f per core): efficiency %.1f %%\n",
+                what, f1, f2, f2 / 2, 100.0 * f2 / (2 * f1));
+  }
 
   [[nodiscard]] bool any_median() const {
     for (const auto& [name, s] : seen_) {

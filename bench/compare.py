@@ -84,12 +84,17 @@ def main():
             o, y = figure(side, ours), figure(side, yard)
             line.append(f"{side} {o / y:.2f}x" if o and y else f"{side} -")
         print(f"{ours} against {yard}: " + ", ".join(line))
-    one, two = "BM_Campaign/1/100/real_time", "BM_Campaign/2/100/real_time"
-    for side in ("before", "after"):
-        o, t = figure(side, one), figure(side, two)
-        if o and t:
-            print(f"campaign, {side}: {o:.1f} flights/s on 1 job, {t:.1f} on 2: "
-                  f"efficiency {100 * t / (2 * o):.1f} %")
+    # BM_Campaign/JOBS/100[/LOCKSTEP]/real_time (older builds have no LOCKSTEP).
+    groups = sorted({n[len("BM_Campaign/1/100"):-len("/real_time")] for n in names
+                     if n.startswith("BM_Campaign/1/100") and n.endswith("/real_time")})
+    for g in groups:
+        one, two = f"BM_Campaign/1/100{g}/real_time", f"BM_Campaign/2/100{g}/real_time"
+        what = f" (lock-step {g[1:]})" if g else ""
+        for side in ("before", "after"):
+            o, t = figure(side, one), figure(side, two)
+            if o and t:
+                print(f"campaign{what}, {side}: {o:.1f} flights/s on 1 job, {t:.1f} on 2: "
+                      f"efficiency {100 * t / (2 * o):.1f} %")
 
 
 if __name__ == "__main__":

@@ -123,6 +123,7 @@ struct SweepOptions {
   std::string campaign;
   std::string out;
   unsigned jobs = 0;
+  std::size_t lockstep = ex::LockstepFlights::kDefaultWidth;
   std::string shard;
   bool quiet = false;
   std::size_t run = 0;  ///< with --run: the one run to fly again
@@ -399,6 +400,12 @@ void register_sweep(CLI::App& app, int& exit_code) {
                       " here), or 1 per rank under MPI")
       ->default_val(0u)
       ->check(CLI::Range(0u, 1024u));
+  cmd->add_option("--lockstep", o->lockstep,
+                  "Flights each thread flies side by side, one physics tick at a time, their\n"
+                  "plants stepped together across SIMD lanes (1: one after the other); every\n"
+                  "run's results are the same bit for bit whatever it is")
+      ->default_val(ex::LockstepFlights::kDefaultWidth)
+      ->check(CLI::Range(std::size_t{1}, std::size_t{64}));
   CLI::Option* shard =
       cmd->add_option("--shard", o->shard, "K/N: run only runs i with i % N == K (0 <= K < N)");
   CLI::Option* run = cmd->add_option(
@@ -461,11 +468,13 @@ void register_sweep(CLI::App& app, int& exit_code) {
     const bool gather = mpi.active() && ranks > 1;
     std::string gathered;
     std::size_t flown_here = 0;
-    const std::size_t flown =
-        ex::run_campaign(o->out, c, sel, done_before, jobs, [&](const ex::RunRow& r) {
+    const std::size_t flown = ex::run_campaign(
+        o->out, c, sel, done_before, jobs,
+        [&](const ex::RunRow& r) {
           bar.update(++flown_here);
           if (gather) gathered += ex::runs_csv_row(c, r);
-        });
+        },
+        o->lockstep);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (gather) {

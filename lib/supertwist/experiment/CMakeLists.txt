@@ -43,6 +43,7 @@ supertwist_add_test(experiment_test
   test/input_file_test.cpp
   test/output_lock_test.cpp
   test/calibration_test.cpp
+  test/lockstep_test.cpp
   LIBS supertwist::experiment)
 if(TARGET experiment_test)
   target_compile_definitions(experiment_test PRIVATE SUPERTWIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -607,22 +607,43 @@ std::string sample_yaml(const Campaign& c, const RunSample& s) {
   return em.c_str();
 }
 
-RunRow run_campaign_run(const Campaign& c, std::size_t i) {
-  RunRow row;
+namespace {
+
+// Run i's sample in row and its scenario in s; false (the row invalid, with the reason) for a
+// sample that makes no valid scenario.
+bool campaign_scenario(const Campaign& c, std::size_t i, RunRow& row, Scenario& s) {
+  row = RunRow{};
   row.sample = sample_run(c, i);
-  Scenario s;
   try {
     s = scenario_for(c, row.sample);
   } catch (const ScenarioError& e) {
     row.valid = false;
     row.error = e.what();
-    return row;
+    return false;
   }
-  const RunResult r = run_scenario(s, {nullptr, false});  // metrics only: no log kept
+  return true;
+}
+
+// The row's metrics from its flight.
+void fill_row(RunRow& row, const RunResult& r);
+
+}  // namespace
+
+RunRow run_campaign_run(const Campaign& c, std::size_t i) {
+  RunRow row;
+  Scenario s;
+  if (!campaign_scenario(c, i, row, s)) return row;
+  fill_row(row, run_scenario(s, {nullptr, false}));  // metrics only: no log kept
+  return row;
+}
+
+namespace {
+
+void fill_row(RunRow& row, const RunResult& r) {
   if (!r.summary.crashed() && r.summary.status == FlightStatus::kNotFlown) {
     row.valid = false;  // a refused hover calibration: the sample's mission was not flown
     row.error = r.summary.failure;
-    return row;
+    return;
   }
   row.crashed = r.summary.crashed();
   row.max_abs_e = r.summary.max_abs_e;
@@ -657,8 +678,9 @@ RunRow run_campaign_run(const Campaign& c, std::size_t i) {
   if (r.summary.landing) row.touchdown_speed = r.summary.landing->speed_mps;
   if (r.summary.crash && r.summary.crash->impact_speed_mps)
     row.touchdown_speed = *r.summary.crash->impact_speed_mps;
-  return row;
 }
+
+}  // namespace
 
 namespace {
 
@@ -1256,10 +1278,11 @@ void write_completed_run(const std::string& dir, const Campaign& c, const RunRow
 
 namespace {
 
-// Flies runs on `jobs` threads: next(slot, index) hands out the next run (false: none left),
-// done(slot, row) takes it back; both are called under one lock. Each finished run is written to
-// DIR/runs/ (unless dir is empty) before done() sees it. Returns the number flown.
-std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs,
+// Flies runs on `jobs` threads, each up to `lockstep` at a time in lock-step (LockstepFlights):
+// next(slot, index) hands out the next run (false: none left), done(slot, row) takes it back; both
+// are called under one lock. Each finished run is written to DIR/runs/ (unless dir is empty)
+// before done() sees it. Returns the number flown.
+std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs, std::size_t lockstep,
                      const std::function<bool(std::size_t&, std::size_t&)>& next,
                      const std::function<void(std::size_t, RunRow&&)>& done) {
   if (jobs == 0) jobs = default_jobs();
@@ -1267,25 +1290,56 @@ std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs,
   std::size_t flown = 0;
   bool stop = false;
   std::exception_ptr error;
+  auto finished = [&](std::size_t slot, RunRow&& row) {
+    if (!dir.empty()) write_completed_run(dir, c, row);
+    std::lock_guard<std::mutex> lock(mu);
+    ++flown;
+    done(slot, std::move(row));
+  };
   auto worker = [&] {
-    for (;;) {
-      std::size_t slot = 0, index = 0;
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        if (stop || !next(slot, index)) return;
+    try {
+      LockstepFlights group(lockstep);
+      struct InAir {
+        std::size_t tag, slot;
+        RunRow row;  // its sample, until its metrics come
+      };
+      std::vector<InAir> in_air;
+      std::size_t tags = 0;
+      bool more = true;
+      for (;;) {
+        while (more && !group.full()) {
+          std::size_t slot = 0, index = 0;
+          {
+            std::lock_guard<std::mutex> lock(mu);
+            more = !stop && next(slot, index);
+          }
+          if (!more) break;
+          RunRow row;
+          Scenario s;
+          if (!campaign_scenario(c, index, row, s)) {
+            finished(slot, std::move(row));
+            continue;
+          }
+          group.add(tags, s, {nullptr, false});  // metrics only: no log kept
+          in_air.push_back(InAir{tags++, slot, std::move(row)});
+        }
+        if (group.empty()) return;
+        for (auto& [tag, r] : group.fly_until_one_ends()) {
+          const auto f = std::find_if(in_air.begin(), in_air.end(),
+                                      [tag = tag](const InAir& a) { return a.tag == tag; });
+          fill_row(f->row, r);
+          finished(f->slot, std::move(f->row));
+          in_air.erase(f);
+        }
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          if (stop) return;
+        }
       }
-      try {
-        RunRow row = run_campaign_run(c, index);
-        if (!dir.empty()) write_completed_run(dir, c, row);
-        std::lock_guard<std::mutex> lock(mu);
-        ++flown;
-        done(slot, std::move(row));
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!error) error = std::current_exception();
-        stop = true;
-        return;
-      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      stop = true;
     }
   };
   std::vector<std::thread> pool;
@@ -1296,17 +1350,26 @@ std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs,
   return flown;
 }
 
+// The lock-step group for about `runs` runs on `jobs` threads: no wider than each thread's share,
+// so that a few runs still spread over every thread.
+std::size_t group_width(std::size_t runs, unsigned jobs, std::size_t lockstep) {
+  if (lockstep == 0) throw std::invalid_argument("run_campaign: lockstep must be at least 1");
+  return std::clamp<std::size_t>(runs / std::max(1u, jobs == 0 ? default_jobs() : jobs), 1,
+                                 lockstep);
+}
+
 }  // namespace
 
 std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
                                  const std::vector<std::size_t>& indices, unsigned jobs,
-                                 const std::function<void(std::size_t, std::size_t)>& progress) {
+                                 const std::function<void(std::size_t, std::size_t)>& progress,
+                                 std::size_t lockstep) {
   std::vector<RunRow> rows(indices.size());
   std::size_t k = 0, finished = 0;
+  jobs = std::min<unsigned>(jobs == 0 ? default_jobs() : jobs,
+                            static_cast<unsigned>(std::max<std::size_t>(1, indices.size())));
   fly_runs(
-      dir, c,
-      std::min<unsigned>(jobs == 0 ? default_jobs() : jobs,
-                         static_cast<unsigned>(std::max<std::size_t>(1, indices.size()))),
+      dir, c, jobs, group_width(indices.size(), jobs, lockstep),
       [&](std::size_t& slot, std::size_t& index) {
         if (k >= indices.size()) return false;
         slot = k;
@@ -1322,10 +1385,14 @@ std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
 
 std::size_t run_campaign(const std::string& dir, const Campaign& c, const RunSelection& sel,
                          const std::vector<bool>& done, unsigned jobs,
-                         const std::function<void(const RunRow&)>& on_row) {
+                         const std::function<void(const RunRow&)>& on_row, std::size_t lockstep) {
   std::size_t cursor = sel.next(0, c.runs);  // the owned runs in order
+  // About how many are left to fly (for the group's width only).
+  const std::size_t share = std::max<std::size_t>(1, sel.shard_n * sel.ranks);
+  const auto done_n = static_cast<std::size_t>(std::count(done.begin(), done.end(), true));
+  const std::size_t left = c.runs > done_n ? (c.runs - done_n + share - 1) / share : 0;
   return fly_runs(
-      dir, c, jobs,
+      dir, c, jobs, group_width(left, jobs, lockstep),
       [&](std::size_t&, std::size_t& index) {
         while (cursor < c.runs) {
           const std::size_t i = cursor;

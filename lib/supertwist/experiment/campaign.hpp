@@ -52,6 +52,7 @@
 #include <string>
 #include <vector>
 
+#include "supertwist/experiment/runner.hpp"
 #include "supertwist/experiment/scenario.hpp"
 #include "supertwist/experiment/summary.hpp"
 
@@ -181,17 +182,21 @@ std::vector<bool> completed_run_set(const std::string& dir, const Campaign& c);
 /// Writes one run's row to DIR/runs/<index>.csv atomically.
 void write_completed_run(const std::string& dir, const Campaign& c, const RunRow& r);
 /// Flies the given runs on `jobs` threads, writing each to DIR/runs/ as it completes (so a killed
-/// campaign resumes where it stopped); progress(done, total) after each.
-std::vector<RunRow> run_campaign(
-    const std::string& dir, const Campaign& c, const std::vector<std::size_t>& indices,
-    unsigned jobs, const std::function<void(std::size_t, std::size_t)>& progress = {});
+/// campaign resumes where it stopped); progress(done, total) after each. Each thread flies up to
+/// `lockstep` runs at a time in lock-step (LockstepFlights, runner.hpp; 1: one after the other):
+/// the rows are the same whatever jobs and lockstep are.
+std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
+                                 const std::vector<std::size_t>& indices, unsigned jobs,
+                                 const std::function<void(std::size_t, std::size_t)>& progress = {},
+                                 std::size_t lockstep = LockstepFlights::kDefaultWidth);
 /// Flies the runs of `sel` that are not `done` (completed_run_set()), in increasing index order,
-/// on `jobs` threads, writing each to DIR/runs/ as it completes; on_row(row) after each
-/// (serialised; may be empty). Memory does not depend on the number of runs; each run costs the
-/// same whatever the number already in DIR/runs/. Returns the number flown.
+/// on `jobs` threads (lock-step as above), writing each to DIR/runs/ as it completes; on_row(row)
+/// after each (serialised; may be empty). Memory does not depend on the number of runs; each run
+/// costs the same whatever the number already in DIR/runs/. Returns the number flown.
 std::size_t run_campaign(const std::string& dir, const Campaign& c, const RunSelection& sel,
                          const std::vector<bool>& done, unsigned jobs,
-                         const std::function<void(const RunRow&)>& on_row = {});
+                         const std::function<void(const RunRow&)>& on_row = {},
+                         std::size_t lockstep = LockstepFlights::kDefaultWidth);
 /// When runs 0 .. c.runs-1 are all in DIR/runs/, writes DIR/runs.csv (those runs, in order:
 /// streamed, one run file read at a time), and DIR/aggregate.csv / aggregate.md over them;
 /// returns the number of runs still missing (0: written), and how the runs ended in *counts.

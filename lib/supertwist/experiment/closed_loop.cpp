@@ -1,6 +1,7 @@
 #include "supertwist/experiment/closed_loop.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -175,10 +176,36 @@ Scalar ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw
 }
 
 bool ClosedLoop::step() noexcept {
+  if (!begin_step()) return false;
+  sim_.advance();
+  return end_step();
+}
+
+std::size_t ClosedLoop::step_together(std::span<ClosedLoop* const> loops) noexcept {
+  // At most this many at once, on the stack (more are taken in groups).
+  constexpr std::size_t kGroup = 16;
+  std::size_t running = 0;
+  for (std::size_t first = 0; first < loops.size(); first += kGroup) {
+    std::array<ClosedLoop*, kGroup> active{};
+    std::array<sim::Simulator*, kGroup> sims{};
+    std::size_t n = 0;
+    for (std::size_t i = first; i < std::min(loops.size(), first + kGroup); ++i) {
+      if (!loops[i]->begin_step()) continue;
+      active[n] = loops[i];
+      sims[n++] = &loops[i]->sim_;
+    }
+    sim::Simulator::advance_together(std::span<sim::Simulator* const>(sims).first(n));
+    for (std::size_t i = 0; i < n; ++i) running += active[i]->end_step() ? 1 : 0;
+  }
+  return running;
+}
+
+bool ClosedLoop::begin_step() noexcept {
   if (finished_) return false;
   const std::int64_t n = sim_.tick();
   const Scalar t = mission_time(n);  // sim_.time() when there is no calibration
   const bool calibrating = n < mission_start_tick_;
+  step_calibrating_ = calibrating;
 
   if (motor_faults_ && !calibrating)
     sim_.set_motor_effectiveness(cfg_.motor_faults.effectiveness(t));
@@ -242,9 +269,12 @@ bool ClosedLoop::step() noexcept {
     ++ctrl_steps_;
   }
 
-  sim_.advance();
+  return true;
+}
+
+bool ClosedLoop::end_step() noexcept {
   if (check_end() || sim_.tick() >= total_ticks_) finished_ = true;
-  if (calibrating && !finished_ && sim_.tick() == calib_ticks_) finish_calibration();
+  if (step_calibrating_ && !finished_ && sim_.tick() == calib_ticks_) finish_calibration();
   return !finished_;
 }
 
@@ -404,6 +434,10 @@ record::FlightLog ClosedLoop::run() {
   reset();
   while (step()) {
   }
+  return take_log();
+}
+
+record::FlightLog ClosedLoop::take_log() noexcept {
   record::FlightLog out = std::move(log_);
   log_ = record::FlightLog{};
   return out;

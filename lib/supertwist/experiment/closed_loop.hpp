@@ -66,6 +66,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 
 #include "supertwist/control/baselines/cascaded_pid_controller.hpp"
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
@@ -199,8 +200,14 @@ class ClosedLoop {
   /// One physics tick (see the order above). Returns false once the run is over (duration reached
   /// or crashed) and then does nothing. Allocation-free.
   bool step() noexcept;
+  /// step() of each unfinished loop, with their plants stepped in lock-step across SIMD lanes
+  /// (sim::Simulator::advance_together): each ends bit for bit where its own step() would take
+  /// it. Returns how many are still running. Allocation-free.
+  static std::size_t step_together(std::span<ClosedLoop* const> loops) noexcept;
   /// reset(), then step() until the end; returns the log (moved out).
   record::FlightLog run();
+  /// The log so far, moved out (the loop keeps an empty one).
+  record::FlightLog take_log() noexcept;
 
   [[nodiscard]] const record::FlightLog& log() const noexcept { return log_; }
   [[nodiscard]] const sim::Simulator& simulator() const noexcept { return sim_; }
@@ -240,6 +247,9 @@ class ClosedLoop {
   void monitor(Scalar t, bool fault_active) noexcept;
   void emit_row(Scalar t, const control::TrajectoryPoint& ref, Scalar throttle, Scalar f_loss,
                 bool fault_active, bool comp_active, bool step, bool logged) noexcept;
+  /// step() up to the physics step (false: finished, nothing done) and from it.
+  bool begin_step() noexcept;
+  bool end_step() noexcept;
   /// After a physics step: a crash or a landing ends the run (see the top). True when it ends.
   bool check_end() noexcept;
   /// Tick n in simulated nanoseconds (the prediction's time base).
@@ -285,6 +295,7 @@ class ClosedLoop {
   std::int64_t ctrl_steps_ = 0;
   bool motor_faults_ = false;
   bool finished_ = false;
+  bool step_calibrating_ = false;  // the tick being stepped is one of the calibration
   bool climbed_ = false;  ///< Flown kLiftOffClearance above the ground since it last rested
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;

@@ -1,5 +1,6 @@
 #include "supertwist/experiment/runner.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -16,16 +17,31 @@ class DropRows final : public record::LogSink {
 };
 }  // namespace
 
-RunResult run_scenario(const Scenario& s, const LogOutput& log) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::unique_ptr<control::Trajectory> traj = s.trajectory.make();
-  ClosedLoop loop(s.config, *traj);
-  SummaryBuilder metrics(s);
+struct LockstepFlights::Flight {
+  Flight(std::size_t t, Scenario s, const LogOutput& log)
+      : tag(t),
+        scenario(std::move(s)),
+        traj(scenario.trajectory.make()),
+        loop(scenario.config, *traj),
+        metrics(scenario) {
+    loop.set_step_sink(&metrics);
+    loop.set_log_sink(log.sink != nullptr ? log.sink : log.keep ? nullptr : &drop);
+    loop.reset();
+  }
+  RunResult finish();
+
+  std::size_t tag;
+  Scenario scenario;
+  std::unique_ptr<control::Trajectory> traj;
+  ClosedLoop loop;
+  SummaryBuilder metrics;
   DropRows drop;
-  loop.set_step_sink(&metrics);
-  loop.set_log_sink(log.sink != nullptr ? log.sink : log.keep ? nullptr : &drop);
+  double wall_s = 0.0;
+};
+
+RunResult LockstepFlights::Flight::finish() {
   RunResult r;
-  r.log = loop.run();
+  r.log = loop.take_log();
   r.summary = metrics.finish(r.log, loop.logged_rows());
   r.summary.calibration = loop.calibration();
   if (const sim::Battery& b = loop.simulator().battery(); b.params().enabled) {
@@ -38,11 +54,71 @@ RunResult run_scenario(const Scenario& s, const LogOutput& log) {
     r.summary.status = FlightStatus::kNotFlown;
     r.summary.failure = "hover calibration refused: " + control::refusal_text(*loop.calibration());
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.summary.wall_time_s = wall;
+  r.summary.wall_time_s = wall_s;
   const double flown = loop.logged_rows() == 0 ? 0.0 : loop.last_row_time();
-  r.summary.real_time_factor = wall > 0 ? flown / wall : 0.0;
+  r.summary.real_time_factor = wall_s > 0 ? flown / wall_s : 0.0;
   return r;
+}
+
+namespace {
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+LockstepFlights::LockstepFlights(std::size_t width) : width_(width), mark_(now_s()) {
+  if (width_ == 0) throw std::invalid_argument("LockstepFlights: a width of at least 1 flight");
+  flights_.reserve(width_);
+  loops_.reserve(width_);
+}
+
+LockstepFlights::~LockstepFlights() = default;
+
+void LockstepFlights::share_time() {
+  const double now = now_s();
+  if (!flights_.empty()) {
+    const double each = (now - mark_) / static_cast<double>(flights_.size());
+    for (const std::unique_ptr<Flight>& f : flights_) f->wall_s += each;
+  }
+  mark_ = now;
+}
+
+void LockstepFlights::add(std::size_t tag, const Scenario& s, const LogOutput& log) {
+  if (full()) throw std::logic_error("LockstepFlights::add: the group is full");
+  share_time();
+  flights_.push_back(std::make_unique<Flight>(tag, s, log));
+  loops_.push_back(&flights_.back()->loop);
+}
+
+std::vector<std::pair<std::size_t, RunResult>> LockstepFlights::fly_until_one_ends() {
+  if (empty()) throw std::logic_error("LockstepFlights::fly_until_one_ends: no flight");
+  if (loops_.size() == 1) {
+    while (loops_[0]->step()) {  // alone: the plant's own step, no lanes to fill
+    }
+  } else {
+    while (ClosedLoop::step_together(loops_) == loops_.size()) {
+    }
+  }
+  share_time();
+  std::vector<std::pair<std::size_t, RunResult>> ended;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < flights_.size(); ++i) {
+    if (flights_[i]->loop.finished()) {
+      ended.emplace_back(flights_[i]->tag, flights_[i]->finish());
+      continue;
+    }
+    loops_[kept] = &flights_[i]->loop;
+    flights_[kept++] = std::move(flights_[i]);
+  }
+  flights_.resize(kept);
+  loops_.resize(kept);
+  return ended;
+}
+
+RunResult run_scenario(const Scenario& s, const LogOutput& log) {
+  LockstepFlights one(1);
+  one.add(0, s, log);
+  return std::move(one.fly_until_one_ends().front().second);
 }
 
 unsigned default_jobs() {
@@ -51,32 +127,43 @@ unsigned default_jobs() {
 }
 
 std::vector<RunResult> run_scenarios(const std::vector<Scenario>& scenarios, unsigned jobs,
-                                     const ProgressFn& progress,
-                                     const std::vector<LogOutput>& logs) {
+                                     const ProgressFn& progress, const std::vector<LogOutput>& logs,
+                                     std::size_t lockstep) {
   if (!logs.empty() && logs.size() != scenarios.size())
     throw std::invalid_argument("run_scenarios: one log output per scenario");
+  if (lockstep == 0) throw std::invalid_argument("run_scenarios: lockstep must be at least 1");
   std::vector<RunResult> results(scenarios.size());
   if (jobs == 0) jobs = default_jobs();
   jobs =
       std::min<unsigned>(jobs, static_cast<unsigned>(std::max<std::size_t>(1, scenarios.size())));
+  // No wider than gives each thread its share: four flights on two threads fly two by two.
+  const std::size_t width = std::clamp<std::size_t>(scenarios.size() / jobs, 1, lockstep);
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex mu;
   std::exception_ptr first_error;
+  std::atomic<bool> stop{false};
   auto worker = [&] {
-    for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= scenarios.size()) return;
-      try {
-        results[i] = run_scenario(scenarios[i], logs.empty() ? LogOutput{} : logs[i]);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!first_error) first_error = std::current_exception();
-        return;
+    try {
+      LockstepFlights group(width);
+      for (;;) {
+        while (!group.full() && !stop) {
+          const std::size_t i = next.fetch_add(1);
+          if (i >= scenarios.size()) break;
+          group.add(i, scenarios[i], logs.empty() ? LogOutput{} : logs[i]);
+        }
+        if (group.empty() || stop) return;
+        for (auto& [i, r] : group.fly_until_one_ends()) {
+          results[i] = std::move(r);
+          std::lock_guard<std::mutex> lock(mu);
+          ++done;
+          if (progress) progress(i, done, scenarios.size());
+        }
       }
+    } catch (...) {
       std::lock_guard<std::mutex> lock(mu);
-      ++done;
-      if (progress) progress(i, done, scenarios.size());
+      if (!first_error) first_error = std::current_exception();
+      stop = true;
     }
   };
   std::vector<std::thread> pool;
