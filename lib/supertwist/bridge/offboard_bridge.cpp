@@ -1167,23 +1167,17 @@ void OffboardBridge::controller_command(std::int64_t now, Scalar t, StepCommand&
   c.rates = cmd.omega_d_B;
   if (mission_.attitude_setpoints) {
     // Phi_d as the controller computed it (ZYX, (2a)); the feed-forward is the reference's yaw
-    // rate (psi_d's change over the period, wrapped): omega_d's yaw part is feedback, and PX4
-    // ignores its roll and pitch parts with an attitude.
+    // rate (control/reference/yaw_feed_forward.hpp): PX4 ignores omega_d's roll and pitch parts
+    // with an attitude.
     c.attitude = true;
     c.q_d = math::quaternion_from_euler(cmd.euler_d);
     // Only across two consecutive controller periods of one phase (a hover, the pilot or a new
-    // phase in between: no rate), and never beyond PX4's MC_YAWRATE_MAX.
+    // phase in between: no rate).
     const bool consecutive = ref_yaw_ns_ != 0 && ref_yaw_phase_ == phase_ &&
                              now - ref_yaw_ns_ <= period_ns_ * kMaxStepPeriods;
-    constexpr Scalar kMaxYawRate = 200.0 * kPi / 180.0;
-    c.yaw_rate =
-        consecutive
-            ? std::clamp(math::wrap_pi(c.ref.yaw - last_ref_yaw_) / seconds(now - ref_yaw_ns_),
-                         -kMaxYawRate, kMaxYawRate)
-            : 0.0;
+    c.yaw_rate = yaw_ff_.update(c.ref.yaw, seconds(now - ref_yaw_ns_), consecutive);
     ref_yaw_ns_ = now;
     ref_yaw_phase_ = phase_;
-    last_ref_yaw_ = c.ref.yaw;
   }
   if (phase_ == BridgePhase::kMission && !calibrating_) {
     inject_fault(t, cmd, c);

@@ -139,6 +139,7 @@
 #include "supertwist/control/baselines/outer_loop_controller.hpp"
 #include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
+#include "supertwist/control/reference/yaw_feed_forward.hpp"
 #include "supertwist/control/state_predictor.hpp"
 #include "supertwist/mavlink/codec.hpp"
 #include "supertwist/mavlink/link_counters.hpp"
@@ -592,7 +593,7 @@ class OffboardBridge {
   Scalar last_yaw_rate_ = 0.0;
   std::int64_t ref_yaw_ns_ = 0;  ///< For the yaw-rate feed-forward: the last controller period,
   BridgePhase ref_yaw_phase_ = BridgePhase::kConnecting;  ///< its phase,
-  Scalar last_ref_yaw_ = 0.0;                             ///< and its psi_d
+  control::YawFeedForward yaw_ff_;                        ///< and its psi_d
   BridgeLinkStats stats_{};
   std::array<std::uint8_t, 2048> rx_{};
   std::vector<BridgeEvent> events_;

@@ -152,7 +152,7 @@ void ClosedLoop::reset() {
       std::numeric_limits<Scalar>::quiet_NaN();
   climbed_ = false;
   last_throttle_ = ctrl_->command().thrust_norm;
-  last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();
+  yaw_ff_.reset();
   last_sample_tick_ = -1;
   if (cfg_.predict && !history_) history_ = std::make_unique<control::CommandHistory>();
   if (history_) history_->clear();
@@ -163,13 +163,8 @@ Scalar ClosedLoop::send(Scalar throttle, const control::Command& cmd, Scalar yaw
     sim_.set_setpoint({throttle, cmd.omega_d_B});
     return 0.0;
   }
-  // The yaw-rate feed-forward is the reference's: psi_d's change over the controller step (wrapped;
-  // 0 at the first step). TrajectoryPoint carries no yaw rate; every shipped trajectory holds its
-  // yaw, so it is 0 there. The controller's omega_d is not used: it is feedback on the attitude
-  // error, which the vehicle's attitude controller closes itself.
-  const Scalar yaw_rate =
-      std::isnan(last_yaw_d_) ? 0.0 : math::wrap_pi(yaw_d - last_yaw_d_) / ctrl_dt_;
-  last_yaw_d_ = yaw_d;
+  // The yaw-rate feed-forward is the reference's (control/reference/yaw_feed_forward.hpp).
+  const Scalar yaw_rate = yaw_ff_.update(yaw_d, ctrl_dt_);
   // Phi_d as the controller computed it, ZYX per (2a): R(Phi_d) = Rz(psi_d) Ry(theta_d) Rx(phi_d).
   sim_.set_attitude_setpoint({throttle, math::quaternion_from_euler(cmd.euler_d), yaw_rate});
   return yaw_rate;

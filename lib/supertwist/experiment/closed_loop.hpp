@@ -75,6 +75,7 @@
 #include "supertwist/control/hover_calibration.hpp"
 #include "supertwist/control/measurement.hpp"
 #include "supertwist/control/reference/trajectory.hpp"
+#include "supertwist/control/reference/yaw_feed_forward.hpp"
 #include "supertwist/control/state_predictor.hpp"
 #include "supertwist/fault/command_injection.hpp"
 #include "supertwist/fault/fault_profile.hpp"
@@ -299,7 +300,7 @@ class ClosedLoop {
   bool climbed_ = false;  ///< Flown kLiftOffClearance above the ground since it last rested
   Scalar last_f_loss_ = 0.0;
   Scalar last_throttle_ = 0.0;
-  Scalar last_yaw_d_ = std::numeric_limits<Scalar>::quiet_NaN();  ///< psi_d sent last (NaN: none)
+  control::YawFeedForward yaw_ff_;  ///< The attitude setpoint's yaw-rate feed-forward
   /// With predict: what was sent, times in sim ns (on the heap, and only then: 48 kB that would
   /// otherwise sit between the loop's hot members).
   std::unique_ptr<control::CommandHistory> history_;
