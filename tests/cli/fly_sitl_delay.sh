@@ -15,15 +15,9 @@ set -euo pipefail
 cli=$1
 work=$2
 case_name=$3
-rm -rf "$work" && mkdir -p "$work"
-pids=()
-cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
-trap cleanup EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/loopback.sh" "$work"
 
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-rt=()
-if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50); fi
-scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
+scenario=$fly_short
 
 case "$case_name" in
 age) impair=(--delay 0.05 --delay-jitter 0.002 --impair-incoming --drop 0.1 --clock-drift 50 --impair-seed 3) ;;

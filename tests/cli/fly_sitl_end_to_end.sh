@@ -23,13 +23,9 @@ set -euo pipefail
 cli=$1
 work=$2
 case_name=$3
-rm -rf "$work" && mkdir -p "$work"
-pids=()
-cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
-trap cleanup EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/loopback.sh" "$work"
 
-scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+scenario=$fly_short
 mono() { /usr/bin/python3 -c 'import time; print(time.monotonic())'; }
 
 sitl_args=(--max-time 60)
@@ -45,12 +41,6 @@ sleep 0.3
 if [ "$case_name" = novehicle ]; then kill -9 "$sitl_pid"; fi
 
 fly_args=(fly --connect "udp://127.0.0.1:$port" --scenario "$scenario" --arm --out "$work/fly" --quiet)
-
-wait_for() {  # wait_for FILE PATTERN SECONDS
-  local i
-  for ((i = 0; i < $3 * 20; i++)); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
-  echo "timed out waiting for '$2' in $1"; cat "$1" || true; return 1
-}
 
 case "$case_name" in
 flight)

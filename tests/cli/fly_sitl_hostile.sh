@@ -39,27 +39,14 @@ work=$2
 case_name=$3
 reference=${4:-}  # the folder of a reference flight already flown (case reference), if any
 [ "$case_name" = reference ] && reference=""  # the reference case flies it
-rm -rf "$work" && mkdir -p "$work"
-pids=()
-cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
-trap cleanup EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/loopback.sh" "$work"
 
-free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
-scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
+scenario=$fly_short
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 case "$case_name" in
 reference | empty | junk | hijack | hardland | signed | badkey) ;;
 *) echo "unknown case $case_name"; exit 2 ;;
 esac
-
-rt=() sitl_rt=()
-if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50) sitl_rt=(chrt -f 40); fi
-
-wait_for() {  # wait_for FILE PATTERN SECONDS
-  local i
-  for ((i = 0; i < $3 * 20; i++)); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
-  echo "timed out waiting for '$2' in $1"; cat "$1" || true; return 1
-}
 
 # fly_one NAME ATTACK [sitl options...]: one flight into $work/NAME; ATTACK (none, empty, junk,
 # hijack) starts with the mission; fly gets the options in the array fly_args. Leaves fly's exit

@@ -22,16 +22,9 @@ set -euo pipefail
 cli=$1
 work=$2
 case_name=$3
-rm -rf "$work" && mkdir -p "$work"
-pids=()
-cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
-trap cleanup EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/loopback.sh" "$work"
 
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-rt=()
-if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50); fi
-
-scenario="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)/examples/fly_short.yaml"
+scenario=$fly_short
 
 bad_link=(--drop 0.2 --delay 0.05 --delay-jitter 0.005 --duplicate 0.01 --impair-seed 8)
 case "$case_name" in
@@ -53,11 +46,6 @@ stop_sitl() {  # SIGTERM: sitl writes its link_impairment counters and exits
   kill -TERM "$sitl_pid"
   for ((i = 0; i < 100; i++)); do kill -0 "$sitl_pid" 2>/dev/null || break; sleep 0.05; done
   wait "$sitl_pid" || { echo "sitl exited non-zero"; cat "$work/sitl.err"; exit 1; }
-}
-wait_for() {  # wait_for FILE PATTERN SECONDS
-  local i
-  for ((i = 0; i < $3 * 20; i++)); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
-  echo "timed out waiting for '$2' in $1"; cat "$1" || true; return 1
 }
 
 case "$case_name" in

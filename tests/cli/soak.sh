@@ -25,14 +25,7 @@ set -euo pipefail
 cli=$1
 work=$2
 duration=${3:-600}
-rm -rf "$work" && mkdir -p "$work"
-pids=()
-cleanup() { for p in "${pids[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done; }
-trap cleanup EXIT
-
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-rt=() sitl_rt=()
-if command -v chrt > /dev/null && chrt -f 1 true 2> /dev/null; then rt=(--rt-priority 50) sitl_rt=(chrt -f 40); fi
+source "$(dirname "${BASH_SOURCE[0]}")/loopback.sh" "$work"
 
 /usr/bin/python3 - "$work/soak.yaml" "$duration" <<'PY'
 import sys
