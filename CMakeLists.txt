@@ -41,6 +41,10 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 # instruction (no test and call for a negative argument) and may be vectorised. Results are the
 # same bits either way.
 add_compile_options(-fno-math-errno)
+# Every multiply and add rounds on its own: no a * b + c fused where the target has FMA, so a build
+# for such a target gives the default build's bits, and flights stepped in lock-step
+# (sim/plant_batch.hpp) stay those flown alone. (The default x86-64 target has no FMA.)
+add_compile_options(-ffp-contract=off)
 # The library (lib/) builds with warnings as errors on the compilers CI uses (GCC 12, clang 14);
 # turn it off to build with a compiler that warns about more.
 option(SUPERTWIST_WERROR "Treat compiler warnings as errors in the library (lib/)" ON)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# `supertwist sweep`: results are identical row for row whatever the number of jobs, shards or
-# MPI ranks; a re-run resumes (skips finished runs); a different campaign in the same directory
+# `supertwist sweep`: results are identical row for row whatever the number of jobs, the
+# lock-step width, shards or MPI ranks; a re-run resumes (skips finished runs); a different campaign in the same directory
 # is refused, but the same campaign with more runs flies only the new ones and with fewer keeps
 # the other runs' files; base: is found relative to the campaign file; `--run I` flies run I
 # alone with the full results of `supertwist run`. Usage: sweep.sh CLI WORKDIR [mpirun]
@@ -26,6 +26,16 @@ YAML
 cmp "$work/j1/runs.csv" "$work/j2/runs.csv"
 cmp "$work/j1/aggregate.csv" "$work/j2/aggregate.csv"
 [ "$(($(wc -l < "$work/j1/runs.csv") - 1))" -eq 24 ] || { echo "expected 24 rows"; exit 1; }
+# In lock-step or one at a time, at any width: the same bytes.
+for lockstep in 1 3 8; do
+  "$cli" sweep "$work/campaign.yaml" --out "$work/l$lockstep" --jobs 2 --lockstep "$lockstep" -q
+  cmp "$work/j1/runs.csv" "$work/l$lockstep/runs.csv"
+  cmp "$work/j1/aggregate.csv" "$work/l$lockstep/aggregate.csv"
+done
+rc=0
+"$cli" sweep "$work/campaign.yaml" --out "$work/l0" --lockstep 0 -q 2> "$work/err" || rc=$?
+[ $rc -ne 0 ] && grep -q "lockstep" "$work/err" && [ ! -e "$work/l0/runs.csv" ] ||
+  { echo "--lockstep 0: rc $rc"; cat "$work/err"; exit 1; }
 # Shards, then a plain run that only gathers.
 "$cli" sweep "$work/campaign.yaml" --out "$work/sh" --shard 0/3 -q
 "$cli" sweep "$work/campaign.yaml" --out "$work/sh" --shard 2/3 -q

@@ -1279,11 +1279,12 @@ void write_completed_run(const std::string& dir, const Campaign& c, const RunRow
 namespace {
 
 // Flies runs on `jobs` threads, each up to `lockstep` at a time in lock-step (LockstepFlights):
-// next(slot, index) hands out the next run (false: none left), done(slot, row) takes it back; both
-// are called under one lock. Each finished run is written to DIR/runs/ (unless dir is empty)
-// before done() sees it. Returns the number flown.
+// next(slot, index) hands out the next run (false: none left), done(slot, row) takes it back,
+// `left` runs have not been handed out yet (at the start); all are called under one lock. Each
+// finished run is written to DIR/runs/ (unless dir is empty) before done() sees it. Returns the
+// number flown.
 std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs, std::size_t lockstep,
-                     const std::function<bool(std::size_t&, std::size_t&)>& next,
+                     std::size_t left, const std::function<bool(std::size_t&, std::size_t&)>& next,
                      const std::function<void(std::size_t, RunRow&&)>& done) {
   if (jobs == 0) jobs = default_jobs();
   std::mutex mu;
@@ -1307,11 +1308,19 @@ std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs, s
       std::size_t tags = 0;
       bool more = true;
       for (;;) {
-        while (more && !group.full()) {
+        // A thread's share of what is left at most: near the end, the last runs spread over every
+        // thread instead of filling one group while the others wait.
+        std::size_t take = 0;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          take = std::max<std::size_t>(1, (left + jobs - 1) / jobs);
+        }
+        while (more && !group.full() && take > 0) {
           std::size_t slot = 0, index = 0;
           {
             std::lock_guard<std::mutex> lock(mu);
             more = !stop && next(slot, index);
+            if (more && left > 0) --left;
           }
           if (!more) break;
           RunRow row;
@@ -1322,6 +1331,7 @@ std::size_t fly_runs(const std::string& dir, const Campaign& c, unsigned jobs, s
           }
           group.add(tags, s, {nullptr, false});  // metrics only: no log kept
           in_air.push_back(InAir{tags++, slot, std::move(row)});
+          --take;
         }
         if (group.empty()) return;
         for (auto& [tag, r] : group.fly_until_one_ends()) {
@@ -1369,7 +1379,7 @@ std::vector<RunRow> run_campaign(const std::string& dir, const Campaign& c,
   jobs = std::min<unsigned>(jobs == 0 ? default_jobs() : jobs,
                             static_cast<unsigned>(std::max<std::size_t>(1, indices.size())));
   fly_runs(
-      dir, c, jobs, group_width(indices.size(), jobs, lockstep),
+      dir, c, jobs, group_width(indices.size(), jobs, lockstep), indices.size(),
       [&](std::size_t& slot, std::size_t& index) {
         if (k >= indices.size()) return false;
         slot = k;
@@ -1387,12 +1397,12 @@ std::size_t run_campaign(const std::string& dir, const Campaign& c, const RunSel
                          const std::vector<bool>& done, unsigned jobs,
                          const std::function<void(const RunRow&)>& on_row, std::size_t lockstep) {
   std::size_t cursor = sel.next(0, c.runs);  // the owned runs in order
-  // About how many are left to fly (for the group's width only).
-  const std::size_t share = std::max<std::size_t>(1, sel.shard_n * sel.ranks);
-  const auto done_n = static_cast<std::size_t>(std::count(done.begin(), done.end(), true));
-  const std::size_t left = c.runs > done_n ? (c.runs - done_n + share - 1) / share : 0;
+  std::size_t left = 0;                      // of them, those to fly (one pass, as the CLI's)
+  for (std::size_t i = cursor; i < c.runs; i = sel.next(i + 1, c.runs))
+    left += i < done.size() && done[i] ? 0 : 1;
+  if (jobs == 0) jobs = default_jobs();
   return fly_runs(
-      dir, c, jobs, group_width(left, jobs, lockstep),
+      dir, c, jobs, group_width(left, jobs, lockstep), left,
       [&](std::size_t&, std::size_t& index) {
         while (cursor < c.runs) {
           const std::size_t i = cursor;

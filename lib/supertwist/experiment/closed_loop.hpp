@@ -203,7 +203,7 @@ class ClosedLoop {
   bool step() noexcept;
   /// step() of each unfinished loop, with their plants stepped in lock-step across SIMD lanes
   /// (sim::Simulator::advance_together): each ends bit for bit where its own step() would take
-  /// it. Returns how many are still running. Allocation-free.
+  /// it. Returns how many are still running. Each loop may appear once. Allocation-free.
   static std::size_t step_together(std::span<ClosedLoop* const> loops) noexcept;
   /// reset(), then step() until the end; returns the log (moved out).
   record::FlightLog run();

@@ -101,12 +101,18 @@ std::vector<std::pair<std::size_t, RunResult>> LockstepFlights::fly_until_one_en
   }
   share_time();
   std::vector<std::pair<std::size_t, RunResult>> ended;
+  try {
+    for (const std::unique_ptr<Flight>& f : flights_) {
+      if (f->loop.finished()) ended.emplace_back(f->tag, f->finish());
+    }
+  } catch (...) {  // a summary that could not be made: the group is given up
+    flights_.clear();
+    loops_.clear();
+    throw;
+  }
   std::size_t kept = 0;
   for (std::size_t i = 0; i < flights_.size(); ++i) {
-    if (flights_[i]->loop.finished()) {
-      ended.emplace_back(flights_[i]->tag, flights_[i]->finish());
-      continue;
-    }
+    if (flights_[i]->loop.finished()) continue;
     loops_[kept] = &flights_[i]->loop;
     flights_[kept++] = std::move(flights_[i]);
   }
@@ -147,7 +153,11 @@ std::vector<RunResult> run_scenarios(const std::vector<Scenario>& scenarios, uns
     try {
       LockstepFlights group(width);
       for (;;) {
-        while (!group.full() && !stop) {
+        // A thread's share of what is left at most: near the end, the last flights spread over
+        // every thread instead of filling one group while the others wait.
+        const std::size_t handed = std::min(next.load(), scenarios.size());
+        std::size_t take = std::max<std::size_t>(1, (scenarios.size() - handed + jobs - 1) / jobs);
+        while (!group.full() && !stop && take-- > 0) {
           const std::size_t i = next.fetch_add(1);
           if (i >= scenarios.size()) break;
           group.add(i, scenarios[i], logs.empty() ? LogOutput{} : logs[i]);

@@ -36,7 +36,8 @@ RunResult run_scenario(const Scenario& s, const LogOutput& log = {});
 /// them (ClosedLoop::step_together), their plants together across SIMD lanes. Each flight's result
 /// is the one run_scenario() gives, bit for bit (but for its wall time: the group's time while it
 /// flew, shared equally among the flights then in the air). A flight leaves the group as it ends,
-/// and a new one can take its place, so that the lanes stay full.
+/// and a new one can take its place, so that the lanes stay full. (`run`, `paper`, `compare` and
+/// `sweep` fly their flights this way.)
 class LockstepFlights {
  public:
   /// The default group: two of the plant's SIMD batches, found the fastest on a 2-core x86-64.
@@ -54,7 +55,8 @@ class LockstepFlights {
   /// Starts flying `s` (copied) as flight `tag`; needs !full(). Throws as run_scenario() does.
   void add(std::size_t tag, const Scenario& s, const LogOutput& log = {});
   /// Steps until at least one flight has ended; returns the ended ones (tag and result), which
-  /// have left the group. Needs !empty().
+  /// have left the group. Needs !empty(). If an ended flight's summary cannot be made (it throws
+  /// as run_scenario() would), the group is emptied and the exception propagates.
   std::vector<std::pair<std::size_t, RunResult>> fly_until_one_ends();
 
  private:

@@ -1,5 +1,6 @@
 #include "supertwist/sim/plant_batch.hpp"
 
+#include <algorithm>
 #include <array>
 
 namespace supertwist::sim {
@@ -7,9 +8,9 @@ namespace supertwist::sim {
 namespace {
 
 // Each line below mirrors one of QuadrotorModel::step (quadrotor_model.cpp) and keeps its order
-// of operations, Eigen's included: a Vec4's sum() and squaredNorm() add in pairs, (a0 + a2) +
-// (a1 + a3), a Vec3's squaredNorm() from the left. A change there must be made here too; the
-// test that compares the two lane by lane says when it is not.
+// of operations: the motor thrusts and the quaternion's squares summed in pairs, (a0 + a2) +
+// (a1 + a3), the air speed's squares from the left, as the scalar code writes them out. A change
+// there must be made here too; the test that compares the two lane by lane says when it is not.
 using Lane = Eigen::Array<Scalar, kPlantLanes, 1>;
 
 struct Wrench {
@@ -81,11 +82,9 @@ Rigid stage(const Rigid& x0, const Lane& s, const Rigid& k) {  // x0 + s k
   return x;
 }
 
-}  // namespace
-
-void step_plants(std::span<const PlantLane> lanes) noexcept {
+// At most kPlantLanes lanes.
+void step_batch(std::span<const PlantLane> lanes) noexcept {
   const int n = static_cast<int>(lanes.size());
-  if (n == 0) return;
   // Gather (an unused lane repeats the first: computed and dropped).
   Constants k;
   Rigid x0;
@@ -143,8 +142,8 @@ void step_plants(std::span<const PlantLane> lanes) noexcept {
   for (int i = 0; i < kMotor; ++i)
     x1[i] = x0[i] + sixth_h * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
 
-  // The quaternion renormalised as Eigen's normalize() does: divided by the root of its squared
-  // norm (summed in pairs) when that is positive.
+  // The quaternion renormalised as QuadrotorModel::normalize does: divided by the root of its
+  // squared norm (summed in pairs) when that is positive.
   const Lane n2 = sum4(x1[kQuat] * x1[kQuat], x1[kQuat + 1] * x1[kQuat + 1],
                        x1[kQuat + 2] * x1[kQuat + 2], x1[kQuat + 3] * x1[kQuat + 3]);
   const Lane norm = n2.sqrt();
@@ -155,6 +154,14 @@ void step_plants(std::span<const PlantLane> lanes) noexcept {
     State& x = *lanes[static_cast<std::size_t>(l)].x;
     for (int i = 0; i < kMotor; ++i) x(i) = x1[i](l);
     for (int i = 0; i < 4; ++i) x(kMotor + i) = F_end[i](l);
+  }
+}
+
+}  // namespace
+
+void step_plants(std::span<const PlantLane> lanes) noexcept {
+  for (std::size_t first = 0; first < lanes.size(); first += kPlantLanes) {
+    step_batch(lanes.subspan(first, std::min<std::size_t>(kPlantLanes, lanes.size() - first)));
   }
 }
 

@@ -30,8 +30,9 @@ struct PlantLane {
   const QuadrotorModel::StepConstants* k = nullptr;  ///< diagonal_inertia must hold.
 };
 
-/// Steps each lane (at most kPlantLanes; unused lanes are left out) as QuadrotorModel::step would,
-/// bit for bit. Allocation-free.
+/// Steps each lane as QuadrotorModel::step would, bit for bit, kPlantLanes at a time (a last,
+/// partial batch computes its unused lanes and drops them). Each lane's state must be its own (no
+/// two lanes the same State). Allocation-free.
 void step_plants(std::span<const PlantLane> lanes) noexcept;
 
 }  // namespace supertwist::sim

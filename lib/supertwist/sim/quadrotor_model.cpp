@@ -55,7 +55,7 @@ void QuadrotorModel::rigid_derivative(const Eigen::MatrixBase<Derived>& x, const
 
   // (1b): lift and drag in the inertial frame, both subtracted, on the air-relative velocity.
   const Vec3 v_air = v - wind_W;
-  const Scalar speed2 = v_air.squaredNorm();
+  const Scalar speed2 = v_air.x() * v_air.x() + v_air.y() * v_air.y() + v_air.z() * v_air.z();
   const Scalar speed = std::sqrt(speed2);
   const Scalar lift2 = horizontal_lift_ ? v_air.x() * v_air.x() + v_air.y() * v_air.y() : speed2;
   Vec3 accel = (wr.thrust_N * inv_mass_) * z_B_W - (p_.aero.c_drag * speed * inv_mass_) * v_air;
@@ -126,6 +126,14 @@ void QuadrotorModel::derivative(const State& x, const PlantInput& u, State& xdot
   xdot.segment<4>(kMotor) = (u.motor_thrust_cmd_N - F) * inv_tau_;  // the motor lag
 }
 
-void QuadrotorModel::normalize(State& x) noexcept { x.segment<4>(kQuat).normalize(); }
+void QuadrotorModel::normalize(State& x) noexcept {
+  // Eigen's normalize() with its SIMD order written out (the squares summed in pairs), so that the
+  // order does not depend on the target (plant_batch.cpp repeats it).
+  const Scalar w = x(kQuat), a = x(kQuat + 1), b = x(kQuat + 2), c = x(kQuat + 3);
+  const Scalar n2 = (w * w + b * b) + (a * a + c * c);
+  if (!(n2 > 0.0)) return;
+  const Scalar n = std::sqrt(n2);
+  for (int i = kQuat; i < kQuat + 4; ++i) x(i) /= n;
+}
 
 }  // namespace supertwist::sim

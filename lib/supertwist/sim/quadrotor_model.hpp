@@ -101,7 +101,9 @@ class QuadrotorModel {
 
   /// Body-frame torque [N m] and total thrust [N] of the delivered motor thrusts e_i F_i.
   void wrench(const Vec4& F, Vec3& torque_B, Scalar& thrust_N) const noexcept {
-    thrust_N = F.sum();
+    // Summed in pairs, as Eigen's F.sum() does with SIMD, written out so that the order does not
+    // depend on the target (plant_batch.cpp repeats it).
+    thrust_N = (F(0) + F(2)) + (F(1) + F(3));
     torque_B.x() = a_ * (-F(0) + F(1) + F(2) - F(3));
     torque_B.y() = -a_ * (F(0) - F(1) + F(2) - F(3));
     torque_B.z() = p_.yaw_moment_coefficient_m * (-F(0) - F(1) + F(2) + F(3));

@@ -132,6 +132,7 @@ void Simulator::advance() noexcept {
 
 void Simulator::advance_together(std::span<Simulator* const> sims) noexcept {
   std::array<PlantLane, kPlantLanes> lanes{};
+  Simulator* first = nullptr;  // the first lane's simulator
   std::size_t n = 0;
   for (Simulator* s : sims) {
     s->begin_advance();
@@ -139,13 +140,18 @@ void Simulator::advance_together(std::span<Simulator* const> sims) noexcept {
       s->model_.step(s->x_, s->input_, s->step_);
       continue;
     }
+    if (n == 0) first = s;
     lanes[n++] = PlantLane{&s->x_, &s->input_, &s->step_, &s->constants_};
     if (n == lanes.size()) {
       step_plants(lanes);
       n = 0;
     }
   }
-  step_plants(std::span<const PlantLane>(lanes).first(n));
+  if (n == 1) {  // one left: its own step is the same bits at half the cost of a batch
+    first->model_.step(first->x_, first->input_, first->step_);
+  } else {
+    step_plants(std::span<const PlantLane>(lanes).first(n));
+  }
   for (Simulator* s : sims) s->end_advance();
 }
 

@@ -148,7 +148,8 @@ class Simulator {
   SensorEvents sample_sensors() noexcept;  ///< Phase 1 of tick n (see above).
   void advance() noexcept;                 ///< Phase 2 of tick n; ends at tick n + 1.
   /// advance() of each simulator, in order, with their plant steps in lock-step across SIMD lanes
-  /// (plant_batch.hpp): every one ends bit for bit where its own advance() would take it.
+  /// (plant_batch.hpp): every one ends bit for bit where its own advance() would take it. Each
+  /// simulator may appear once.
   static void advance_together(std::span<Simulator* const> sims) noexcept;
   SensorEvents step() noexcept {  ///< Both phases with the held setpoint.
     const SensorEvents e = sample_sensors();

@@ -27,12 +27,17 @@ std::vector<std::filesystem::path> yaml_files(const std::string& folder) {
   return files;
 }
 
-// The paper's flights, the examples and the first runs of every shipped campaign, each cut to
-// at most 30 s: flights of different vehicles, faults, winds, batteries, calibrations, controllers
-// and lengths (so that lanes empty and refill at different ticks).
+// The paper's flights (and the abrupt one with attitude setpoints, and with the state predictor),
+// the examples and the first runs of every shipped campaign, each cut to 10-30 s: flights of
+// different vehicles, faults, winds, batteries, calibrations, controllers, setpoints and lengths
+// (so that lanes empty and refill at different ticks).
 std::vector<Scenario> mixed_flights() {
   std::vector<Scenario> out;
   for (const auto& f : yaml_files("scenarios/paper")) out.push_back(load_scenario(f.string()));
+  out.push_back(out.front());
+  out.back().config.setpoint = SetpointInterface::kAttitude;
+  out.push_back(out.front());
+  out.back().config.predict = true;
   for (const auto& f : yaml_files("examples")) out.push_back(load_scenario(f.string()));
   for (const auto& f : yaml_files("campaigns")) {
     const Campaign c = load_campaign(f.string());
@@ -71,7 +76,20 @@ TEST(Lockstep, FlightsFlownTogetherAreBitForBitThoseFlownAlone) {
   ASSERT_GE(flights.size(), 30u);
   const std::vector<RunResult> alone = run_scenarios(flights, 1, {}, {}, 1);
   for (const std::size_t width : {3u, 8u}) {
-    const std::vector<RunResult> together = run_scenarios(flights, 1, {}, {}, width);
+    std::vector<int> reported(flights.size(), 0);
+    std::size_t last_done = 0;
+    const std::vector<RunResult> together = run_scenarios(
+        flights, 1,
+        [&](std::size_t i, std::size_t done, std::size_t total) {
+          ++reported[i];
+          EXPECT_EQ(done, last_done + 1);
+          EXPECT_EQ(total, flights.size());
+          last_done = done;
+        },
+        {}, width);
+    EXPECT_EQ(std::count(reported.begin(), reported.end(), 1),
+              static_cast<std::ptrdiff_t>(flights.size()))
+        << "each flight reported once";
     ASSERT_EQ(together.size(), alone.size());
     for (std::size_t i = 0; i < flights.size(); ++i) {
       EXPECT_EQ(summary_json(together[i].summary, false), summary_json(alone[i].summary, false))
@@ -88,7 +106,22 @@ TEST(Lockstep, CampaignRowsAreTheSameWhateverTheLockstepAndTheThreads) {
   for (std::size_t i = 0; i < runs.size(); ++i) runs[i] = i;
   const std::vector<RunRow> alone = run_campaign("", c, runs, 1, {}, 1);
   for (const auto& [jobs, width] : {std::pair{1u, 8u}, std::pair{2u, 4u}, std::pair{2u, 8u}}) {
-    const std::vector<RunRow> together = run_campaign("", c, runs, jobs, {}, width);
+    std::vector<RunRow> together = run_campaign("", c, runs, jobs, {}, width);
+    if (width == 4) {  // the other way in: a selection of runs, those not done, rows as they end
+      together.assign(runs.size(), RunRow{});
+      std::vector<bool> done(runs.size(), false);
+      done[5] = true;  // flown already: not flown again
+      const std::size_t flown = run_campaign(
+          "", c, RunSelection{}, done, jobs,
+          [&](const RunRow& r) {
+            EXPECT_TRUE(together[r.sample.index].sample.values.empty())
+                << "run " << r.sample.index << " twice";
+            together[r.sample.index] = r;
+          },
+          width);
+      EXPECT_EQ(flown, runs.size() - 1);
+      together[5] = alone[5];
+    }
     ASSERT_EQ(together.size(), alone.size());
     for (std::size_t i = 0; i < runs.size(); ++i) {
       EXPECT_EQ(runs_csv_row(c, together[i]), runs_csv_row(c, alone[i]))
@@ -109,6 +142,7 @@ class NoRows final : public record::LogSink {
 TEST(Lockstep, StepTogetherAllocatesNothing) {
   std::vector<Scenario> flights = mixed_flights();
   flights.resize(9);
+  flights[4].config.duration_s = 2.0;  // ends within the ticks below: the others fly on
   std::vector<std::unique_ptr<control::Trajectory>> trajectories;
   std::vector<std::unique_ptr<ClosedLoop>> loops;
   std::vector<ClosedLoop*> ptrs;
@@ -117,12 +151,16 @@ TEST(Lockstep, StepTogetherAllocatesNothing) {
     trajectories.push_back(s.trajectory.make());
     loops.push_back(std::make_unique<ClosedLoop>(s.config, *trajectories.back()));
     loops.back()->set_log_sink(&sink);
+    loops.back()->set_step_sink(&sink);
     loops.back()->reset();
     ptrs.push_back(loops.back().get());
   }
   const test::AllocationCounter allocations;
-  for (int tick = 0; tick < 5000; ++tick) ClosedLoop::step_together(ptrs);
+  std::size_t running = 0;
+  for (int tick = 0; tick < 5000; ++tick) running = ClosedLoop::step_together(ptrs);
   EXPECT_EQ(allocations.count(), 0u);
+  EXPECT_EQ(running, flights.size() - 1);
+  EXPECT_TRUE(loops[4]->finished());
 }
 
 TEST(Lockstep, AGroupRefusesWhatItCannotDo) {
