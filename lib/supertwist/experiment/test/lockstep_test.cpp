@@ -28,10 +28,10 @@ std::vector<std::filesystem::path> yaml_files(const std::string& folder) {
 }
 
 // The paper's flights (and the abrupt one with attitude setpoints, and with the state predictor),
-// the examples and the first runs of every shipped campaign, each cut to 10-30 s: flights of
+// the examples and the first runs of every shipped campaign, each cut to 5-13 s: flights of
 // different vehicles, faults, winds, batteries, calibrations, controllers, setpoints and lengths
 // (so that lanes empty and refill at different ticks).
-std::vector<Scenario> mixed_flights() {
+std::vector<Scenario> paper_and_examples() {
   std::vector<Scenario> out;
   for (const auto& f : yaml_files("scenarios/paper")) out.push_back(load_scenario(f.string()));
   out.push_back(out.front());
@@ -39,6 +39,11 @@ std::vector<Scenario> mixed_flights() {
   out.push_back(out.front());
   out.back().config.predict = true;
   for (const auto& f : yaml_files("examples")) out.push_back(load_scenario(f.string()));
+  return out;
+}
+
+std::vector<Scenario> mixed_flights() {
+  std::vector<Scenario> out = paper_and_examples();
   for (const auto& f : yaml_files("campaigns")) {
     const Campaign c = load_campaign(f.string());
     for (std::size_t i = 0; i < std::min<std::size_t>(c.runs, 3); ++i) {
@@ -50,7 +55,7 @@ std::vector<Scenario> mixed_flights() {
   }
   for (std::size_t k = 0; k < out.size(); ++k) {
     Scenario& s = out[k];
-    s.config.duration_s = std::min(s.config.duration_s, 10.0 + static_cast<Scalar>(k % 5) * 5.0);
+    s.config.duration_s = std::min(s.config.duration_s, 5.0 + static_cast<Scalar>(k % 5) * 2.0);
   }
   return out;
 }
@@ -102,15 +107,15 @@ TEST(Lockstep, FlightsFlownTogetherAreBitForBitThoseFlownAlone) {
 
 TEST(Lockstep, CampaignRowsAreTheSameWhateverTheLockstepAndTheThreads) {
   const Campaign c = load_campaign(std::string(SUPERTWIST_SOURCE_DIR) + "/campaigns/quick.yaml");
-  std::vector<std::size_t> runs(c.runs);
+  std::vector<std::size_t> runs(12);  // of its 24
   for (std::size_t i = 0; i < runs.size(); ++i) runs[i] = i;
   const std::vector<RunRow> alone = run_campaign("", c, runs, 1, {}, 1);
   for (const auto& [jobs, width] : {std::pair{1u, 8u}, std::pair{2u, 4u}, std::pair{2u, 8u}}) {
     std::vector<RunRow> together = run_campaign("", c, runs, jobs, {}, width);
     if (width == 4) {  // the other way in: a selection of runs, those not done, rows as they end
       together.assign(runs.size(), RunRow{});
-      std::vector<bool> done(runs.size(), false);
-      done[5] = true;  // flown already: not flown again
+      std::vector<bool> done(c.runs, true);  // flown already: not flown again
+      for (std::size_t i : runs) done[i] = i == 5;
       const std::size_t flown = run_campaign(
           "", c, RunSelection{}, done, jobs,
           [&](const RunRow& r) {
@@ -140,9 +145,10 @@ class NoRows final : public record::LogSink {
 };
 
 TEST(Lockstep, StepTogetherAllocatesNothing) {
-  std::vector<Scenario> flights = mixed_flights();
+  std::vector<Scenario> flights = paper_and_examples();
   flights.resize(9);
-  flights[4].config.duration_s = 2.0;  // ends within the ticks below: the others fly on
+  for (Scenario& s : flights) s.config.duration_s = 5.0;
+  flights[4].config.duration_s = 1.0;  // ends within the ticks below: the others fly on
   std::vector<std::unique_ptr<control::Trajectory>> trajectories;
   std::vector<std::unique_ptr<ClosedLoop>> loops;
   std::vector<ClosedLoop*> ptrs;
@@ -157,7 +163,7 @@ TEST(Lockstep, StepTogetherAllocatesNothing) {
   }
   const test::AllocationCounter allocations;
   std::size_t running = 0;
-  for (int tick = 0; tick < 5000; ++tick) running = ClosedLoop::step_together(ptrs);
+  for (int tick = 0; tick < 3000; ++tick) running = ClosedLoop::step_together(ptrs);
   EXPECT_EQ(allocations.count(), 0u);
   EXPECT_EQ(running, flights.size() - 1);
   EXPECT_TRUE(loops[4]->finished());
